@@ -1,0 +1,14 @@
+"""Exceptions raised by seacrane.
+
+`SeacraneInputError` is the one error a user should ever see for bad input: its message
+names the offending field and the allowed range, and the command line prints it as a single
+line and exits with status 2.
+"""
+
+
+class SeacraneInputError(ValueError):
+    """Bad input: a parameter out of range, a malformed file, an unknown name."""
+
+
+class SimulationDiverged(RuntimeError):
+    """A simulation left the model's domain (|sway| > pi/2 or a non-finite state)."""

@@ -1,0 +1,314 @@
+"""Prescribed motion of the mobile harbour (MH): heave, roll and pitch.
+
+Every source implements the `ShipMotion` protocol: ``kinematics(t)`` returns a
+`ShipKinematics` whose fields have the shape of ``t`` (a float or an array, seconds).
+Sources are immutable: the realisation is fixed at construction, so sampling it on any
+time grid, in any order, gives the same motion (an integrator may change its step without
+changing the sea).
+
+Sign conventions (see ``docs/model.md``): roll φ is the rotation of the MH about its x_s
+axis, positive when it lifts the +y_s side (the trolley's travel direction); pitch ψ is the
+rotation about y; heave z is the vertical displacement of the MH's centre of gravity, up
+positive.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from scipy.interpolate import make_smoothing_spline
+
+from seacrane.errors import SeacraneInputError
+from seacrane.validation import finite, non_negative, positive
+
+__all__ = [
+    "ShipKinematics",
+    "ShipMotion",
+    "StillShip",
+    "HarmonicRoll",
+    "RecordedMotion",
+]
+
+
+@dataclass(frozen=True)
+class ShipKinematics:
+    """Ship motion at one or many instants; each field is a float or an array.
+
+    Attributes
+    ----------
+    heave, heave_dot, heave_ddot : float or ndarray
+        Heave z [m], ż [m/s], z̈ [m/s²].
+    roll, roll_dot, roll_ddot : float or ndarray
+        Roll φ [rad], φ̇ [rad/s], φ̈ [rad/s²].
+    pitch, pitch_dot, pitch_ddot : float or ndarray
+        Pitch ψ [rad], ψ̇ [rad/s], ψ̈ [rad/s²].
+    """
+
+    heave: float | np.ndarray = 0.0
+    heave_dot: float | np.ndarray = 0.0
+    heave_ddot: float | np.ndarray = 0.0
+    roll: float | np.ndarray = 0.0
+    roll_dot: float | np.ndarray = 0.0
+    roll_ddot: float | np.ndarray = 0.0
+    pitch: float | np.ndarray = 0.0
+    pitch_dot: float | np.ndarray = 0.0
+    pitch_ddot: float | np.ndarray = 0.0
+
+    def at(self, index: int) -> ShipKinematics:
+        """Return the sample ``index`` of an array-valued kinematics as floats."""
+        return ShipKinematics(
+            **{
+                name: float(np.broadcast_to(getattr(self, name), np.shape(self.roll))[index])
+                for name in _FIELDS
+            }
+        )
+
+
+_FIELDS = (
+    "heave",
+    "heave_dot",
+    "heave_ddot",
+    "roll",
+    "roll_dot",
+    "roll_ddot",
+    "pitch",
+    "pitch_dot",
+    "pitch_ddot",
+)
+
+
+@runtime_checkable
+class ShipMotion(Protocol):
+    """A source of prescribed ship motion."""
+
+    def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
+        """Ship motion at time(s) ``t`` [s]; fields have the shape of ``t``."""
+        ...
+
+
+def _zeros(t: float | np.ndarray) -> float | np.ndarray:
+    return np.zeros_like(np.asarray(t, dtype=float)) if np.ndim(t) else 0.0
+
+
+@dataclass(frozen=True)
+class StillShip:
+    """A ship at rest: all motion identically zero."""
+
+    def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
+        """Zero motion with the shape of ``t`` [s]."""
+        z = _zeros(t)
+        return ShipKinematics(**{name: z for name in _FIELDS})
+
+
+@dataclass(frozen=True)
+class HarmonicRoll:
+    """Harmonic roll φ(t) = A·sin(ωt + phase) with exact derivatives (Sec. 4.1).
+
+    Parameters
+    ----------
+    amplitude : float
+        Roll amplitude A [rad], >= 0.
+    frequency : float
+        Angular frequency ω [rad/s], > 0.
+    phase : float
+        Phase [rad].
+    """
+
+    amplitude: float
+    frequency: float
+    phase: float = 0.0
+
+    def __post_init__(self) -> None:
+        non_negative("ship.roll_amplitude", self.amplitude, "rad")
+        positive("ship.roll_frequency", self.frequency, "rad/s")
+        finite("ship.roll_phase", self.phase, "rad")
+
+    def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
+        """Roll and its exact derivatives at ``t`` [s]; heave and pitch zero."""
+        arg = self.frequency * np.asarray(t, dtype=float) + self.phase
+        a, w = self.amplitude, self.frequency
+        sin, cos = np.sin(arg), np.cos(arg)
+        z = np.zeros_like(arg)
+        if np.ndim(arg) == 0:
+            sin, cos, z = float(sin), float(cos), 0.0
+        return ShipKinematics(
+            heave=z,
+            heave_dot=z,
+            heave_ddot=z,
+            roll=a * sin,
+            roll_dot=a * w * cos,
+            roll_ddot=-a * w * w * sin,
+            pitch=z,
+            pitch_dot=z,
+            pitch_ddot=z,
+        )
+
+
+@dataclass(frozen=True)
+class RecordedMotion:
+    """Ship motion from a recorded time series, smoothed and differentiated by a spline.
+
+    Each recorded channel is fitted by a cubic smoothing spline
+    (``scipy.interpolate.make_smoothing_spline``), which minimises
+    Σ (y_i − f(t_i))² + λ ∫ f''(t)² dt. With ``smoothing=None`` λ is chosen by generalised
+    cross-validation; ``smoothing=0`` interpolates the samples exactly. First and second
+    derivatives are the spline's analytic derivatives (continuous; the second derivative is
+    piecewise linear). Outside the recorded span the motion is held at the end values with
+    zero rates, so a run longer than the record is flagged by `covers`.
+
+    Parameters
+    ----------
+    time : array_like
+        Sample times [s], strictly increasing, at least 4 samples.
+    roll : array_like
+        Roll φ [rad].
+    pitch, heave : array_like, optional
+        Pitch ψ [rad] and heave z [m]; zero when omitted.
+    smoothing : float or None
+        Spline smoothing λ (units of the channel² · s³); None selects it by GCV.
+    """
+
+    time: np.ndarray
+    roll: np.ndarray
+    pitch: np.ndarray | None = None
+    heave: np.ndarray | None = None
+    smoothing: float | None = None
+    _splines: dict = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.time, dtype=float)
+        if t.ndim != 1 or t.size < 4:
+            raise SeacraneInputError(
+                f"ship.time: need at least 4 samples in a 1-D series, got {t.size}"
+            )
+        if not np.all(np.isfinite(t)):
+            bad = int(np.flatnonzero(~np.isfinite(t))[0])
+            raise SeacraneInputError(f"ship.time: must be finite, got {t[bad]!r} at row {bad}")
+        dt = np.diff(t)
+        if np.any(dt <= 0.0):
+            bad = int(np.flatnonzero(dt <= 0.0)[0]) + 1
+            raise SeacraneInputError(
+                f"ship.time: must be strictly increasing, row {bad} has t={t[bad]!r} "
+                f"after t={t[bad - 1]!r}"
+            )
+        if self.smoothing is not None:
+            non_negative("ship.smoothing", self.smoothing)
+        object.__setattr__(self, "time", t)
+        splines = {}
+        for name in ("roll", "pitch", "heave"):
+            values = getattr(self, name)
+            if values is None:
+                continue
+            v = np.asarray(values, dtype=float)
+            if v.shape != t.shape:
+                raise SeacraneInputError(
+                    f"ship.{name}: must have one value per time sample ({t.size}), got {v.size}"
+                )
+            if not np.all(np.isfinite(v)):
+                bad = int(np.flatnonzero(~np.isfinite(v))[0])
+                raise SeacraneInputError(
+                    f"ship.{name}: must be finite, got {v[bad]!r} at row {bad} (t={t[bad]:g} s)"
+                )
+            object.__setattr__(self, name, v)
+            spline = make_smoothing_spline(t, v, lam=self.smoothing)
+            splines[name] = (spline, spline.derivative(1), spline.derivative(2))
+        object.__setattr__(self, "_splines", splines)
+
+    @property
+    def duration(self) -> float:
+        """Recorded span [s]."""
+        return float(self.time[-1] - self.time[0])
+
+    def covers(self, t_end: float) -> bool:
+        """True when the record spans [time[0], ``t_end``] (``t_end`` in s)."""
+        return bool(self.time[0] <= 0.0 + 1e-12 and self.time[-1] >= t_end - 1e-12)
+
+    def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
+        """Smoothed motion and its spline derivatives at ``t`` [s]."""
+        tt = np.asarray(t, dtype=float)
+        inside = (tt >= self.time[0]) & (tt <= self.time[-1])
+        tc = np.clip(tt, self.time[0], self.time[-1])
+        out: dict[str, float | np.ndarray] = {}
+        for name in ("roll", "pitch", "heave"):
+            if name in self._splines:
+                f, d1, d2 = self._splines[name]
+                v, v1, v2 = f(tc), np.where(inside, d1(tc), 0.0), np.where(inside, d2(tc), 0.0)
+            else:
+                v = v1 = v2 = np.zeros_like(tt)
+            if np.ndim(t) == 0:
+                v, v1, v2 = float(v), float(v1), float(v2)
+            out[name], out[f"{name}_dot"], out[f"{name}_ddot"] = v, v1, v2
+        return ShipKinematics(**out)
+
+    @classmethod
+    def from_csv(cls, path: str | Path, smoothing: float | None = None) -> RecordedMotion:
+        """Read a CSV with a header row: ``time`` [s], ``roll`` [rad] or ``roll_deg`` [deg],
+        optionally ``pitch``/``pitch_deg`` and ``heave`` [m].
+
+        Raises
+        ------
+        SeacraneInputError
+            Missing file or columns, non-numeric or NaN cells, non-monotonic time.
+        """
+        p = Path(path)
+        try:
+            with p.open(newline="") as fh:
+                rows = list(csv.reader(fh))
+        except OSError as exc:
+            raise SeacraneInputError(f"ship.file: cannot read {str(p)!r}: {exc.strerror}") from None
+        rows = [r for r in rows if r and not r[0].lstrip().startswith("#")]
+        if not rows:
+            raise SeacraneInputError(f"ship.file: {str(p)!r} is empty")
+        header = [h.strip() for h in rows[0]]
+        allowed = {"time", "roll", "roll_deg", "pitch", "pitch_deg", "heave"}
+        unknown = [h for h in header if h not in allowed]
+        if unknown:
+            raise SeacraneInputError(
+                f"ship.file: unknown column {unknown[0]!r} in {str(p)!r}; "
+                f"allowed: {', '.join(sorted(allowed))}"
+            )
+        if "time" not in header or not ({"roll", "roll_deg"} & set(header)):
+            raise SeacraneInputError(
+                f"ship.file: {str(p)!r} needs a 'time' column and a 'roll' or 'roll_deg' column"
+            )
+        data: dict[str, list[float]] = {h: [] for h in header}
+        for lineno, row in enumerate(rows[1:], start=2):
+            if len(row) != len(header):
+                raise SeacraneInputError(
+                    f"ship.file: line {lineno} of {str(p)!r} has {len(row)} cells, "
+                    f"expected {len(header)}"
+                )
+            for h, cell in zip(header, row, strict=True):
+                try:
+                    value = float(cell)
+                except ValueError:
+                    raise SeacraneInputError(
+                        f"ship.file: line {lineno}, column {h!r} of {str(p)!r}: "
+                        f"not a number: {cell.strip()!r}"
+                    ) from None
+                if not math.isfinite(value):
+                    raise SeacraneInputError(
+                        f"ship.file: line {lineno}, column {h!r} of {str(p)!r}: "
+                        f"must be finite, got {cell.strip()!r}"
+                    )
+                data[h].append(value)
+
+        def channel(rad: str, deg: str | None) -> np.ndarray | None:
+            if rad in data:
+                return np.asarray(data[rad])
+            if deg is not None and deg in data:
+                return np.deg2rad(np.asarray(data[deg]))
+            return None
+
+        return cls(
+            time=np.asarray(data["time"]),
+            roll=channel("roll", "roll_deg"),
+            pitch=channel("pitch", "pitch_deg"),
+            heave=channel("heave", None),
+            smoothing=smoothing,
+        )

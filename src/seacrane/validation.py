@@ -1,0 +1,64 @@
+"""Small validators that turn bad numbers into `SeacraneInputError` naming the field."""
+
+from __future__ import annotations
+
+import math
+
+from seacrane.errors import SeacraneInputError
+
+
+def finite(name: str, value: float, unit: str = "") -> float:
+    """Return ``value`` as a float, or raise if it is not a finite real number.
+
+    Parameters
+    ----------
+    name : str
+        Field name used in the error message.
+    value : float
+        Value to check (any unit).
+    unit : str
+        Unit shown in the error message.
+    """
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise SeacraneInputError(
+            f"{name}: must be a finite number{_u(unit)}, got {value!r}"
+        ) from None
+    if isinstance(value, bool) or not math.isfinite(v):
+        raise SeacraneInputError(f"{name}: must be a finite number{_u(unit)}, got {value!r}")
+    return v
+
+
+def positive(name: str, value: float, unit: str = "") -> float:
+    """Return ``value`` if it is finite and > 0, else raise `SeacraneInputError`."""
+    v = finite(name, value, unit)
+    if v <= 0.0:
+        raise SeacraneInputError(f"{name}: must be > 0{_u(unit)}, got {value!r}")
+    return v
+
+
+def non_negative(name: str, value: float, unit: str = "") -> float:
+    """Return ``value`` if it is finite and >= 0, else raise `SeacraneInputError`."""
+    v = finite(name, value, unit)
+    if v < 0.0:
+        raise SeacraneInputError(f"{name}: must be >= 0{_u(unit)}, got {value!r}")
+    return v
+
+
+def in_range(
+    name: str, value: float, lo: float, hi: float, unit: str = "", *, open_lo: bool = False
+) -> float:
+    """Return ``value`` if ``lo <= value <= hi`` (``lo < value`` when ``open_lo``)."""
+    v = finite(name, value, unit)
+    bad = (v <= lo if open_lo else v < lo) or v > hi
+    if bad:
+        left = "(" if open_lo else "["
+        raise SeacraneInputError(
+            f"{name}: must be in {left}{lo:g}, {hi:g}]{_u(unit)}, got {value!r}"
+        )
+    return v
+
+
+def _u(unit: str) -> str:
+    return f" {unit}" if unit else ""
