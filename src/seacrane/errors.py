@@ -9,6 +9,3 @@ line and exits with status 2.
 class SeacraneInputError(ValueError):
     """Bad input: a parameter out of range, a malformed file, an unknown name."""
 
-
-class SimulationDiverged(RuntimeError):
-    """A simulation left the model's domain (|sway| > pi/2 or a non-finite state)."""

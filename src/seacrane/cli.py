@@ -1,0 +1,157 @@
+"""Command line: ``seacrane reproduce | run | scenarios``.
+
+Exit status: 0 success, 1 a run diverged (its partial results are still written),
+2 bad input (one line on stderr naming the field and what is allowed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+from seacrane import __version__
+from seacrane.errors import SeacraneInputError
+
+EXIT_OK, EXIT_DIVERGED, EXIT_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports usage errors as one line with exit status 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _progress(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from seacrane.reproduce import evaluate_claims, reproduce
+
+    start = time.perf_counter()
+    ids = args.only.split(",") if args.only else None
+    if ids:
+        from seacrane.scenarios import builtin_ids
+
+        unknown = [i for i in ids if i not in builtin_ids()]
+        if unknown:
+            raise SeacraneInputError(
+                f"--only: unknown scenario id {unknown[0]!r}; built-ins: {', '.join(builtin_ids())}"
+            )
+    _progress(f"seacrane {__version__}: reproducing {len(ids) if ids else 'all'} scenarios "
+              f"into {args.out}/")
+    metrics, results = reproduce(args.out, ids, progress=_progress)
+    rows = evaluate_claims(metrics) if not ids else []
+    held = sum(h for _, _, h in rows)
+    if rows:
+        print(f"{held} of {len(rows)} claims hold (see {Path(args.out) / 'claims.md'})")
+    print(f"wrote {Path(args.out) / 'results.json'} in {time.perf_counter() - start:.1f} s")
+    return EXIT_OK if all(r.ok for r in results.values()) else EXIT_DIVERGED
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from seacrane.metrics import METRICS, compute_all
+    from seacrane.plots import save_figure, scenario_figure
+    from seacrane.scenarios import load_scenario
+    from seacrane.sim import simulate
+
+    scenario = load_scenario(args.scenario)
+    if args.integrator_step is not None:
+        scenario = scenario.with_simulation(integrator_step=args.integrator_step)
+    if args.seed is not None:
+        from dataclasses import replace
+
+        scenario = replace(scenario, seed=args.seed)
+    start = time.perf_counter()
+    result = simulate(scenario)
+    wall = time.perf_counter() - start
+    out = Path(args.out)
+    metrics = compute_all(result)
+    result.to_csv(out / f"{scenario.id}.csv")
+    result.to_npz(out / f"{scenario.id}.npz")
+    save_figure(scenario_figure(result, f"{scenario.id}: {scenario.title}"),
+                out / f"{scenario.id}.png")
+    from seacrane.io import atomic_write_text
+
+    atomic_write_text(
+        out / f"{scenario.id}.metrics.json",
+        json.dumps({k: (v if math.isfinite(v) else None) for k, v in metrics.items()}, indent=2)
+        + "\n",
+    )
+    print(f"{scenario.id}: {scenario.title} ({wall:.2f} s wall)")
+    for name, value in metrics.items():
+        print(f"  {name:<24} {value:12.6g} {METRICS[name][1]}")
+    print(f"wrote {out / scenario.id}.{{csv,npz,png,metrics.json}}")
+    if not result.ok:
+        print(f"seacrane: run diverged: {result.message}; partial results kept",
+              file=sys.stderr)
+        return EXIT_DIVERGED
+    return EXIT_OK
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from seacrane.scenarios import builtin_ids, load_scenario
+
+    for sid in builtin_ids():
+        sc = load_scenario(sid)
+        print(f"{sid:<14} {sc.paper:<22} {sc.title}")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``seacrane`` argument parser."""
+    parser = _Parser(
+        prog="seacrane",
+        description="Anti-sway control of container cranes on ships at sea: reproduce the "
+        "paper 'Fuzzy sliding mode control of an offshore container crane' and run scenarios.",
+        epilog="Exit status: 0 ok, 1 a run diverged (partial results kept), 2 bad input.",
+    )
+    parser.add_argument("--version", action="version", version=f"seacrane {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    p = sub.add_parser("reproduce", help="run every built-in scenario and check the claims",
+                       description="Run every built-in scenario; write results.json, "
+                       "claims.md, one CSV and one PNG per scenario into --out.")
+    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.add_argument("--only", metavar="IDS", help="comma-separated subset of scenario ids")
+    p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("run", help="run one scenario (built-in id or TOML file)",
+                       description="Run one scenario and write its CSV, NPZ, PNG and metrics.")
+    p.add_argument("scenario", metavar="SCENARIO_ID_OR_TOML")
+    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.add_argument("--seed", type=int, help="override the scenario's seed")
+    p.add_argument("--integrator-step", type=float, metavar="SECONDS",
+                   help="override the RK4 step (must divide the control period)")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("scenarios", help="list the built-in scenarios",
+                       description="List the built-in scenarios with the figure they reproduce.")
+    p.set_defaults(func=_cmd_scenarios)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return EXIT_INPUT
+    try:
+        return int(args.func(args))
+    except SeacraneInputError as exc:
+        print(f"seacrane: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("seacrane: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

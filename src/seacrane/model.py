@@ -1,0 +1,434 @@
+"""Public API of the derived crane-on-ship model.
+
+The equations of motion M(q, t) q̈ = F(q, q̇, t, f_y), q = (y, θ, δ), come from the sympy
+Lagrangian derivation in `seacrane.derivation`, through the generated pure-Python module
+``seacrane._model_generated``. Frames, sign conventions and the comparison with the printed
+equations of the paper are in ``docs/model.md``.
+
+Prescribed inputs: the ship motion (`seacrane.ship.ShipKinematics`: heave z, roll φ, pitch
+ψ and their first two derivatives) and the rope length l(t) with l̇, l̈ (`RopeKinematics`).
+The only generalized force is the trolley force f_y [N] on y.
+
+The scalar hot path (`accelerations_scalar`) uses ``math`` only and solves the 3×3
+symmetric system by explicit formulas: the (θ, δ) block of M is eliminated first (a Schur
+complement), which is the same elimination as the paper's eq. (9).
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from seacrane import _model_generated as _gen
+from seacrane.ship import ShipKinematics
+from seacrane.validation import finite, positive
+
+__all__ = [
+    "STATE_NAMES",
+    "StateIndex",
+    "CraneParameters",
+    "RopeKinematics",
+    "accelerations_scalar",
+    "generalized_accelerations",
+    "mass_matrix_and_forcing",
+    "reduced_trolley_dynamics",
+    "trolley_position",
+    "payload_position",
+    "mechanical_energy",
+    "jacobi_energy",
+    "lagrangian_time_partial",
+    "jacobi_energy_rate",
+]
+
+STATE_NAMES = (
+    "trolley_y",
+    "sway_theta",
+    "sway_delta",
+    "trolley_y_dot",
+    "sway_theta_dot",
+    "sway_delta_dot",
+)
+"""Names of the plant state x = [q, q̇], q = (y [m], θ [rad], δ [rad])."""
+
+
+class StateIndex(enum.IntEnum):
+    """Index of each plant state component (see `STATE_NAMES`)."""
+
+    TROLLEY_Y = 0
+    SWAY_THETA = 1
+    SWAY_DELTA = 2
+    TROLLEY_Y_DOT = 3
+    SWAY_THETA_DOT = 4
+    SWAY_DELTA_DOT = 5
+
+
+@dataclass(frozen=True)
+class CraneParameters:
+    """Physical parameters of the crane (validated on construction).
+
+    Attributes
+    ----------
+    trolley_mass : float
+        m_t [kg], > 0.
+    payload_mass : float
+        m_p [kg], > 0.
+    crane_height : float
+        h [m], > 0: distance from the MH centre of gravity to the trolley along z_s.
+    gantry_position : float
+        x [m], finite: position of the gantry (trolley rail) along x_s.
+    gravity : float
+        g [m/s²], > 0.
+
+    Raises
+    ------
+    SeacraneInputError
+        A value out of range; the message names the field, e.g. ``crane.payload_mass``.
+    """
+
+    trolley_mass: float
+    payload_mass: float
+    crane_height: float
+    gantry_position: float = 0.0
+    gravity: float = 9.81
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "trolley_mass", positive("crane.trolley_mass",
+                                                          self.trolley_mass, "kg"))
+        object.__setattr__(self, "payload_mass", positive("crane.payload_mass",
+                                                          self.payload_mass, "kg"))
+        object.__setattr__(self, "crane_height", positive("crane.crane_height",
+                                                          self.crane_height, "m"))
+        object.__setattr__(self, "gantry_position", finite("crane.gantry_position",
+                                                           self.gantry_position, "m"))
+        object.__setattr__(self, "gravity", positive("crane.gravity", self.gravity, "m/s^2"))
+
+    @property
+    def args(self) -> tuple[float, float, float, float, float]:
+        """(m_t, m_p, g, h, x): the trailing arguments of the generated functions."""
+        return (self.trolley_mass, self.payload_mass, self.gravity, self.crane_height,
+                self.gantry_position)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class RopeKinematics:
+    """Prescribed rope length at one instant (validated on construction).
+
+    Attributes
+    ----------
+    length : float
+        l [m], > 0.
+    length_dot : float
+        l̇ [m/s] (positive when paying out, i.e. lowering the payload).
+    length_ddot : float
+        l̈ [m/s²].
+
+    Raises
+    ------
+    SeacraneInputError
+        A value out of range; the message names the field, e.g. ``rope.length``.
+    """
+
+    length: float
+    length_dot: float = 0.0
+    length_ddot: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "length", positive("rope.length", self.length, "m"))
+        object.__setattr__(self, "length_dot", finite("rope.length_dot",
+                                                      self.length_dot, "m/s"))
+        object.__setattr__(self, "length_ddot", finite("rope.length_ddot",
+                                                       self.length_ddot, "m/s^2"))
+
+
+def _solve(
+    M11: float, M12: float, M13: float, M22: float, M23: float, M33: float,
+    F1: float, F2: float, F3: float,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """Solve the symmetric 3×3 system; also return m11 and w11(f_y = 0) pieces.
+
+    Returns (ÿ, θ̈, δ̈, m11, s) with m11 = M11 − [M12 M13] B⁻¹ [M12 M13]ᵀ and
+    s = F1 − [M12 M13] B⁻¹ [F2 F3]ᵀ, B = [[M22, M23], [M23, M33]].
+    """
+    det_b = M22 * M33 - M23 * M23
+    a2 = (M33 * M12 - M23 * M13) / det_b  # B⁻¹ [M12, M13]
+    a3 = (M22 * M13 - M23 * M12) / det_b
+    b2 = (M33 * F2 - M23 * F3) / det_b  # B⁻¹ [F2, F3]
+    b3 = (M22 * F3 - M23 * F2) / det_b
+    m11 = M11 - (M12 * a2 + M13 * a3)
+    s = F1 - (M12 * b2 + M13 * b3)
+    y_dd = s / m11
+    return y_dd, b2 - a2 * y_dd, b3 - a3 * y_dd, m11, s
+
+
+def accelerations_scalar(
+    y: float, theta: float, delta: float, y_dot: float, theta_dot: float, delta_dot: float,
+    z_ddot: float, phi: float, phi_dot: float, phi_ddot: float, psi: float, psi_dot: float,
+    psi_ddot: float, l: float, l_dot: float, l_ddot: float, f_y: float, m_t: float,  # noqa: E741
+    m_p: float, g: float, h: float, x: float,
+) -> tuple[float, float, float]:  # fmt: skip
+    """Generalized accelerations (ÿ, θ̈, δ̈) from scalars (hot path, ``math`` only).
+
+    Arguments are those of ``_model_generated.mass_matrix_and_forcing``: state
+    y [m], θ, δ [rad], ẏ [m/s], θ̇, δ̇ [rad/s]; heave acceleration z̈ [m/s²]; roll φ [rad],
+    φ̇ [rad/s], φ̈ [rad/s²]; pitch ψ, ψ̇, ψ̈ (same units); rope l [m], l̇ [m/s], l̈ [m/s²];
+    force f_y [N]; parameters m_t, m_p [kg], g [m/s²], h, x [m].
+
+    The (θ, δ) block B = [[M22, M23], [M23, M33]] (M23 ≡ 0 for this model) is eliminated
+    first: ÿ = (F1 − [M12 M13]B⁻¹[F2 F3]ᵀ) / m11 with m11 = M11 − [M12 M13]B⁻¹[M12 M13]ᵀ
+    ≥ m_t > 0, then [θ̈, δ̈] = B⁻¹([F2, F3] − [M12, M13] ÿ). B is singular only at
+    cos θ = 0 (M33 = m_p l² cos²θ), outside the model's domain.
+
+    Returns
+    -------
+    (y_ddot, theta_ddot, delta_ddot) : tuple of float
+        ÿ [m/s²], θ̈ [rad/s²], δ̈ [rad/s²].
+    """
+    out = _gen.mass_matrix_and_forcing(
+        y, theta, delta, y_dot, theta_dot, delta_dot, z_ddot, phi, phi_dot, phi_ddot, psi,
+        psi_dot, psi_ddot, l, l_dot, l_ddot, f_y, m_t, m_p, g, h, x,
+    )  # fmt: skip
+    y_dd, th_dd, de_dd, _, _ = _solve(*out)
+    return y_dd, th_dd, de_dd
+
+
+def _state(state: Sequence[float] | np.ndarray) -> tuple[float, ...]:
+    s = np.asarray(state, dtype=float)
+    if s.shape != (6,):
+        raise ValueError(f"state: expected shape (6,) ordered as {STATE_NAMES}, got {s.shape}")
+    return tuple(float(v) for v in s)
+
+
+def _ship_args(ship: ShipKinematics) -> tuple[float, ...]:
+    return (
+        float(ship.heave_ddot), float(ship.roll), float(ship.roll_dot), float(ship.roll_ddot),
+        float(ship.pitch), float(ship.pitch_dot), float(ship.pitch_ddot),
+    )  # fmt: skip
+
+
+def mass_matrix_and_forcing(
+    state: Sequence[float] | np.ndarray,
+    ship: ShipKinematics,
+    rope: RopeKinematics,
+    force: float,
+    params: CraneParameters,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mass matrix M (3×3, symmetric) and forcing F (3,) of M q̈ = F at one instant.
+
+    Rows: y equation [N], θ equation [N·m], δ equation [N·m]. Arguments as in
+    `generalized_accelerations`.
+    """
+    s = _state(state)
+    M11, M12, M13, M22, M23, M33, F1, F2, F3 = _gen.mass_matrix_and_forcing(
+        *s, *_ship_args(ship), rope.length, rope.length_dot, rope.length_ddot, float(force),
+        *params.args,
+    )  # fmt: skip
+    M = np.array([[M11, M12, M13], [M12, M22, M23], [M13, M23, M33]])
+    return M, np.array([F1, F2, F3])
+
+
+def generalized_accelerations(
+    state: Sequence[float] | np.ndarray,
+    ship: ShipKinematics,
+    rope: RopeKinematics,
+    force: float,
+    params: CraneParameters,
+) -> np.ndarray:
+    """Generalized accelerations q̈ = (ÿ, θ̈, δ̈) of the crane on the moving MH.
+
+    Parameters
+    ----------
+    state : array_like, shape (6,)
+        [y, θ, δ, ẏ, θ̇, δ̇] in [m, rad, rad, m/s, rad/s, rad/s], ordered as `STATE_NAMES`.
+    ship : ShipKinematics
+        Ship motion at this instant (scalar fields); ż and z do not enter the dynamics.
+    rope : RopeKinematics
+        l [m], l̇ [m/s], l̈ [m/s²].
+    force : float
+        Trolley force f_y [N].
+    params : CraneParameters
+        Crane parameters.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        [ÿ [m/s²], θ̈ [rad/s²], δ̈ [rad/s²]].
+    """
+    s = _state(state)
+    return np.array(
+        accelerations_scalar(
+            *s, *_ship_args(ship), rope.length, rope.length_dot, rope.length_ddot,
+            float(force), *params.args,
+        )  # fmt: skip
+    )
+
+
+def reduced_trolley_dynamics(
+    y: float, theta: float, delta: float, y_dot: float, theta_dot: float, delta_dot: float,
+    z_ddot: float, phi: float, phi_dot: float, phi_ddot: float, psi: float, psi_dot: float,
+    psi_ddot: float, l: float, l_dot: float, l_ddot: float, m_t: float, m_p: float,  # noqa: E741
+    g: float, h: float, x: float,
+) -> tuple[float, float]:  # fmt: skip
+    """Trolley dynamics m11 ÿ + w11 = f_y of eq. (9), with θ̈ and δ̈ eliminated.
+
+    Arguments as in `accelerations_scalar`, without f_y. The θ and δ equations are solved
+    for θ̈, δ̈ and substituted into the y equation (Schur complement of the (θ, δ) block):
+
+        m11 = M11 − [M12 M13] B⁻¹ [M12 M13]ᵀ,   w11 = [M12 M13] B⁻¹ [F2 F3]ᵀ − F1|_{f_y=0},
+
+    B = [[M22, M23], [M23, M33]]; here M23 ≡ 0, so m11 = M11 − M12²/M22 − M13²/M33. This is
+    exact for any δ, ψ: ÿ = (f_y − w11)/m11 is the ÿ of `accelerations_scalar`.
+
+    When sin(δ − ψ) = 0 (M13 = 0; the controller's nominal case δ = ψ = 0) it equals the
+    paper's m11 = (m_t + m_p) − m_p C², w11 = c1 − C c2 with
+    C = sinφ sinθ cos(δ−ψ) + cosφ cosθ and c1, c2 as derived (the printed c1, c2 with the
+    missing dots restored, ``docs/model.md``). Otherwise the paper's m11, w11, which
+    eliminate θ̈ only, neglect the δ coupling m_p l sinφ cosθ sin(δ−ψ).
+
+    Returns
+    -------
+    (m11, w11) : tuple of float
+        m11 [kg] (≥ m_t > 0), w11 [N].
+    """
+    out = _gen.mass_matrix_and_forcing(
+        y, theta, delta, y_dot, theta_dot, delta_dot, z_ddot, phi, phi_dot, phi_ddot, psi,
+        psi_dot, psi_ddot, l, l_dot, l_ddot, 0.0, m_t, m_p, g, h, x,
+    )  # fmt: skip
+    _, _, _, m11, s = _solve(*out)
+    return m11, -s
+
+
+def _broadcast_call(func, *args: float | np.ndarray) -> tuple:  # type: ignore[no-untyped-def]
+    """Call a scalar generated function on scalars or (broadcast) arrays."""
+    if all(np.ndim(a) == 0 for a in args):
+        return tuple(func(*(float(a) for a in args)))
+    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in args))
+    out = np.vectorize(func, otypes=[float, float, float])(*arrays)
+    return tuple(np.asarray(o) for o in out)
+
+
+def trolley_position(
+    y: float | np.ndarray,
+    phi: float | np.ndarray,
+    psi: float | np.ndarray,
+    z: float | np.ndarray,
+    params: CraneParameters,
+) -> tuple[float | np.ndarray, float | np.ndarray, float | np.ndarray]:
+    """Trolley position (X, Y, Z) [m] in the reference frame.
+
+    Parameters
+    ----------
+    y : float or ndarray
+        Trolley position along y_s [m].
+    phi, psi : float or ndarray
+        Roll φ and pitch ψ [rad].
+    z : float or ndarray
+        Heave [m].
+    params : CraneParameters
+        Uses h and x.
+    """
+    return _broadcast_call(  # type: ignore[return-value]
+        _gen.trolley_position, y, phi, psi, z, params.crane_height, params.gantry_position
+    )
+
+
+def payload_position(
+    y: float | np.ndarray,
+    theta: float | np.ndarray,
+    delta: float | np.ndarray,
+    phi: float | np.ndarray,
+    psi: float | np.ndarray,
+    z: float | np.ndarray,
+    l: float | np.ndarray,  # noqa: E741
+    params: CraneParameters,
+) -> tuple[float | np.ndarray, float | np.ndarray, float | np.ndarray]:
+    """Payload position (X, Y, Z) [m] in the reference frame.
+
+    Parameters
+    ----------
+    y : float or ndarray
+        Trolley position along y_s [m].
+    theta, delta : float or ndarray
+        Absolute sway angles θ, δ [rad].
+    phi, psi : float or ndarray
+        Roll φ and pitch ψ [rad].
+    z : float or ndarray
+        Heave [m].
+    l : float or ndarray
+        Rope length [m].
+    params : CraneParameters
+        Uses h and x.
+    """
+    return _broadcast_call(  # type: ignore[return-value]
+        _gen.payload_position, y, theta, delta, phi, psi, z, l, params.crane_height,
+        params.gantry_position,
+    )  # fmt: skip
+
+
+def _energy_args(
+    state: Sequence[float] | np.ndarray, ship: ShipKinematics, rope: RopeKinematics
+) -> tuple[float, ...]:
+    return (
+        *_state(state), float(ship.heave), float(ship.heave_dot), float(ship.roll),
+        float(ship.roll_dot), float(ship.pitch), float(ship.pitch_dot), rope.length,
+        rope.length_dot,
+    )  # fmt: skip
+
+
+def mechanical_energy(
+    state: Sequence[float] | np.ndarray,
+    ship: ShipKinematics,
+    rope: RopeKinematics,
+    params: CraneParameters,
+) -> float:
+    """Total mechanical energy T + V [J] of trolley and payload in the reference frame.
+
+    V = g (m_t z_t + m_p z_p) with z the reference-frame heights. Conserved when f_y = 0,
+    the ship is still and the rope length is constant.
+    """
+    return _gen.energy(*_energy_args(state, ship, rope), *params.args)
+
+
+def jacobi_energy(
+    state: Sequence[float] | np.ndarray,
+    ship: ShipKinematics,
+    rope: RopeKinematics,
+    params: CraneParameters,
+) -> float:
+    """Jacobi energy function h = Σ q̇_j ∂L/∂q̇_j − L [J], q = (y, θ, δ).
+
+    Along a solution dh/dt = −∂L/∂t + f_y ẏ (`jacobi_energy_rate`); h = T + V when the
+    ship is still and the rope length is constant.
+    """
+    return _gen.jacobi_energy(*_energy_args(state, ship, rope), *params.args)
+
+
+def lagrangian_time_partial(
+    state: Sequence[float] | np.ndarray,
+    ship: ShipKinematics,
+    rope: RopeKinematics,
+    params: CraneParameters,
+) -> float:
+    """Explicit time derivative ∂L/∂t [W] of the Lagrangian (through z, φ, ψ, l)."""
+    s = _state(state)
+    return _gen.lagrangian_time_partial(
+        *s, float(ship.heave), float(ship.heave_dot), float(ship.heave_ddot), float(ship.roll),
+        float(ship.roll_dot), float(ship.roll_ddot), float(ship.pitch), float(ship.pitch_dot),
+        float(ship.pitch_ddot), rope.length, rope.length_dot, rope.length_ddot, *params.args,
+    )  # fmt: skip
+
+
+def jacobi_energy_rate(
+    state: Sequence[float] | np.ndarray,
+    ship: ShipKinematics,
+    rope: RopeKinematics,
+    force: float,
+    params: CraneParameters,
+) -> float:
+    """dh/dt = −∂L/∂t + f_y ẏ [W]: power of the ship/rope drive plus the trolley force."""
+    s = _state(state)
+    return -lagrangian_time_partial(s, ship, rope, params) + float(force) * s[
+        StateIndex.TROLLEY_Y_DOT
+    ]

@@ -1,0 +1,140 @@
+"""The result of one closed-loop run: labelled time series with units, saved atomically."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from seacrane.errors import SeacraneInputError
+from seacrane.io import atomic_write_bytes, atomic_write_text
+
+__all__ = ["SIGNALS", "SimulationResult"]
+
+SIGNALS: dict[str, tuple[str, str]] = {
+    "time": ("s", "sample time (control instants)"),
+    "trolley_y": ("m", "trolley position y along the MH's y_s axis"),
+    "sway_theta": ("rad", "absolute payload sway θ in the trolley-travel plane"),
+    "sway_delta": ("rad", "absolute lateral payload sway δ"),
+    "trolley_y_dot": ("m/s", "trolley velocity ẏ"),
+    "sway_theta_dot": ("rad/s", "sway rate θ̇"),
+    "sway_delta_dot": ("rad/s", "lateral sway rate δ̇"),
+    "ship_roll": ("rad", "true MH roll φ"),
+    "ship_roll_measured": ("rad", "roll measurement given to the controller"),
+    "ship_roll_hat": ("rad", "Kalman roll estimate φ̂"),
+    "ship_pitch": ("rad", "true MH pitch ψ"),
+    "ship_heave": ("m", "true MH heave z"),
+    "rope_length": ("m", "rope length l"),
+    "trolley_y_ref": ("m", "trolley reference y_d"),
+    "payload_x": ("m", "payload position X, reference frame"),
+    "payload_y": ("m", "payload position Y, reference frame"),
+    "payload_z": ("m", "payload position Z, reference frame"),
+    "force_command": ("N", "force commanded by the controller"),
+    "force": ("N", "force applied to the trolley (after the actuator limit)"),
+    "sliding": ("m/s", "sliding function s"),
+    "sliding_dot": ("m/s^2", "estimated rate of the sliding function ṡ"),
+    "gain": ("m/s^2", "switching gain κ"),
+}
+"""Every series a result holds: name → (unit, meaning)."""
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Labelled time series of one run.
+
+    Attributes
+    ----------
+    scenario_id : str
+        Which scenario produced it.
+    signals : Mapping[str, numpy.ndarray]
+        One array per name of `SIGNALS`, all of the length of ``signals["time"]``.
+    target_payload_y : float
+        Y_d of the run [m].
+    status : str
+        ``"ok"`` or ``"diverged"``.
+    message : str
+        Why a run stopped early (empty when it did not).
+    meta : dict
+        Provenance: seed, steps, package version.
+    """
+
+    scenario_id: str
+    signals: Mapping[str, np.ndarray]
+    target_payload_y: float
+    status: str = "ok"
+    message: str = ""
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n = len(self.signals["time"])
+        for name, values in self.signals.items():
+            if name not in SIGNALS:
+                raise SeacraneInputError(f"result.signals: unknown signal {name!r}")
+            if len(values) != n:
+                raise SeacraneInputError(
+                    f"result.signals[{name!r}]: length {len(values)} != {n} samples"
+                )
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.signals[name]
+        except KeyError:
+            raise KeyError(
+                f"no signal {name!r}; available: {', '.join(self.signals)}"
+            ) from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.signals)
+
+    @property
+    def time(self) -> np.ndarray:
+        """Sample times [s]."""
+        return self.signals["time"]
+
+    @property
+    def ok(self) -> bool:
+        """True when the run reached its end without diverging."""
+        return self.status == "ok"
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write all series as CSV (header ``name [unit]``), atomically; return the path."""
+        names = list(self.signals)
+        buf = io.StringIO()
+        buf.write(f"# scenario: {self.scenario_id}; status: {self.status}\n")
+        if self.message:
+            buf.write(f"# {self.message}\n")
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow([f"{n} [{SIGNALS[n][0]}]" for n in names])
+        data = np.column_stack([np.asarray(self.signals[n], dtype=float) for n in names])
+        for row in data:
+            writer.writerow([repr(float(v)) for v in row])
+        return atomic_write_text(path, buf.getvalue())
+
+    def to_npz(self, path: str | Path) -> Path:
+        """Write all series and the metadata to a compressed NPZ, atomically."""
+        buf = io.BytesIO()
+        header = {
+            "scenario_id": self.scenario_id,
+            "target_payload_y": self.target_payload_y,
+            "status": self.status,
+            "message": self.message,
+            "meta": self.meta,
+        }
+        np.savez_compressed(
+            buf, __header__=np.array(json.dumps(header)), **{k: np.asarray(v) for k, v in
+                                                            self.signals.items()}
+        )
+        return atomic_write_bytes(path, buf.getvalue())
+
+    @classmethod
+    def from_npz(cls, path: str | Path) -> SimulationResult:
+        """Read a result written by `to_npz`."""
+        with np.load(path, allow_pickle=False) as data:
+            header = json.loads(str(data["__header__"]))
+            signals = {k: data[k] for k in data.files if k != "__header__"}
+        return cls(signals=signals, **header)

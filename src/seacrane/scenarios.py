@@ -1,0 +1,482 @@
+"""Scenario files (TOML): schema, validation and the built-in scenarios.
+
+A scenario fixes everything about one closed-loop run: the plant crane, the ship motion, the
+controller and its nominal model, the estimator, the sensors, the target, the simulation
+settings and the seed. ``load_scenario`` accepts a built-in id (``fig5``) or a path to a
+TOML file; every problem is reported as one `SeacraneInputError` naming the field, e.g.
+``fig5.toml: crane.payload_mass: must be > 0 kg, got -1.0``.
+
+Schema (all keys optional unless marked; units in brackets)::
+
+    id = "my-run"                 # required, letters, digits, '-', '_'
+    title = "..."                 # free text
+    paper = "Fig. 5"              # which figure of the paper it reproduces
+    seed = 0                      # integer >= 0
+    duration = 20.0               # [s]
+    target_payload_y = 0.5        # Y_d [m]
+
+    [crane]                       # the plant
+    trolley_mass = 4.5            # [kg]
+    payload_mass = 1.0            # [kg]
+    crane_height = 1.0            # h [m]
+    rope_length = 0.7             # l [m]
+    gantry_position = 0.0         # x [m]
+    gravity = 9.81                # [m/s^2]
+
+    [ship]
+    kind = "harmonic"             # "still" | "harmonic" | "recorded"
+    roll_amplitude = 0.02         # [rad]  (or roll_amplitude_deg [deg])
+    roll_frequency = 1.25         # [rad/s]
+    roll_phase = 0.0              # [rad]
+    # kind = "recorded": file = "roll.csv" (relative to the scenario file), smoothing
+
+    [controller]                  # see seacrane.control.SlidingModeParameters
+    fuzzy = true                  # FSMC (true) or SMC (false)
+    k1 = 1.83                     # [1/s]
+    k2 = 2.5                      # [m/(s rad)]
+    switching_gain = 45.0         # K [m/s^2]
+    boundary_layer = 0.3          # epsilon [m/s]
+    switching = "sat"             # "sat" | "sign"
+    saturation_width = 0.5        # lambda [m/s]
+    roll_compensation = true
+
+    [controller.nominal]          # the controller's crane model; defaults to [crane]
+    rope_length = 0.7
+
+    [estimator]                   # see seacrane.estimation.RollKalmanParameters
+    process_noise = [0.1, 20.0, 10000.0]
+    measurement_noise = 1.0
+    prediction_steps = 1
+
+    [sensors]
+    roll_noise_std = 0.0          # [rad]
+
+    [simulation]
+    control_period = 0.01         # T_s [s]
+    integrator_step = 0.002       # RK4 step [s], divides T_s
+    force_limit = 200.0           # [N]; omit for none
+    initial_trolley_y = 0.0       # [m]
+    initial_sway_theta = 0.0      # [rad]
+    initial_sway_delta = 0.0      # [rad]
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+import tomllib
+from dataclasses import dataclass, fields, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from seacrane.control import NominalModel, SlidingModeParameters
+from seacrane.errors import SeacraneInputError
+from seacrane.estimation import RollKalmanParameters
+from seacrane.model import CraneParameters
+from seacrane.sensors import SensorParameters
+from seacrane.ship import HarmonicRoll, RecordedMotion, ShipMotion, StillShip
+from seacrane.validation import finite, non_negative, positive
+
+__all__ = [
+    "SimulationSettings",
+    "Scenario",
+    "builtin_ids",
+    "load_scenario",
+    "parse_scenario",
+]
+
+_ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """How a scenario is integrated.
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time [s], > 0.
+    control_period : float
+        T_s, the controller's sample period [s], > 0.
+    integrator_step : float
+        Fixed RK4 step of the plant [s]; must divide T_s into a whole number of steps.
+    force_limit : float or None
+        Symmetric actuator limit on the trolley force [N]; None for none.
+    initial_trolley_y : float
+        y(0) [m].
+    initial_sway_theta, initial_sway_delta : float
+        θ(0), δ(0) [rad], absolute, in (−π/2, π/2).
+    """
+
+    duration: float = 20.0
+    control_period: float = 0.01
+    integrator_step: float = 0.002
+    force_limit: float | None = None
+    initial_trolley_y: float = 0.0
+    initial_sway_theta: float = 0.0
+    initial_sway_delta: float = 0.0
+
+    def __post_init__(self) -> None:
+        positive("simulation.duration", self.duration, "s")
+        positive("simulation.control_period", self.control_period, "s")
+        positive("simulation.integrator_step", self.integrator_step, "s")
+        if self.integrator_step > self.control_period * (1 + 1e-12):
+            raise SeacraneInputError(
+                f"simulation.integrator_step: must be <= control_period "
+                f"({self.control_period:g} s), got {self.integrator_step:g}"
+            )
+        ratio = self.control_period / self.integrator_step
+        if abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise SeacraneInputError(
+                f"simulation.integrator_step: must divide control_period "
+                f"({self.control_period:g} s) into whole steps, got {self.integrator_step:g} s"
+            )
+        if self.force_limit is not None:
+            positive("simulation.force_limit", self.force_limit, "N")
+        finite("simulation.initial_trolley_y", self.initial_trolley_y, "m")
+        for name in ("initial_sway_theta", "initial_sway_delta"):
+            v = finite(f"simulation.{name}", getattr(self, name), "rad")
+            if abs(v) >= math.pi / 2:
+                raise SeacraneInputError(
+                    f"simulation.{name}: must be in (-pi/2, pi/2) rad, got {v!r}"
+                )
+
+    @property
+    def substeps(self) -> int:
+        """Integrator steps per control period."""
+        return round(self.control_period / self.integrator_step)
+
+    @property
+    def samples(self) -> int:
+        """Control periods in the run."""
+        return round(self.duration / self.control_period)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything that defines one closed-loop run (validated on construction).
+
+    Parameters
+    ----------
+    id : str
+        Short identifier.
+    crane : CraneParameters
+        The plant's crane.
+    rope_length : float
+        The plant's rope length l [m], > 0.
+    ship : ShipMotion
+        Prescribed MH motion.
+    controller : SlidingModeParameters
+        Controller tuning.
+    nominal : NominalModel
+        The controller's model of the crane.
+    estimator : RollKalmanParameters
+        Roll filter; its sample period equals ``simulation.control_period``.
+    sensors : SensorParameters
+        Measurement noise.
+    target_payload_y : float
+        Y_d [m].
+    simulation : SimulationSettings
+        Duration, periods, limits, initial state.
+    seed : int
+        Root of all random streams, >= 0.
+    title, paper : str
+        Description and the paper's figure it reproduces.
+    """
+
+    id: str
+    crane: CraneParameters
+    rope_length: float
+    ship: ShipMotion
+    controller: SlidingModeParameters
+    nominal: NominalModel
+    estimator: RollKalmanParameters
+    sensors: SensorParameters
+    target_payload_y: float
+    simulation: SimulationSettings
+    seed: int = 0
+    title: str = ""
+    paper: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.id, str) or not _ID_RE.match(self.id):
+            raise SeacraneInputError(
+                f"id: must be letters, digits, '-' or '_' (starting with a letter or digit), "
+                f"got {self.id!r}"
+            )
+        positive("crane.rope_length", self.rope_length, "m")
+        finite("target_payload_y", self.target_payload_y, "m")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise SeacraneInputError(f"seed: must be an integer >= 0, got {self.seed!r}")
+        if abs(self.estimator.sample_period - self.simulation.control_period) > 1e-15:
+            raise SeacraneInputError(
+                f"estimator.sample_period: must equal simulation.control_period "
+                f"({self.simulation.control_period:g} s), got {self.estimator.sample_period:g}"
+            )
+        if isinstance(self.ship, RecordedMotion) and not self.ship.covers(
+            self.simulation.duration
+        ):
+            raise SeacraneInputError(
+                f"ship.file: the record spans [{self.ship.time[0]:g}, {self.ship.time[-1]:g}] s "
+                f"but the run needs [0, {self.simulation.duration:g}] s (record too short)"
+            )
+
+    def with_simulation(self, **changes: Any) -> Scenario:
+        """A copy with some `SimulationSettings` fields changed (e.g. ``integrator_step``)."""
+        return replace(self, simulation=replace(self.simulation, **changes))
+
+
+# ---------------------------------------------------------------------------------------
+# TOML parsing
+
+_TOP_KEYS = {"id", "title", "paper", "seed", "duration", "target_payload_y"}
+_SECTIONS = {"crane", "ship", "controller", "estimator", "sensors", "simulation"}
+_CRANE_KEYS = {f.name for f in fields(CraneParameters)} | {"rope_length"}
+_SHIP_KEYS = {
+    "still": {"kind"},
+    "harmonic": {
+        "kind",
+        "roll_amplitude",
+        "roll_amplitude_deg",
+        "roll_frequency",
+        "roll_phase",
+        "roll_phase_deg",
+    },
+    "recorded": {"kind", "file", "smoothing"},
+}
+_CONTROLLER_KEYS = {f.name for f in fields(SlidingModeParameters)} | {"nominal"}
+_ESTIMATOR_KEYS = {f.name for f in fields(RollKalmanParameters)} - {"sample_period"}
+_SENSOR_KEYS = {f.name for f in fields(SensorParameters)}
+_SIM_KEYS = {f.name for f in fields(SimulationSettings)} - {"duration"}
+
+_CRANE_DEFAULTS = {
+    "trolley_mass": 4.5,
+    "payload_mass": 1.0,
+    "crane_height": 1.0,
+    "rope_length": 0.7,
+}
+
+
+def _check_keys(section: str, table: Any, allowed: set[str]) -> dict[str, Any]:
+    where = f"{section}: " if section else ""
+    if not isinstance(table, dict):
+        raise SeacraneInputError(f"{section or 'scenario'}: must be a table, got {table!r}")
+    for key in table:
+        if key not in allowed:
+            close = difflib.get_close_matches(key, sorted(allowed), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise SeacraneInputError(
+                f"{where}unknown key {key!r}{hint}; allowed: {', '.join(sorted(allowed))}"
+            )
+    return table
+
+
+def _typed(name: str, value: Any, kind: type) -> Any:
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise SeacraneInputError(f"{name}: must be true or false, got {value!r}")
+        return value
+    if kind is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise SeacraneInputError(f"{name}: must be a number, got {value!r}")
+        return float(value)
+    if kind is str:
+        if not isinstance(value, str):
+            raise SeacraneInputError(f"{name}: must be a string, got {value!r}")
+        return value
+    return value
+
+
+def _float_table(section: str, table: dict[str, Any], skip: set[str] = frozenset()) -> dict:
+    return {
+        k: (_typed(f"{section}.{k}", v, float) if k not in skip else v) for k, v in table.items()
+    }
+
+
+def _build_crane(section: str, table: dict[str, Any], base: dict[str, Any]) -> tuple:
+    _check_keys(section, table, _CRANE_KEYS)
+    merged = {**base, **_float_table(section, table)}
+    rope = merged.pop("rope_length")
+    positive(f"{section}.rope_length", rope, "m")
+    try:
+        crane = CraneParameters(**merged)
+    except SeacraneInputError as exc:
+        raise SeacraneInputError(str(exc).replace("crane.", f"{section}.", 1)) from None
+    return crane, rope, {**merged, "rope_length": rope}
+
+
+def _build_ship(table: Any, folder: Path | None) -> ShipMotion:
+    if not isinstance(table, dict):
+        raise SeacraneInputError(f"ship: must be a table, got {table!r}")
+    kind = table.get("kind", "still")
+    if kind not in _SHIP_KEYS:
+        raise SeacraneInputError(
+            f"ship.kind: must be one of {', '.join(map(repr, _SHIP_KEYS))}, got {kind!r}"
+        )
+    _check_keys("ship", table, _SHIP_KEYS[kind])
+    if kind == "still":
+        return StillShip()
+    if kind == "harmonic":
+        if "roll_amplitude" in table and "roll_amplitude_deg" in table:
+            raise SeacraneInputError("ship: give roll_amplitude or roll_amplitude_deg, not both")
+        amp = (
+            math.radians(_typed("ship.roll_amplitude_deg", table["roll_amplitude_deg"], float))
+            if "roll_amplitude_deg" in table
+            else _typed("ship.roll_amplitude", table.get("roll_amplitude", 0.02), float)
+        )
+        phase = (
+            math.radians(_typed("ship.roll_phase_deg", table["roll_phase_deg"], float))
+            if "roll_phase_deg" in table
+            else _typed("ship.roll_phase", table.get("roll_phase", 0.0), float)
+        )
+        freq = _typed("ship.roll_frequency", table.get("roll_frequency", 1.25), float)
+        return HarmonicRoll(amplitude=amp, frequency=freq, phase=phase)
+    if "file" not in table:
+        raise SeacraneInputError("ship.file: required for kind = 'recorded' (a CSV path)")
+    path = Path(_typed("ship.file", table["file"], str))
+    if not path.is_absolute() and folder is not None:
+        path = folder / path
+    smoothing = table.get("smoothing")
+    if smoothing is not None:
+        smoothing = non_negative("ship.smoothing", _typed("ship.smoothing", smoothing, float))
+    return RecordedMotion.from_csv(path, smoothing=smoothing)
+
+
+def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scenario:
+    """Build a validated `Scenario` from a parsed TOML document.
+
+    Parameters
+    ----------
+    data : dict
+        The TOML document as a dict.
+    folder : Path, optional
+        Folder that relative file names (a roll record) are resolved against.
+    """
+    _check_keys("", data, _TOP_KEYS | _SECTIONS)
+    if "id" not in data:
+        raise SeacraneInputError("id: required (a short name for the scenario)")
+    crane, rope, crane_table = _build_crane(
+        "crane", data.get("crane", {}), dict(_CRANE_DEFAULTS)
+    )
+    ship = _build_ship(data.get("ship", {}), folder)
+
+    ctl_table = dict(_check_keys("controller", data.get("controller", {}), _CONTROLLER_KEYS))
+    nominal_table = ctl_table.pop("nominal", {})
+    nominal_crane, nominal_rope, _ = _build_crane(
+        "controller.nominal", nominal_table, crane_table
+    )
+    ctl_kwargs: dict[str, Any] = {}
+    for key, value in ctl_table.items():
+        name = f"controller.{key}"
+        if key in {"fuzzy", "roll_compensation"}:
+            ctl_kwargs[key] = _typed(name, value, bool)
+        elif key == "switching":
+            ctl_kwargs[key] = _typed(name, value, str)
+        elif key.endswith("_range"):
+            if not isinstance(value, list):
+                raise SeacraneInputError(f"{name}: must be a pair [low, high], got {value!r}")
+            ctl_kwargs[key] = tuple(_typed(f"{name}[{i}]", v, float) for i, v in enumerate(value))
+        else:
+            ctl_kwargs[key] = _typed(name, value, float)
+    controller = SlidingModeParameters(**ctl_kwargs)
+
+    sim_table = _check_keys("simulation", data.get("simulation", {}), _SIM_KEYS)
+    sim_kwargs = _float_table("simulation", sim_table)
+    if "duration" in data:
+        sim_kwargs["duration"] = _typed("duration", data["duration"], float)
+    simulation = SimulationSettings(**sim_kwargs)
+
+    est_table = _check_keys("estimator", data.get("estimator", {}), _ESTIMATOR_KEYS)
+    est_kwargs: dict[str, Any] = {"sample_period": simulation.control_period}
+    for key, value in est_table.items():
+        name = f"estimator.{key}"
+        if key == "prediction_steps":
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise SeacraneInputError(f"{name}: must be an integer >= 0, got {value!r}")
+            est_kwargs[key] = value
+        elif key in {"process_noise", "initial_covariance"}:
+            if not isinstance(value, list):
+                raise SeacraneInputError(f"{name}: must be a list of 3 variances, got {value!r}")
+            est_kwargs[key] = tuple(_typed(f"{name}[{i}]", v, float) for i, v in enumerate(value))
+        else:
+            est_kwargs[key] = _typed(name, value, float)
+    estimator = RollKalmanParameters(**est_kwargs)
+
+    sensors = SensorParameters(
+        **_float_table("sensors", _check_keys("sensors", data.get("sensors", {}), _SENSOR_KEYS))
+    )
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise SeacraneInputError(f"seed: must be an integer >= 0, got {seed!r}")
+    return Scenario(
+        id=_typed("id", data["id"], str),
+        title=_typed("title", data.get("title", ""), str),
+        paper=_typed("paper", data.get("paper", ""), str),
+        crane=crane,
+        rope_length=rope,
+        ship=ship,
+        controller=controller,
+        nominal=NominalModel(nominal_crane, nominal_rope),
+        estimator=estimator,
+        sensors=sensors,
+        target_payload_y=_typed("target_payload_y", data.get("target_payload_y", 0.5), float),
+        simulation=simulation,
+        seed=seed,
+    )
+
+
+def _builtin_files() -> dict[str, Any]:
+    folder = resources.files("seacrane") / "builtin_scenarios"
+    return {p.name[: -len(".toml")]: p for p in folder.iterdir() if p.name.endswith(".toml")}
+
+
+def builtin_ids() -> list[str]:
+    """Ids of the built-in scenarios, in the paper's order."""
+    return sorted(_builtin_files(), key=_paper_order)
+
+
+def _paper_order(sid: str) -> tuple:
+    m = re.match(r"^([a-z]+)(\d+)(.*)$", sid)
+    return (m.group(1), int(m.group(2)), m.group(3)) if m else (sid, 0, "")
+
+
+def load_scenario(id_or_path: str | Path) -> Scenario:
+    """Load a built-in scenario by id, or a scenario TOML file by path.
+
+    Raises
+    ------
+    SeacraneInputError
+        Unknown id, unreadable file, malformed TOML, unknown key or out-of-range value;
+        the message starts with the file name and names the field.
+    """
+    text_id = str(id_or_path)
+    builtins = _builtin_files()
+    if text_id in builtins:
+        source, folder = f"{text_id}.toml", None
+        raw = builtins[text_id].read_text(encoding="utf-8")
+    else:
+        path = Path(text_id)
+        if path.suffix != ".toml" and not path.exists():
+            close = difflib.get_close_matches(text_id, sorted(builtins), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise SeacraneInputError(
+                f"scenario: unknown scenario id {text_id!r}{hint}; built-ins: "
+                f"{', '.join(builtin_ids())}; or give a path to a .toml file"
+            )
+        try:
+            raw = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise SeacraneInputError(
+                f"scenario: cannot read {text_id!r}: {exc.strerror or exc}"
+            ) from None
+        source, folder = path.name, path.parent
+    try:
+        data = tomllib.loads(raw)
+    except tomllib.TOMLDecodeError as exc:
+        raise SeacraneInputError(f"{source}: malformed TOML: {exc}") from None
+    try:
+        return parse_scenario(data, folder=folder)
+    except SeacraneInputError as exc:
+        raise SeacraneInputError(f"{source}: {exc}") from None

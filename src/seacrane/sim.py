@@ -1,0 +1,196 @@
+"""Closed-loop simulation: sampled controller, zero-order hold, fixed-step RK4 plant.
+
+Timeline of one control period k (T_s = ``control_period``):
+
+1. at t_k = k·T_s the sensors sample the plant: trolley encoder y, rope encoder
+   θ* = θ − φ, roll φ + noise (the sensor's own random stream);
+2. the controller turns the measurement into a force; the actuator clips it to
+   ``force_limit``;
+3. the force is held (ZOH) while the plant is integrated over [t_k, t_{k+1}] by
+   ``substeps`` classic RK4 steps of ``integrator_step``.
+
+Ship motion is sampled on the RK4 grid (step ends and midpoints) from a `ShipMotion` whose
+realisation is fixed at construction, so a change of integrator step never changes the sea.
+Series are logged at the control instants. If the sway leaves (−π/2, π/2) or the state
+becomes non-finite, the run stops, the result gets ``status = "diverged"`` and a message, and
+everything up to that sample is kept.
+
+This is the readable reference path; faster paths must be pinned to it by tests.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from seacrane import __version__
+from seacrane.control import Measurement, SlidingModeController
+from seacrane.model import accelerations_scalar, payload_position
+from seacrane.result import SimulationResult
+from seacrane.scenarios import Scenario
+from seacrane.sensors import RollSensor
+
+__all__ = ["STREAMS", "random_streams", "simulate", "build_controller"]
+
+STREAMS = ("waves", "roll_sensor")
+"""Random streams spawned from a scenario's seed, in this fixed order (append only)."""
+
+_HALF_PI = 0.5 * math.pi
+
+
+def _axpy(x: tuple, k: tuple, c: float) -> tuple:
+    """x + c·k for state tuples."""
+    return tuple(a + c * b for a, b in zip(x, k, strict=True))
+
+
+def random_streams(seed: int) -> dict[str, np.random.Generator]:
+    """One independent generator per source in `STREAMS`, spawned from ``seed``."""
+    children = np.random.SeedSequence(seed).spawn(len(STREAMS))
+    return {name: np.random.default_rng(ss) for name, ss in zip(STREAMS, children, strict=True)}
+
+
+def build_controller(scenario: Scenario) -> SlidingModeController:
+    """The scenario's controller, freshly reset."""
+    return SlidingModeController(
+        scenario.controller, scenario.nominal, scenario.target_payload_y, scenario.estimator
+    )
+
+
+def simulate(scenario: Scenario) -> SimulationResult:
+    """Run one scenario through the closed loop (reference path).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The validated scenario.
+
+    Returns
+    -------
+    SimulationResult
+        Series at the control instants; ``status`` is ``"diverged"`` when the run stopped
+        early, with the samples up to that point.
+    """
+    sim = scenario.simulation
+    crane = scenario.crane
+    m_t, m_p, g = crane.trolley_mass, crane.payload_mass, crane.gravity
+    h, x_g = crane.crane_height, crane.gantry_position
+    ts, n_sub, n = sim.control_period, sim.substeps, sim.samples
+    dt = ts / n_sub
+    rope = scenario.rope_length
+
+    # ship motion on the half-step grid: index 2*(k*n_sub + j) is a step start, +1 a midpoint
+    t_half = np.arange(2 * n * n_sub + 1) * (0.5 * dt)
+    kin = scenario.ship.kinematics(t_half)
+    zdd = np.broadcast_to(kin.heave_ddot, t_half.shape).tolist()
+    phi = np.broadcast_to(kin.roll, t_half.shape).tolist()
+    phid = np.broadcast_to(kin.roll_dot, t_half.shape).tolist()
+    phidd = np.broadcast_to(kin.roll_ddot, t_half.shape).tolist()
+    psi = np.broadcast_to(kin.pitch, t_half.shape).tolist()
+    psid = np.broadcast_to(kin.pitch_dot, t_half.shape).tolist()
+    psidd = np.broadcast_to(kin.pitch_ddot, t_half.shape).tolist()
+
+    def deriv(i: int, s: tuple, f: float) -> tuple:
+        ydd, thdd, dedd = accelerations_scalar(
+            s[0], s[1], s[2], s[3], s[4], s[5],
+            zdd[i], phi[i], phid[i], phidd[i], psi[i], psid[i], psidd[i],
+            rope, 0.0, 0.0, f, m_t, m_p, g, h, x_g,
+        )  # fmt: skip
+        return (s[3], s[4], s[5], ydd, thdd, dedd)
+
+    streams = random_streams(scenario.seed)
+    sensor = RollSensor(scenario.sensors, streams["roll_sensor"])
+    controller = build_controller(scenario)
+    limit = sim.force_limit
+
+    names = (
+        "trolley_y", "sway_theta", "sway_delta", "trolley_y_dot", "sway_theta_dot",
+        "sway_delta_dot", "ship_roll_measured", "ship_roll_hat", "trolley_y_ref",
+        "force_command", "force", "sliding", "sliding_dot", "gain",
+    )  # fmt: skip
+    log = {name: np.full(n + 1, np.nan) for name in names}
+    state = (sim.initial_trolley_y, sim.initial_sway_theta, sim.initial_sway_delta, 0.0, 0.0, 0.0)
+    status, message, last = "ok", "", n
+    for k in range(n + 1):
+        i0 = 2 * k * n_sub
+        for j in range(6):
+            log[names[j]][k] = state[j]
+        roll_now = phi[i0]
+        measured = sensor.measure(roll_now)
+        out = controller.step(
+            Measurement(
+                time=k * ts,
+                trolley_y=state[0],
+                rope_angle_rel=state[1] - roll_now,
+                roll=measured,
+            )
+        )
+        force = out.force
+        if limit is not None:
+            force = min(max(force, -limit), limit)
+        log["ship_roll_measured"][k] = measured
+        log["ship_roll_hat"][k] = out.roll_hat
+        log["trolley_y_ref"][k] = out.trolley_y_ref
+        log["force_command"][k] = out.force
+        log["force"][k] = force
+        log["sliding"][k] = out.sliding
+        log["sliding_dot"][k] = out.sliding_dot
+        log["gain"][k] = out.gain
+        if k == n:
+            break
+        if not math.isfinite(force):
+            status, last = "diverged", k
+            message = f"controller produced a non-finite force at t={k * ts:.4g} s"
+            break
+        for j in range(n_sub):
+            i = i0 + 2 * j
+            k1 = deriv(i, state, force)
+            k2 = deriv(i + 1, _axpy(state, k1, 0.5 * dt), force)
+            k3 = deriv(i + 1, _axpy(state, k2, 0.5 * dt), force)
+            k4 = deriv(i + 2, _axpy(state, k3, dt), force)
+            state = tuple(
+                a + dt / 6.0 * (b + 2.0 * c + 2.0 * d + e)
+                for a, b, c, d, e in zip(state, k1, k2, k3, k4, strict=True)
+            )
+        if not all(math.isfinite(v) for v in state):
+            status, last = "diverged", k
+            message = f"state became non-finite between t={k * ts:.4g} s and {(k + 1) * ts:.4g} s"
+            break
+        if abs(state[1]) >= _HALF_PI or abs(state[2]) >= _HALF_PI:
+            status, last = "diverged", k
+            message = (
+                f"sway left (-pi/2, pi/2) rad by t={(k + 1) * ts:.4g} s "
+                f"(theta={state[1]:.3g}, delta={state[2]:.3g} rad)"
+            )
+            break
+
+    keep = slice(0, last + 1)
+    signals: dict[str, np.ndarray] = {"time": np.arange(last + 1) * ts}
+    signals.update({name: log[name][keep] for name in names})
+    idx = 2 * n_sub * np.arange(last + 1)
+    signals["ship_roll"] = np.broadcast_to(kin.roll, t_half.shape)[idx].copy()
+    signals["ship_pitch"] = np.broadcast_to(kin.pitch, t_half.shape)[idx].copy()
+    signals["ship_heave"] = np.broadcast_to(kin.heave, t_half.shape)[idx].copy()
+    signals["rope_length"] = np.full(last + 1, rope)
+    px, py, pz = payload_position(
+        signals["trolley_y"], signals["sway_theta"], signals["sway_delta"],
+        signals["ship_roll"], signals["ship_pitch"], signals["ship_heave"],
+        signals["rope_length"], crane,
+    )  # fmt: skip
+    signals["payload_x"] = np.asarray(px, dtype=float) * np.ones(last + 1)
+    signals["payload_y"] = np.asarray(py, dtype=float) * np.ones(last + 1)
+    signals["payload_z"] = np.asarray(pz, dtype=float) * np.ones(last + 1)
+    return SimulationResult(
+        scenario_id=scenario.id,
+        signals=signals,
+        target_payload_y=scenario.target_payload_y,
+        status=status,
+        message=message,
+        meta={
+            "seed": scenario.seed,
+            "control_period_s": ts,
+            "integrator_step_s": dt,
+            "duration_s": sim.duration,
+            "seacrane_version": __version__,
+        },
+    )

@@ -1,0 +1,389 @@
+"""Tests of the derived crane-on-ship model (`seacrane.model`, generated code)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from seacrane import _model_generated as gen
+from seacrane import derivation, model
+from seacrane.errors import SeacraneInputError
+from seacrane.model import CraneParameters, RopeKinematics, StateIndex
+from seacrane.ship import ShipKinematics
+
+PARAMS = CraneParameters(
+    trolley_mass=12.0, payload_mass=7.0, crane_height=1.8, gantry_position=0.4, gravity=9.81
+)
+RTOL_ODE = 1e-12
+
+
+def _random_args(rng: np.random.Generator) -> dict[str, float]:
+    """Random values for every argument of mass_matrix_and_forcing (a generic 3-D state)."""
+    u = rng.uniform
+    return {
+        "y": u(-2, 2), "theta": u(-1.2, 1.2), "delta": u(-1.2, 1.2),
+        "y_dot": u(-1, 1), "theta_dot": u(-1, 1), "delta_dot": u(-1, 1),
+        "z_ddot": u(-2, 2), "phi": u(-0.5, 0.5), "phi_dot": u(-0.5, 0.5),
+        "phi_ddot": u(-1, 1), "psi": u(-0.5, 0.5), "psi_dot": u(-0.5, 0.5),
+        "psi_ddot": u(-1, 1), "l": u(0.5, 3), "l_dot": u(-0.5, 0.5), "l_ddot": u(-1, 1),
+        "f_y": u(-50, 50), "m_t": u(1, 20), "m_p": u(1, 20), "g": 9.81, "h": u(0.5, 3),
+        "x": u(-1, 1),
+    }  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------
+# generated code == symbolic model
+# ---------------------------------------------------------------------------------------
+def test_generated_mass_matrix_and_forcing_equal_symbolic_model() -> None:
+    d = derivation.derive()
+    syms = [derivation.SYMBOLS[n] for n in derivation.MASS_FORCING_ARGS]
+    mass = d.mass_matrix
+    exprs = [mass[0, 0], mass[0, 1], mass[0, 2], mass[1, 1], mass[1, 2], mass[2, 2],
+             *d.forcing]  # fmt: skip
+    f = sp.lambdify(syms, exprs, modules="math")
+    # the full (not the upper-triangle) symbolic matrix is symmetric
+    assert all(sp.simplify(mass[i, j] - mass[j, i]) == 0 for i in range(3) for j in range(3))
+    rng = np.random.default_rng(20240611)
+    for _ in range(50):
+        a = _random_args(rng)
+        got = gen.mass_matrix_and_forcing(*(a[n] for n in derivation.MASS_FORCING_ARGS))
+        want = f(*(a[n] for n in derivation.MASS_FORCING_ARGS))
+        np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10)
+
+
+def test_generated_energies_and_positions_equal_symbolic_model() -> None:
+    d = derivation.derive()
+    sym = derivation.SYMBOLS
+    e_args = [sym[n] for n in derivation.ENERGY_ARGS]
+    t_args = [sym[n] for n in derivation.TIME_PARTIAL_ARGS]
+    energy = sp.lambdify(e_args, d.kinetic + d.potential, modules="math")
+    jacobi = sp.lambdify(e_args, d.jacobi, modules="math")
+    partial = sp.lambdify(t_args, d.lagrangian_time_partial, modules="math")
+    payload = sp.lambdify([sym[n] for n in derivation.PAYLOAD_ARGS],
+                          list(derivation.payload_position_expr()), modules="math")  # fmt: skip
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        a = _random_args(rng)
+        a["z"], a["z_dot"] = rng.uniform(-1, 1), rng.uniform(-1, 1)
+        ea = [a[n] for n in derivation.ENERGY_ARGS]
+        ta = [a[n] for n in derivation.TIME_PARTIAL_ARGS]
+        pa = [a[n] for n in derivation.PAYLOAD_ARGS]
+        assert gen.energy(*ea) == pytest.approx(energy(*ea), rel=1e-10, abs=1e-10)
+        assert gen.jacobi_energy(*ea) == pytest.approx(jacobi(*ea), rel=1e-10, abs=1e-10)
+        assert gen.lagrangian_time_partial(*ta) == pytest.approx(partial(*ta), rel=1e-10,
+                                                                 abs=1e-10)  # fmt: skip
+        np.testing.assert_allclose(gen.payload_position(*pa), payload(*pa), rtol=1e-12,
+                                   atol=1e-12)  # fmt: skip
+
+
+def test_scalar_solver_matches_linear_solve_and_reduced_dynamics() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        a = _random_args(rng)
+        args = [a[n] for n in derivation.MASS_FORCING_ARGS]
+        m = gen.mass_matrix_and_forcing(*args)
+        M = np.array([[m[0], m[1], m[2]], [m[1], m[3], m[4]], [m[2], m[4], m[5]]])
+        want = np.linalg.solve(M, m[6:])
+        got = model.accelerations_scalar(*args)
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
+        no_force = [a[n] for n in derivation.MASS_FORCING_ARGS if n != "f_y"]
+        m11, w11 = model.reduced_trolley_dynamics(*no_force)
+        assert m11 >= a["m_t"] * (1 - 1e-12)
+        assert (a["f_y"] - w11) / m11 == pytest.approx(got[0], rel=1e-9, abs=1e-9)
+
+
+def test_generalized_accelerations_wraps_scalar_path() -> None:
+    state = [0.2, 0.3, -0.25, 0.1, -0.4, 0.3]
+    ship = ShipKinematics(heave=0.1, heave_dot=0.2, heave_ddot=-0.3, roll=0.05,
+                          roll_dot=0.1, roll_ddot=-0.2, pitch=0.02, pitch_dot=-0.05,
+                          pitch_ddot=0.1)  # fmt: skip
+    rope = RopeKinematics(1.5, 0.1, -0.2)
+    got = model.generalized_accelerations(state, ship, rope, 12.0, PARAMS)
+    want = model.accelerations_scalar(*state, -0.3, 0.05, 0.1, -0.2, 0.02, -0.05, 0.1,
+                                      1.5, 0.1, -0.2, 12.0, *PARAMS.args)  # fmt: skip
+    assert got.shape == (3,)
+    np.testing.assert_array_equal(got, want)
+    M, F = model.mass_matrix_and_forcing(state, ship, rope, 12.0, PARAMS)
+    np.testing.assert_allclose(M, M.T)
+    np.testing.assert_allclose(M @ got, F, rtol=1e-12, atol=1e-10)
+    with pytest.raises(ValueError, match="state"):
+        model.generalized_accelerations(state[:5], ship, rope, 0.0, PARAMS)
+
+
+def test_state_names_and_indices_agree() -> None:
+    assert [i.value for i in StateIndex] == list(range(6))
+    assert len(model.STATE_NAMES) == 6
+    for idx, name in zip(StateIndex, model.STATE_NAMES, strict=True):
+        assert idx.name.lower() == name
+
+
+# ---------------------------------------------------------------------------------------
+# energy
+# ---------------------------------------------------------------------------------------
+def _rhs(
+    ship_at, rope_at, force_at, params: CraneParameters, with_power: bool = False
+):  # type: ignore[no-untyped-def]
+    m_t, m_p, g, h, x = params.args
+
+    def rhs(t: float, s: np.ndarray) -> list[float]:
+        k, r, f = ship_at(t), rope_at(t), force_at(t)
+        acc = model.accelerations_scalar(
+            s[0], s[1], s[2], s[3], s[4], s[5], k.heave_ddot, k.roll, k.roll_dot,
+            k.roll_ddot, k.pitch, k.pitch_dot, k.pitch_ddot, r.length, r.length_dot,
+            r.length_ddot, f, m_t, m_p, g, h, x,
+        )  # fmt: skip
+        out = [s[3], s[4], s[5], *acc]
+        if with_power:
+            out.append(model.jacobi_energy_rate(s[:6], k, r, f, params))
+        return out
+
+    return rhs
+
+
+def test_energy_conserved_free_swing_still_ship() -> None:
+    still = ShipKinematics()
+    rope = RopeKinematics(1.3)
+    s0 = np.array([0.1, 0.3, 0.3, 0.2, -0.5, 0.4])
+    rhs = _rhs(lambda t: still, lambda t: rope, lambda t: 0.0, PARAMS)
+    sol = solve_ivp(rhs, (0.0, 10.0), s0, method="DOP853", rtol=RTOL_ODE, atol=RTOL_ODE,
+                    dense_output=False, t_eval=np.linspace(0, 10, 101))  # fmt: skip
+    assert sol.success
+    energies = np.array([model.mechanical_energy(s, still, rope, PARAMS) for s in sol.y.T])
+    jac = np.array([model.jacobi_energy(s, still, rope, PARAMS) for s in sol.y.T])
+    np.testing.assert_allclose(jac, energies, rtol=1e-13, atol=1e-12)
+    kinetic0 = energies[0] - model.mechanical_energy(
+        np.r_[s0[:3], 0, 0, 0], still, rope, PARAMS
+    )
+    assert kinetic0 > 1.0  # genuinely moving
+    # the motion is 3-D and far from linear
+    assert np.ptp(sol.y[1]) > 0.5 and np.ptp(sol.y[2]) > 0.5 and np.ptp(sol.y[0]) > 0.1
+    # relative to the total energy and, stricter, to the kinetic energy (V has an offset)
+    drift = np.max(np.abs(energies - energies[0]))
+    assert drift / abs(energies[0]) < 1e-9, drift
+    assert drift / kinetic0 < 1e-9, drift
+
+
+def _harmonic(a: float, w: float, p: float) -> tuple:  # type: ignore[type-arg]
+    def f(t: float) -> tuple[float, float, float]:
+        s, c = math.sin(w * t + p), math.cos(w * t + p)
+        return a * s, a * w * c, -a * w * w * s
+
+    return f
+
+
+def test_work_energy_with_ship_motion_hoisting_and_force() -> None:
+    roll, pitch, heave = _harmonic(0.08, 1.1, 0.3), _harmonic(0.04, 0.7, 1.0), _harmonic(
+        0.5, 0.9, -0.4
+    )
+    hoist = _harmonic(0.3, 0.6, 0.2)
+
+    def ship_at(t: float) -> ShipKinematics:
+        (r, rd, rdd), (p, pd, pdd), (z, zd, zdd) = roll(t), pitch(t), heave(t)
+        return ShipKinematics(heave=z, heave_dot=zd, heave_ddot=zdd, roll=r, roll_dot=rd,
+                              roll_ddot=rdd, pitch=p, pitch_dot=pd, pitch_ddot=pdd)  # fmt: skip
+
+    def rope_at(t: float) -> RopeKinematics:
+        a, ad, add = hoist(t)
+        return RopeKinematics(1.4 + a, ad, add)
+
+    def force_at(t: float) -> float:
+        return 25.0 * math.sin(1.7 * t) - 5.0
+
+    s0 = np.array([0.1, 0.25, -0.2, 0.0, 0.3, -0.2, 0.0])
+    rhs = _rhs(ship_at, rope_at, force_at, PARAMS, with_power=True)
+    sol = solve_ivp(rhs, (0.0, 10.0), s0, method="DOP853", rtol=RTOL_ODE, atol=RTOL_ODE,
+                    t_eval=np.linspace(0, 10, 41))  # fmt: skip
+    assert sol.success
+    h = np.array([model.jacobi_energy(s[:6], ship_at(t), rope_at(t), PARAMS)
+                  for t, s in zip(sol.t, sol.y.T, strict=True)])  # fmt: skip
+    work = sol.y[6]
+    scale = np.max(np.abs(h - h[0]))
+    assert scale > 10.0  # the ship, rope and force do substantial work
+    np.testing.assert_allclose(h - h[0], work, rtol=0, atol=1e-9 * scale)
+    # T + V alone is not conserved, and not balanced by f·ẏ alone: the ship does work
+    e = np.array([model.mechanical_energy(s[:6], ship_at(t), rope_at(t), PARAMS)
+                  for t, s in zip(sol.t, sol.y.T, strict=True)])  # fmt: skip
+    assert np.max(np.abs(e - e[0] - work)) > 1e-3 * scale
+
+
+# ---------------------------------------------------------------------------------------
+# physical sanity
+# ---------------------------------------------------------------------------------------
+def _measured_period(index: int, s0: np.ndarray, l_rope: float, params: CraneParameters,
+                     t_end: float) -> float:  # fmt: skip
+    still = ShipKinematics()
+    rope = RopeKinematics(l_rope)
+    rhs = _rhs(lambda t: still, lambda t: rope, lambda t: 0.0, params)
+
+    def upward(t: float, s: np.ndarray) -> float:
+        return s[index]
+
+    upward.direction = 1.0  # type: ignore[attr-defined]
+    sol = solve_ivp(rhs, (0.0, t_end), s0, method="DOP853", rtol=1e-12, atol=1e-14,
+                    events=upward)  # fmt: skip
+    crossings = sol.t_events[0]
+    assert len(crossings) >= 3
+    return float(np.mean(np.diff(crossings)))
+
+
+def test_small_angle_pendulum_frequency_with_free_trolley() -> None:
+    l_rope = 1.2
+    m_t, m_p, g = PARAMS.trolley_mass, PARAMS.payload_mass, PARAMS.gravity
+    omega = math.sqrt(g / l_rope * (1 + m_p / m_t))
+    period = _measured_period(1, np.array([0.0, 1e-3, 0, 0, 0, 0]), l_rope, PARAMS, 12.0)
+    assert period == pytest.approx(2 * math.pi / omega, rel=1e-5)
+    # the bare pendulum frequency would be clearly wrong
+    assert abs(period - 2 * math.pi * math.sqrt(l_rope / g)) > 1e-2
+    # the lateral sway δ does not couple to the trolley on an upright ship: √(g/l)
+    period_d = _measured_period(2, np.array([0.0, 0, 1e-3, 0, 0, 0]), l_rope, PARAMS, 12.0)
+    assert period_d == pytest.approx(2 * math.pi * math.sqrt(l_rope / g), rel=1e-5)
+
+
+def test_tilted_still_ship_trolley_accelerates_downhill() -> None:
+    phi = 0.05  # +y_s side lifted
+    ship = ShipKinematics(roll=phi)
+    rope = RopeKinematics(1.5)
+    acc = model.generalized_accelerations([0.3, 0.0, 0.0, 0, 0, 0], ship, rope, 0.0, PARAMS)
+    m_t, m_p, g = PARAMS.trolley_mass, PARAMS.payload_mass, PARAMS.gravity
+    want = -(m_t + m_p) * g * math.sin(phi) / (m_t + m_p * math.sin(phi) ** 2)
+    assert acc[0] < 0.0
+    assert acc[0] == pytest.approx(want, rel=1e-12)
+    # the payload, hanging vertically, lags behind: θ̈ = −C ÿ / l > 0 (C = cos φ)
+    assert acc[1] == pytest.approx(-math.cos(phi) * acc[0] / 1.5, rel=1e-12)
+    assert acc[2] == 0.0
+    # and the opposite tilt sends it the other way
+    acc_neg = model.generalized_accelerations(
+        [0.3, 0.0, 0.0, 0, 0, 0], ShipKinematics(roll=-phi), rope, 0.0, PARAMS
+    )
+    assert acc_neg[0] == pytest.approx(-acc[0], rel=1e-12)
+
+
+def test_hanging_payload_on_still_ship_is_an_equilibrium() -> None:
+    acc = model.generalized_accelerations(
+        [0.7, 0.0, 0.0, 0, 0, 0], ShipKinematics(), RopeKinematics(2.0), 0.0, PARAMS
+    )
+    np.testing.assert_allclose(acc, 0.0, atol=1e-15)
+    # a force accelerates the whole crane: ÿ = f / m_t at θ = 0 (payload initially at rest)
+    acc = model.generalized_accelerations(
+        [0.7, 0.0, 0.0, 0, 0, 0], ShipKinematics(), RopeKinematics(2.0), 10.0, PARAMS
+    )
+    assert acc[0] == pytest.approx(10.0 / PARAMS.trolley_mass, rel=1e-12)
+
+
+def test_positions_geometry_and_trajectory_eq4() -> None:
+    rng = np.random.default_rng(11)
+    n = 20
+    y, th, de = rng.uniform(-2, 2, n), rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+    phi, psi, z, l_rope = (rng.uniform(-0.3, 0.3, n), rng.uniform(-0.3, 0.3, n),
+                           rng.uniform(-1, 1, n), rng.uniform(0.5, 3, n))  # fmt: skip
+    pt = np.array(model.trolley_position(y, phi, psi, z, PARAMS))
+    pp = np.array(model.payload_position(y, th, de, phi, psi, z, l_rope, PARAMS))
+    assert pt.shape == (3, n)
+    np.testing.assert_allclose(np.linalg.norm(pp - pt, axis=0), l_rope, rtol=1e-12)
+    # scalar call gives floats and agrees with the array call
+    scalar = model.payload_position(y[0], th[0], de[0], phi[0], psi[0], z[0], l_rope[0],
+                                    PARAMS)  # fmt: skip
+    assert all(isinstance(v, float) for v in scalar)
+    np.testing.assert_allclose(scalar, pp[:, 0], rtol=1e-15)
+    # eq. (4): y_d = (Y_d + h sin φ)/cos φ keeps the trolley (and a vertical rope's
+    # payload) at Y = Y_d in the reference frame (pure roll)
+    y_target, h = 0.5, PARAMS.crane_height
+    roll = np.linspace(-0.2, 0.2, 9)
+    y_d = (y_target + h * np.sin(roll)) / np.cos(roll)
+    _, yy, _ = model.payload_position(y_d, 0.0, 0.0, roll, 0.0, 0.0, 1.0, PARAMS)
+    np.testing.assert_allclose(yy, y_target, atol=1e-12)
+    # a positive roll lifts the +y_s side: a trolley at y > 0 rises
+    _, _, z_up = model.trolley_position(1.0, 0.1, 0.0, 0.0, PARAMS)
+    _, _, z_level = model.trolley_position(1.0, 0.0, 0.0, 0.0, PARAMS)
+    assert z_up > z_level
+
+
+# ---------------------------------------------------------------------------------------
+# eq. (9)
+# ---------------------------------------------------------------------------------------
+def _paper_form(corrected: bool):  # type: ignore[no-untyped-def]
+    c1, c2, _ = derivation.printed_coefficients(corrected=corrected)
+    sym = derivation.SYMBOLS
+    big_c = (sp.sin(sym["phi"]) * sp.sin(sym["theta"]) * sp.cos(sym["delta"] - sym["psi"])
+             + sp.cos(sym["phi"]) * sp.cos(sym["theta"]))  # fmt: skip
+    m11 = (sym["m_t"] + sym["m_p"]) - sym["m_p"] * big_c**2
+    w11 = c1 - c2 * big_c
+    names = [n for n in derivation.MASS_FORCING_ARGS if n != "f_y"]
+    return names, sp.lambdify([sym[n] for n in names], [m11, w11], modules="math")
+
+
+@pytest.mark.parametrize("common", [0.0, 0.17, -0.3])
+def test_reduced_dynamics_equals_paper_form_when_delta_equals_psi(common: float) -> None:
+    names, paper = _paper_form(corrected=True)
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        a = _random_args(rng)
+        a["delta"] = a["psi"] = common  # sin(δ − ψ) = 0, ψ̇, ψ̈ still arbitrary
+        args = [a[n] for n in names]
+        m11, w11 = model.reduced_trolley_dynamics(*args)
+        pm11, pw11 = paper(*args)
+        assert m11 == pytest.approx(pm11, rel=1e-12)
+        assert w11 == pytest.approx(pw11, rel=1e-10, abs=1e-10)
+
+
+def test_reduced_dynamics_differs_from_paper_form_otherwise() -> None:
+    names, paper = _paper_form(corrected=True)
+    names_p, printed = _paper_form(corrected=False)
+    rng = np.random.default_rng(6)
+    a = _random_args(rng)
+    a["delta"], a["psi"] = 0.4, -0.1
+    args = [a[n] for n in names]
+    m11, w11 = model.reduced_trolley_dynamics(*args)
+    pm11, pw11 = paper(*args)
+    assert m11 < pm11 - 1e-3  # eliminating δ̈ too lowers the effective mass
+    assert abs(w11 - pw11) > 1e-3
+    # and the uncorrected print is wrong even in the nominal case δ = ψ = 0
+    a["delta"] = a["psi"] = 0.0
+    args = [a[n] for n in names]
+    _, w11 = model.reduced_trolley_dynamics(*args)
+    _, pw11_printed = printed(*args)
+    assert abs(w11 - pw11_printed) > 1e-3
+
+
+# ---------------------------------------------------------------------------------------
+# validation
+# ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"trolley_mass": -1.0}, "crane.trolley_mass"),
+        ({"payload_mass": -1.0}, "crane.payload_mass"),
+        ({"payload_mass": 0.0}, "crane.payload_mass"),
+        ({"crane_height": 0.0}, "crane.crane_height"),
+        ({"gantry_position": float("nan")}, "crane.gantry_position"),
+        ({"gravity": 0.0}, "crane.gravity"),
+        ({"trolley_mass": "heavy"}, "crane.trolley_mass"),
+    ],
+)
+def test_crane_parameters_validation(kwargs: dict, field: str) -> None:  # type: ignore[type-arg]
+    base = {"trolley_mass": 10.0, "payload_mass": 5.0, "crane_height": 2.0}
+    base.update(kwargs)
+    with pytest.raises(SeacraneInputError, match=f"^{field}: must be"):
+        CraneParameters(**base)
+
+
+def test_crane_parameters_valid_and_frozen() -> None:
+    p = CraneParameters(10, 5, 2)
+    assert p.args == (10.0, 5.0, 9.81, 2.0, 0.0)
+    assert isinstance(p.trolley_mass, float)
+    with pytest.raises(AttributeError):
+        p.payload_mass = 1.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize(
+    ("args", "field"),
+    [((0.0,), "rope.length"), ((-1.0,), "rope.length"), ((1.0, math.inf), "rope.length_dot"),
+     ((1.0, 0.0, math.nan), "rope.length_ddot")],
+)  # fmt: skip
+def test_rope_kinematics_validation(args: tuple, field: str) -> None:  # type: ignore[type-arg]
+    with pytest.raises(SeacraneInputError, match=f"^{field}: must be"):
+        RopeKinematics(*args)

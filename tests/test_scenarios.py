@@ -1,0 +1,99 @@
+"""Scenario files: built-ins, schema and bad input."""
+
+import math
+
+import pytest
+
+from seacrane.errors import SeacraneInputError
+from seacrane.scenarios import builtin_ids, load_scenario
+from seacrane.ship import HarmonicRoll, StillShip
+
+PAPER_IDS = ["fig4", "fig5", "fig5-nocomp", "fig6", "fig7", "fig8"]
+
+
+def test_builtins_are_the_papers_simulation_cases():
+    assert set(PAPER_IDS) <= set(builtin_ids())
+    for sid in builtin_ids():
+        sc = load_scenario(sid)
+        assert sc.id == sid
+
+
+def test_builtins_carry_the_papers_parameters():
+    sc = load_scenario("fig5")
+    assert (sc.crane.trolley_mass, sc.crane.payload_mass, sc.crane.crane_height) == (4.5, 1, 1)
+    assert sc.crane.gravity == 9.81 and sc.rope_length == 0.7
+    c = sc.controller
+    assert (c.k1, c.k2, c.switching_gain, c.boundary_layer) == (1.83, 2.5, 45.0, 0.3)
+    assert c.fuzzy and c.roll_compensation
+    assert sc.estimator.process_noise == (0.1, 20.0, 10000.0)
+    assert sc.estimator.measurement_noise == 1.0 and sc.estimator.sample_period == 0.01
+    assert sc.target_payload_y == 0.5
+    assert sc.ship == HarmonicRoll(amplitude=0.02, frequency=1.25)
+    assert isinstance(load_scenario("fig4").ship, StillShip)
+    assert not load_scenario("fig5-nocomp").controller.roll_compensation
+    assert load_scenario("fig6").sensors.roll_noise_std == pytest.approx(0.15 * 0.02)
+    for sid, rope in (("fig7", 0.5), ("fig8", 0.85)):
+        sc = load_scenario(sid)
+        assert sc.rope_length == rope and sc.nominal.rope_length == 0.7
+
+
+def write(tmp_path, text, name="s.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_minimal_file_and_defaults(tmp_path):
+    sc = load_scenario(write(tmp_path, 'id = "mine"\n[ship]\nkind = "harmonic"\n'
+                             'roll_amplitude_deg = 2.0\n'))
+    assert sc.ship.amplitude == pytest.approx(math.radians(2.0))
+    assert sc.nominal.rope_length == sc.rope_length == 0.7
+
+
+def test_nominal_defaults_to_the_plant_and_can_differ(tmp_path):
+    sc = load_scenario(write(tmp_path, 'id = "m"\n[crane]\npayload_mass = 2.0\n'
+                             '[controller.nominal]\nrope_length = 0.9\n'))
+    assert sc.nominal.crane.payload_mass == 2.0 and sc.nominal.rope_length == 0.9
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ('id = "x"\n[crane\n', "malformed TOML"),
+        ('id = "x"\n[crane]\npayload_mass = -1.0\n', "crane.payload_mass: must be > 0"),
+        ('id = "x"\n[crane]\nrope_length = 0.0\n', "crane.rope_length: must be > 0"),
+        ('id = "x"\n[crane]\nrope_length = -0.3\n', "crane.rope_length: must be > 0"),
+        ('id = "x"\n[crane]\npaylod_mass = 1.0\n', "unknown key 'paylod_mass'.*payload_mass"),
+        ('id = "x"\ncolour = 1\n', "unknown key 'colour'"),
+        ('id = "x"\n[ship]\nkind = "wavy"\n', "ship.kind: must be one of"),
+        ('id = "x"\n[controller]\nk1 = "fast"\n', "controller.k1: must be a number"),
+        ('id = "x"\n[controller]\nswitching = "tanh"\n', "controller.switching"),
+        ('id = "x"\n[controller.nominal]\npayload_mass = 0\n',
+         "controller.nominal.payload_mass: must be > 0"),
+        ('id = "x"\n[simulation]\nintegrator_step = 0.003\n', "must divide control_period"),
+        ('id = "x"\nseed = -3\n', "seed: must be an integer >= 0"),
+        ('id = "x"\nduration = 0\n', "duration: must be > 0"),
+        ('title = "no id"\n', "id: required"),
+        ('id = "x"\n[ship]\nkind = "recorded"\nfile = "nope.csv"\n', "cannot read"),
+        ('id = "x"\n[estimator]\nprocess_noise = [1, 2]\n', "estimator.process_noise"),
+    ],
+)
+def test_bad_files_give_one_clear_line(tmp_path, text, message):
+    with pytest.raises(SeacraneInputError, match=message) as info:
+        load_scenario(write(tmp_path, text))
+    assert "\n" not in str(info.value)
+    assert str(info.value).startswith("s.toml: ")
+
+
+def test_record_too_short_is_rejected(tmp_path):
+    rows = "\n".join(f"{0.1 * i},0.0" for i in range(50))
+    write(tmp_path, "time,roll\n" + rows + "\n", "roll.csv")
+    p = write(tmp_path, 'id = "x"\nduration = 20.0\n[ship]\nkind = "recorded"\n'
+              'file = "roll.csv"\n')
+    with pytest.raises(SeacraneInputError, match="record too short"):
+        load_scenario(p)
+
+
+def test_unknown_id_suggests_a_builtin():
+    with pytest.raises(SeacraneInputError, match="did you mean 'fig5'"):
+        load_scenario("fig55")

@@ -1,0 +1,93 @@
+"""Ship motion sources."""
+
+import numpy as np
+import pytest
+
+from seacrane.errors import SeacraneInputError
+from seacrane.ship import HarmonicRoll, RecordedMotion, ShipMotion, StillShip
+
+
+def test_sources_satisfy_the_protocol():
+    t = np.linspace(0, 5, 11)
+    rec = RecordedMotion(time=t, roll=0.01 * np.sin(t))
+    for src in (StillShip(), HarmonicRoll(0.02, 1.25), rec):
+        assert isinstance(src, ShipMotion)
+        k = src.kinematics(np.array([0.1, 0.2]))
+        assert np.shape(k.roll) == (2,)
+        assert isinstance(src.kinematics(0.3).roll, float)
+
+
+def test_harmonic_roll_has_exact_derivatives():
+    src = HarmonicRoll(amplitude=0.02, frequency=1.25, phase=0.3)
+    t = np.linspace(0, 10, 100001)
+    k = src.kinematics(t)
+    np.testing.assert_allclose(k.roll, 0.02 * np.sin(1.25 * t + 0.3))
+    dt = t[1] - t[0]
+    np.testing.assert_allclose(np.gradient(k.roll, dt)[1:-1], k.roll_dot[1:-1], atol=1e-8)
+    np.testing.assert_allclose(np.gradient(k.roll_dot, dt)[1:-1], k.roll_ddot[1:-1], atol=1e-8)
+    assert np.all(k.heave_ddot == 0) and np.all(k.pitch == 0)
+
+
+def test_sampling_order_does_not_change_the_motion():
+    src = HarmonicRoll(0.02, 1.25)
+    t = np.array([3.0, 1.0, 2.0])
+    a = src.kinematics(t).roll
+    b = np.array([src.kinematics(float(x)).roll for x in t])
+    np.testing.assert_array_equal(a, b)
+
+
+def test_recorded_motion_interpolates_and_differentiates_a_smooth_record():
+    t = np.arange(0, 20.0001, 0.05)
+    roll = 0.03 * np.sin(0.8 * t)
+    src = RecordedMotion(time=t, roll=roll, smoothing=0.0)
+    tq = np.linspace(1, 19, 500)
+    k = src.kinematics(tq)
+    np.testing.assert_allclose(k.roll, 0.03 * np.sin(0.8 * tq), atol=1e-6)
+    np.testing.assert_allclose(k.roll_dot, 0.024 * np.cos(0.8 * tq), atol=1e-5)
+    np.testing.assert_allclose(k.roll_ddot, -0.0192 * np.sin(0.8 * tq), atol=1e-4)
+
+
+def test_recorded_motion_smoothing_rejects_noise():
+    rng = np.random.default_rng(3)
+    t = np.arange(0, 30.0, 0.01)
+    truth = 0.03 * np.sin(0.8 * t)
+    src = RecordedMotion(time=t, roll=truth + 0.002 * rng.standard_normal(t.size))
+    k = src.kinematics(t[100:-100])
+    assert np.sqrt(np.mean((k.roll - truth[100:-100]) ** 2)) < 0.5 * 0.002
+    assert np.sqrt(np.mean((k.roll_dot - 0.024 * np.cos(0.8 * t[100:-100])) ** 2)) < 0.005
+
+
+def test_csv_round_trip(tmp_path):
+    p = tmp_path / "roll.csv"
+    t = np.arange(0, 10, 0.1)
+    rows = "\n".join(f"{a},{np.degrees(0.01 * np.sin(a))}" for a in t)
+    p.write_text("# lab record\ntime,roll_deg\n" + rows + "\n")
+    src = RecordedMotion.from_csv(p, smoothing=0.0)
+    assert src.kinematics(2.0).roll == pytest.approx(0.01 * np.sin(2.0), abs=1e-6)
+    assert src.covers(9.9) and not src.covers(20.0)
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        ("time,roll\n0,0\n1,nan\n2,0\n3,0\n", "must be finite"),
+        ("time,roll\n0,0\n2,0\n1,0\n3,0\n", "strictly increasing"),
+        ("time,roll\n0,0\n1,abc\n2,0\n3,0\n", "not a number"),
+        ("time,rol\n0,0\n1,0\n2,0\n3,0\n", "unknown column 'rol'"),
+        ("time,roll\n0,0\n1,0\n", "at least 4 samples"),
+        ("time,roll\n0,0\n1\n2,0\n3,0\n", "has 1 cells"),
+        ("", "is empty"),
+    ],
+)
+def test_bad_csv_gives_one_clear_error(tmp_path, content, message):
+    p = tmp_path / "bad.csv"
+    p.write_text(content)
+    with pytest.raises(SeacraneInputError, match=message):
+        RecordedMotion.from_csv(p)
+
+
+def test_bad_harmonic_parameters():
+    with pytest.raises(SeacraneInputError, match="ship.roll_frequency"):
+        HarmonicRoll(0.02, 0.0)
+    with pytest.raises(SeacraneInputError, match="ship.roll_amplitude"):
+        HarmonicRoll(float("nan"), 1.0)
