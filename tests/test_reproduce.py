@@ -1,0 +1,54 @@
+"""`seacrane reproduce`: the paper's simulation study and its claims."""
+
+import json
+
+import pytest
+
+from seacrane.reproduce import CLAIMS, claims_markdown, reproduce
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory):
+    out = tmp_path_factory.mktemp("out")
+    metrics, results = reproduce(out)
+    return out, metrics, results
+
+
+def test_files_are_written(reproduced):
+    out, metrics, _ = reproduced
+    saved = json.loads((out / "results.json").read_text())
+    assert set(saved) == set(metrics)
+    for sid in metrics:
+        assert (out / f"{sid}.csv").stat().st_size > 0
+        assert (out / f"{sid}.png").stat().st_size > 0
+    assert (out / "compensation.png").exists()
+    assert "| paper | claim |" in (out / "claims.md").read_text()
+
+
+def test_acceptance_numbers(reproduced):
+    _, m, results = reproduced
+    assert all(r.ok for r in results.values())
+    assert m["fig4"]["trolley_settle_time_s"] <= 4.0
+    assert abs(results["fig4"]["trolley_y"][-1] - 0.5) <= 0.01
+    assert m["fig4"]["sway_band_rad"] <= 0.005
+    assert m["fig5"]["payload_band_m"] <= 0.02 and m["fig5"]["sway_band_rad"] <= 0.01
+    assert m["fig6"]["payload_band_m"] <= 0.04 and m["fig6"]["sway_band_rad"] <= 0.05
+    for sid in ("fig7", "fig8"):
+        assert m[sid]["payload_band_m"] <= 0.02 and m[sid]["sway_band_rad"] <= 0.01
+    assert m["fig5-nocomp"]["payload_band_m"] >= 3 * m["fig5"]["payload_band_m"]
+
+
+def test_claims_hold_and_are_reported(reproduced):
+    _, m, _ = reproduced
+    for claim in CLAIMS:
+        value, holds = claim.check(m)
+        assert holds, (claim.text, value)
+    text = claims_markdown(m)
+    assert text.count("| yes |") == len(CLAIMS)
+
+
+def test_a_failing_claim_says_no(reproduced):
+    _, m, _ = reproduced
+    worse = {k: dict(v) for k, v in m.items()}
+    worse["fig5"]["payload_band_m"] = 0.5
+    assert "| no |" in claims_markdown(worse)
