@@ -58,6 +58,13 @@ Schema (all keys optional unless marked; units in brackets)::
     initial_trolley_y = 0.0       # [m]
     initial_sway_theta = 0.0      # [rad]
     initial_sway_delta = 0.0      # [rad]
+
+    [rig]                         # the simulated test rig (seacrane.rig); omit for ideal
+    delay_samples = 1             # computation delay [samples]
+    [rig.drive]                   # torque_constant, resistance, pulley_radius, gear_ratio,
+    voltage_limit = 24.0          # voltage_limit, viscous_friction, coulomb_friction, ...
+    [rig.encoders]                # trolley_resolution [m], rope_angle_resolution [rad]
+    [rig.imu]                     # noise_density [rad/sqrt(Hz)], bias [rad], quantisation
 """
 
 from __future__ import annotations
@@ -75,6 +82,7 @@ from seacrane.control import NominalModel, SlidingModeParameters
 from seacrane.errors import SeacraneInputError
 from seacrane.estimation import RollKalmanParameters
 from seacrane.model import CraneParameters
+from seacrane.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
 from seacrane.sensors import SensorParameters
 from seacrane.ship import HarmonicRoll, RecordedMotion, ShipMotion, StillShip
 from seacrane.validation import finite, non_negative, positive
@@ -184,6 +192,9 @@ class Scenario:
         Root of all random streams, >= 0.
     title, paper : str
         Description and the paper's figure it reproduces.
+    rig : RigParameters or None
+        The simulated test rig (motor drive, encoders, IMU, delay); None for the ideal
+        force actuator and sensors of the paper's simulation study.
     """
 
     id: str
@@ -199,6 +210,7 @@ class Scenario:
     seed: int = 0
     title: str = ""
     paper: str = ""
+    rig: RigParameters | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.id, str) or not _ID_RE.match(self.id):
@@ -232,7 +244,8 @@ class Scenario:
 # TOML parsing
 
 _TOP_KEYS = {"id", "title", "paper", "seed", "duration", "target_payload_y"}
-_SECTIONS = {"crane", "ship", "controller", "estimator", "sensors", "simulation"}
+_SECTIONS = {"crane", "ship", "controller", "estimator", "sensors", "simulation", "rig"}
+_RIG_PARTS = {"drive": DriveParameters, "encoders": EncoderParameters, "imu": ImuParameters}
 _CRANE_KEYS = {f.name for f in fields(CraneParameters)} | {"rope_length"}
 _SHIP_KEYS = {
     "still": {"kind"},
@@ -407,6 +420,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     sensors = SensorParameters(
         **_float_table("sensors", _check_keys("sensors", data.get("sensors", {}), _SENSOR_KEYS))
     )
+    rig = _build_rig(data["rig"]) if "rig" in data else None
     seed = data.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise SeacraneInputError(f"seed: must be an integer >= 0, got {seed!r}")
@@ -424,7 +438,20 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         target_payload_y=_typed("target_payload_y", data.get("target_payload_y", 0.5), float),
         simulation=simulation,
         seed=seed,
+        rig=rig,
     )
+
+
+def _build_rig(table: Any) -> RigParameters:
+    _check_keys("rig", table, set(_RIG_PARTS) | {"delay_samples"})
+    parts: dict[str, Any] = {}
+    for name, cls in _RIG_PARTS.items():
+        sub = _check_keys(f"rig.{name}", table.get(name, {}), {f.name for f in fields(cls)})
+        parts[name] = cls(**_float_table(f"rig.{name}", sub))
+    delay = table.get("delay_samples", 1)
+    if isinstance(delay, bool) or not isinstance(delay, int):
+        raise SeacraneInputError(f"rig.delay_samples: must be an integer in [0, 10], got {delay!r}")
+    return RigParameters(delay_samples=delay, **parts)
 
 
 def _builtin_files() -> dict[str, Any]:

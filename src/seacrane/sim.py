@@ -28,6 +28,7 @@ from seacrane import __version__
 from seacrane.control import Measurement, SlidingModeController
 from seacrane.model import accelerations_scalar, payload_position
 from seacrane.result import SimulationResult
+from seacrane.rig import ImuRollSensor, quantise
 from seacrane.scenarios import Scenario
 from seacrane.sensors import RollSensor
 
@@ -90,7 +91,12 @@ def simulate(scenario: Scenario) -> SimulationResult:
     psid = np.broadcast_to(kin.pitch_dot, t_half.shape).tolist()
     psidd = np.broadcast_to(kin.pitch_ddot, t_half.shape).tolist()
 
-    def deriv(i: int, s: tuple, f: float) -> tuple:
+    rig = scenario.rig
+    drive = rig.drive if rig is not None else None
+
+    def deriv(i: int, s: tuple, u: float) -> tuple:
+        # u is the held force [N] (ideal actuator) or the held voltage [V] (rig drive)
+        f = u if drive is None else drive.trolley_force(u, s[3])
         ydd, thdd, dedd = accelerations_scalar(
             s[0], s[1], s[2], s[3], s[4], s[5],
             zdd[i], phi[i], phid[i], phidd[i], psi[i], psid[i], psidd[i],
@@ -99,14 +105,23 @@ def simulate(scenario: Scenario) -> SimulationResult:
         return (s[3], s[4], s[5], ydd, thdd, dedd)
 
     streams = random_streams(scenario.seed)
-    sensor = RollSensor(scenario.sensors, streams["roll_sensor"])
+    if rig is None:
+        sensor: RollSensor | ImuRollSensor = RollSensor(scenario.sensors, streams["roll_sensor"])
+        res_y = res_rel = 0.0
+        pending: list[float] = []
+    else:
+        sensor = ImuRollSensor(rig.imu, 1.0 / ts, streams["roll_sensor"])
+        res_y = rig.encoders.trolley_resolution
+        res_rel = rig.encoders.rope_angle_resolution
+        pending = [0.0] * rig.delay_samples
     controller = build_controller(scenario)
     limit = sim.force_limit
+    y_meas_prev = math.nan
 
     names = (
         "trolley_y", "sway_theta", "sway_delta", "trolley_y_dot", "sway_theta_dot",
         "sway_delta_dot", "ship_roll_measured", "ship_roll_hat", "trolley_y_ref",
-        "force_command", "force", "sliding", "sliding_dot", "gain",
+        "force_command", "force", "sliding", "sliding_dot", "gain", "voltage",
     )  # fmt: skip
     log = {name: np.full(n + 1, np.nan) for name in names}
     state = (sim.initial_trolley_y, sim.initial_sway_theta, sim.initial_sway_delta, 0.0, 0.0, 0.0)
@@ -117,17 +132,29 @@ def simulate(scenario: Scenario) -> SimulationResult:
             log[names[j]][k] = state[j]
         roll_now = phi[i0]
         measured = sensor.measure(roll_now)
+        y_meas = quantise(state[0], res_y)
         out = controller.step(
             Measurement(
                 time=k * ts,
-                trolley_y=state[0],
-                rope_angle_rel=state[1] - roll_now,
+                trolley_y=y_meas,
+                rope_angle_rel=quantise(state[1] - roll_now, res_rel),
                 roll=measured,
             )
         )
         force = out.force
         if limit is not None:
             force = min(max(force, -limit), limit)
+        if pending:  # computation delay: apply the command of delay_samples ago
+            pending.append(force)
+            force = pending.pop(0)
+        if drive is None:
+            held = force
+        else:
+            v_hat = 0.0 if math.isnan(y_meas_prev) else (y_meas - y_meas_prev) / ts
+            held = drive.voltage_for(force, v_hat)
+            force = drive.trolley_force(held, state[3])
+            log["voltage"][k] = held
+        y_meas_prev = y_meas
         log["ship_roll_measured"][k] = measured
         log["ship_roll_hat"][k] = out.roll_hat
         log["trolley_y_ref"][k] = out.trolley_y_ref
@@ -138,16 +165,16 @@ def simulate(scenario: Scenario) -> SimulationResult:
         log["gain"][k] = out.gain
         if k == n:
             break
-        if not math.isfinite(force):
+        if not math.isfinite(held):
             status, last = "diverged", k
             message = f"controller produced a non-finite force at t={k * ts:.4g} s"
             break
         for j in range(n_sub):
             i = i0 + 2 * j
-            k1 = deriv(i, state, force)
-            k2 = deriv(i + 1, _axpy(state, k1, 0.5 * dt), force)
-            k3 = deriv(i + 1, _axpy(state, k2, 0.5 * dt), force)
-            k4 = deriv(i + 2, _axpy(state, k3, dt), force)
+            k1 = deriv(i, state, held)
+            k2 = deriv(i + 1, _axpy(state, k1, 0.5 * dt), held)
+            k3 = deriv(i + 1, _axpy(state, k2, 0.5 * dt), held)
+            k4 = deriv(i + 2, _axpy(state, k3, dt), held)
             state = tuple(
                 a + dt / 6.0 * (b + 2.0 * c + 2.0 * d + e)
                 for a, b, c, d, e in zip(state, k1, k2, k3, k4, strict=True)
@@ -166,7 +193,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
 
     keep = slice(0, last + 1)
     signals: dict[str, np.ndarray] = {"time": np.arange(last + 1) * ts}
-    signals.update({name: log[name][keep] for name in names})
+    signals.update({name: log[name][keep] for name in names if name != "voltage" or drive})
     idx = 2 * n_sub * np.arange(last + 1)
     signals["ship_roll"] = np.broadcast_to(kin.roll, t_half.shape)[idx].copy()
     signals["ship_pitch"] = np.broadcast_to(kin.pitch, t_half.shape)[idx].copy()
