@@ -8,7 +8,8 @@ import pytest
 from seacrane.metrics import compute_all
 from seacrane.result import SimulationResult
 from seacrane.scenarios import load_scenario
-from seacrane.sim import STREAMS, random_streams, simulate
+from seacrane.seeding import STREAMS, random_streams
+from seacrane.sim import simulate
 
 
 @pytest.mark.parametrize("sid", ["fig4", "fig5", "fig6", "fig8"])

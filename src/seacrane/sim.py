@@ -21,21 +21,20 @@ This is the readable reference path; faster paths must be pinned to it by tests.
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 
 from seacrane import __version__
-from seacrane.control import Measurement, SlidingModeController
+from seacrane.control import ControlOutput, Measurement, SlidingModeController
 from seacrane.model import accelerations_scalar, payload_position
 from seacrane.result import SimulationResult
 from seacrane.rig import ImuRollSensor, quantise
 from seacrane.scenarios import Scenario
+from seacrane.seeding import random_streams
 from seacrane.sensors import RollSensor
 
-__all__ = ["STREAMS", "random_streams", "simulate", "build_controller"]
-
-STREAMS = ("waves", "roll_sensor")
-"""Random streams spawned from a scenario's seed, in this fixed order (append only)."""
+__all__ = ["Controller", "simulate", "build_controller"]
 
 _HALF_PI = 0.5 * math.pi
 
@@ -45,10 +44,16 @@ def _axpy(x: tuple, k: tuple, c: float) -> tuple:
     return tuple(a + c * b for a, b in zip(x, k, strict=True))
 
 
-def random_streams(seed: int) -> dict[str, np.random.Generator]:
-    """One independent generator per source in `STREAMS`, spawned from ``seed``."""
-    children = np.random.SeedSequence(seed).spawn(len(STREAMS))
-    return {name: np.random.default_rng(ss) for name, ss in zip(STREAMS, children, strict=True)}
+class Controller(Protocol):
+    """What the simulator needs of a controller (SMC, FSMC and the baselines)."""
+
+    def reset(self) -> None:
+        """Forget all past samples."""
+        ...
+
+    def step(self, m: Measurement) -> ControlOutput:
+        """Turn one measurement into the force to hold until the next sample."""
+        ...
 
 
 def build_controller(scenario: Scenario) -> SlidingModeController:
@@ -58,13 +63,16 @@ def build_controller(scenario: Scenario) -> SlidingModeController:
     )
 
 
-def simulate(scenario: Scenario) -> SimulationResult:
+def simulate(scenario: Scenario, controller: Controller | None = None) -> SimulationResult:
     """Run one scenario through the closed loop (reference path).
 
     Parameters
     ----------
     scenario : Scenario
         The validated scenario.
+    controller : Controller, optional
+        A controller to use instead of the scenario's own (e.g. a baseline); it is reset
+        before the run.
 
     Returns
     -------
@@ -114,7 +122,10 @@ def simulate(scenario: Scenario) -> SimulationResult:
         res_y = rig.encoders.trolley_resolution
         res_rel = rig.encoders.rope_angle_resolution
         pending = [0.0] * rig.delay_samples
-    controller = build_controller(scenario)
+    if controller is None:
+        controller = build_controller(scenario)
+    else:
+        controller.reset()
     limit = sim.force_limit
     y_meas_prev = math.nan
 

@@ -1,0 +1,155 @@
+"""Froude scaling between the lab rig and a full-scale mobile harbour.
+
+With gravity unchanged, Froude similarity scales lengths by λ, masses by λ³, times by √λ,
+so velocities scale by √λ, accelerations by 1, forces by λ³ and angles by 1. A scenario
+scaled by λ gives the same dimensionless response: every length divided by λ, every time
+by √λ and every force by λ³ equals the original run (to round-off). This holds for the whole
+closed loop, because the controller's gains and the Kalman filter are scaled consistently:
+
+| quantity | unit | factor |
+|---|---|---|
+| k1 | 1/s | λ^-1/2 |
+| k2, ε, λ_sat, s universe | m/s (per rad) | λ^1/2 |
+| K, k̂ universe, ṡ universe | m/s² | 1 |
+| T_s, integrator step, filter time constants, duration | s | λ^1/2 |
+| Q = diag(q_φ, q_φ̇, q_φ̈) | rad², rad²/s², rad²/s⁴ | 1, 1/λ, 1/λ² |
+| force limit | N | λ³ |
+
+(For the filter, with D = diag(1, λ^-1/2, λ^-1): A(√λ T_s) = D A(T_s) D⁻¹ and Q' = D Q D,
+so the scaled filter is the original one in scaled coordinates.)
+
+The DC-motor drive of the rig has no Froude-similar counterpart (its electrical constants do
+not scale with g), so a scenario with a ``[rig]`` is not scaled.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from seacrane.control import NominalModel, SlidingModeParameters
+from seacrane.errors import SeacraneInputError
+from seacrane.estimation import RollKalmanParameters
+from seacrane.model import CraneParameters
+from seacrane.scenarios import Scenario, SimulationSettings
+from seacrane.ship import ShipKinematics, ShipMotion
+from seacrane.validation import positive
+
+__all__ = ["ScaledMotion", "scale_crane", "froude_scale"]
+
+
+@dataclass(frozen=True)
+class ScaledMotion:
+    """A ship motion seen at Froude scale λ: t' = √λ·t, heave' = λ·heave, angles unchanged.
+
+    Parameters
+    ----------
+    base : ShipMotion
+        The motion at the original scale.
+    factor : float
+        λ, length scale factor (> 0).
+    """
+
+    base: ShipMotion
+    factor: float
+
+    def __post_init__(self) -> None:
+        positive("scale.factor", self.factor)
+
+    def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
+        """Motion at scaled time ``t`` [s]."""
+        c = math.sqrt(self.factor)
+        k = self.base.kinematics(np.asarray(t, dtype=float) / c if np.ndim(t) else t / c)
+        lam = self.factor
+        return ShipKinematics(
+            heave=k.heave * lam,
+            heave_dot=k.heave_dot * c,
+            heave_ddot=k.heave_ddot,
+            roll=k.roll,
+            roll_dot=k.roll_dot / c,
+            roll_ddot=k.roll_ddot / lam,
+            pitch=k.pitch,
+            pitch_dot=k.pitch_dot / c,
+            pitch_ddot=k.pitch_ddot / lam,
+        )
+
+
+def scale_crane(crane: CraneParameters, factor: float) -> CraneParameters:
+    """Crane parameters at Froude scale λ (masses ×λ³, lengths ×λ, g unchanged)."""
+    lam = positive("scale.factor", factor)
+    return replace(
+        crane,
+        trolley_mass=crane.trolley_mass * lam**3,
+        payload_mass=crane.payload_mass * lam**3,
+        crane_height=crane.crane_height * lam,
+        gantry_position=crane.gantry_position * lam,
+    )
+
+
+def _scale_controller(p: SlidingModeParameters, lam: float) -> SlidingModeParameters:
+    c = math.sqrt(lam)
+    return replace(
+        p,
+        k1=p.k1 / c,
+        k2=p.k2 * c,
+        boundary_layer=p.boundary_layer * c,
+        saturation_width=p.saturation_width * c,
+        velocity_filter_tau=p.velocity_filter_tau * c,
+        sliding_rate_filter_tau=p.sliding_rate_filter_tau * c,
+        sliding_range=(p.sliding_range[0] * c, p.sliding_range[1] * c),
+    )
+
+
+def _scale_estimator(p: RollKalmanParameters, lam: float) -> RollKalmanParameters:
+    d = (1.0, 1.0 / lam, 1.0 / lam**2)
+    return replace(
+        p,
+        sample_period=p.sample_period * math.sqrt(lam),
+        process_noise=tuple(q * f for q, f in zip(p.process_noise, d, strict=True)),
+        initial_covariance=tuple(q * f for q, f in zip(p.initial_covariance, d, strict=True)),
+    )
+
+
+def _scale_simulation(s: SimulationSettings, lam: float) -> SimulationSettings:
+    c = math.sqrt(lam)
+    return replace(
+        s,
+        duration=s.duration * c,
+        control_period=s.control_period * c,
+        integrator_step=s.integrator_step * c,
+        force_limit=None if s.force_limit is None else s.force_limit * lam**3,
+        initial_trolley_y=s.initial_trolley_y * lam,
+    )
+
+
+def froude_scale(scenario: Scenario, factor: float, new_id: str | None = None) -> Scenario:
+    """The scenario at Froude scale λ = ``factor`` (see the module docstring).
+
+    Raises
+    ------
+    SeacraneInputError
+        For λ <= 0 or a scenario with a rig.
+    """
+    lam = positive("scale.factor", factor)
+    if scenario.rig is not None:
+        raise SeacraneInputError(
+            "rig: a scenario with a [rig] cannot be Froude-scaled (the DC drive has no "
+            "Froude-similar counterpart); scale the scenario without its rig"
+        )
+    return replace(
+        scenario,
+        id=new_id or f"{scenario.id}-x{factor:g}".replace(".", "p"),
+        crane=scale_crane(scenario.crane, lam),
+        rope_length=scenario.rope_length * lam,
+        ship=ScaledMotion(scenario.ship, lam),
+        controller=_scale_controller(scenario.controller, lam),
+        nominal=NominalModel(
+            scale_crane(scenario.nominal.crane, lam), scenario.nominal.rope_length * lam
+        ),
+        estimator=_scale_estimator(scenario.estimator, lam),
+        target_payload_y=scenario.target_payload_y * lam,
+        simulation=_scale_simulation(scenario.simulation, lam),
+        title=f"{scenario.title} (Froude scale x{factor:g})",
+    )
