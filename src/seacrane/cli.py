@@ -1,4 +1,4 @@
-"""Command line: ``seacrane reproduce | run | scenarios``.
+"""Command line: ``seacrane reproduce | run | compare | scenarios``.
 
 Exit status: 0 success, 1 a run diverged (its partial results are still written),
 2 bad input (one line on stderr naming the field and what is allowed).
@@ -94,6 +94,20 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from seacrane.compare import compare, parse_controller_list
+    from seacrane.scenarios import load_scenario
+
+    names = parse_controller_list(args.controllers)
+    scenario = load_scenario(args.scenario)
+    _progress(f"comparing {', '.join(names)} on {scenario.id} (paired, seed {scenario.seed})")
+    _, results = compare(scenario, names, args.out, progress=_progress)
+    out = Path(args.out) / f"{scenario.id}.compare"
+    print((Path(f"{out}.md")).read_text(), end="")
+    print(f"wrote {out}.{{csv,md,png}}")
+    return EXIT_OK if all(r.ok for r in results.values()) else EXIT_DIVERGED
+
+
 def _cmd_scenarios(args: argparse.Namespace) -> int:
     from seacrane.scenarios import builtin_ids, load_scenario
 
@@ -129,6 +143,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--integrator-step", type=float, metavar="SECONDS",
                    help="override the RK4 step (must divide the control period)")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("compare", help="compare controllers on one scenario (paired runs)",
+                       description="Run several controllers on the same scenario, seed, sea "
+                       "and sensor noise; write a metrics table (CSV + Markdown) and an "
+                       "overlay figure.")
+    p.add_argument("scenario", metavar="SCENARIO_ID_OR_TOML")
+    p.add_argument("--controllers", default="fsmc,smc,lqr,zvd",
+                   help="comma-separated: fsmc, smc, smc-sign, bl-smc, lqr, pd, zvd "
+                   "(default: fsmc,smc,lqr,zvd)")
+    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("scenarios", help="list the built-in scenarios",
                        description="List the built-in scenarios with the figure they reproduce.")

@@ -1,0 +1,150 @@
+"""Fair, paired comparison of controllers on one scenario (``seacrane compare``).
+
+Every controller runs the *same* scenario — same plant, same ship-motion realisation, same
+sensor-noise draws (the streams come from the scenario's seed) — and sees the same
+measurements processed the same way (Kalman roll filter, backward differences). Each one
+uses the scenario's roll-compensation setting (eq. 4 on or off), its nominal model and its
+estimator, so the only difference is the control law.
+
+Controllers (`CONTROLLERS`):
+
+- ``fsmc`` — fuzzy sliding mode, eq. (13), the scenario's SMC tuning;
+- ``smc`` — sliding mode with constant K and the scenario's switching function;
+- ``smc-sign`` — sliding mode with constant K and sgn(s), eq. (12) as printed;
+- ``bl-smc`` — boundary-layer sliding mode: constant K with sat(s, λ), eq. (25);
+- ``lqr``, ``pd``, ``zvd`` — the baselines of `seacrane.baselines` with their defaults.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+
+from seacrane.baselines import (
+    LqrController,
+    LqrParameters,
+    PdAntiSwayController,
+    PdParameters,
+    ZvdShapedController,
+    ZvdShaperParameters,
+)
+from seacrane.control import SlidingModeController, Switching
+from seacrane.errors import SeacraneInputError
+from seacrane.io import atomic_write_text
+from seacrane.metrics import METRICS, compute_all
+from seacrane.plots import comparison_figure, save_figure
+from seacrane.result import SimulationResult
+from seacrane.scenarios import Scenario
+from seacrane.sim import Controller, simulate
+
+__all__ = ["CONTROLLERS", "make_controller", "compare", "parse_controller_list"]
+
+
+def _smc(**changes: object) -> Callable[[Scenario], Controller]:
+    def build(sc: Scenario) -> Controller:
+        return SlidingModeController(
+            replace(sc.controller, **changes), sc.nominal, sc.target_payload_y, sc.estimator
+        )
+
+    return build
+
+
+def _baseline(params_cls: type, ctl_cls: type) -> Callable[[Scenario], Controller]:
+    def build(sc: Scenario) -> Controller:
+        params = params_cls(roll_compensation=sc.controller.roll_compensation)
+        return ctl_cls(params, sc.nominal, sc.target_payload_y, sc.estimator)
+
+    return build
+
+
+CONTROLLERS: dict[str, tuple[str, Callable[[Scenario], Controller]]] = {
+    "fsmc": ("fuzzy sliding mode (eq. 13)", _smc(fuzzy=True)),
+    "smc": ("sliding mode, constant K", _smc(fuzzy=False)),
+    "smc-sign": ("sliding mode, constant K, sgn(s)", _smc(fuzzy=False, switching=Switching.SIGN)),
+    "bl-smc": ("boundary-layer sliding mode, sat(s, λ)",
+               _smc(fuzzy=False, switching=Switching.SATURATION)),
+    "lqr": ("LQR state feedback", _baseline(LqrParameters, LqrController)),
+    "pd": ("PD anti-sway", _baseline(PdParameters, PdAntiSwayController)),
+    "zvd": ("ZVD input shaper + PD trolley loop", _baseline(ZvdShaperParameters,
+                                                          ZvdShapedController)),
+}
+"""Name → (description, factory building the controller for a scenario)."""
+
+
+def parse_controller_list(text: str) -> list[str]:
+    """Split ``"fsmc,smc,lqr"``; raise `SeacraneInputError` on an unknown or repeated name."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise SeacraneInputError(
+            f"--controllers: give at least one of {', '.join(CONTROLLERS)}"
+        )
+    for n in names:
+        if n not in CONTROLLERS:
+            raise SeacraneInputError(
+                f"--controllers: unknown controller {n!r}; allowed: {', '.join(CONTROLLERS)}"
+            )
+    if len(set(names)) != len(names):
+        raise SeacraneInputError(f"--controllers: a controller is named twice in {text!r}")
+    return names
+
+
+def make_controller(name: str, scenario: Scenario) -> Controller:
+    """Build controller ``name`` of `CONTROLLERS` for ``scenario``."""
+    if name not in CONTROLLERS:
+        raise SeacraneInputError(
+            f"controller: unknown controller {name!r}; allowed: {', '.join(CONTROLLERS)}"
+        )
+    return CONTROLLERS[name][1](scenario)
+
+
+def _table(metrics: dict[str, dict[str, float]]) -> tuple[str, str]:
+    names = list(METRICS)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["controller", *[f"{m} [{METRICS[m][1]}]" for m in names]])
+    for ctl, row in metrics.items():
+        w.writerow([ctl, *[repr(row[m]) for m in names]])
+    md = ["| controller | " + " | ".join(f"{m} [{METRICS[m][1]}]" for m in names) + " |",
+          "|---" * (len(names) + 1) + "|"]
+    for ctl, row in metrics.items():
+        cells = [("n/a" if not math.isfinite(row[m]) else f"{row[m]:.4g}") for m in names]
+        md.append(f"| {ctl} | " + " | ".join(cells) + " |")
+    return buf.getvalue(), "\n".join(md) + "\n"
+
+
+def compare(
+    scenario: Scenario,
+    names: list[str],
+    out: str | Path,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[dict[str, dict[str, float]], dict[str, SimulationResult]]:
+    """Run ``names`` on ``scenario`` (paired) and write the table and the overlay figure.
+
+    Writes ``<id>.compare.csv``, ``<id>.compare.md`` and ``<id>.compare.png`` into ``out``.
+    """
+    folder = Path(out)
+    metrics: dict[str, dict[str, float]] = {}
+    results: dict[str, SimulationResult] = {}
+    for i, name in enumerate(names, start=1):
+        result = simulate(scenario, make_controller(name, scenario))
+        results[name] = result
+        metrics[name] = compute_all(result)
+        if progress is not None:
+            note = "" if result.ok else f"  DIVERGED: {result.message}"
+            progress(f"[{i}/{len(names)}] {name:<9} payload band "
+                     f"{metrics[name]['payload_band_m']:.4g} m{note}")
+    csv_text, md_text = _table(metrics)
+    header = (f"# {scenario.id}: controller comparison\n\n{scenario.title}\n\n"
+              f"Paired runs: same seed ({scenario.seed}), sea and sensor noise. Roll "
+              f"compensation {'on' if scenario.controller.roll_compensation else 'off'}.\n\n")
+    atomic_write_text(folder / f"{scenario.id}.compare.csv", csv_text)
+    atomic_write_text(folder / f"{scenario.id}.compare.md", header + md_text)
+    fig = comparison_figure(list(results.values()),
+                            [f"{n}: {CONTROLLERS[n][0]}" for n in names],
+                            f"{scenario.id}: {scenario.title}")
+    save_figure(fig, folder / f"{scenario.id}.compare.png")
+    return metrics, results
