@@ -12,7 +12,6 @@ from seacrane.baselines import (
     Feedforward,
     LqrController,
     LqrParameters,
-    MeasurementProcessor,
     PdAntiSwayController,
     PdParameters,
     ZvdShapedController,
@@ -23,15 +22,10 @@ from seacrane.baselines import (
     zoh_discretize,
     zvd_impulses,
 )
-from seacrane.control import (
-    Measurement,
-    NominalModel,
-    SlidingModeController,
-    SlidingModeParameters,
-    control_force,
-)
+from seacrane.control import SlidingModeController, SlidingModeParameters, control_force
 from seacrane.errors import SeacraneInputError
 from seacrane.estimation import RollKalmanParameters
+from seacrane.measurement import Measurement, MeasurementProcessor, NominalModel
 from seacrane.metrics import payload_band_m, sway_band_rad, trolley_settle_time_s
 from seacrane.model import CraneParameters, accelerations_scalar
 from seacrane.scenarios import load_scenario

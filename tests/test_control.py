@@ -6,8 +6,6 @@ import numpy as np
 import pytest
 
 from seacrane.control import (
-    Measurement,
-    NominalModel,
     SlidingModeController,
     SlidingModeParameters,
     Switching,
@@ -17,6 +15,7 @@ from seacrane.control import (
 )
 from seacrane.errors import SeacraneInputError
 from seacrane.estimation import RollKalmanParameters
+from seacrane.measurement import Measurement, NominalModel
 from seacrane.model import CraneParameters, accelerations_scalar
 
 CRANE = CraneParameters(trolley_mass=4.5, payload_mass=1.0, crane_height=1.0)

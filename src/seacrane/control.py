@@ -28,10 +28,10 @@ import math
 from dataclasses import dataclass
 
 from seacrane.errors import SeacraneInputError
-from seacrane.estimation import RollKalmanFilter, RollKalmanParameters
+from seacrane.estimation import RollKalmanParameters
 from seacrane.fuzzy import FuzzyGainScheduler, table1_gain_system
-from seacrane.model import CraneParameters, reduced_trolley_dynamics
-from seacrane.trajectory import compensated_reference, uncompensated_reference
+from seacrane.measurement import Measurement, MeasurementProcessor, NominalModel
+from seacrane.model import reduced_trolley_dynamics
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
@@ -40,8 +40,6 @@ __all__ = [
     "sliding_function",
     "control_force",
     "SlidingModeParameters",
-    "NominalModel",
-    "Measurement",
     "ControlOutput",
     "SlidingModeController",
 ]
@@ -207,47 +205,6 @@ def _pair(name: str, value: object) -> tuple[float, float]:
 
 
 @dataclass(frozen=True)
-class NominalModel:
-    """What the controller believes about the crane (may differ from the plant).
-
-    Parameters
-    ----------
-    crane : CraneParameters
-        Nominal masses [kg], crane height [m], gantry position [m], gravity [m/s²].
-    rope_length : float
-        Nominal rope length [m], > 0.
-    """
-
-    crane: CraneParameters
-    rope_length: float
-
-    def __post_init__(self) -> None:
-        positive("controller.nominal.rope_length", self.rope_length, "m")
-
-
-@dataclass(frozen=True)
-class Measurement:
-    """One sample of what the rig measures.
-
-    Attributes
-    ----------
-    time : float
-        Sample time [s].
-    trolley_y : float
-        Trolley encoder: position along the MH's y_s axis [m].
-    rope_angle_rel : float
-        Rope encoder θ*: rope angle relative to the trolley [rad].
-    roll : float
-        Measured MH roll [rad] (NaN for a dropout: the estimator coasts).
-    """
-
-    time: float
-    trolley_y: float
-    rope_angle_rel: float
-    roll: float
-
-
-@dataclass(frozen=True)
 class ControlOutput:
     """The force command and the controller's internals at one sample.
 
@@ -276,16 +233,6 @@ class ControlOutput:
     trolley_y_ref_ddot: float
     roll_hat: float
     sway_theta_hat: float
-
-
-@dataclass
-class _History:
-    y: float = math.nan
-    rope_angle_rel: float = math.nan
-    y_dot: float = 0.0
-    rope_angle_rel_dot: float = 0.0
-    s: float = math.nan
-    s_dot: float = 0.0
 
 
 class SlidingModeController:
@@ -322,8 +269,13 @@ class SlidingModeController:
     ) -> None:
         self.params = params
         self.nominal = nominal
-        self.target_payload_y = finite("target.payload_y", target_payload_y, "m")
-        self.estimator = RollKalmanFilter(estimator)
+        self.processor = MeasurementProcessor(
+            nominal, target_payload_y, estimator,
+            roll_compensation=params.roll_compensation,
+            velocity_filter_tau=params.velocity_filter_tau,
+        )  # fmt: skip
+        self.target_payload_y = self.processor.target_payload_y
+        self.estimator = self.processor.estimator
         self.sample_period = estimator.sample_period
         self.scheduler: FuzzyGainScheduler | None = (
             FuzzyGainScheduler(
@@ -334,14 +286,14 @@ class SlidingModeController:
             if params.fuzzy
             else None
         )
-        self._alpha_v = _smoothing(self.sample_period, params.velocity_filter_tau)
-        self._alpha_s = _smoothing(self.sample_period, params.sliding_rate_filter_tau)
-        self._hist = _History()
+        self._alpha_s = self.sample_period / (self.sample_period + params.sliding_rate_filter_tau)
+        self.reset()
 
     def reset(self) -> None:
         """Forget all past samples (estimator, differences, filters)."""
-        self.estimator.reset()
-        self._hist = _History()
+        self.processor.reset()
+        self._s = math.nan
+        self._s_dot = 0.0
 
     def gain(self, s: float, s_dot: float) -> float:
         """κ of eq. (13) [m/s²] for s [m/s] and ṡ [m/s²]."""
@@ -351,58 +303,27 @@ class SlidingModeController:
 
     def step(self, m: Measurement) -> ControlOutput:
         """Process one measurement and return the force to hold until the next sample."""
-        p, h, ts = self.params, self._hist, self.sample_period
-        if not (math.isfinite(m.trolley_y) and math.isfinite(m.rope_angle_rel)):
-            raise SeacraneInputError(
-                f"measurement at t={m.time:g} s: encoder values must be finite, got "
-                f"trolley_y={m.trolley_y!r}, rope_angle_rel={m.rope_angle_rel!r}"
-            )
-        phi, phi_dot, phi_ddot = self.estimator.update(m.roll)
-        crane = self.nominal.crane
-        if p.roll_compensation:
-            phi_p, phi_p_dot, phi_p_ddot = self.estimator.predict()
-            yd, yd_dot, yd_ddot = compensated_reference(
-                self.target_payload_y, crane.crane_height, phi_p, phi_p_dot, phi_p_ddot
-            )
-        else:
-            yd, yd_dot, yd_ddot = uncompensated_reference(self.target_payload_y)
-
-        # velocities by (filtered) backward differences; zero at the first sample
-        if math.isnan(h.y):
-            y_dot_raw = rel_dot_raw = 0.0
-        else:
-            y_dot_raw = (m.trolley_y - h.y) / ts
-            rel_dot_raw = (m.rope_angle_rel - h.rope_angle_rel) / ts
-        h.y_dot += self._alpha_v * (y_dot_raw - h.y_dot)
-        h.rope_angle_rel_dot += self._alpha_v * (rel_dot_raw - h.rope_angle_rel_dot)
-        h.y, h.rope_angle_rel = m.trolley_y, m.rope_angle_rel
-        y, y_dot = m.trolley_y, h.y_dot
-        theta = m.rope_angle_rel + phi
-        theta_dot = h.rope_angle_rel_dot + phi_dot
-
-        s = sliding_function(p, y - yd, y_dot - yd_dot, theta)
-        s_dot_raw = 0.0 if math.isnan(h.s) else (s - h.s) / ts
-        h.s_dot += self._alpha_s * (s_dot_raw - h.s_dot)
-        h.s = s
-        kappa = self.gain(s, h.s_dot)
+        p = self.params
+        e = self.processor.process(m)
+        yd, yd_dot, yd_ddot = e.reference
+        s = sliding_function(p, e.trolley_y - yd, e.trolley_y_dot - yd_dot, e.sway_theta)
+        s_dot_raw = 0.0 if math.isnan(self._s) else (s - self._s) / self.sample_period
+        self._s_dot += self._alpha_s * (s_dot_raw - self._s_dot)
+        self._s = s
+        kappa = self.gain(s, self._s_dot)
         force = control_force(
-            p, self.nominal, kappa, (yd, yd_dot, yd_ddot),
-            y, y_dot, theta, theta_dot, phi, phi_dot, phi_ddot,
+            p, self.nominal, kappa, e.reference,
+            e.trolley_y, e.trolley_y_dot, e.sway_theta, e.sway_theta_dot,
+            e.roll, e.roll_dot, e.roll_ddot,
         )  # fmt: skip
         return ControlOutput(
             force=force,
             sliding=s,
-            sliding_dot=h.s_dot,
+            sliding_dot=self._s_dot,
             gain=kappa,
             trolley_y_ref=yd,
             trolley_y_ref_dot=yd_dot,
             trolley_y_ref_ddot=yd_ddot,
-            roll_hat=phi,
-            sway_theta_hat=theta,
+            roll_hat=e.roll,
+            sway_theta_hat=e.sway_theta,
         )
-
-
-def _smoothing(sample_period: float, tau: float) -> float:
-    """Gain of the discrete first-order low-pass x += α(u − x); 1 when tau = 0."""
-    return sample_period / (sample_period + tau)
-

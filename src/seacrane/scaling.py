@@ -29,9 +29,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from seacrane.control import NominalModel, SlidingModeParameters
+from seacrane.control import SlidingModeParameters
 from seacrane.errors import SeacraneInputError
 from seacrane.estimation import RollKalmanParameters
+from seacrane.measurement import NominalModel
 from seacrane.model import CraneParameters
 from seacrane.scenarios import Scenario, SimulationSettings
 from seacrane.ship import ShipKinematics, ShipMotion

@@ -78,9 +78,10 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from seacrane.control import NominalModel, SlidingModeParameters
+from seacrane.control import SlidingModeParameters
 from seacrane.errors import SeacraneInputError
 from seacrane.estimation import RollKalmanParameters
+from seacrane.measurement import NominalModel
 from seacrane.model import CraneParameters
 from seacrane.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
 from seacrane.sensors import SensorParameters

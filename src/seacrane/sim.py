@@ -26,7 +26,8 @@ from typing import Protocol
 import numpy as np
 
 from seacrane import __version__
-from seacrane.control import ControlOutput, Measurement, SlidingModeController
+from seacrane.control import ControlOutput, SlidingModeController
+from seacrane.measurement import Measurement
 from seacrane.model import accelerations_scalar, payload_position
 from seacrane.result import SimulationResult
 from seacrane.rig import ImuRollSensor, quantise
