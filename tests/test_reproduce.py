@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from seacrane.reproduce import CLAIMS, claims_markdown, reproduce
@@ -40,11 +41,25 @@ def test_acceptance_numbers(reproduced):
 
 def test_claims_hold_and_are_reported(reproduced):
     _, m, _ = reproduced
+    text = claims_markdown(m)
     for claim in CLAIMS:
         value, holds = claim.check(m)
-        assert holds, (claim.text, value)
-    text = claims_markdown(m)
-    assert text.count("| yes |") == len(CLAIMS)
+        assert np.isfinite(value), claim.text
+        if claim.required:
+            assert holds, (claim.text, value)
+        assert claim.criterion.replace("|", "\\|") in text
+    required = sum(c.required for c in CLAIMS)
+    assert f"{required} of {required} required claims hold." in text
+
+
+def test_experiment_acceptance(reproduced):
+    _, m, results = reproduced
+    assert m["exp3"]["payload_band_m"] <= 0.02
+    for sid in ("exp2-smc", "exp2-fsmc"):
+        assert m["exp3"]["payload_band_m"] * 2 <= m[sid]["payload_band_m"]
+    for sid in ("exp4-short", "exp4-long"):
+        assert m[sid]["payload_band_m"] <= 0.02
+    assert np.all(np.isfinite(results["exp3"]["voltage"]))
 
 
 def test_a_failing_claim_says_no(reproduced):

@@ -46,10 +46,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     _progress(f"seacrane {__version__}: reproducing {len(ids) if ids else 'all'} scenarios "
               f"into {args.out}/")
     metrics, results = reproduce(args.out, ids, progress=_progress)
-    rows = evaluate_claims(metrics) if not ids else []
-    held = sum(h for _, _, h in rows)
+    rows = [(c, h) for c, _, h in evaluate_claims(metrics) if c.required] if not ids else []
     if rows:
-        print(f"{held} of {len(rows)} claims hold (see {Path(args.out) / 'claims.md'})")
+        held = sum(h for _, h in rows)
+        print(f"{held} of {len(rows)} required claims hold (see {Path(args.out) / 'claims.md'})")
     print(f"wrote {Path(args.out) / 'results.json'} in {time.perf_counter() - start:.1f} s")
     return EXIT_OK if all(r.ok for r in results.values()) else EXIT_DIVERGED
 

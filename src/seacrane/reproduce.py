@@ -53,6 +53,11 @@ class Claim:
         Bound of the criterion (unit as in ``unit``).
     unit : str
         Unit of the measured value.
+    required : bool
+        True when seacrane must reproduce it; False when it is reported as measured (the
+        result may depend on a rig effect, explained in ``note``).
+    note : str
+        What the measurement shows, where that needs saying.
     """
 
     section: str
@@ -62,6 +67,8 @@ class Claim:
     op: str
     threshold: float
     unit: str
+    required: bool = True
+    note: str = ""
 
     def check(self, metrics: Metrics) -> tuple[float, bool]:
         """Measured value and whether the claim holds (NaN never holds)."""
@@ -77,7 +84,7 @@ def _m(sid: str, metric: str) -> Callable[[Metrics], float]:
     return lambda r: r[sid][metric]
 
 
-CLAIMS: tuple[Claim, ...] = (
+SIMULATION_CLAIMS: tuple[Claim, ...] = (
     Claim("4.1, Fig. 4", "Still ship: the trolley reaches the goal 0.5 m in 2.5 s",
           "fig4 trolley_settle_time_s (±2 % of 0.5 m) ≤ 4 s", _m("fig4", "trolley_settle_time_s"),
           "<=", 4.0, "s"),
@@ -112,6 +119,71 @@ CLAIMS: tuple[Claim, ...] = (
 """The claims of the paper's simulation study (Sec. 4.1)."""
 
 
+def _ratio(a: str, b: str, metric: str) -> Callable[[Metrics], float]:
+    return lambda r: r[a][metric] / r[b][metric]
+
+
+_UNCOMP_NOTE = (
+    "Without compensation the trolley holds y_d = Y_d on the rolling rail, so the payload "
+    "follows the rail (≈ h·sin φ); the switching gain cannot change that kinematics, and on "
+    "the simulated rig FSMC and SMC give the same band. The paper's ±0.023 m must come from "
+    "an effect of its rig that is not modelled (e.g. how its SMC chattered against the "
+    "belt's compliance or the motor's current limit)."
+)
+
+EXPERIMENT_CLAIMS: tuple[Claim, ...] = (
+    Claim("4.2 Case 1, Fig. 10", "Still platform: both FSMC and SMC restrain the sway",
+          "max(exp1, exp1-smc) sway_band_rad ≤ 0.01 rad",
+          lambda r: max(r["exp1"]["sway_band_rad"], r["exp1-smc"]["sway_band_rad"]),
+          "<=", 0.01, "rad"),
+    Claim("4.2 Case 1, Fig. 10", "FSMC reaches the destination in about 2 s",
+          "exp1 trolley_settle_time_s (±2 %) ≤ 2.5 s", _m("exp1", "trolley_settle_time_s"),
+          "<=", 2.5, "s", required=False,
+          note="The transfer time is set by the sliding surface (eq. 24 poles −3.49, "
+          "−0.96 ± 2.54j for k1 = 1.83, k2 = 2.5, l = 0.7 m), not by κ: ±2 % settling takes "
+          "3.4 s for both controllers (also in the paper's own Fig. 4, 'in 2.5 s')."),
+    Claim("4.2 Case 1, Fig. 10", "FSMC outperforms SMC: it reaches the destination sooner",
+          "exp1-smc trolley_settle_time_s − exp1 trolley_settle_time_s > 0 s",
+          lambda r: r["exp1-smc"]["trolley_settle_time_s"] - r["exp1"]["trolley_settle_time_s"],
+          ">=", 0.01, "s", required=False,
+          note="Sooner by a few hundredths of a second only: both ride the same surface."),
+    Claim("4.2 Case 2, Fig. 11", "SMC without compensation: payload oscillates in ±0.05 m",
+          "exp2-smc payload_band_m ≤ 0.05 m", _m("exp2-smc", "payload_band_m"),
+          "<=", 0.05, "m", required=False),
+    Claim("4.2 Case 2, Fig. 12", "FSMC without compensation: payload within ±0.023 m",
+          "exp2-fsmc payload_band_m ≤ 0.023 m", _m("exp2-fsmc", "payload_band_m"),
+          "<=", 0.023, "m", required=False, note=_UNCOMP_NOTE),
+    Claim("4.2 Case 2, Figs. 11–12", "Tuning the gain by fuzzy logic reduces chattering",
+          "exp2-fsmc control_tv_N / exp2-smc control_tv_N < 1",
+          _ratio("exp2-fsmc", "exp2-smc", "control_tv_N"), "<=", 0.999, "×", required=False,
+          note="Total variation of the force command, same sea, noise and rig."),
+    Claim("4.2 Case 3, Fig. 13", "FSMC with Kalman compensation: payload within ±0.02 m",
+          "exp3 payload_band_m ≤ 0.02 m", _m("exp3", "payload_band_m"), "<=", 0.02, "m"),
+    Claim("4.2 Case 3, Fig. 13", "Compensation improves on both uncompensated cases",
+          "min(exp2-smc, exp2-fsmc) payload_band_m / exp3 payload_band_m ≥ 2",
+          lambda r: min(r["exp2-smc"]["payload_band_m"], r["exp2-fsmc"]["payload_band_m"])
+          / r["exp3"]["payload_band_m"], ">=", 2.0, "×"),
+    Claim("4.2 Case 3, Fig. 13", "Chattering almost avoided with FSMC (still platform)",
+          "exp1 control_tv_N / exp1-smc control_tv_N < 1",
+          _ratio("exp1", "exp1-smc", "control_tv_N"), "<=", 0.999, "×", required=False,
+          note="Encoder quantisation and IMU noise keep some chattering for both."),
+    Claim("4.2 Case 4, Fig. 14", "Rope shortened to 0.5 m: payload stays in the region",
+          "exp4-short payload_band_m ≤ 0.02 m", _m("exp4-short", "payload_band_m"),
+          "<=", 0.02, "m"),
+    Claim("4.2 Case 4, Fig. 15", "Rope lengthened to 0.85 m: payload stays in the region",
+          "exp4-long payload_band_m ≤ 0.02 m", _m("exp4-long", "payload_band_m"),
+          "<=", 0.02, "m"),
+    Claim("4.2 Case 4, Figs. 14–15", "Sway remains within a small range for both ropes",
+          "max(exp4-short, exp4-long) sway_band_rad ≤ 0.01 rad",
+          lambda r: max(r["exp4-short"]["sway_band_rad"], r["exp4-long"]["sway_band_rad"]),
+          "<=", 0.01, "rad", required=False),
+)
+"""The claims of the paper's experiments (Sec. 4.2), checked on the simulated rig."""
+
+CLAIMS: tuple[Claim, ...] = SIMULATION_CLAIMS + EXPERIMENT_CLAIMS
+"""Every claim checked by `seacrane reproduce`."""
+
+
 def evaluate_claims(metrics: Metrics) -> list[tuple[Claim, float, bool]]:
     """Check every claim against the metrics of the runs."""
     return [(c, *c.check(metrics)) for c in CLAIMS]
@@ -129,24 +201,52 @@ def _fmt(value: float) -> str:
 
 
 def claims_markdown(metrics: Metrics) -> str:
-    """The claims table as Markdown."""
-    rows = evaluate_claims(metrics)
+    """The claims tables (simulation study, experiments on the simulated rig) as Markdown."""
     lines = [
         "# The paper's claims against what seacrane measures",
         "",
-        f"seacrane {__version__}; metrics defined in `seacrane.metrics`. "
-        "A claim holds when its criterion holds.",
+        f"seacrane {__version__}; metrics defined in `seacrane.metrics`. A claim holds when "
+        "its criterion holds. *Required* claims must hold; the others are reported as "
+        "measured, with what the simulation shows.",
         "",
-        "| paper | claim | criterion | measured | holds |",
-        "|---|---|---|---|---|",
     ]
-    for claim, value, holds in rows:
-        lines.append(
-            f"| {claim.section} | {_cell(claim.text)} | {_cell(claim.criterion)} | "
-            f"{_fmt(value)} {claim.unit} | {'yes' if holds else 'no'} |"
-        )
-    held = sum(h for _, _, h in rows)
-    lines += ["", f"{held} of {len(rows)} claims hold.", ""]
+    sections = (
+        ("Sec. 4.1 — simulation study", SIMULATION_CLAIMS, ""),
+        ("Sec. 4.2 — experiments, on the simulated rig", EXPERIMENT_CLAIMS,
+         "The rig scenarios (`exp*`) add the DC-motor/belt drive, encoder quantisation, the "
+         "IMU and one sample of delay (`seacrane.rig`), and replay the roll of a 1:25 model "
+         "of a mobile harbour in a JONSWAP beam sea (Hs 3 m, Tp 12 s at full scale). "
+         "Quantised encoders with Coulomb friction make these runs sensitive at the count "
+         "level: halving the integrator step changes their bands by up to about 1 % "
+         "(docs/design.md), well inside every margin below."),
+    )
+    held_required = total_required = 0
+    for title, claims, intro in sections:
+        lines += [f"## {title}", ""]
+        if intro:
+            lines += [intro, ""]
+        lines += ["| paper | claim | criterion | measured | holds | required |",
+                  "|---|---|---|---|---|---|"]
+        notes = []
+        for claim in claims:
+            value, holds = claim.check(metrics)
+            mark = ""
+            if claim.note:
+                notes.append(claim.note)
+                mark = f" [{len(notes)}]"
+            lines.append(
+                f"| {claim.section} | {_cell(claim.text)} | {_cell(claim.criterion)} | "
+                f"{_fmt(value)} {claim.unit} | {'yes' if holds else 'no'}{mark} | "
+                f"{'yes' if claim.required else 'reported'} |"
+            )
+            if claim.required:
+                total_required += 1
+                held_required += holds
+        if notes:
+            lines.append("")
+            lines += [f"[{i}] {_cell(n)}  " for i, n in enumerate(notes, start=1)]
+        lines.append("")
+    lines += [f"{held_required} of {total_required} required claims hold.", ""]
     return "\n".join(lines)
 
 

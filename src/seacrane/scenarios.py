@@ -24,11 +24,17 @@ Schema (all keys optional unless marked; units in brackets)::
     gravity = 9.81                # [m/s^2]
 
     [ship]
-    kind = "harmonic"             # "still" | "harmonic" | "recorded"
+    kind = "harmonic"             # "still" | "harmonic" | "recorded" | "sea"
     roll_amplitude = 0.02         # [rad]  (or roll_amplitude_deg [deg])
     roll_frequency = 1.25         # [rad/s]
     roll_phase = 0.0              # [rad]
     # kind = "recorded": file = "roll.csv" (relative to the scenario file), smoothing
+    # kind = "sea": a seeded irregular sea through RAOs (seacrane.sea, seacrane.vessel):
+    #   spectrum = "jonswap" | "pierson-moskowitz", hs [m], tp [s], gamma, heading_deg,
+    #   speed [m/s], n_components, omega_min/omega_max [rad/s], motions = ["roll", ...],
+    #   model_scale (Froude scale of a model, e.g. 25), and rao_file = "rao.csv" or
+    #   [ship.hull] length, beam, draught [m], block_coefficient, metacentric_height [m],
+    #   roll_period [s], roll_damping_ratio
 
     [controller]                  # see seacrane.control.SlidingModeParameters
     fuzzy = true                  # FSMC (true) or SMC (false)
@@ -85,7 +91,7 @@ from seacrane.measurement import NominalModel
 from seacrane.model import CraneParameters
 from seacrane.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
 from seacrane.sensors import SensorParameters
-from seacrane.ship import HarmonicRoll, RecordedMotion, ShipMotion, StillShip
+from seacrane.ship import HarmonicRoll, RecordedMotion, SelectedMotion, ShipMotion, StillShip
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
@@ -259,6 +265,10 @@ _SHIP_KEYS = {
         "roll_phase_deg",
     },
     "recorded": {"kind", "file", "smoothing"},
+    "sea": {
+        "kind", "spectrum", "hs", "tp", "gamma", "heading_deg", "speed", "n_components",
+        "omega_min", "omega_max", "motions", "model_scale", "rao_file", "hull",
+    },
 }
 _CONTROLLER_KEYS = {f.name for f in fields(SlidingModeParameters)} | {"nominal"}
 _ESTIMATOR_KEYS = {f.name for f in fields(RollKalmanParameters)} - {"sample_period"}
@@ -321,7 +331,68 @@ def _build_crane(section: str, table: dict[str, Any], base: dict[str, Any]) -> t
     return crane, rope, {**merged, "rope_length": rope}
 
 
-def _build_ship(table: Any, folder: Path | None) -> ShipMotion:
+def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMotion:
+    from seacrane.scaling import ScaledMotion
+    from seacrane.sea import JonswapSpectrum, PiersonMoskowitzSpectrum
+    from seacrane.seeding import random_streams
+    from seacrane.vessel import ParametricHull, RaoTable, WaveInducedMotion
+
+    kind = table.get("spectrum", "jonswap")
+    hs = _typed("ship.hs", table.get("hs", 2.0), float)
+    tp = _typed("ship.tp", table.get("tp", 10.0), float)
+    if kind == "jonswap":
+        gamma = table.get("gamma")
+        spectrum = JonswapSpectrum(
+            hs=hs, tp=tp, gamma=None if gamma is None else _typed("ship.gamma", gamma, float)
+        )
+    elif kind == "pierson-moskowitz":
+        spectrum = PiersonMoskowitzSpectrum(hs=hs, tp=tp)
+    else:
+        raise SeacraneInputError(
+            f"ship.spectrum: must be 'jonswap' or 'pierson-moskowitz', got {kind!r}"
+        )
+    speed = _typed("ship.speed", table.get("speed", 0.0), float)
+    if ("rao_file" in table) == ("hull" in table):
+        raise SeacraneInputError(
+            "ship: give exactly one of rao_file (an RAO table CSV) or [ship.hull] "
+            "(main dimensions of the parametric hull)"
+        )
+    if "rao_file" in table:
+        path = Path(_typed("ship.rao_file", table["rao_file"], str))
+        if not path.is_absolute() and folder is not None:
+            path = folder / path
+        rao: Any = RaoTable.from_csv(path)
+    else:
+        hull_keys = {f.name for f in fields(ParametricHull) if f.init} - {"speed", "gravity"}
+        hull = _check_keys("ship.hull", table["hull"], hull_keys)
+        rao = ParametricHull(speed=speed, **_float_table("ship.hull", hull))
+    n = table.get("n_components", 200)
+    if isinstance(n, bool) or not isinstance(n, int) or not 10 <= n <= 5000:
+        raise SeacraneInputError(f"ship.n_components: must be an integer in [10, 5000], got {n!r}")
+    optional = {k: _typed(f"ship.{k}", table[k], float) for k in ("omega_min", "omega_max")
+                if k in table}
+    motion: ShipMotion = WaveInducedMotion(
+        spectrum=spectrum,
+        rao=rao,
+        heading=_typed("ship.heading_deg", table.get("heading_deg", 90.0), float),
+        speed=speed,
+        n_components=n,
+        rng=random_streams(seed)["waves"],
+        **optional,
+    )
+    if "motions" in table:
+        keep = table["motions"]
+        if not isinstance(keep, list):
+            raise SeacraneInputError(f"ship.motions: must be a list of names, got {keep!r}")
+        motion = SelectedMotion(motion, tuple(str(k) for k in keep))
+    if "model_scale" in table:
+        scale = positive("ship.model_scale", _typed("ship.model_scale", table["model_scale"],
+                                                     float))
+        motion = ScaledMotion(motion, 1.0 / scale)
+    return motion
+
+
+def _build_ship(table: Any, folder: Path | None, seed: int = 0) -> ShipMotion:
     if not isinstance(table, dict):
         raise SeacraneInputError(f"ship: must be a table, got {table!r}")
     kind = table.get("kind", "still")
@@ -332,6 +403,8 @@ def _build_ship(table: Any, folder: Path | None) -> ShipMotion:
     _check_keys("ship", table, _SHIP_KEYS[kind])
     if kind == "still":
         return StillShip()
+    if kind == "sea":
+        return _build_sea(table, folder, seed)
     if kind == "harmonic":
         if "roll_amplitude" in table and "roll_amplitude_deg" in table:
             raise SeacraneInputError("ship: give roll_amplitude or roll_amplitude_deg, not both")
@@ -374,7 +447,10 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     crane, rope, crane_table = _build_crane(
         "crane", data.get("crane", {}), dict(_CRANE_DEFAULTS)
     )
-    ship = _build_ship(data.get("ship", {}), folder)
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise SeacraneInputError(f"seed: must be an integer >= 0, got {seed!r}")
+    ship = _build_ship(data.get("ship", {}), folder, seed)
 
     ctl_table = dict(_check_keys("controller", data.get("controller", {}), _CONTROLLER_KEYS))
     nominal_table = ctl_table.pop("nominal", {})
@@ -422,9 +498,6 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         **_float_table("sensors", _check_keys("sensors", data.get("sensors", {}), _SENSOR_KEYS))
     )
     rig = _build_rig(data["rig"]) if "rig" in data else None
-    seed = data.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise SeacraneInputError(f"seed: must be an integer >= 0, got {seed!r}")
     return Scenario(
         id=_typed("id", data["id"], str),
         title=_typed("title", data.get("title", ""), str),

@@ -32,6 +32,7 @@ __all__ = [
     "StillShip",
     "HarmonicRoll",
     "RecordedMotion",
+    "SelectedMotion",
 ]
 
 
@@ -311,4 +312,45 @@ class RecordedMotion:
             pitch=channel("pitch", "pitch_deg"),
             heave=channel("heave", None),
             smoothing=smoothing,
+        )
+
+
+@dataclass(frozen=True)
+class SelectedMotion:
+    """Keep only some degrees of freedom of another motion (the others are zero).
+
+    A 6-DOF motion platform that replays a roll record, as in the paper's experiments,
+    is ``SelectedMotion(motion, ("roll",))``.
+
+    Parameters
+    ----------
+    base : ShipMotion
+        The full motion.
+    keep : tuple of str
+        Any of ``"heave"``, ``"roll"``, ``"pitch"``.
+    """
+
+    base: ShipMotion
+    keep: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        allowed = ("heave", "roll", "pitch")
+        if not self.keep:
+            raise SeacraneInputError("ship.motions: keep at least one of heave, roll, pitch")
+        for name in self.keep:
+            if name not in allowed:
+                raise SeacraneInputError(
+                    f"ship.motions: unknown motion {name!r}; allowed: {', '.join(allowed)}"
+                )
+        object.__setattr__(self, "keep", tuple(self.keep))
+
+    def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
+        """The kept motions at ``t`` [s]; the others zero."""
+        k = self.base.kinematics(t)
+        z = _zeros(t)
+        return ShipKinematics(
+            **{
+                name: (getattr(k, name) if name.split("_")[0] in self.keep else z)
+                for name in _FIELDS
+            }
         )
