@@ -1,7 +1,8 @@
 """Every reported number: pure functions of a `SimulationResult`.
 
 All metrics use the series at the control instants. "Band" metrics look at the window
-t ≥ ``start`` (5 s by default, after the transfer), like the paper's figures. A metric that
+t ≥ ``start``: the scenario's ``band_start`` (recorded in ``result.meta``), 5 s by default
+as in the paper's figures, after the transfer. A metric that
 does not apply (a trolley settling time on a rolling ship, a payload that never settles)
 is NaN, and is written as ``null`` in JSON.
 """
@@ -42,15 +43,19 @@ def payload_error_m(result: SimulationResult) -> np.ndarray:
     return result["payload_y"] - result.target_payload_y
 
 
-def payload_band_m(result: SimulationResult, start: float = BAND_START_S) -> float:
-    """max |Y_p − Y_d| for t ≥ ``start`` [m] (``start`` in s)."""
-    w = _window(result, start)
+def _start(result: SimulationResult, start: float | None) -> float:
+    return float(result.meta.get("band_start_s", BAND_START_S)) if start is None else start
+
+
+def payload_band_m(result: SimulationResult, start: float | None = None) -> float:
+    """max |Y_p − Y_d| for t ≥ ``start`` [m] (``start`` in s; default: the scenario's)."""
+    w = _window(result, _start(result, start))
     return float(np.max(np.abs(payload_error_m(result)[w]))) if w.any() else math.nan
 
 
-def sway_band_rad(result: SimulationResult, start: float = BAND_START_S) -> float:
-    """max |θ| for t ≥ ``start`` [rad] (``start`` in s)."""
-    w = _window(result, start)
+def sway_band_rad(result: SimulationResult, start: float | None = None) -> float:
+    """max |θ| for t ≥ ``start`` [rad] (``start`` in s; default: the scenario's)."""
+    w = _window(result, _start(result, start))
     return float(np.max(np.abs(result["sway_theta"][w]))) if w.any() else math.nan
 
 

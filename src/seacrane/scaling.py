@@ -153,4 +153,5 @@ def froude_scale(scenario: Scenario, factor: float, new_id: str | None = None) -
         target_payload_y=scenario.target_payload_y * lam,
         simulation=_scale_simulation(scenario.simulation, lam),
         title=f"{scenario.title} (Froude scale x{factor:g})",
+        band_start=scenario.band_start * math.sqrt(lam),
     )

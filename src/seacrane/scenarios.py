@@ -14,6 +14,7 @@ Schema (all keys optional unless marked; units in brackets)::
     seed = 0                      # integer >= 0
     duration = 20.0               # [s]
     target_payload_y = 0.5        # Y_d [m]
+    band_start = 5.0              # window start of the band metrics [s]
 
     [crane]                       # the plant
     trolley_mass = 4.5            # [kg]
@@ -202,6 +203,9 @@ class Scenario:
     rig : RigParameters or None
         The simulated test rig (motor drive, encoders, IMU, delay); None for the ideal
         force actuator and sensors of the paper's simulation study.
+    band_start : float
+        Start of the window of the band metrics [s], >= 0 (the paper's figures: 5 s);
+        band metrics are NaN when the run is shorter.
     """
 
     id: str
@@ -218,6 +222,7 @@ class Scenario:
     title: str = ""
     paper: str = ""
     rig: RigParameters | None = None
+    band_start: float = 5.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.id, str) or not _ID_RE.match(self.id):
@@ -227,6 +232,7 @@ class Scenario:
             )
         positive("crane.rope_length", self.rope_length, "m")
         finite("target_payload_y", self.target_payload_y, "m")
+        non_negative("band_start", self.band_start, "s")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise SeacraneInputError(f"seed: must be an integer >= 0, got {self.seed!r}")
         if abs(self.estimator.sample_period - self.simulation.control_period) > 1e-15:
@@ -250,7 +256,7 @@ class Scenario:
 # ---------------------------------------------------------------------------------------
 # TOML parsing
 
-_TOP_KEYS = {"id", "title", "paper", "seed", "duration", "target_payload_y"}
+_TOP_KEYS = {"id", "title", "paper", "seed", "duration", "target_payload_y", "band_start"}
 _SECTIONS = {"crane", "ship", "controller", "estimator", "sensors", "simulation", "rig"}
 _RIG_PARTS = {"drive": DriveParameters, "encoders": EncoderParameters, "imu": ImuParameters}
 _CRANE_KEYS = {f.name for f in fields(CraneParameters)} | {"rope_length"}
@@ -513,6 +519,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         simulation=simulation,
         seed=seed,
         rig=rig,
+        band_start=_typed("band_start", data.get("band_start", 5.0), float),
     )
 
 

@@ -230,6 +230,7 @@ def simulate(scenario: Scenario, controller: Controller | None = None) -> Simula
             "control_period_s": ts,
             "integrator_step_s": dt,
             "duration_s": sim.duration,
+            "band_start_s": scenario.band_start,
             "seacrane_version": __version__,
         },
     )

@@ -1,0 +1,25 @@
+"""The shipped example scenarios run and give sensible numbers."""
+
+from pathlib import Path
+
+import numpy as np
+
+from seacrane.metrics import compute_all
+from seacrane.scenarios import load_scenario
+from seacrane.sim import simulate
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_full_scale_example_is_sensible():
+    sc = load_scenario(EXAMPLES / "full-scale-mh.toml")
+    r = simulate(sc)
+    m = compute_all(r)
+    assert r.ok
+    assert sc.crane.payload_mass == 30480.0 and sc.rope_length == 20.0
+    # after the transfer the 40 ft container is held within decimetres of its target in a
+    # 3 m beam sea, with sub-degree sway; the trolley drive limit is respected
+    assert m["payload_band_m"] < 0.3
+    assert m["sway_band_rad"] < 0.01
+    assert np.max(np.abs(r["force"])) <= 600000.0
+    assert abs(np.mean(r["payload_y"][r.time > 30.0]) - 12.0) < 0.05
