@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from seacrane.io import atomic_write_bytes  # noqa: E402
 from seacrane.result import SimulationResult  # noqa: E402
 
-__all__ = ["scenario_figure", "comparison_figure", "save_figure"]
+__all__ = ["scenario_figure", "comparison_figure", "roll_record_figure", "save_figure"]
 
 
 def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 120) -> Path:
@@ -115,5 +115,20 @@ def comparison_figure(
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def roll_record_figure(result: SimulationResult) -> plt.Figure:
+    """The platform's roll record and what the IMU reported (the paper's Fig. 9(b))."""
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    t = result.time
+    ax.plot(t, result["ship_roll_measured"], color="0.6", lw=0.7, label="IMU measurement")
+    ax.plot(t, result["ship_roll"], label="platform roll φ")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("roll φ [rad]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{result.scenario_id}: roll record replayed by the platform")
     fig.tight_layout()
     return fig

@@ -23,7 +23,7 @@ from pathlib import Path
 from seacrane import __version__
 from seacrane.io import atomic_write_text
 from seacrane.metrics import compute_all
-from seacrane.plots import comparison_figure, save_figure, scenario_figure
+from seacrane.plots import comparison_figure, roll_record_figure, save_figure, scenario_figure
 from seacrane.result import SimulationResult
 from seacrane.scenarios import builtin_ids, load_scenario
 from seacrane.sim import simulate
@@ -296,6 +296,8 @@ def reproduce(
             "Roll 0.02 sin(1.25 t): payload error with and without eq. (4)",
         )
         save_figure(fig, folder / "compensation.png")
+    if "exp3" in results:
+        save_figure(roll_record_figure(results["exp3"]), folder / "roll_record.png")
     atomic_write_text(folder / "results.json", json.dumps(_json_safe(metrics), indent=2) + "\n")
     atomic_write_text(folder / "claims.md", claims_markdown(metrics))
     return metrics, results
