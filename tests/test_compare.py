@@ -44,3 +44,12 @@ def test_cli_compare(tmp_path, capsys):
     assert main(["compare", "fig4", "--controllers", "fsmc,pd", "--out", str(tmp_path)]) == 0
     assert "| pd |" in capsys.readouterr().out
     assert main(["compare", "fig4", "--controllers", "nope"]) == 2
+
+
+def test_cli_compare_exp3_acceptance_command(tmp_path, capsys):
+    argv = ["compare", "exp3", "--controllers", "fsmc,smc,lqr,zvd", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    for name in ("fsmc", "smc", "lqr", "zvd"):
+        assert f"| {name} |" in out
+    assert (tmp_path / "exp3.compare.png").stat().st_size > 10_000

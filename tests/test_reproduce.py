@@ -1,6 +1,7 @@
 """`seacrane reproduce`: the paper's simulation study and its claims."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -67,3 +68,12 @@ def test_a_failing_claim_says_no(reproduced):
     worse = {k: dict(v) for k, v in m.items()}
     worse["fig5"]["payload_band_m"] = 0.5
     assert "| no |" in claims_markdown(worse)
+
+
+def test_readme_claims_are_the_generated_ones(reproduced):
+    _, m, _ = reproduced
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = readme.split("<!-- claims:start -->\n")[1].split("\n<!-- claims:end -->")[0]
+    generated = claims_markdown(m)
+    generated = generated[generated.index("## Sec. 4.1"):].replace("## Sec.", "### Sec.")
+    assert block.strip() == generated.strip()
