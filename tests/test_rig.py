@@ -10,7 +10,6 @@ from seacrane.errors import SeacraneInputError
 from seacrane.metrics import compute_all
 from seacrane.rig import (
     DriveParameters,
-    EncoderParameters,
     ImuParameters,
     ImuRollSensor,
     RigParameters,
@@ -32,7 +31,9 @@ def test_drive_losses():
     d = DriveParameters()
     # at zero voltage a moving trolley is braked by back-EMF, viscous and Coulomb friction
     f = d.trolley_force(0.0, 0.1)
-    expected = -(d.back_emf_damping + d.viscous_friction) * 0.1 - d.coulomb_friction
+    expected = -(d.back_emf_damping + d.viscous_friction) * 0.1 - d.coulomb_friction * math.tanh(
+        0.1 / d.friction_velocity
+    )
     assert f == pytest.approx(expected, rel=1e-9)
     assert d.force_per_volt == pytest.approx(10 * 0.06 / (0.02 * 1.0))
 
@@ -87,14 +88,14 @@ def test_delay_shifts_the_applied_force_by_one_sample():
         assert r["voltage"][k] == pytest.approx(expected, rel=1e-12)
 
 
-def test_rig_run_converged_in_the_integrator_step():
-    # with ideal encoders the rig (back-EMF, friction, IMU noise, delay) is step-converged;
-    # with quantised encoders and Coulomb friction, a count flip changes later metrics by a
-    # few per cent (see docs/design.md), so rig metrics are reported over seeds
-    rig = dataclasses.replace(RigParameters(), encoders=EncoderParameters(0.0, 0.0))
-    sc = dataclasses.replace(load_scenario("fig5"), rig=rig)
+@pytest.mark.parametrize("sid", ["exp1", "exp3", "exp4-long"])
+def test_rig_runs_converged_in_the_integrator_step(sid):
+    # the default rig: quantised encoders, Coulomb friction, IMU noise, delay
+    sc = load_scenario(sid)
     a = compute_all(simulate(sc))
     b = compute_all(simulate(sc.with_simulation(integrator_step=sc.simulation.integrator_step / 2)))
-    for name in ("payload_band_m", "sway_band_rad", "peak_sway_rad", "rms_sway_rad",
-                 "peak_force_N", "control_tv_N"):
-        assert abs(a[name] - b[name]) <= 0.005 * abs(a[name]), (name, a[name], b[name])
+    for name, value in a.items():
+        if np.isnan(value):
+            assert np.isnan(b[name])
+            continue
+        assert abs(b[name] - value) <= 0.005 * abs(value) + 1e-12, (name, value, b[name])

@@ -215,10 +215,7 @@ def claims_markdown(metrics: Metrics) -> str:
         ("Sec. 4.2 — experiments, on the simulated rig", EXPERIMENT_CLAIMS,
          "The rig scenarios (`exp*`) add the DC-motor/belt drive, encoder quantisation, the "
          "IMU and one sample of delay (`seacrane.rig`), and replay the roll of a 1:25 model "
-         "of a mobile harbour in a JONSWAP beam sea (Hs 3 m, Tp 12 s at full scale). "
-         "Quantised encoders with Coulomb friction make these runs sensitive at the count "
-         "level: halving the integrator step changes their bands by up to about 1 % "
-         "(docs/design.md), well inside every margin below."),
+         "of a mobile harbour in a JONSWAP beam sea (Hs 3 m, Tp 12 s at full scale)."),
     )
     held_required = total_required = 0
     for title, claims, intro in sections:

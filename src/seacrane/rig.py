@@ -14,8 +14,16 @@ voltage V and trolley velocity v
     f = F_{motor} - b v - F_c \\tanh(v / v_s),
 
 with viscous friction b and Coulomb friction F_c, regularised over v_s so that the plant
-stays smooth for the RK4 integrator (documented approximation of stick–slip). In SI units
-k_t [N·m/A] equals k_e [V·s/rad].
+stays smooth for the RK4 integrator (an approximation of stick–slip: below |v| ≈ v_s the
+friction acts like a viscous term of slope F_c/v_s). In SI units k_t [N·m/A] equals
+k_e [V·s/rad].
+
+Why v_s = 5 cm/s by default: with quantised encoders the closed loop chatters, and a
+sharper friction kink (v_s = 1 mm/s) makes the fixed-step integration error near each
+velocity reversal large enough to flip an encoder count now and then, after which the
+trajectory — and every max-type metric — differs by 1–8 % when the integrator step is
+halved. At v_s = 5 cm/s every metric of the rig scenarios changes by < 0.1 % (the
+project's 0.5 % rule); at 1–3 cm/s by up to 1–5 %.
 
 How a force command is realised: the drive electronics invert the motor model at the
 controller's velocity estimate v̂,
@@ -87,7 +95,7 @@ class DriveParameters:
     voltage_limit: float = 24.0
     viscous_friction: float = 2.0
     coulomb_friction: float = 2.0
-    friction_velocity: float = 1e-3
+    friction_velocity: float = 0.05
 
     def __post_init__(self) -> None:
         positive("rig.drive.torque_constant", self.torque_constant, "N m/A")
