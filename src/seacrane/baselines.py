@@ -58,9 +58,9 @@ from seacrane.errors import SeacraneInputError
 from seacrane.estimation import RollKalmanParameters
 from seacrane.measurement import (
     Measurement,
-    MeasurementProcessor,
     NominalModel,
     ProcessedMeasurement,
+    ProcessingController,
 )
 from seacrane.model import reduced_trolley_dynamics
 from seacrane.validation import finite, non_negative, positive
@@ -330,7 +330,7 @@ def lqr_gain(params: LqrParameters, nominal: NominalModel, sample_period: float)
     return K.ravel()
 
 
-class LqrController:
+class LqrController(ProcessingController):
     """LQR state feedback with nominal feedforward: u = u_ff − K·(e_y, θ, ė_y, θ̇).
 
     Drop-in for `seacrane.control.SlidingModeController` (same constructor, ``reset``,
@@ -358,16 +358,7 @@ class LqrController:
         target_payload_y: float,
         estimator: RollKalmanParameters,
     ) -> None:
-        self.params = params
-        self.nominal = nominal
-        self.processor = MeasurementProcessor(
-            nominal, target_payload_y, estimator,
-            roll_compensation=params.roll_compensation,
-            velocity_filter_tau=params.velocity_filter_tau,
-        )  # fmt: skip
-        self.target_payload_y = self.processor.target_payload_y
-        self.estimator = self.processor.estimator
-        self.sample_period = self.processor.sample_period
+        super().__init__(params, nominal, target_payload_y, estimator)
         self.K = lqr_gain(params, nominal, self.sample_period)
 
     def closed_loop_matrix(self) -> np.ndarray:
@@ -376,10 +367,6 @@ class LqrController:
         if self.params.design is LqrDesign.DISCRETE:
             A, B = zoh_discretize(A, B, self.sample_period)
         return A - B @ self.K[None, :]
-
-    def reset(self) -> None:
-        """Forget all past samples."""
-        self.processor.reset()
 
     def step(self, m: Measurement) -> ControlOutput:
         """Process one measurement and return the force to hold until the next sample."""
@@ -443,7 +430,7 @@ class PdParameters:
         non_negative("pd.velocity_filter_tau", self.velocity_filter_tau, "s")
 
 
-class PdAntiSwayController:
+class PdAntiSwayController(ProcessingController):
     """Classic PD anti-sway law with nominal feedforward (drop-in for the SMC).
 
     u = (m_t + m_p)·(−k_p e_y − k_d ė_y + k_θ θ + k_θ̇ θ̇) + u_ff, e_y = y − y_d, with the
@@ -463,16 +450,7 @@ class PdAntiSwayController:
         target_payload_y: float,
         estimator: RollKalmanParameters,
     ) -> None:
-        self.params = params
-        self.nominal = nominal
-        self.processor = MeasurementProcessor(
-            nominal, target_payload_y, estimator,
-            roll_compensation=params.roll_compensation,
-            velocity_filter_tau=params.velocity_filter_tau,
-        )  # fmt: skip
-        self.target_payload_y = self.processor.target_payload_y
-        self.estimator = self.processor.estimator
-        self.sample_period = self.processor.sample_period
+        super().__init__(params, nominal, target_payload_y, estimator)
         c = nominal.crane
         self.total_mass = c.trolley_mass + c.payload_mass
         _check_stable("pd", self.closed_loop_matrix(), discrete=True)
@@ -491,10 +469,6 @@ class PdAntiSwayController:
         if self.params.feedforward is Feedforward.STATE:
             F = F + _state_feedforward_row(self.nominal)
         return Ad + Bd @ F
-
-    def reset(self) -> None:
-        """Forget all past samples."""
-        self.processor.reset()
 
     def step(self, m: Measurement) -> ControlOutput:
         """Process one measurement and return the force to hold until the next sample."""
@@ -605,7 +579,7 @@ class ZvdShaperParameters:
         non_negative("zvd.velocity_filter_tau", self.velocity_filter_tau, "s")
 
 
-class ZvdShapedController:
+class ZvdShapedController(ProcessingController):
     """ZVD-shaped trolley reference tracked by a PD position loop without sway feedback.
 
     The transfer from the first measured trolley position y_0 to Y_d is the ZVD-shaped step
@@ -642,16 +616,7 @@ class ZvdShapedController:
         target_payload_y: float,
         estimator: RollKalmanParameters,
     ) -> None:
-        self.params = params
-        self.nominal = nominal
-        self.processor = MeasurementProcessor(
-            nominal, target_payload_y, estimator,
-            roll_compensation=params.roll_compensation,
-            velocity_filter_tau=params.velocity_filter_tau,
-        )  # fmt: skip
-        self.target_payload_y = self.processor.target_payload_y
-        self.estimator = self.processor.estimator
-        self.sample_period = self.processor.sample_period
+        super().__init__(params, nominal, target_payload_y, estimator)
         c = nominal.crane
         self.total_mass = c.trolley_mass + c.payload_mass
         _check_stable("zvd", self.closed_loop_matrix(), discrete=True)

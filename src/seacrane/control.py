@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from seacrane.errors import SeacraneInputError
 from seacrane.estimation import RollKalmanParameters
 from seacrane.fuzzy import FuzzyGainScheduler, table1_gain_system
-from seacrane.measurement import Measurement, MeasurementProcessor, NominalModel
+from seacrane.measurement import Measurement, NominalModel, ProcessingController
 from seacrane.model import reduced_trolley_dynamics
 from seacrane.validation import finite, non_negative, positive
 
@@ -235,7 +235,7 @@ class ControlOutput:
     sway_theta_hat: float
 
 
-class SlidingModeController:
+class SlidingModeController(ProcessingController):
     """SMC / FSMC trolley controller with Kalman roll prediction and eq. (4) compensation.
 
     Parameters
@@ -267,16 +267,7 @@ class SlidingModeController:
         target_payload_y: float,
         estimator: RollKalmanParameters,
     ) -> None:
-        self.params = params
-        self.nominal = nominal
-        self.processor = MeasurementProcessor(
-            nominal, target_payload_y, estimator,
-            roll_compensation=params.roll_compensation,
-            velocity_filter_tau=params.velocity_filter_tau,
-        )  # fmt: skip
-        self.target_payload_y = self.processor.target_payload_y
-        self.estimator = self.processor.estimator
-        self.sample_period = estimator.sample_period
+        super().__init__(params, nominal, target_payload_y, estimator)
         self.scheduler: FuzzyGainScheduler | None = (
             FuzzyGainScheduler(
                 table1_gain_system(

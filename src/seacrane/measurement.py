@@ -25,7 +25,13 @@ from seacrane.model import CraneParameters
 from seacrane.trajectory import compensated_reference, uncompensated_reference
 from seacrane.validation import finite, non_negative, positive
 
-__all__ = ["NominalModel", "Measurement", "ProcessedMeasurement", "MeasurementProcessor"]
+__all__ = [
+    "NominalModel",
+    "Measurement",
+    "ProcessedMeasurement",
+    "MeasurementProcessor",
+    "ProcessingController",
+]
 
 _NAN = math.nan
 
@@ -183,3 +189,46 @@ class MeasurementProcessor:
             roll_ddot=phi_ddot,
             reference=reference,
         )
+
+
+class ProcessingController:
+    """Base of the controllers that see the rig through a `MeasurementProcessor`.
+
+    Subclasses get ``params``, ``nominal``, ``processor`` (built with the parameters'
+    ``roll_compensation`` and ``velocity_filter_tau``), ``estimator`` (the processor's Kalman
+    filter), ``target_payload_y`` [m] and ``sample_period`` [s], and implement
+    ``step(Measurement) -> ControlOutput``; ``reset`` forgets the processor's past.
+
+    Parameters
+    ----------
+    params : object
+        The controller's tuning; must have ``roll_compensation`` and ``velocity_filter_tau``.
+    nominal : NominalModel
+        The controller's model of the crane.
+    target_payload_y : float
+        Y_d [m].
+    estimator : RollKalmanParameters
+        Roll filter; its ``sample_period`` is the control period T_s [s].
+    """
+
+    def __init__(
+        self,
+        params: object,
+        nominal: NominalModel,
+        target_payload_y: float,
+        estimator: RollKalmanParameters,
+    ) -> None:
+        self.params = params
+        self.nominal = nominal
+        self.processor = MeasurementProcessor(
+            nominal, target_payload_y, estimator,
+            roll_compensation=params.roll_compensation,  # type: ignore[attr-defined]
+            velocity_filter_tau=params.velocity_filter_tau,  # type: ignore[attr-defined]
+        )  # fmt: skip
+        self.target_payload_y = self.processor.target_payload_y
+        self.estimator = self.processor.estimator
+        self.sample_period = self.processor.sample_period
+
+    def reset(self) -> None:
+        """Forget all past samples."""
+        self.processor.reset()
