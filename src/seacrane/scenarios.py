@@ -546,8 +546,11 @@ def builtin_ids() -> list[str]:
 
 
 def _paper_order(sid: str) -> tuple:
+    """Simulation figures (fig*) first, then experiments (exp*), each in number order."""
     m = re.match(r"^([a-z]+)(\d+)(.*)$", sid)
-    return (m.group(1), int(m.group(2)), m.group(3)) if m else (sid, 0, "")
+    if not m:
+        return (2, sid, 0, "")
+    return ({"fig": 0, "exp": 1}.get(m.group(1), 2), m.group(1), int(m.group(2)), m.group(3))
 
 
 def load_scenario(id_or_path: str | Path) -> Scenario:
