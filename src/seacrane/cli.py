@@ -1,4 +1,4 @@
-"""Command line: ``seacrane reproduce | run | compare | scenarios``.
+"""Command line: ``seacrane reproduce | run | compare | scenarios | campaign``.
 
 Exit status: 0 success, 1 a run diverged (its partial results are still written),
 2 bad input (one line on stderr naming the field and what is allowed).
@@ -158,6 +158,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("scenarios", help="list the built-in scenarios",
                        description="List the built-in scenarios with the figure they reproduce.")
     p.set_defaults(func=_cmd_scenarios)
+
+    from seacrane.campaign_cli import add_campaign_parser
+
+    add_campaign_parser(sub)
     return parser
 
 

@@ -1,0 +1,1267 @@
+"""Campaign files: thousands of paired closed-loop runs drawn from distributions.
+
+A campaign takes a base scenario, draws ``samples`` realisations of some of its parameters
+(and of the seed), and runs every controller of the list on every realisation (paired:
+each controller sees the same plant, sea and sensor noise). Each run is judged by a
+success criterion on its metrics. With an ``[operability]`` section the realisations are
+instead sea states drawn from the cells of a wave scatter diagram (`seacrane.operability`).
+
+Campaign file (TOML)::
+
+    [campaign]
+    id = "robustness"                  # required: letters, digits, '-', '_'
+    title = "..."
+    base = "fig5"                      # required: built-in scenario id or a scenario TOML
+                                       # path (relative to this file)
+    seed = 2024                        # campaign seed, integer >= 0 (default 0)
+    samples = 70                       # realisations (not with [operability])
+    controllers = ["fsmc", "smc"]      # names of seacrane.compare.CONTROLLERS
+    criterion = "payload_band_m <= 0.02"   # 'metric op number' joined by 'and'; op <, <=, >, >=
+    metrics = ["payload_band_m"]       # metrics to summarise (default: the criterion's and
+                                       # payload_band_m, sway_band_rad, peak_force_N, control_tv_N)
+    chunk_size = 10                    # samples per result chunk (default: ceil(samples/100),
+                                       # at most 50)
+    bootstrap = 2000                   # bootstrap resamples of the summary
+    confidence = 0.95                  # confidence level of the summary
+
+    [parameters]                       # dotted paths of the scenario schema
+    "crane.rope_length" = { dist = "uniform", low = 0.5, high = 0.9 }        # [m]
+    "crane.payload_mass" = { dist = "normal", mean = 1.0, std = 0.1, low = 0.7, high = 1.3 }
+    "sensors.roll_noise_std" = { dist = "loguniform", low = 1e-4, high = 1e-2 }
+    "ship.heading_deg" = { dist = "choice", values = [60.0, 90.0, 120.0] }   # weights = [...]
+    "estimator.prediction_steps" = { dist = "integer", low = 0, high = 3 }
+    "controller.nominal.rope_length" = 0.7    # a bare value = { dist = "fixed", value = 0.7 }
+    seed = { dist = "seed" }           # default: a fresh scenario seed per sample
+
+    [operability]                      # see seacrane.operability
+    scatter = "iacs-north-atlantic"    # built-in table or a CSV path (relative to this file)
+    occurrence = "counts"              # "counts" | "probability" | "percent"
+    runs_per_cell = 4
+    hs_max = 6.0                       # [m] cells above are not simulated (count as not workable)
+    min_occurrence = 1e-3              # cells at or below this probability are not simulated
+    coarsen = [2, 2]                   # merge H_s x period classes
+    within_cell = "uniform"            # sea state drawn uniformly in the cell, or "centre"
+    workable_probability = 0.9         # a cell is workable when P(success) >= this
+
+Distributions: ``fixed`` (value), ``uniform`` (low < high), ``normal`` (mean, std > 0,
+optional low/high truncation, drawn by inversion), ``loguniform`` (0 < low < high),
+``choice`` (values, optional weights >= 0, normalised), ``integer`` (low <= high,
+inclusive), ``seed`` (an integer in [0, 2³¹)). A table without ``dist`` is a namespace, so
+unquoted dotted keys (``crane.rope_length = {...}``) work as well. Every parameter is
+validated against the scenario schema when the campaign is loaded, by building the base
+scenario with the parameter at each end of its range (every value of a choice): an unknown
+key or an out-of-range bound is one `SeacraneInputError` naming the parameter.
+
+Determinism. Sample i's value of parameter ``p`` is drawn from its own generator,
+``SeedSequence(campaign_seed, spawn_key=(i, crc32(p)))``: it depends on neither the other
+parameters, their order, the chunking, the worker count nor the scheduler. Run ids are
+``sample_id * len(controllers) + controller_index``.
+
+Execution: `run_chunk` runs the samples of one chunk through a *runner* (the reference
+simulator by default; `RUNNERS`, or ``"module:function"``); `seacrane.campaign_store`
+schedules chunks on local processes or Dask and stores them.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import hashlib
+import importlib
+import json
+import math
+import re
+import tomllib
+import zlib
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seacrane.errors import SeacraneInputError
+from seacrane.metrics import METRICS
+from seacrane.scenarios import Scenario, parse_scenario
+
+__all__ = [
+    "DISTRIBUTIONS",
+    "DEFAULT_REPORT_METRICS",
+    "Distribution",
+    "Parameter",
+    "Criterion",
+    "OperabilityPlan",
+    "Sample",
+    "Campaign",
+    "RunOutcome",
+    "Runner",
+    "RUNNERS",
+    "load_campaign",
+    "parse_campaign",
+    "parse_criterion",
+    "reference_runner",
+    "resolve_runner",
+    "run_chunk",
+]
+
+DISTRIBUTIONS = ("fixed", "uniform", "normal", "loguniform", "choice", "integer", "seed")
+DEFAULT_REPORT_METRICS = ("payload_band_m", "sway_band_rad", "peak_force_N", "control_tv_N")
+STATUSES = ("ok", "diverged", "invalid", "error")
+"""Run status: completed, diverged (NaN metrics), scenario invalid, unexpected exception."""
+
+_ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
+_SECTIONS = {"campaign", "parameters", "operability"}
+_CAMPAIGN_KEYS = {"id", "title", "base", "seed", "samples", "controllers", "criterion",
+                  "metrics", "chunk_size", "bootstrap", "confidence"}
+_OPERABILITY_KEYS = {"scatter", "occurrence", "runs_per_cell", "hs_max", "min_occurrence",
+                     "coarsen", "within_cell", "workable_probability"}
+_DIST_KEYS = {
+    "fixed": {"value"},
+    "uniform": {"low", "high"},
+    "normal": {"mean", "std", "low", "high"},
+    "loguniform": {"low", "high"},
+    "choice": {"values", "weights"},
+    "integer": {"low", "high"},
+    "seed": set(),
+}
+_REQUIRED = {"fixed": ("value",), "uniform": ("low", "high"), "normal": ("mean", "std"),
+             "loguniform": ("low", "high"), "choice": ("values",), "integer": ("low", "high"),
+             "seed": ()}
+_SEED_LIMIT = 2**31
+_BAND_METRICS = ("payload_band_m", "sway_band_rad")
+_MESSAGE_LIMIT = 300
+
+
+def _unknown(where: str, key: str, allowed: set[str]) -> SeacraneInputError:
+    close = difflib.get_close_matches(key, sorted(allowed), n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return SeacraneInputError(
+        f"{where}unknown key {key!r}{hint}; allowed: {', '.join(sorted(allowed))}"
+    )
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise SeacraneInputError(f"{name}: must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _integer(name: str, value: Any, low: int | None = None, high: int | None = None) -> int:
+    ok = not isinstance(value, bool) and isinstance(value, int)
+    if ok and low is not None and value < low:
+        ok = False
+    if ok and high is not None and value > high:
+        ok = False
+    if not ok:
+        rng = (f" >= {low}" if high is None else f" in [{low}, {high}]") if low is not None else ""
+        raise SeacraneInputError(f"{name}: must be an integer{rng}, got {value!r}")
+    return int(value)
+
+
+# ---------------------------------------------------------------------------------------
+# Distributions
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """A distribution of one campaign parameter (see the module docstring).
+
+    Attributes
+    ----------
+    kind : str
+        One of `DISTRIBUTIONS`.
+    value : Any
+        The value of ``fixed``.
+    low, high : float or int or None
+        Bounds (uniform, loguniform, integer; optional truncation of normal).
+    mean, std : float or None
+        Normal mean and standard deviation (std > 0).
+    values : tuple
+        Values of ``choice``.
+    weights : tuple of float or None
+        Normalised probabilities of the ``choice`` values (None: equal).
+    """
+
+    kind: str
+    value: Any = None
+    low: float | None = None
+    high: float | None = None
+    mean: float | None = None
+    std: float | None = None
+    values: tuple = ()
+    weights: tuple[float, ...] | None = None
+
+    def sample(self, rng: np.random.Generator) -> Any:
+        """One draw (a Python bool, int, float or str)."""
+        k = self.kind
+        if k == "fixed":
+            return copy.deepcopy(self.value)
+        if k == "uniform":
+            return float(self.low + (self.high - self.low) * rng.random())
+        if k == "loguniform":
+            lo, hi = math.log(self.low), math.log(self.high)
+            return float(math.exp(lo + (hi - lo) * rng.random()))
+        if k == "normal":
+            from scipy.special import ndtr, ndtri
+
+            a = 0.0 if self.low is None else float(ndtr((self.low - self.mean) / self.std))
+            b = 1.0 if self.high is None else float(ndtr((self.high - self.mean) / self.std))
+            u = a + (b - a) * rng.random()
+            x = self.mean + self.std * float(ndtri(u)) if 0.0 < u < 1.0 else self.mean
+            if self.low is not None:
+                x = max(x, self.low)
+            if self.high is not None:
+                x = min(x, self.high)
+            return float(x)
+        if k == "choice":
+            i = int(rng.choice(len(self.values), p=self.weights))
+            return self.values[i]
+        if k == "integer":
+            return int(rng.integers(int(self.low), int(self.high) + 1))
+        if k == "seed":
+            return int(rng.integers(0, _SEED_LIMIT))
+        raise AssertionError(k)  # pragma: no cover
+
+    def probes(self) -> list[Any]:
+        """Values that are checked against the scenario schema: the ends of the range."""
+        k = self.kind
+        if k == "fixed":
+            return [self.value]
+        if k in ("uniform", "loguniform", "integer"):
+            return [self.low, self.high]
+        if k == "normal":
+            lo = self.mean - 4.0 * self.std if self.low is None else self.low
+            hi = self.mean + 4.0 * self.std if self.high is None else self.high
+            return [float(lo), float(hi)]
+        if k == "choice":
+            return list(self.values)
+        return [0, _SEED_LIMIT - 1]
+
+    @property
+    def column_type(self) -> str:
+        """Arrow type of the parameter's column: float64, int64, bool or string."""
+        k = self.kind
+        if k in ("uniform", "loguniform", "normal"):
+            return "float64"
+        if k in ("integer", "seed"):
+            return "int64"
+        vals = [self.value] if k == "fixed" else list(self.values)
+        if all(isinstance(v, bool) for v in vals):
+            return "bool"
+        if all(isinstance(v, int) and not isinstance(v, bool) for v in vals):
+            return "int64"
+        if all(isinstance(v, int | float) and not isinstance(v, bool) for v in vals):
+            return "float64"
+        return "string"
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready description (for provenance)."""
+        d: dict[str, Any] = {"dist": self.kind}
+        for key in sorted(_DIST_KEYS[self.kind]):
+            v = getattr(self, key)
+            if v is not None and v != ():
+                d[key] = list(v) if isinstance(v, tuple) else v
+        return d
+
+
+def _parse_distribution(name: str, table: Any) -> Distribution:
+    where = f"parameters.{name}"
+    if not isinstance(table, dict):
+        return Distribution("fixed", value=table)
+    kind = table.get("dist")
+    if kind not in _DIST_KEYS:
+        raise SeacraneInputError(
+            f"{where}.dist: must be one of {', '.join(DISTRIBUTIONS)}, got {kind!r}"
+        )
+    allowed = _DIST_KEYS[kind] | {"dist"}
+    for key in table:
+        if key not in allowed:
+            raise _unknown(f"{where}: ", key, allowed)
+    missing = [k for k in _REQUIRED[kind] if k not in table]
+    if missing:
+        raise SeacraneInputError(f"{where}: {kind} needs {', '.join(missing)}")
+    if kind == "fixed":
+        return Distribution("fixed", value=table["value"])
+    if kind == "seed":
+        return Distribution("seed")
+    if kind == "integer":
+        lo = _integer(f"{where}.low", table["low"])
+        hi = _integer(f"{where}.high", table["high"])
+        if hi < lo:
+            raise SeacraneInputError(f"{where}: integer needs low <= high, got low={lo}, "
+                                     f"high={hi}")
+        return Distribution("integer", low=lo, high=hi)
+    if kind in ("uniform", "loguniform"):
+        lo = _number(f"{where}.low", table["low"])
+        hi = _number(f"{where}.high", table["high"])
+        if not lo < hi:
+            raise SeacraneInputError(f"{where}: {kind} needs low < high, got low={lo:g}, "
+                                     f"high={hi:g}")
+        if kind == "loguniform" and lo <= 0.0:
+            raise SeacraneInputError(f"{where}: loguniform needs 0 < low < high, got "
+                                     f"low={lo:g}")
+        return Distribution(kind, low=lo, high=hi)
+    if kind == "normal":
+        mean = _number(f"{where}.mean", table["mean"])
+        std = _number(f"{where}.std", table["std"])
+        if std <= 0.0:
+            raise SeacraneInputError(f"{where}: normal needs std > 0, got std={std:g}")
+        lo = _number(f"{where}.low", table["low"]) if "low" in table else None
+        hi = _number(f"{where}.high", table["high"]) if "high" in table else None
+        if lo is not None and hi is not None and not lo < hi:
+            raise SeacraneInputError(f"{where}: truncated normal needs low < high, got "
+                                     f"low={lo:g}, high={hi:g}")
+        from scipy.special import ndtr
+
+        a = 0.0 if lo is None else float(ndtr((lo - mean) / std))
+        b = 1.0 if hi is None else float(ndtr((hi - mean) / std))
+        if b - a < 1e-9:
+            raise SeacraneInputError(
+                f"{where}: the truncation [{lo}, {hi}] holds no probability of the normal "
+                f"(mean {mean:g}, std {std:g}); put the bounds within a few std of the mean"
+            )
+        return Distribution("normal", mean=mean, std=std, low=lo, high=hi)
+    # choice
+    values = table["values"]
+    if not isinstance(values, list) or not values:
+        raise SeacraneInputError(f"{where}.values: must be a non-empty list, got {values!r}")
+    for v in values:
+        if not isinstance(v, bool | int | float | str):
+            raise SeacraneInputError(f"{where}.values: must be numbers, strings or booleans, "
+                                     f"got {v!r}")
+    kinds = {type(v) for v in values}
+    if len(kinds) > 1 and not kinds <= {int, float}:
+        raise SeacraneInputError(f"{where}.values: must all be of one type, got {values!r}")
+    if kinds == {int, float}:
+        values = [float(v) for v in values]
+    weights = None
+    if "weights" in table:
+        w = table["weights"]
+        if not isinstance(w, list) or len(w) != len(values):
+            raise SeacraneInputError(f"{where}.weights: must be a list of {len(values)} numbers "
+                                     f"(one per value), got {w!r}")
+        wf = [_number(f"{where}.weights[{i}]", x) for i, x in enumerate(w)]
+        if any(x < 0.0 for x in wf) or sum(wf) <= 0.0:
+            raise SeacraneInputError(f"{where}.weights: must be >= 0 with a positive sum, "
+                                     f"got {w!r}")
+        total = sum(wf)
+        weights = tuple(x / total for x in wf)
+    return Distribution("choice", values=tuple(values), weights=weights)
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A scenario parameter that a campaign varies.
+
+    Attributes
+    ----------
+    name : str
+        Dotted path in the scenario schema (``crane.rope_length``, ``ship.hs``, ``seed``).
+    dist : Distribution
+        Its distribution.
+    """
+
+    name: str
+    dist: Distribution
+
+    @property
+    def stream_key(self) -> int:
+        """crc32 of the name: the last element of the parameter's spawn key."""
+        return zlib.crc32(self.name.encode("utf-8"))
+
+
+def _flatten(prefix: str, table: Mapping[str, Any], out: dict[str, Any]) -> None:
+    for key, value in table.items():
+        name = f"{prefix}.{key}" if prefix else str(key)
+        if isinstance(value, dict) and "dist" not in value:
+            if not value:
+                raise SeacraneInputError(f"parameters.{name}: empty table; give a value or a "
+                                         f"distribution {{ dist = ..., ... }}")
+            _flatten(name, value, out)
+        else:
+            if name in out:
+                raise SeacraneInputError(f"parameters.{name}: given twice")
+            out[name] = value
+
+
+def _set_path(data: dict[str, Any], name: str, value: Any) -> None:
+    parts = name.split(".")
+    node = data
+    for i, part in enumerate(parts[:-1]):
+        child = node.get(part)
+        if child is None:
+            child = node[part] = {}
+        if not isinstance(child, dict):
+            raise SeacraneInputError(
+                f"parameters.{name}: {'.'.join(parts[: i + 1])} is a value, not a table"
+            )
+        node = child
+    node[parts[-1]] = value
+
+
+# ---------------------------------------------------------------------------------------
+# Criterion
+
+_TERM_RE = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(<=|>=|<|>)\s*(\S+)\s*$")
+_OPS: dict[str, Callable[[float, float], bool]] = {
+    "<=": lambda a, b: a <= b, "<": lambda a, b: a < b,
+    ">=": lambda a, b: a >= b, ">": lambda a, b: a > b,
+}
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """Success criterion: every term ``metric op threshold`` holds (NaN fails).
+
+    Attributes
+    ----------
+    text : str
+        As written in the campaign file.
+    terms : tuple of (str, str, float)
+        (metric, operator, threshold).
+    """
+
+    text: str
+    terms: tuple[tuple[str, str, float], ...]
+
+    @property
+    def metrics(self) -> list[str]:
+        """Metrics the criterion reads."""
+        return list(dict.fromkeys(t[0] for t in self.terms))
+
+    def evaluate(self, metrics: Mapping[str, float]) -> bool:
+        """True when every term holds; a NaN or missing metric fails."""
+        for name, op, threshold in self.terms:
+            v = metrics.get(name, math.nan)
+            if not (isinstance(v, float | int) and math.isfinite(v)) or not _OPS[op](v, threshold):
+                return False
+        return True
+
+
+def parse_criterion(text: Any, where: str = "campaign.criterion") -> Criterion:
+    """Parse ``"payload_band_m <= 0.02 and sway_band_rad < 0.01"``.
+
+    Raises
+    ------
+    SeacraneInputError
+        Malformed term or a metric that is not in `seacrane.metrics.METRICS`.
+    """
+    if not isinstance(text, str) or not text.strip():
+        raise SeacraneInputError(f"{where}: must be a string like 'payload_band_m <= 0.02', "
+                                 f"got {text!r}")
+    terms = []
+    for part in re.split(r"\s+and\s+", text.strip()):
+        m = _TERM_RE.match(part)
+        if not m:
+            raise SeacraneInputError(
+                f"{where}: cannot read {part!r}; write 'metric op number' with op one of "
+                f"<, <=, >, >= (terms joined by 'and')"
+            )
+        name, op, num = m.groups()
+        if name not in METRICS:
+            close = difflib.get_close_matches(name, sorted(METRICS), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise SeacraneInputError(
+                f"{where}: unknown metric {name!r}{hint}; allowed: {', '.join(METRICS)}"
+            )
+        try:
+            threshold = float(num)
+        except ValueError:
+            raise SeacraneInputError(f"{where}: {num!r} is not a number in {part!r}") from None
+        if not math.isfinite(threshold):
+            raise SeacraneInputError(f"{where}: threshold must be finite, got {num!r}")
+        terms.append((name, op, threshold))
+    return Criterion(text=text.strip(), terms=tuple(terms))
+
+
+# ---------------------------------------------------------------------------------------
+# Operability plan
+
+
+@dataclass(frozen=True)
+class OperabilityPlan:
+    """The ``[operability]`` section: which sea-state cells are run, and how often.
+
+    Attributes
+    ----------
+    scatter : str
+        Built-in scatter name or the CSV path as written.
+    scatter_text : str
+        The CSV text (kept, so that results do not depend on the file later).
+    scatter_source : str
+        File or built-in name.
+    occurrence : str
+        How the CSV cells are read.
+    runs_per_cell : int
+        Samples per cell (each runs every controller).
+    hs_max : float or None
+        Upper H_s edge of the simulated cells [m].
+    min_occurrence : float
+        Cells with a probability <= this are not simulated [-].
+    coarsen : tuple of int
+        Merge factors (H_s, period).
+    within_cell : str
+        ``"uniform"`` or ``"centre"``.
+    workable_probability : float
+        Threshold of P(success) for a workable cell [-].
+    spectrum : str
+        The base scenario's spectrum (for T_z → T_p).
+    gamma : float or None
+        The base scenario's fixed γ, None for the DNV rule.
+    """
+
+    scatter: str
+    scatter_text: str
+    scatter_source: str
+    occurrence: str = "counts"
+    runs_per_cell: int = 4
+    hs_max: float | None = None
+    min_occurrence: float = 0.0
+    coarsen: tuple[int, int] = (1, 1)
+    within_cell: str = "uniform"
+    workable_probability: float = 0.9
+    spectrum: str = "jonswap"
+    gamma: float | None = None
+
+    @cached_property
+    def diagram(self) -> Any:
+        """The (coarsened) `seacrane.operability.ScatterDiagram`."""
+        from seacrane.operability import parse_scatter_text
+
+        d = parse_scatter_text(self.scatter_text, source=self.scatter_source,
+                               occurrence=self.occurrence)
+        return d.coarsen(*self.coarsen)
+
+    @cached_property
+    def cells(self) -> list[Any]:
+        """The simulated cells (`seacrane.operability.ScatterCell`), in sample order."""
+        from seacrane.operability import assessed_cells
+
+        return assessed_cells(self.diagram, self.hs_max, self.min_occurrence)
+
+    def sea_state(self, cell: Any, rng_hs: np.random.Generator,
+                  rng_t: np.random.Generator) -> tuple[float, float, float]:
+        """(H_s [m], scatter period [s], T_p [s]) of one sample of ``cell``."""
+        from seacrane.operability import tz_to_tp
+
+        if self.within_cell == "centre":
+            hs, t = cell.hs_centre, cell.t_centre
+        else:
+            hs = cell.hs_low + (cell.hs_high - cell.hs_low) * rng_hs.random()
+            t = cell.t_low + (cell.t_high - cell.t_low) * rng_t.random()
+        hs = max(hs, 0.01)
+        tp = t if self.diagram.period_kind == "tp" else tz_to_tp(hs, t, self.spectrum,
+                                                                 self.gamma)
+        return float(hs), float(t), float(tp)
+
+
+def _parse_operability(table: Any, folder: Path | None, base: dict[str, Any],
+                       scatter_text_override: str | None) -> OperabilityPlan:
+    from seacrane.operability import OCCURRENCE_KINDS, assessed_cells, parse_scatter_text
+    from seacrane.operability import scatter_text as read_text
+
+    if not isinstance(table, dict):
+        raise SeacraneInputError(f"operability: must be a table, got {table!r}")
+    for key in table:
+        if key not in _OPERABILITY_KEYS:
+            raise _unknown("operability: ", key, _OPERABILITY_KEYS)
+    ship = base.get("ship", {})
+    if not isinstance(ship, dict) or ship.get("kind") != "sea":
+        raise SeacraneInputError(
+            "operability: the base scenario's [ship] must be kind = \"sea\" (an irregular sea "
+            f"whose hs and tp each run sets), got kind = {ship.get('kind', 'still')!r}"
+        )
+    if "model_scale" in ship:
+        raise SeacraneInputError(
+            "operability: the base scenario replays the sea at model scale (ship.model_scale); "
+            "operability is assessed at full scale: use a full-scale base scenario"
+        )
+    if "scatter" not in table:
+        raise SeacraneInputError("operability.scatter: required (a scatter diagram CSV path or "
+                                 "'iacs-north-atlantic')")
+    scatter = table["scatter"]
+    if not isinstance(scatter, str):
+        raise SeacraneInputError(f"operability.scatter: must be a string, got {scatter!r}")
+    if scatter_text_override is None:
+        text, source = read_text(scatter, folder)
+    else:
+        text, source = scatter_text_override, Path(scatter).name
+    occurrence = table.get("occurrence", "counts")
+    if occurrence not in OCCURRENCE_KINDS:
+        raise SeacraneInputError(f"operability.occurrence: must be one of "
+                                 f"{', '.join(map(repr, OCCURRENCE_KINDS))}, got {occurrence!r}")
+    runs = _integer("operability.runs_per_cell", table.get("runs_per_cell", 4), 1, 100000)
+    hs_max = table.get("hs_max")
+    if hs_max is not None:
+        hs_max = _number("operability.hs_max", hs_max)
+        if hs_max <= 0.0:
+            raise SeacraneInputError(f"operability.hs_max: must be > 0 m, got {hs_max:g}")
+    min_occ = _number("operability.min_occurrence", table.get("min_occurrence", 0.0))
+    if not 0.0 <= min_occ < 1.0:
+        raise SeacraneInputError(f"operability.min_occurrence: must be in [0, 1), got {min_occ:g}")
+    coarsen = table.get("coarsen", [1, 1])
+    if not isinstance(coarsen, list) or len(coarsen) != 2:
+        raise SeacraneInputError(f"operability.coarsen: must be [hs_factor, period_factor], got "
+                                 f"{coarsen!r}")
+    cf = (_integer("operability.coarsen[0]", coarsen[0], 1, 100),
+          _integer("operability.coarsen[1]", coarsen[1], 1, 100))
+    within = table.get("within_cell", "uniform")
+    if within not in ("uniform", "centre"):
+        raise SeacraneInputError(f"operability.within_cell: must be 'uniform' or 'centre', got "
+                                 f"{within!r}")
+    wp = _number("operability.workable_probability", table.get("workable_probability", 0.9))
+    if not 0.0 < wp <= 1.0:
+        raise SeacraneInputError(f"operability.workable_probability: must be in (0, 1], got "
+                                 f"{wp:g}")
+    diagram = parse_scatter_text(text, source=source, occurrence=occurrence).coarsen(*cf)
+    if not assessed_cells(diagram, hs_max, min_occ):
+        raise SeacraneInputError(
+            "operability: no cell to simulate (check hs_max and min_occurrence against the "
+            "scatter table)"
+        )
+    gamma = ship.get("gamma")
+    return OperabilityPlan(
+        scatter=scatter, scatter_text=text, scatter_source=source, occurrence=occurrence,
+        runs_per_cell=runs, hs_max=hs_max, min_occurrence=min_occ, coarsen=cf,
+        within_cell=within, workable_probability=wp,
+        spectrum=str(ship.get("spectrum", "jonswap")),
+        gamma=None if gamma is None else float(gamma),
+    )
+
+
+# ---------------------------------------------------------------------------------------
+# The campaign
+
+
+@dataclass(frozen=True)
+class Sample:
+    """The inputs of one realisation.
+
+    Attributes
+    ----------
+    sample_id : int
+        Index of the realisation.
+    seed : int
+        The scenario seed of the realisation.
+    values : dict
+        Dotted path → value patched into the base scenario.
+    extra : dict
+        Row-only columns (operability: cell, class centres, sampled period).
+    """
+
+    sample_id: int
+    seed: int
+    values: dict[str, Any]
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A validated campaign (see the module docstring); build it with `load_campaign`.
+
+    Attributes
+    ----------
+    id, title : str
+        Name and description.
+    seed : int
+        Campaign seed.
+    samples : int
+        Number of realisations.
+    controllers : tuple of str
+        Controllers run on every realisation.
+    criterion : Criterion
+        Success criterion.
+    parameters : tuple of Parameter
+        Varied parameters (``seed`` included).
+    report_metrics : tuple of str
+        Metrics of the summary.
+    chunk_size : int
+        Samples per result chunk.
+    bootstrap : int
+        Bootstrap resamples of the summary.
+    confidence : float
+        Confidence level of the summary.
+    base : str
+        The ``base`` entry as written.
+    base_text : str
+        The base scenario TOML.
+    base_folder : str or None
+        Folder that the base scenario's relative files resolve against.
+    text : str
+        The campaign file's text.
+    source : str
+        The campaign file's name.
+    folder : str or None
+        The campaign file's folder (absolute).
+    operability : OperabilityPlan or None
+        The sea-state plan of an operability campaign.
+    """
+
+    id: str
+    title: str
+    seed: int
+    samples: int
+    controllers: tuple[str, ...]
+    criterion: Criterion
+    parameters: tuple[Parameter, ...]
+    report_metrics: tuple[str, ...]
+    chunk_size: int
+    bootstrap: int
+    confidence: float
+    base: str
+    base_text: str
+    base_folder: str | None
+    text: str
+    source: str
+    folder: str | None
+    operability: OperabilityPlan | None = None
+
+    # -- identity -----------------------------------------------------------------------
+    @property
+    def sha256(self) -> str:
+        """SHA-256 of the campaign file text."""
+        return hashlib.sha256(self.text.encode("utf-8")).hexdigest()
+
+    @property
+    def base_sha256(self) -> str:
+        """SHA-256 of the base scenario text."""
+        return hashlib.sha256(self.base_text.encode("utf-8")).hexdigest()
+
+    @cached_property
+    def base_data(self) -> dict[str, Any]:
+        """The base scenario as a TOML dict (do not modify; samples patch a deep copy)."""
+        return tomllib.loads(self.base_text)
+
+    @property
+    def base_id(self) -> str:
+        """The base scenario's id."""
+        return str(self.base_data.get("id", ""))
+
+    # -- layout -------------------------------------------------------------------------
+    @property
+    def n_runs(self) -> int:
+        """samples × controllers."""
+        return self.samples * len(self.controllers)
+
+    @property
+    def n_chunks(self) -> int:
+        """Number of chunks of `chunk_size` samples."""
+        return -(-self.samples // self.chunk_size)
+
+    def chunk_samples(self, chunk_id: int) -> range:
+        """Sample ids of chunk ``chunk_id``."""
+        if not 0 <= chunk_id < self.n_chunks:
+            raise SeacraneInputError(f"chunk: must be in [0, {self.n_chunks - 1}], got {chunk_id}")
+        start = chunk_id * self.chunk_size
+        return range(start, min(start + self.chunk_size, self.samples))
+
+    def with_chunk_size(self, chunk_size: int) -> Campaign:
+        """The same campaign stored in chunks of ``chunk_size`` samples (rows unchanged)."""
+        return replace(self, chunk_size=_integer("--chunk-size", chunk_size, 1, 10**7))
+
+    # -- sampling -----------------------------------------------------------------------
+    def _rng(self, sample_id: int, key: int) -> np.random.Generator:
+        return np.random.default_rng(np.random.SeedSequence(self.seed,
+                                                            spawn_key=(sample_id, key)))
+
+    def sample(self, sample_id: int) -> Sample:
+        """The inputs of realisation ``sample_id`` (deterministic, see the module docstring)."""
+        if not 0 <= sample_id < self.samples:
+            raise SeacraneInputError(f"sample: must be in [0, {self.samples - 1}], got "
+                                     f"{sample_id}")
+        values: dict[str, Any] = {}
+        for p in self.parameters:
+            values[p.name] = p.dist.sample(self._rng(sample_id, p.stream_key))
+        extra: dict[str, Any] = {}
+        plan = self.operability
+        if plan is not None:
+            cell = plan.cells[sample_id // plan.runs_per_cell]
+            hs, t, tp = plan.sea_state(cell, self._rng(sample_id, zlib.crc32(b"ship.hs")),
+                                       self._rng(sample_id, zlib.crc32(b"ship.tp")))
+            values["ship.hs"], values["ship.tp"] = hs, tp
+            extra = {"cell": cell.index, "cell_hs_m": cell.hs_centre,
+                     "cell_period_s": cell.t_centre, "period_s": t}
+        seed = values.pop("seed")
+        return Sample(sample_id, int(seed), values, extra)
+
+    def scenario_data(self, sample: Sample) -> dict[str, Any]:
+        """The base TOML dict with the sample's values and seed patched in."""
+        data = copy.deepcopy(self.base_data)
+        for name, value in sample.values.items():
+            _set_path(data, name, value)
+        data["seed"] = sample.seed
+        return data
+
+    def scenario(self, sample: Sample | int) -> Scenario:
+        """The validated scenario of a sample.
+
+        Raises
+        ------
+        SeacraneInputError
+            The drawn combination is not a valid scenario.
+        """
+        s = self.sample(sample) if isinstance(sample, int) else sample
+        folder = None if self.base_folder is None else Path(self.base_folder)
+        return parse_scenario(self.scenario_data(s), folder=folder)
+
+    # -- results schema -----------------------------------------------------------------
+    def columns(self) -> list[tuple[str, str]]:
+        """(name, arrow type) of the result columns, in order."""
+        cols = [("run_id", "int64"), ("sample_id", "int64"), ("controller", "string"),
+                ("seed", "int64")]
+        if self.operability is not None:
+            cols += [("cell", "int64"), ("cell_hs_m", "float64"), ("cell_period_s", "float64"),
+                     ("period_s", "float64"), ("ship.hs", "float64"), ("ship.tp", "float64")]
+        cols += [(p.name, p.dist.column_type) for p in self.parameters if p.name != "seed"]
+        cols += [("status", "string"), ("message", "string"), ("success", "bool")]
+        cols += [(m, "float64") for m in METRICS]
+        return cols
+
+    def arrow_schema(self) -> Any:
+        """The `pyarrow.Schema` of the results."""
+        import pyarrow as pa
+
+        types = {"int64": pa.int64(), "float64": pa.float64(), "string": pa.string(),
+                 "bool": pa.bool_()}
+        return pa.schema([(n, types[t]) for n, t in self.columns()])
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready description of the design (for provenance)."""
+        d: dict[str, Any] = {
+            "id": self.id, "title": self.title, "seed": self.seed, "samples": self.samples,
+            "controllers": list(self.controllers), "criterion": self.criterion.text,
+            "parameters": {p.name: p.dist.describe() for p in self.parameters},
+            "report_metrics": list(self.report_metrics), "chunk_size": self.chunk_size,
+            "n_chunks": self.n_chunks, "runs": self.n_runs,
+            "seeding": "parameter p of sample i: numpy SeedSequence(campaign seed, "
+                       "spawn_key=(i, crc32(p))); run_id = sample_id * n_controllers + "
+                       "controller index",
+        }
+        plan = self.operability
+        if plan is not None:
+            d["operability"] = {
+                "scatter": plan.scatter_source, "occurrence": plan.occurrence,
+                "runs_per_cell": plan.runs_per_cell, "hs_max": plan.hs_max,
+                "min_occurrence": plan.min_occurrence, "coarsen": list(plan.coarsen),
+                "within_cell": plan.within_cell,
+                "workable_probability": plan.workable_probability,
+                "cells": len(plan.cells), "period_kind": plan.diagram.period_kind,
+                "spectrum": plan.spectrum, "gamma": plan.gamma,
+            }
+        return d
+
+
+def _base_text(base: str, folder: Path | None) -> tuple[str, str | None, str]:
+    """(text, folder of its relative files, display name) of a built-in id or a path."""
+    builtin = resources.files("seacrane") / "builtin_scenarios" / f"{base}.toml"
+    if not base.endswith(".toml") and builtin.is_file():
+        return builtin.read_text(encoding="utf-8"), None, f"{base}.toml"
+    path = Path(base)
+    if not path.is_absolute() and folder is not None:
+        path = folder / path
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        from seacrane.scenarios import builtin_ids
+
+        raise SeacraneInputError(
+            f"campaign.base: cannot read {base!r} ({exc.strerror or exc}); give a built-in "
+            f"scenario id ({', '.join(builtin_ids())}) or a scenario TOML path relative to "
+            f"the campaign file"
+        ) from None
+    return text, str(path.resolve().parent), path.name
+
+
+def _default_chunk_size(samples: int) -> int:
+    return max(1, min(50, -(-samples // 100)))
+
+
+def parse_campaign(
+    text: str,
+    *,
+    source: str = "campaign.toml",
+    folder: str | Path | None = None,
+    base_text: str | None = None,
+    base_folder: str | None = None,
+    scatter_text: str | None = None,
+    chunk_size: int | None = None,
+) -> Campaign:
+    """Build a validated `Campaign` from the text of a campaign file.
+
+    Parameters
+    ----------
+    text : str
+        The campaign TOML.
+    source : str
+        File name for messages and provenance.
+    folder : str or Path, optional
+        Folder that ``base`` and ``operability.scatter`` paths resolve against.
+    base_text, base_folder, scatter_text : optional
+        Use these stored texts instead of reading the files (resuming a stored campaign).
+    chunk_size : int, optional
+        Override the file's ``chunk_size``.
+
+    Raises
+    ------
+    SeacraneInputError
+        Every problem, as one line starting with ``source``.
+    """
+    try:
+        return _parse(text, source, None if folder is None else Path(folder), base_text,
+                      base_folder, scatter_text, chunk_size)
+    except SeacraneInputError as exc:
+        raise SeacraneInputError(f"{source}: {exc}") from None
+
+
+def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
+           base_folder: str | None, scatter_override: str | None,
+           chunk_override: int | None) -> Campaign:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SeacraneInputError(f"malformed TOML: {exc}") from None
+    for key in data:
+        if key not in _SECTIONS:
+            raise _unknown("", key, _SECTIONS)
+    camp = data.get("campaign")
+    if not isinstance(camp, dict):
+        raise SeacraneInputError("campaign: required table [campaign] (id, base, controllers, "
+                                 "criterion, ...)")
+    for key in camp:
+        if key not in _CAMPAIGN_KEYS:
+            raise _unknown("campaign: ", key, _CAMPAIGN_KEYS)
+    cid = camp.get("id")
+    if not isinstance(cid, str) or not _ID_RE.match(cid):
+        raise SeacraneInputError(f"campaign.id: required, letters, digits, '-' or '_', got "
+                                 f"{cid!r}")
+    title = camp.get("title", "")
+    if not isinstance(title, str):
+        raise SeacraneInputError(f"campaign.title: must be a string, got {title!r}")
+    if "base" not in camp or not isinstance(camp["base"], str):
+        raise SeacraneInputError("campaign.base: required, a built-in scenario id or a scenario "
+                                 "TOML path")
+    base = camp["base"]
+    if base_text is None:
+        base_text, base_folder, base_name = _base_text(base, folder)
+    else:
+        base_name = Path(base).name
+    try:
+        base_data = tomllib.loads(base_text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SeacraneInputError(f"campaign.base: {base_name}: malformed TOML: {exc}") from None
+    bfolder = None if base_folder is None else Path(base_folder)
+    try:
+        parse_scenario(base_data, folder=bfolder)
+    except SeacraneInputError as exc:
+        raise SeacraneInputError(f"campaign.base: {base_name}: {exc}") from None
+    seed = _integer("campaign.seed", camp.get("seed", 0), 0)
+
+    from seacrane.compare import CONTROLLERS
+
+    ctls = camp.get("controllers")
+    if not isinstance(ctls, list) or not ctls:
+        raise SeacraneInputError(f"campaign.controllers: required, a non-empty list of "
+                                 f"{', '.join(CONTROLLERS)}")
+    for c in ctls:
+        if c not in CONTROLLERS:
+            raise SeacraneInputError(f"campaign.controllers: unknown controller {c!r}; allowed: "
+                                     f"{', '.join(CONTROLLERS)}")
+    if len(set(ctls)) != len(ctls):
+        raise SeacraneInputError(f"campaign.controllers: a controller is named twice in {ctls!r}")
+    if "criterion" not in camp:
+        raise SeacraneInputError("campaign.criterion: required, e.g. 'payload_band_m <= 0.02'")
+    criterion = parse_criterion(camp["criterion"])
+    report = camp.get("metrics")
+    if report is None:
+        report = list(dict.fromkeys([*criterion.metrics, *DEFAULT_REPORT_METRICS]))
+    if not isinstance(report, list) or not report:
+        raise SeacraneInputError(f"campaign.metrics: must be a non-empty list of metric names, "
+                                 f"got {report!r}")
+    for m in report:
+        if m not in METRICS:
+            raise SeacraneInputError(f"campaign.metrics: unknown metric {m!r}; allowed: "
+                                     f"{', '.join(METRICS)}")
+    n_boot = _integer("campaign.bootstrap", camp.get("bootstrap", 2000), 100, 10**6)
+    conf = _number("campaign.confidence", camp.get("confidence", 0.95))
+    if not 0.5 <= conf < 1.0:
+        raise SeacraneInputError(f"campaign.confidence: must be in [0.5, 1), got {conf:g}")
+
+    raw = data.get("parameters", {})
+    if not isinstance(raw, dict):
+        raise SeacraneInputError(f"parameters: must be a table, got {raw!r}")
+    flat: dict[str, Any] = {}
+    _flatten("", raw, flat)
+    params = [Parameter(name, _parse_distribution(name, spec)) for name, spec in flat.items()]
+    names = {p.name for p in params}
+    if "seed" not in names:
+        params.append(Parameter("seed", Distribution("seed")))
+    seed_param = next(p for p in params if p.name == "seed")
+    if seed_param.dist.column_type != "int64":
+        raise SeacraneInputError("parameters.seed: must be integers (dist = 'seed', 'integer', "
+                                 "or an integer value/choice)")
+
+    plan = None
+    if "operability" in data:
+        plan = _parse_operability(data["operability"], folder, base_data, scatter_override)
+        for reserved in ("ship.hs", "ship.tp"):
+            if reserved in names:
+                raise SeacraneInputError(
+                    f"parameters.{reserved}: set by the scatter diagram's cells in an "
+                    f"operability campaign; remove it"
+                )
+        if "samples" in camp:
+            raise SeacraneInputError(
+                "campaign.samples: not used with [operability] (samples = cells x "
+                f"runs_per_cell = {len(plan.cells)} x {plan.runs_per_cell})"
+            )
+        samples = len(plan.cells) * plan.runs_per_cell
+    else:
+        if "samples" not in camp:
+            raise SeacraneInputError("campaign.samples: required, the number of realisations")
+        samples = _integer("campaign.samples", camp["samples"], 1, 10**8)
+    params.sort(key=lambda p: p.name)
+
+    # every parameter against the schema, at the ends of its range, the fixed ones applied
+    band = [m for m in criterion.metrics if m in _BAND_METRICS]
+    nominal = copy.deepcopy(base_data)
+    for p in params:
+        if p.dist.kind == "fixed":
+            _set_path(nominal, p.name, p.dist.value)
+    for p in params:
+        for value in p.dist.probes():
+            probe = copy.deepcopy(nominal)
+            _set_path(probe, p.name, value)
+            try:
+                sc = parse_scenario(probe, folder=bfolder)
+            except SeacraneInputError as exc:
+                raise SeacraneInputError(f"parameters.{p.name} = {value!r}: {exc}") from None
+            if band and sc.simulation.duration <= sc.band_start:
+                raise SeacraneInputError(
+                    f"parameters.{p.name} = {value!r}: the criterion reads {band[0]} over "
+                    f"t >= band_start = {sc.band_start:g} s, but the run lasts "
+                    f"{sc.simulation.duration:g} s (the metric would be NaN); make the "
+                    f"duration longer than band_start"
+                )
+    if plan is not None:
+        cells = plan.cells
+        for hs, tp in ((min(c.hs_low for c in cells), min(c.t_low for c in cells)),
+                       (max(c.hs_high for c in cells), max(c.t_high for c in cells))):
+            probe = copy.deepcopy(nominal)
+            probe["ship"]["hs"], probe["ship"]["tp"] = max(hs, 0.01), tp
+            try:
+                parse_scenario(probe, folder=bfolder)
+            except SeacraneInputError as exc:
+                raise SeacraneInputError(f"operability: sea state hs={hs:g} m, period={tp:g} s: "
+                                         f"{exc}") from None
+    cs = chunk_override if chunk_override is not None else camp.get("chunk_size")
+    chunk_size = _default_chunk_size(samples) if cs is None else _integer(
+        "campaign.chunk_size", cs, 1, 10**7)
+    return Campaign(
+        id=cid, title=title, seed=seed, samples=samples, controllers=tuple(ctls),
+        criterion=criterion, parameters=tuple(params), report_metrics=tuple(report),
+        chunk_size=chunk_size, bootstrap=n_boot, confidence=conf, base=base,
+        base_text=base_text, base_folder=base_folder, text=text, source=source,
+        folder=None if folder is None else str(folder.resolve()), operability=plan,
+    )
+
+
+def load_campaign(path: str | Path, chunk_size: int | None = None) -> Campaign:
+    """Load and validate a campaign file.
+
+    Raises
+    ------
+    SeacraneInputError
+        Unreadable file or any problem of its content (one line naming the field).
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise SeacraneInputError(f"campaign: cannot read {str(path)!r}: "
+                                 f"{exc.strerror or exc}") from None
+    return parse_campaign(text, source=p.name, folder=p.resolve().parent, chunk_size=chunk_size)
+
+
+# ---------------------------------------------------------------------------------------
+# Running
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """What a runner reports for one run.
+
+    Attributes
+    ----------
+    status : str
+        One of ``"ok"``, ``"diverged"``, ``"invalid"``, ``"error"``.
+    message : str
+        Why a run did not complete (empty when it did).
+    metrics : dict
+        `seacrane.metrics.METRICS` values (empty unless ``status == "ok"``).
+    """
+
+    status: str
+    message: str = ""
+    metrics: dict[str, float] = field(default_factory=dict)
+
+
+Runner = Callable[[Sequence[Scenario], str], list[RunOutcome]]
+"""Runs one controller on a batch of scenarios and returns one outcome per scenario."""
+
+
+def _short(text: str) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= _MESSAGE_LIMIT else text[: _MESSAGE_LIMIT - 3] + "..."
+
+
+def reference_runner(scenarios: Sequence[Scenario], controller: str) -> list[RunOutcome]:
+    """`seacrane.sim.simulate` + `seacrane.metrics.compute_all`, one scenario at a time.
+
+    A diverged run gives status ``"diverged"`` (NaN metrics), a `SeacraneInputError`
+    ``"invalid"``, an overflow ``"diverged"``, any other exception ``"error"``; the campaign
+    never stops for one run.
+    """
+    from seacrane.compare import make_controller
+    from seacrane.metrics import compute_all
+    from seacrane.sim import simulate
+
+    out: list[RunOutcome] = []
+    for sc in scenarios:
+        try:
+            with np.errstate(all="ignore"):
+                result = simulate(sc, make_controller(controller, sc))
+                if not result.ok:
+                    out.append(RunOutcome("diverged", _short(result.message)))
+                    continue
+                out.append(RunOutcome("ok", "", compute_all(result)))
+        except SeacraneInputError as exc:
+            out.append(RunOutcome("invalid", _short(str(exc))))
+        except (OverflowError, FloatingPointError, ZeroDivisionError) as exc:
+            out.append(RunOutcome("diverged", _short(f"{type(exc).__name__}: {exc}")))
+        except Exception as exc:  # noqa: BLE001 - one run must never stop a campaign
+            out.append(RunOutcome("error", _short(f"{type(exc).__name__}: {exc}")))
+    return out
+
+
+def _engine_runner(scenarios: Sequence[Scenario], controller: str) -> list[RunOutcome]:
+    """`seacrane.engine.simulate_batch` with traces (for the run status), metrics by
+    `compute_all`; the engine runs what its kernel cannot take on the reference path."""
+    from seacrane.metrics import compute_all
+
+    try:
+        from seacrane.engine import simulate_batch  # type: ignore[attr-defined]
+    except ImportError as exc:
+        raise SeacraneInputError(f"runner: 'engine' needs seacrane.engine.simulate_batch "
+                                 f"({exc})") from None
+    with np.errstate(all="ignore"):
+        results = simulate_batch(list(scenarios), controller, traces=True)
+    out = []
+    for r in results:
+        if not r.ok:
+            out.append(RunOutcome("diverged", _short(r.message)))
+        else:
+            out.append(RunOutcome("ok", "", compute_all(r)))
+    return out
+
+
+RUNNERS: dict[str, Runner] = {"reference": reference_runner, "engine": _engine_runner}
+"""Named runners; `resolve_runner` also accepts ``"package.module:function"``."""
+
+
+def resolve_runner(name: str | Runner) -> Runner:
+    """A runner from its name (`RUNNERS` or ``"module:function"``), or the callable itself."""
+    if callable(name):
+        return name
+    if name in RUNNERS:
+        return RUNNERS[name]
+    if isinstance(name, str) and ":" in name:
+        mod, _, attr = name.partition(":")
+        try:
+            fn = getattr(importlib.import_module(mod), attr)
+        except (ImportError, AttributeError) as exc:
+            raise SeacraneInputError(f"runner: cannot load {name!r}: {exc}") from None
+        if callable(fn):
+            return fn
+    raise SeacraneInputError(f"runner: unknown runner {name!r}; allowed: {', '.join(RUNNERS)} "
+                             f"or 'module:function'")
+
+
+def run_chunk(campaign: Campaign, chunk_id: int, runner: str | Runner = "reference") -> Any:
+    """Run every sample of chunk ``chunk_id`` with every controller; one row per run.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign (small: texts and the parsed design).
+    chunk_id : int
+        Which chunk.
+    runner : str or callable
+        A `Runner` or its name (`resolve_runner`); called once per controller with the
+        chunk's valid scenarios, so a batch engine can vectorise over them.
+
+    Returns
+    -------
+    pyarrow.Table
+        Rows sorted by run id, schema `Campaign.arrow_schema`. The rows depend only on the
+        campaign and the sample ids, never on the chunking.
+    """
+    import pyarrow as pa
+
+    run = resolve_runner(runner)
+    samples = [campaign.sample(i) for i in campaign.chunk_samples(chunk_id)]
+    scenarios: list[Scenario | None] = []
+    invalid: dict[int, str] = {}
+    for k, s in enumerate(samples):
+        try:
+            scenarios.append(campaign.scenario(s))
+        except SeacraneInputError as exc:
+            scenarios.append(None)
+            invalid[k] = _short(str(exc))
+    valid = [k for k, sc in enumerate(scenarios) if sc is not None]
+    outcomes: dict[tuple[int, int], RunOutcome] = {}
+    for ci, ctl in enumerate(campaign.controllers):
+        try:
+            got = run([scenarios[k] for k in valid], ctl) if valid else []  # type: ignore[misc]
+            if len(got) != len(valid):
+                raise RuntimeError(f"runner returned {len(got)} outcomes for {len(valid)} runs")
+        except SeacraneInputError as exc:
+            got = [RunOutcome("invalid", _short(str(exc)))] * len(valid)
+        except Exception as exc:  # noqa: BLE001 - a failing batch marks its runs, never stops
+            got = [RunOutcome("error", _short(f"{type(exc).__name__}: {exc}"))] * len(valid)
+        for k, o in zip(valid, got, strict=True):
+            outcomes[(k, ci)] = o
+        for k, msg in invalid.items():
+            outcomes[(k, ci)] = RunOutcome("invalid", msg)
+
+    names = [n for n, _ in campaign.columns()]
+    cols: dict[str, list[Any]] = {n: [] for n in names}
+    n_ctl = len(campaign.controllers)
+    param_cols = [p.name for p in campaign.parameters if p.name != "seed"]
+    types = dict(campaign.columns())
+    for k, s in enumerate(samples):
+        for ci, ctl in enumerate(campaign.controllers):
+            o = outcomes[(k, ci)]
+            metrics = o.metrics if o.status == "ok" else {}
+            cols["run_id"].append(s.sample_id * n_ctl + ci)
+            cols["sample_id"].append(s.sample_id)
+            cols["controller"].append(ctl)
+            cols["seed"].append(s.seed)
+            for key, value in s.extra.items():
+                cols[key].append(value)
+            if campaign.operability is not None:
+                cols["ship.hs"].append(s.values["ship.hs"])
+                cols["ship.tp"].append(s.values["ship.tp"])
+            for name in param_cols:
+                v = s.values[name]
+                if types[name] == "string" and not isinstance(v, str):
+                    v = json.dumps(v)
+                cols[name].append(v)
+            cols["status"].append(o.status)
+            cols["message"].append(o.message)
+            cols["success"].append(o.status == "ok" and campaign.criterion.evaluate(metrics))
+            for m in METRICS:
+                v = metrics.get(m, math.nan)
+                cols[m].append(float(v) if v is not None else math.nan)
+    return pa.table(cols, schema=campaign.arrow_schema())

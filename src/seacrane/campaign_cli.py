@@ -1,0 +1,322 @@
+"""Command line of campaigns: ``seacrane campaign run | resume | summary | operability``.
+
+`add_campaign_parser` adds the ``campaign`` command to the ``seacrane`` parser
+(``seacrane.cli``); ``python -m seacrane.campaign_cli run FILE ...`` runs the same commands
+on their own (the word ``campaign`` is implied).
+
+Exit status: 0 the campaign completed (diverged or invalid runs are results: they are
+counted in the summary), 1 some runs failed with an unexpected error (status ``"error"``),
+2 bad input (one line naming the field and what is allowed), 130 interrupted (the chunks on
+disk are kept; ``seacrane campaign resume DIR`` finishes the campaign).
+
+Files written into the results folder: ``manifest.json``, ``chunks/``, ``results.parquet``
+(`seacrane.campaign_store`), ``summary.json`` and ``summary.md`` (`seacrane.campaign_stats`),
+and for an operability campaign ``operability.json``, ``operability.md``,
+``operability-<controller>.png`` (heat map) and ``operability.png`` (bar chart).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import math
+import os
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from seacrane import __version__
+from seacrane.errors import SeacraneInputError
+
+__all__ = ["add_campaign_parser", "write_reports", "main"]
+
+EXIT_OK, EXIT_RUN_ERRORS, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+def _json_clean(obj: Any) -> Any:
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _json_clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_json_clean(v) for v in obj]
+    return obj
+
+
+def _workers(value: int | None) -> int | None:
+    if value is not None and value < 1:
+        raise SeacraneInputError(f"--workers: must be an integer >= 1, got {value}")
+    return value
+
+
+def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
+    """Write the summary (and the operability tables and figures) of a results folder.
+
+    Parameters
+    ----------
+    store : seacrane.campaign_store.CampaignStore
+        The results folder.
+    campaign : seacrane.campaign.Campaign
+        Its campaign.
+    echo : bool
+        Print the Markdown to stdout.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    from seacrane.campaign_stats import summary_markdown
+    from seacrane.campaign_store import summarise_store
+    from seacrane.io import atomic_write_text
+    from seacrane.metrics import METRICS
+
+    folder = store.folder
+    summary = summarise_store(store, campaign)
+    units = {m: u for m, (_, u) in METRICS.items()}
+    done = summary["runs_in_table"]
+    size = (f"{done} runs" if summary["complete"] else
+            f"{done} of {campaign.n_runs} runs -- INCOMPLETE, resume to finish --")
+    head = (f"# Campaign {campaign.id}\n\n" + (f"{campaign.title}\n\n" if campaign.title else "")
+            + f"{size} ({campaign.samples} realisations x {len(campaign.controllers)} "
+            f"controllers, paired; base scenario {campaign.base}; campaign seed "
+            f"{campaign.seed}).\n\n")
+    md = head + summary_markdown(summary, units, campaign.criterion.text)
+    written = [atomic_write_text(folder / "summary.json",
+                                 json.dumps(_json_clean(summary), indent=1) + "\n"),
+               atomic_write_text(folder / "summary.md", md)]
+    if echo:
+        print(md, end="")
+    if campaign.operability is not None and summary["complete"]:
+        written += _write_operability(store, campaign, echo)
+    return written
+
+
+def _write_operability(store: Any, campaign: Any, echo: bool) -> list[Path]:
+    from seacrane.io import atomic_write_text
+    from seacrane.operability import (
+        compute_operability,
+        operability_bars,
+        operability_heatmap,
+        operability_markdown,
+    )
+    from seacrane.plots import save_figure
+
+    plan = campaign.operability
+    table = store.read_results(columns=["cell", "controller", "success"])
+    rows = {n: table.column(n).to_numpy(zero_copy_only=False) for n in table.column_names}
+    result = compute_operability(plan.diagram, plan.cells, rows, list(campaign.controllers),
+                                 plan.workable_probability, campaign.criterion.text,
+                                 campaign.confidence)
+    folder = store.folder
+    md = f"# Operability: {campaign.id}\n\n" + operability_markdown(result)
+    record = {**result.to_dict(), "provenance": store.manifest["provenance"]}
+    written = [atomic_write_text(folder / "operability.json",
+                                 json.dumps(_json_clean(record), indent=1) + "\n"),
+               atomic_write_text(folder / "operability.md", md)]
+    for name in campaign.controllers:
+        written.append(save_figure(operability_heatmap(result, name),
+                                   folder / f"operability-{name}.png"))
+    written.append(save_figure(operability_bars(result), folder / "operability.png"))
+    if echo:
+        print("\n" + md, end="")
+    return written
+
+
+def _finish(run: Any, store: Any, campaign: Any) -> int:
+    files = write_reports(store, campaign)
+    print(f"\n{run.runs} runs ({run.executed_runs} executed now) in {run.wall_s:.1f} s; "
+          f"status {run.status}", file=sys.stderr)
+    print(f"wrote {run.results} and {', '.join(p.name for p in files)} in {store.folder}",
+          file=sys.stderr)
+    return EXIT_RUN_ERRORS if run.status.get("error", 0) else EXIT_OK
+
+
+def _announce(campaign: Any, out: Path, args: argparse.Namespace, verb: str) -> None:
+    where = (f"Dask scheduler {args.scheduler}" if getattr(args, "scheduler", None)
+             else f"{args.workers or os.cpu_count()} local processes")
+    print(f"seacrane {__version__}: {verb} campaign {campaign.id}: {campaign.samples} "
+          f"realisations x {len(campaign.controllers)} controllers = {campaign.n_runs} runs "
+          f"in {campaign.n_chunks} chunks of {campaign.chunk_size} on {where} -> {out}/",
+          file=sys.stderr, flush=True)
+
+
+@contextlib.contextmanager
+def _scheduler(args: argparse.Namespace) -> Iterator[Any]:
+    """Connect to the Dask scheduler first (a bad address fails before anything is written)."""
+    if not args.scheduler:
+        yield None
+        return
+    from seacrane.campaign_store import dask_client
+
+    client, cluster = dask_client(args.scheduler, args.workers or os.cpu_count() or 1)
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
+    from seacrane.campaign import load_campaign
+    from seacrane.campaign_store import CampaignStore, run_campaign
+
+    workers = _workers(args.workers)
+    campaign = load_campaign(args.file, chunk_size=args.chunk_size)
+    if need_operability and campaign.operability is None:
+        raise SeacraneInputError(f"{Path(args.file).name}: operability: the campaign has no "
+                                 f"[operability] section (a scatter diagram to run over)")
+    out = Path(args.out) if args.out else Path("out") / campaign.id
+    with _scheduler(args) as client:
+        _announce(campaign, out, args, "running")
+        run = run_campaign(campaign, out, workers=workers, scheduler=client,
+                           runner=args.runner, progress=not args.quiet)
+    return _finish(run, CampaignStore.open(out), campaign)
+
+
+def _cmd_resume(args: argparse.Namespace) -> int:
+    from seacrane.campaign_store import CampaignStore, resume_campaign
+
+    workers = _workers(args.workers)
+    store = CampaignStore.open(args.dir)
+    campaign = store.campaign()
+    with _scheduler(args) as client:
+        _announce(campaign, Path(args.dir), args, "resuming")
+        run = resume_campaign(args.dir, workers=workers, scheduler=client,
+                              progress=not args.quiet)
+    return _finish(run, CampaignStore.open(args.dir), campaign)
+
+
+def _cmd_summary(args: argparse.Namespace) -> int:
+    from seacrane.campaign_store import CampaignStore
+
+    store = CampaignStore.open(args.dir)
+    write_reports(store, store.campaign())
+    return EXIT_OK
+
+
+def _cmd_operability(args: argparse.Namespace) -> int:
+    from seacrane.campaign_store import MANIFEST, CampaignStore
+
+    target = Path(args.file)
+    if target.is_dir() and (target / MANIFEST).exists():
+        store = CampaignStore.open(target)
+        campaign = store.campaign()
+        if campaign.operability is None:
+            raise SeacraneInputError(f"{target}: operability: the stored campaign has no "
+                                     f"[operability] section")
+        if not (target / "results.parquet").exists():
+            raise SeacraneInputError(f"{target}: the campaign is incomplete; run "
+                                     f"'seacrane campaign resume {target}' first")
+        write_reports(store, campaign)
+        return EXIT_OK
+    return _cmd_run(args, need_operability=True)
+
+
+def _execution_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="local worker processes (default: all cores; 1 = in this process)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on a Dask distributed cluster (e.g. tcp://host:8786), or 'local' "
+                   "for a local Dask cluster of --workers processes")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+
+
+def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``campaign run | resume | summary | operability`` to a ``seacrane`` parser.
+
+    Parameters
+    ----------
+    subparsers
+        The object returned by ``parser.add_subparsers(...)``; every handler is stored as
+        ``func`` (called with the parsed namespace, returns the exit status; raises
+        `SeacraneInputError` for bad input).
+    """
+    camp = subparsers.add_parser(
+        "campaign", help="Monte Carlo campaigns and operability over a wave scatter diagram",
+        description="Run many paired closed-loop runs drawn from distributions (campaign "
+        "TOML, see docs/campaigns.md), with crash-safe chunked results, statistics, and "
+        "operability over a wave scatter diagram.",
+        epilog="Exit status: 0 ok, 1 some runs failed with an unexpected error, 2 bad input, "
+        "130 interrupted (resume with 'seacrane campaign resume DIR').")
+    sub = camp.add_subparsers(dest="campaign_command", metavar="SUBCOMMAND",
+                              parser_class=type(camp))
+
+    def help_and_fail(args: argparse.Namespace) -> int:
+        camp.print_help(sys.stderr)
+        return EXIT_INPUT
+
+    camp.set_defaults(func=help_and_fail)
+
+    p = sub.add_parser("run", help="run a campaign file into a results folder",
+                       description="Run a campaign: every controller on every realisation; "
+                       "results in chunks (crash-safe), then results.parquet and summary.")
+    p.add_argument("file", metavar="FILE", help="campaign TOML")
+    p.add_argument("--out", metavar="DIR", help="results folder (default: out/<campaign id>); "
+                   "an existing folder of the same campaign is continued")
+    p.add_argument("--chunk-size", type=int, metavar="N",
+                   help="samples per result chunk (default: the file's, or ceil(samples/100) "
+                   "up to 50)")
+    p.add_argument("--runner", default="reference",
+                   help="simulator: 'reference' (default), 'engine', or 'module:function'")
+    _execution_options(p)
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("resume", help="finish an interrupted campaign",
+                       description="Run only the chunks that are not on disk yet, then write "
+                       "results.parquet and the summary (the campaign comes from the folder's "
+                       "manifest).")
+    p.add_argument("dir", metavar="DIR", help="results folder")
+    _execution_options(p)
+    p.set_defaults(func=_cmd_resume)
+
+    p = sub.add_parser("summary", help="statistics of a results folder",
+                       description="Per-controller success probability and metric statistics "
+                       "with bootstrap intervals, paired differences; writes summary.json/.md "
+                       "(and the operability files of an operability campaign).")
+    p.add_argument("dir", metavar="DIR", help="results folder")
+    p.set_defaults(func=_cmd_summary)
+
+    p = sub.add_parser("operability", help="operability over a wave scatter diagram",
+                       description="Run an operability campaign (a campaign file with an "
+                       "[operability] section) and write the per-cell success probability, "
+                       "limiting Hs per period, operability per controller and the figures; "
+                       "given a results folder, only (re)write the analysis.")
+    p.add_argument("file", metavar="FILE_OR_DIR", help="campaign TOML or a results folder")
+    p.add_argument("--out", metavar="DIR", help="results folder (default: out/<campaign id>)")
+    p.add_argument("--chunk-size", type=int, metavar="N", help="samples per result chunk")
+    p.add_argument("--runner", default="reference", help=argparse.SUPPRESS)
+    _execution_options(p)
+    p.set_defaults(func=_cmd_operability)
+    return camp
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports usage errors as one line with exit status 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m seacrane.campaign_cli SUBCOMMAND ...`` (= ``seacrane campaign ...``)."""
+    parser = _Parser(prog="seacrane")
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
+    add_campaign_parser(sub)
+    args = parser.parse_args(["campaign", *(sys.argv[1:] if argv is None else argv)])
+    try:
+        return int(args.func(args))
+    except SeacraneInputError as exc:
+        print(f"seacrane: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("seacrane: interrupted; completed chunks are kept (seacrane campaign resume DIR)",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())
