@@ -45,7 +45,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             )
     _progress(f"seacrane {__version__}: reproducing {len(ids) if ids else 'all'} scenarios "
               f"into {args.out}/")
-    metrics, results = reproduce(args.out, ids, progress=_progress)
+    metrics, results = reproduce(args.out, ids, progress=_progress, engine=args.engine)
     rows = [(c, h) for c, _, h in evaluate_claims(metrics) if c.required] if not ids else []
     if rows:
         held = sum(h for _, h in rows)
@@ -58,7 +58,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from seacrane.metrics import METRICS, compute_all
     from seacrane.plots import save_figure, scenario_figure
     from seacrane.scenarios import load_scenario
-    from seacrane.sim import simulate
+    from seacrane.sim import simulator
 
     scenario = load_scenario(args.scenario)
     if args.integrator_step is not None:
@@ -68,7 +68,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         scenario = replace(scenario, seed=args.seed)
     start = time.perf_counter()
-    result = simulate(scenario)
+    result = simulator(args.engine)(scenario)
     wall = time.perf_counter() - start
     out = Path(args.out)
     metrics = compute_all(result)
@@ -101,7 +101,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     names = parse_controller_list(args.controllers)
     scenario = load_scenario(args.scenario)
     _progress(f"comparing {', '.join(names)} on {scenario.id} (paired, seed {scenario.seed})")
-    _, results = compare(scenario, names, args.out, progress=_progress)
+    _, results = compare(scenario, names, args.out, progress=_progress, engine=args.engine)
     out = Path(args.out) / f"{scenario.id}.compare"
     print((Path(f"{out}.md")).read_text(), end="")
     print(f"wrote {out}.{{csv,md,png}}")
@@ -115,6 +115,12 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
         sc = load_scenario(sid)
         print(f"{sid:<14} {sc.paper:<22} {sc.title}")
     return EXIT_OK
+
+
+def _engine_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--engine", choices=("fast", "reference"), default="fast",
+                   help="simulator: the compiled fast path (default) or the readable "
+                   "reference path it is pinned to")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -133,6 +139,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "claims.md, one CSV and one PNG per scenario into --out.")
     p.add_argument("--out", default="out", help="output folder (default: out)")
     p.add_argument("--only", metavar="IDS", help="comma-separated subset of scenario ids")
+    _engine_option(p)
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("run", help="run one scenario (built-in id or TOML file)",
@@ -142,6 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="override the scenario's seed")
     p.add_argument("--integrator-step", type=float, metavar="SECONDS",
                    help="override the RK4 step (must divide the control period)")
+    _engine_option(p)
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("compare", help="compare controllers on one scenario (paired runs)",
@@ -153,6 +161,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="comma-separated: fsmc, smc, smc-sign, bl-smc, lqr, pd, zvd "
                    "(default: fsmc,smc,lqr,zvd)")
     p.add_argument("--out", default="out", help="output folder (default: out)")
+    _engine_option(p)
     p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("scenarios", help="list the built-in scenarios",

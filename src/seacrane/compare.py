@@ -39,7 +39,7 @@ from seacrane.metrics import METRICS, compute_all
 from seacrane.plots import comparison_figure, save_figure
 from seacrane.result import SimulationResult
 from seacrane.scenarios import Scenario
-from seacrane.sim import Controller, simulate
+from seacrane.sim import Controller, simulator
 
 __all__ = ["CONTROLLERS", "make_controller", "compare", "parse_controller_list"]
 
@@ -121,16 +121,19 @@ def compare(
     names: list[str],
     out: str | Path,
     progress: Callable[[str], None] | None = None,
+    engine: str = "fast",
 ) -> tuple[dict[str, dict[str, float]], dict[str, SimulationResult]]:
     """Run ``names`` on ``scenario`` (paired) and write the table and the overlay figure.
 
     Writes ``<id>.compare.csv``, ``<id>.compare.md`` and ``<id>.compare.png`` into ``out``.
+    ``engine`` is ``"fast"`` (default) or ``"reference"`` (`seacrane.sim.simulator`).
     """
+    run = simulator(engine)
     folder = Path(out)
     metrics: dict[str, dict[str, float]] = {}
     results: dict[str, SimulationResult] = {}
     for i, name in enumerate(names, start=1):
-        result = simulate(scenario, make_controller(name, scenario))
+        result = run(scenario, make_controller(name, scenario))
         results[name] = result
         metrics[name] = compute_all(result)
         if progress is not None:

@@ -26,7 +26,7 @@ from seacrane.metrics import compute_all
 from seacrane.plots import comparison_figure, roll_record_figure, save_figure, scenario_figure
 from seacrane.result import SimulationResult
 from seacrane.scenarios import builtin_ids, load_scenario
-from seacrane.sim import simulate
+from seacrane.sim import simulator
 
 __all__ = ["Claim", "CLAIMS", "evaluate_claims", "claims_markdown", "reproduce"]
 
@@ -258,6 +258,7 @@ def reproduce(
     out: str | Path,
     scenario_ids: list[str] | None = None,
     progress: Callable[[str], None] | None = None,
+    engine: str = "fast",
 ) -> tuple[Metrics, dict[str, SimulationResult]]:
     """Run the built-in scenarios and write results.json, claims.md, CSVs and figures.
 
@@ -269,7 +270,11 @@ def reproduce(
         Subset of the built-ins (default: all).
     progress : callable, optional
         Receives one line per finished run.
+    engine : str
+        ``"fast"`` (`seacrane.engine`, compiled; default) or ``"reference"``
+        (`seacrane.sim`, the readable path it is pinned to).
     """
+    run = simulator(engine)
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     ids = scenario_ids or builtin_ids()
@@ -278,7 +283,7 @@ def reproduce(
     for i, sid in enumerate(ids, start=1):
         start = time.perf_counter()
         scenario = load_scenario(sid)
-        result = simulate(scenario)
+        result = run(scenario)
         results[sid] = result
         metrics[sid] = compute_all(result)
         result.to_csv(folder / f"{sid}.csv")

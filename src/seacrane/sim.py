@@ -21,12 +21,14 @@ This is the readable reference path; faster paths must be pinned to it by tests.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
 
 from seacrane import __version__
 from seacrane.control import ControlOutput, SlidingModeController
+from seacrane.errors import SeacraneInputError
 from seacrane.measurement import Measurement
 from seacrane.model import accelerations_scalar, payload_position
 from seacrane.result import SimulationResult
@@ -35,7 +37,7 @@ from seacrane.scenarios import Scenario
 from seacrane.seeding import random_streams
 from seacrane.sensors import RollSensor
 
-__all__ = ["Controller", "simulate", "build_controller"]
+__all__ = ["Controller", "ENGINES", "simulate", "simulator", "build_controller"]
 
 _HALF_PI = 0.5 * math.pi
 
@@ -234,3 +236,20 @@ def simulate(scenario: Scenario, controller: Controller | None = None) -> Simula
             "seacrane_version": __version__,
         },
     )
+
+
+ENGINES = ("fast", "reference")
+"""Simulator choices: the compiled `seacrane.engine` (default) or this reference path."""
+
+
+def simulator(engine: str = "fast") -> Callable[..., SimulationResult]:
+    """The simulate function of ``engine``: ``"fast"`` → `seacrane.engine.simulate_fast`
+    (pinned to this module by tests; it falls back here for what it cannot compile),
+    ``"reference"`` → `simulate`. Both take ``(scenario, controller=None)``."""
+    if engine == "reference":
+        return simulate
+    if engine == "fast":
+        from seacrane.engine import simulate_fast
+
+        return simulate_fast
+    raise SeacraneInputError(f"engine: must be one of {', '.join(ENGINES)}, got {engine!r}")
