@@ -310,8 +310,8 @@ def test_kill_9_then_resume_gives_the_uninterrupted_table(tmp_path, small_refere
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     proc = subprocess.Popen([sys.executable, "-m", "seacrane.campaign_cli", "run", str(path),
                              "--out", str(out), "--workers", "1", "--chunk-size", "1",
-                             "--runner", "reference", "--quiet"], cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+                             "--runner", "reference", "--quiet"], cwd=ROOT, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     chunks = out / "chunks"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:

@@ -180,12 +180,14 @@ def test_the_diverging_run_stops_where_the_reference_stops(paired):
     assert fast.time.size == ref.time.size < sc.simulation.samples + 1
 
 
-def test_exact_where_no_blas_or_pow_is_involved(paired):
+def test_round_off_agreement_where_no_blas_or_pow_is_involved(paired):
     # still ship, ideal sensors: the Kalman filter only sees zeros, so the two paths
-    # perform the same IEEE operations and agree bit for bit
+    # perform nearly the same IEEE operations and agree to the last bits (bit for bit at
+    # some integrator steps; a few ulp at others, from the compiled expression order)
     sc, ref, fast = next(p for p in paired if p[0].id == "fig4")
     for name in ref.signals:
-        np.testing.assert_array_equal(fast[name], ref[name], err_msg=name)
+        np.testing.assert_allclose(fast[name], ref[name], rtol=1e-10, atol=1e-9,
+                                   err_msg=name)
 
 
 class _NanRollAfter:
