@@ -5,6 +5,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -13,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+import seacrane
 
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
@@ -242,10 +245,14 @@ def test_subprocess_bad_input_has_no_traceback(tmp_path):
 def test_diverged_and_invalid_runs_are_rows_not_failures(tmp_path):
     text = SMALL.replace("samples = 12", "samples = 8") + (
         '"controller.k2" = { dist = "choice", values = [2.5, 200.0] }\n'
-        '"simulation.control_period" = { dist = "choice", values = [0.01, 0.015] }\n'
-        '"simulation.integrator_step" = { dist = "choice", values = [0.005, 0.002] }\n'
+        '"simulation.control_period" = { dist = "choice", values = [0.01, 0.006] }\n'
+        '"simulation.integrator_step" = { dist = "choice", values = [0.002, 0.005] }\n'
     )
-    camp = parse_campaign(text)
+    # a base whose 2 ms step lets each choice be valid alone while one combination is not
+    # (0.006 s with a 5 ms step)
+    base = (Path(seacrane.__file__).parent / "builtin_scenarios" / "fig5.toml").read_text()
+    base = re.sub(r"integrator_step = [0-9.]+", "integrator_step = 0.002", base)
+    camp = parse_campaign(text, base_text=base)
     rows = pa.concat_tables([run_chunk(camp, c) for c in range(camp.n_chunks)]).to_pylist()
     assert [r["run_id"] for r in rows] == list(range(16))
     by = {}
@@ -256,7 +263,7 @@ def test_diverged_and_invalid_runs_are_rows_not_failures(tmp_path):
         assert r["controller"] == "fsmc" and r["controller.k2"] == 200.0
         assert math.isnan(r["payload_band_m"]) and not r["success"] and "sway left" in r["message"]
     for r in by["invalid"]:
-        assert r["simulation.control_period"] == 0.015 and r["simulation.integrator_step"] == 0.002
+        assert r["simulation.control_period"] == 0.006 and r["simulation.integrator_step"] == 0.005
         assert "simulation" in r["message"] and not r["success"]
     for r in by["ok"]:
         assert math.isfinite(r["payload_band_m"])
