@@ -12,7 +12,7 @@ two controllers paired (``--controllers``, default FSMC and SMC, which the fast 
 on its kernel; baselines such as LQR run on the reference path), chunks of 50
 realisations.
 
-Runners: ``auto`` (default) uses ``seacrane.engine.simulate_batch`` when that module exists
+Runners: ``auto`` (default) uses ``seacrane.loop.engine.simulate_batch`` when that module exists
 (the fast engine), else the reference simulator; ``reference``, ``engine``; ``null`` skips
 the simulation (each run returns fixed metrics) and so measures everything else — sampling,
 building each scenario, chunk files, the final table and the summary — at the full size.
@@ -68,8 +68,8 @@ duration = 10.0
 
 def null_runner(scenarios, controller):  # noqa: ANN001, ANN201 - a Runner
     """Skip the simulation: fixed metrics per run (measures the campaign machinery)."""
-    from seacrane.campaign import RunOutcome
-    from seacrane.metrics import METRICS
+    from seacrane.campaign.spec import RunOutcome
+    from seacrane.loop.metrics import METRICS
 
     metrics = {m: 0.001 for m in METRICS}
     return [RunOutcome("ok", "", dict(metrics)) for _ in scenarios]
@@ -127,7 +127,7 @@ def _pick_runner(name: str) -> str:
     if name != "auto":
         return "bench_campaign:null_runner" if name == "null" else name
     try:
-        from seacrane import engine  # type: ignore[attr-defined]
+        from seacrane.loop import engine  # type: ignore[attr-defined]
 
         return "engine" if hasattr(engine, "simulate_batch") else "reference"
     except ImportError:
@@ -137,9 +137,9 @@ def _pick_runner(name: str) -> str:
 def run_once(runs: int, out: Path, workers: int | None, runner: str, scheduler: str | None,
              chunk: int, controllers: str) -> dict:
     """Run the campaign and its summary; wall times and memory."""
-    from seacrane.campaign import parse_campaign
-    from seacrane.campaign_cli import write_reports
-    from seacrane.campaign_store import CampaignStore, run_campaign
+    from seacrane.campaign.cli import write_reports
+    from seacrane.campaign.spec import parse_campaign
+    from seacrane.campaign.store import CampaignStore, run_campaign
 
     camp = parse_campaign(campaign_text(runs, chunk, controllers), source=f"bench-{runs}.toml")
     with PeakMemory() as mem:
@@ -177,7 +177,7 @@ def main() -> int:
 
     import pyarrow.parquet as pq
 
-    from seacrane.campaign_store import tables_identical
+    from seacrane.campaign.store import tables_identical
 
     runner = _pick_runner(args.runner)
     base = args.out or Path(tempfile.mkdtemp(prefix="seacrane-bench-"))

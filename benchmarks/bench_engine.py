@@ -1,4 +1,4 @@
-"""Benchmark of the compiled closed loop (`seacrane.engine`) against its contenders.
+"""Benchmark of the compiled closed loop (`seacrane.loop.engine`) against its contenders.
 
 One command, all contenders side by side in one process::
 
@@ -9,7 +9,7 @@ Sections (see docs/performance.md):
 
 * JIT: compilation with an empty numba cache and loading from a warm one, each measured in
   a fresh subprocess; ``seacrane reproduce`` on the fast path with a cold cache.
-* (a) the reference loop (`seacrane.sim.simulate`) vs `seacrane.engine.simulate_fast` on
+* (a) the reference loop (`seacrane.loop.sim.simulate`) vs `seacrane.loop.engine.simulate_fast` on
   ``fig5``;
 * (b) the same plant and controller with scipy ``solve_ivp`` and with python-control
   ``nlsys`` / ``input_output_response`` (the controller is sampled with a zero-order hold,
@@ -44,16 +44,16 @@ from pathlib import Path
 
 import numpy as np
 
-from seacrane import engine
-from seacrane.measurement import Measurement
-from seacrane.metrics import compute_all
-from seacrane.model import accelerations_scalar, payload_position
-from seacrane.result import SimulationResult
-from seacrane.scenarios import Scenario, load_scenario
+from seacrane.control.measurement import Measurement
+from seacrane.loop import engine
+from seacrane.loop.metrics import compute_all
+from seacrane.loop.result import SimulationResult
+from seacrane.loop.sim import build_controller, simulate
+from seacrane.plant.model import accelerations_scalar, payload_position
+from seacrane.plant.sensors import RollSensor
+from seacrane.plant.ship import HarmonicRoll
 from seacrane.seeding import random_streams
-from seacrane.sensors import RollSensor
-from seacrane.ship import HarmonicRoll
-from seacrane.sim import build_controller, simulate
+from seacrane.study.scenarios import Scenario, load_scenario
 
 ROWS: list[tuple[str, str, str, str, str]] = []
 """(section, contender, wall, sim-s/s, note) rows of the final table."""
@@ -118,26 +118,27 @@ def _subprocess_seconds(code: str, cache_dir: str) -> float:
 
 def bench_jit(quick: bool) -> None:
     print("JIT compilation (fresh subprocesses)", flush=True)
-    code = ("import time; t = time.perf_counter(); import seacrane.engine as E; "
+    code = ("import time; t = time.perf_counter(); import seacrane.loop.engine as E; "
             "E.warm_up(); print(time.perf_counter() - t)")
-    bare = "import seacrane.engine"
+    bare = "import seacrane.loop.engine"
     with tempfile.TemporaryDirectory() as cache:
         base = _subprocess_seconds(bare, cache)
         cold = _subprocess_seconds(code, cache)
         warm = _subprocess_seconds(code, cache)
-        row("JIT", "python + import seacrane.engine", base, None)
+        row("JIT", "python + import seacrane.loop.engine", base, None)
         row("JIT", "import + warm_up, empty numba cache (compile)", cold, None,
             f"compile ≈ {cold - base:.1f} s")
         row("JIT", "import + warm_up, warm cache (load)", warm, None,
             f"load ≈ {warm - base:.2f} s")
         if not quick:
-            repro = ("import tempfile, seacrane.engine as E, seacrane.reproduce as R; "
+            repro = ("import tempfile, seacrane.loop.engine as E, seacrane.study.reproduce as R; "
                      "R.simulate = E.simulate_fast; R.reproduce(tempfile.mkdtemp())")
             with tempfile.TemporaryDirectory() as cache2:
                 t_fast = _subprocess_seconds(repro, cache2)
             row("JIT", "reproduce (all built-ins, fast path, empty cache)", t_fast, None,
                 "figures and CSVs included")
-            ref = ("import tempfile, seacrane.reproduce as R; R.reproduce(tempfile.mkdtemp())")
+            ref = ("import tempfile, seacrane.study.reproduce as R; "
+                   "R.reproduce(tempfile.mkdtemp())")
             t_ref = _subprocess_seconds(ref, cache)
             row("JIT", "reproduce (all built-ins, reference path)", t_ref, None)
 
@@ -400,7 +401,7 @@ def bench_batch(quick: bool) -> None:
 def bench_fuzzy(quick: bool) -> None:
     import numba
 
-    from seacrane.fuzzy import FuzzyGainScheduler, table1_gain_system
+    from seacrane.control.fuzzy import FuzzyGainScheduler, table1_gain_system
 
     print("(d) fuzzy gain k̂(s, ṡ) of Table 1", flush=True)
     system = table1_gain_system()

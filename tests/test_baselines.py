@@ -7,8 +7,8 @@ import pytest
 import scipy.linalg
 import scipy.signal
 
-import seacrane.sim
-from seacrane.baselines import (
+import seacrane.loop.sim
+from seacrane.control.baselines import (
     Feedforward,
     LqrController,
     LqrParameters,
@@ -22,13 +22,13 @@ from seacrane.baselines import (
     zoh_discretize,
     zvd_impulses,
 )
-from seacrane.control import SlidingModeController, SlidingModeParameters, control_force
+from seacrane.control.estimation import RollKalmanParameters
+from seacrane.control.measurement import Measurement, MeasurementProcessor, NominalModel
+from seacrane.control.smc import SlidingModeController, SlidingModeParameters, control_force
 from seacrane.errors import SeacraneInputError
-from seacrane.estimation import RollKalmanParameters
-from seacrane.measurement import Measurement, MeasurementProcessor, NominalModel
-from seacrane.metrics import payload_band_m, sway_band_rad, trolley_settle_time_s
-from seacrane.model import CraneParameters, accelerations_scalar
-from seacrane.scenarios import load_scenario
+from seacrane.loop.metrics import payload_band_m, sway_band_rad, trolley_settle_time_s
+from seacrane.plant.model import CraneParameters, accelerations_scalar
+from seacrane.study.scenarios import load_scenario
 
 CRANE = CraneParameters(trolley_mass=4.5, payload_mass=1.0, crane_height=1.0)
 NOMINAL = NominalModel(CRANE, 0.7)
@@ -347,10 +347,11 @@ def closed_loop(monkeypatch, scenario_id, name, duration=12.0, **kwargs):
     ctl_cls, par_cls = CONTROLLERS[name]
     params = par_cls(**kwargs)
     monkeypatch.setattr(
-        seacrane.sim, "build_controller",
+        seacrane.loop.sim, "build_controller",
         lambda sc: ctl_cls(params, sc.nominal, sc.target_payload_y, sc.estimator),
     )
-    result = seacrane.sim.simulate(load_scenario(scenario_id).with_simulation(duration=duration))
+    sc = load_scenario(scenario_id).with_simulation(duration=duration)
+    result = seacrane.loop.sim.simulate(sc)
     assert result.status == "ok"
     return result
 

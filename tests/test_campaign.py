@@ -20,15 +20,15 @@ import seacrane
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
 
-from seacrane.campaign import (  # noqa: E402
+from seacrane.campaign.cli import main  # noqa: E402
+from seacrane.campaign.spec import (  # noqa: E402
     Distribution,
     load_campaign,
     parse_campaign,
     parse_criterion,
     run_chunk,
 )
-from seacrane.campaign_cli import main  # noqa: E402
-from seacrane.campaign_store import (  # noqa: E402
+from seacrane.campaign.store import (  # noqa: E402
     CampaignStore,
     resume_campaign,
     run_campaign,
@@ -71,7 +71,7 @@ def write(tmp_path, text, name="c.toml"):
 
 
 def cli(*args):
-    proc = subprocess.run([sys.executable, "-m", "seacrane.campaign_cli", *args],
+    proc = subprocess.run([sys.executable, "-m", "seacrane.campaign.cli", *args],
                           capture_output=True, text=True, timeout=300, cwd=ROOT)
     return proc.returncode, proc.stdout, proc.stderr
 
@@ -278,7 +278,7 @@ def test_runner_hook_receives_batches_and_failures_are_marked(tmp_path):
         calls.append((controller, len(scenarios)))
         if controller == "lqr":
             raise RuntimeError("engine exploded")
-        from seacrane.campaign import RunOutcome
+        from seacrane.campaign.spec import RunOutcome
         return [RunOutcome("ok", "", {"payload_band_m": 0.001, "sway_band_rad": 0.001})
                 for _ in scenarios]
 
@@ -315,7 +315,7 @@ def test_kill_9_then_resume_gives_the_uninterrupted_table(tmp_path, small_refere
     path, ref = small_reference
     out = tmp_path / "killed"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    proc = subprocess.Popen([sys.executable, "-m", "seacrane.campaign_cli", "run", str(path),
+    proc = subprocess.Popen([sys.executable, "-m", "seacrane.campaign.cli", "run", str(path),
                              "--out", str(out), "--workers", "1", "--chunk-size", "1",
                              "--runner", "reference", "--quiet"], cwd=ROOT, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -415,9 +415,9 @@ def test_resume_of_a_complete_campaign_runs_nothing(small_reference):
 
 
 def test_engine_runner_agrees_with_the_reference():
-    engine = pytest.importorskip("seacrane.engine")
+    engine = pytest.importorskip("seacrane.loop.engine")
     if not hasattr(engine, "simulate_batch"):
-        pytest.skip("seacrane.engine has no simulate_batch")
+        pytest.skip("seacrane.loop.engine has no simulate_batch")
     camp = parse_campaign(SMALL.replace('["fsmc", "lqr"]', '["fsmc", "smc"]'))
     ref = run_chunk(camp, 0, "reference").to_pylist()
     fast = run_chunk(camp, 0, "engine").to_pylist()

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-import seacrane.campaign_stats as cs
-from seacrane.campaign_stats import (
+import seacrane.campaign.stats as cs
+from seacrane.campaign.stats import (
     bootstrap_ci,
     clopper_pearson_interval,
     paired_difference,

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from seacrane.cli import main
-from seacrane.compare import CONTROLLERS, compare, parse_controller_list
 from seacrane.errors import SeacraneInputError
-from seacrane.scenarios import load_scenario
+from seacrane.study.compare import CONTROLLERS, compare, parse_controller_list
+from seacrane.study.scenarios import load_scenario
 
 
 def test_runs_are_paired_and_files_written(tmp_path):

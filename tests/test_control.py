@@ -5,7 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from seacrane.control import (
+from seacrane.control.estimation import RollKalmanParameters
+from seacrane.control.measurement import Measurement, NominalModel
+from seacrane.control.smc import (
     SlidingModeController,
     SlidingModeParameters,
     Switching,
@@ -14,9 +16,7 @@ from seacrane.control import (
     switching_function,
 )
 from seacrane.errors import SeacraneInputError
-from seacrane.estimation import RollKalmanParameters
-from seacrane.measurement import Measurement, NominalModel
-from seacrane.model import CraneParameters, accelerations_scalar
+from seacrane.plant.model import CraneParameters, accelerations_scalar
 
 CRANE = CraneParameters(trolley_mass=4.5, payload_mass=1.0, crane_height=1.0)
 

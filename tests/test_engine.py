@@ -1,4 +1,5 @@
-"""The compiled fast path (`seacrane.engine`) pinned to the reference loop (`seacrane.sim`).
+"""The compiled fast path (`seacrane.loop.engine`) pinned to the reference loop
+(`seacrane.loop.sim`).
 
 A paired design — every built-in scenario plus seeded variations of rope length, payload
 mass, roll amplitude and frequency, seeds, noise, force limit, delay, encoders, sea states
@@ -19,13 +20,13 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from seacrane import engine
-from seacrane.fuzzy import FuzzyGainScheduler
-from seacrane.metrics import compute_all
-from seacrane.scenarios import Scenario, builtin_ids, load_scenario, parse_scenario
-from seacrane.sensors import SensorParameters
-from seacrane.ship import RecordedMotion, ShipKinematics
-from seacrane.sim import simulate
+from seacrane.control.fuzzy import FuzzyGainScheduler
+from seacrane.loop import engine
+from seacrane.loop.metrics import compute_all
+from seacrane.loop.sim import simulate
+from seacrane.plant.sensors import SensorParameters
+from seacrane.plant.ship import RecordedMotion, ShipKinematics
+from seacrane.study.scenarios import Scenario, builtin_ids, load_scenario, parse_scenario
 
 pytestmark = pytest.mark.skipif(not engine.NUMBA_AVAILABLE, reason="numba is not installed")
 
@@ -264,7 +265,7 @@ def test_fuzzy_kernel_is_the_table1_scheduler():
 
 
 def test_smc_variants_given_as_controllers_run_on_the_kernel():
-    from seacrane.compare import make_controller
+    from seacrane.study.compare import make_controller
 
     sc = load_scenario("fig5").with_simulation(duration=6.0)
     for name in ("smc", "smc-sign"):
@@ -275,7 +276,7 @@ def test_smc_variants_given_as_controllers_run_on_the_kernel():
 
 
 def test_baselines_and_unknown_configurations_fall_back_to_the_reference():
-    from seacrane.compare import make_controller
+    from seacrane.study.compare import make_controller
 
     sc = load_scenario("fig5").with_simulation(duration=1.0)
     assert not engine.supports(sc, "lqr")
@@ -309,7 +310,7 @@ def test_without_numba_the_reference_runs_with_one_warning(monkeypatch):
 
 
 def test_in_place_harmonic_kinematics_are_the_class_kinematics():
-    from seacrane.ship import HarmonicRoll
+    from seacrane.plant.ship import HarmonicRoll
 
     motion = HarmonicRoll(amplitude=0.021, frequency=1.37, phase=0.4)
     t = engine._grid(2 * 300 * 5 + 1, 0.002)

@@ -4,13 +4,13 @@ import numpy as np
 import pytest
 from scipy.linalg import solve_discrete_are
 
-from seacrane.errors import SeacraneInputError
-from seacrane.estimation import (
+from seacrane.control.estimation import (
     OBSERVATION,
     RollKalmanFilter,
     RollKalmanParameters,
     transition_matrix,
 )
+from seacrane.errors import SeacraneInputError
 
 
 def test_transition_matrix_is_eq6():

@@ -4,9 +4,9 @@ from pathlib import Path
 
 import numpy as np
 
-from seacrane.metrics import compute_all
-from seacrane.scenarios import load_scenario
-from seacrane.sim import simulate
+from seacrane.loop.metrics import compute_all
+from seacrane.loop.sim import simulate
+from seacrane.study.scenarios import load_scenario
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

@@ -1,4 +1,4 @@
-"""Tests for the exact Mamdani engine and the Table-1 gain scheduler (seacrane.fuzzy)."""
+"""Tests for the exact Mamdani engine and the Table-1 gain scheduler (seacrane.control.fuzzy)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from seacrane.errors import SeacraneInputError
-from seacrane.fuzzy import (
+from seacrane.control.fuzzy import (
     TABLE1_GAIN_LABELS,
     TABLE1_ROWS,
     TABLE1_S_DOT_LABELS,
@@ -22,6 +21,7 @@ from seacrane.fuzzy import (
     table1_gain_system,
     table1_rules,
 )
+from seacrane.errors import SeacraneInputError
 
 FIXTURES = [
     ((0.0, 0.0), Fraction(25, 2)),

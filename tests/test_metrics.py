@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from seacrane import metrics
-from seacrane.result import SIGNALS, SimulationResult
+from seacrane.loop import metrics
+from seacrane.loop.result import SIGNALS, SimulationResult
 
 
 def make(t, **series):

@@ -1,4 +1,4 @@
-"""Tests of the derived crane-on-ship model (`seacrane.model`, generated code)."""
+"""Tests of the derived crane-on-ship model (`seacrane.plant.model`, generated code)."""
 
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ import pytest
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from seacrane import _model_generated as gen
-from seacrane import derivation, model
 from seacrane.errors import SeacraneInputError
-from seacrane.model import CraneParameters, RopeKinematics, StateIndex
-from seacrane.ship import ShipKinematics
+from seacrane.plant import _model_generated as gen
+from seacrane.plant import derivation, model
+from seacrane.plant.model import CraneParameters, RopeKinematics, StateIndex
+from seacrane.plant.ship import ShipKinematics
 
 PARAMS = CraneParameters(
     trolley_mass=12.0, payload_mass=7.0, crane_height=1.8, gantry_position=0.4, gravity=9.81

@@ -7,8 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from seacrane.errors import SeacraneInputError
-from seacrane.operability import (
+from seacrane.campaign.operability import (
     NORTH_ATLANTIC,
     ScatterDiagram,
     assessed_cells,
@@ -21,8 +20,9 @@ from seacrane.operability import (
     tz_over_tp,
     tz_to_tp,
 )
-from seacrane.plots import save_figure
-from seacrane.sea import JonswapSpectrum, spectral_moment
+from seacrane.errors import SeacraneInputError
+from seacrane.plant.sea import JonswapSpectrum, spectral_moment
+from seacrane.study.plots import save_figure
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -165,8 +165,8 @@ def test_figures_are_written(tmp_path):
 
 def test_operability_campaign_end_to_end(tmp_path, capsys):
     pytest.importorskip("pyarrow")
-    from seacrane.campaign import load_campaign
-    from seacrane.campaign_cli import main
+    from seacrane.campaign.cli import main
+    from seacrane.campaign.spec import load_campaign
 
     text = (ROOT / "examples/campaign-operability.toml").read_text()
     text = (text.replace("coarsen = [2, 2]", "coarsen = [4, 4]")

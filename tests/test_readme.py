@@ -4,7 +4,7 @@ import re
 import tomllib
 from pathlib import Path
 
-from seacrane.scenarios import load_scenario, parse_scenario
+from seacrane.study.scenarios import load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 

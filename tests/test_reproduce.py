@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from seacrane.reproduce import CLAIMS, claims_markdown, reproduce
+from seacrane.study.reproduce import CLAIMS, claims_markdown, reproduce
 
 
 @pytest.fixture(scope="module")

@@ -7,16 +7,16 @@ import numpy as np
 import pytest
 
 from seacrane.errors import SeacraneInputError
-from seacrane.metrics import compute_all
-from seacrane.rig import (
+from seacrane.loop.metrics import compute_all
+from seacrane.loop.sim import simulate
+from seacrane.plant.rig import (
     DriveParameters,
     ImuParameters,
     ImuRollSensor,
     RigParameters,
     quantise,
 )
-from seacrane.scenarios import load_scenario, parse_scenario
-from seacrane.sim import simulate
+from seacrane.study.scenarios import load_scenario, parse_scenario
 
 
 def test_drive_inverts_its_own_model():

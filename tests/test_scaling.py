@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from seacrane.errors import SeacraneInputError
-from seacrane.rig import RigParameters
-from seacrane.scaling import froude_scale
-from seacrane.scenarios import load_scenario
-from seacrane.sim import simulate
+from seacrane.loop.sim import simulate
+from seacrane.plant.rig import RigParameters
+from seacrane.study.scaling import froude_scale
+from seacrane.study.scenarios import load_scenario
 
 
 @pytest.mark.parametrize("sid, lam", [("fig5", 25.0), ("fig6", 40.0), ("fig8", 0.5)])

@@ -5,8 +5,8 @@ import math
 import pytest
 
 from seacrane.errors import SeacraneInputError
-from seacrane.scenarios import builtin_ids, load_scenario
-from seacrane.ship import HarmonicRoll, StillShip
+from seacrane.plant.ship import HarmonicRoll, StillShip
+from seacrane.study.scenarios import builtin_ids, load_scenario
 
 PAPER_IDS = ["fig4", "fig5", "fig5-nocomp", "fig6", "fig7", "fig8"]
 

@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import trapezoid
 
 from seacrane.errors import SeacraneInputError
-from seacrane.sea import (
+from seacrane.plant.sea import (
     PM_T1_OVER_TP,
     PM_TZ_OVER_TP,
     JonswapSpectrum,

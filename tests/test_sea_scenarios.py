@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from seacrane.cli import main
-from seacrane.scenarios import load_scenario
-from seacrane.ship import SelectedMotion
+from seacrane.plant.ship import SelectedMotion
+from seacrane.study.scenarios import load_scenario
 
 HULL = """
 [ship.hull]

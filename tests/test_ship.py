@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from seacrane.errors import SeacraneInputError
-from seacrane.ship import HarmonicRoll, RecordedMotion, ShipMotion, StillShip
+from seacrane.plant.ship import HarmonicRoll, RecordedMotion, ShipMotion, StillShip
 
 
 def test_sources_satisfy_the_protocol():

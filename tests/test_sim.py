@@ -5,11 +5,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from seacrane.metrics import compute_all
-from seacrane.result import SimulationResult
-from seacrane.scenarios import load_scenario
+from seacrane.loop.metrics import compute_all
+from seacrane.loop.result import SimulationResult
+from seacrane.loop.sim import simulate
 from seacrane.seeding import STREAMS, random_streams
-from seacrane.sim import simulate
+from seacrane.study.scenarios import load_scenario
 
 
 @pytest.mark.parametrize("sid", ["fig4", "fig5", "fig6", "fig8"])

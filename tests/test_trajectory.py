@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from seacrane.trajectory import compensated_reference, uncompensated_reference
+from seacrane.control.trajectory import compensated_reference, uncompensated_reference
 
 
 @pytest.mark.parametrize("phi", [-0.3, -0.02, 0.0, 0.01, 0.25])

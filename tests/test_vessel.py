@@ -9,9 +9,9 @@ from scipy.integrate import trapezoid
 from scipy.signal import welch
 
 from seacrane.errors import SeacraneInputError
-from seacrane.sea import JonswapSpectrum, PiersonMoskowitzSpectrum
-from seacrane.ship import ShipMotion
-from seacrane.vessel import (
+from seacrane.plant.sea import JonswapSpectrum, PiersonMoskowitzSpectrum
+from seacrane.plant.ship import ShipMotion
+from seacrane.plant.vessel import (
     DOFS,
     EXAMPLE_RAO_RESOURCE,
     ParametricHull,

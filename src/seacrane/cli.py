@@ -31,12 +31,12 @@ def _progress(line: str) -> None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from seacrane.reproduce import evaluate_claims, reproduce
+    from seacrane.study.reproduce import evaluate_claims, reproduce
 
     start = time.perf_counter()
     ids = args.only.split(",") if args.only else None
     if ids:
-        from seacrane.scenarios import builtin_ids
+        from seacrane.study.scenarios import builtin_ids
 
         unknown = [i for i in ids if i not in builtin_ids()]
         if unknown:
@@ -55,10 +55,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from seacrane.metrics import METRICS, compute_all
-    from seacrane.plots import save_figure, scenario_figure
-    from seacrane.scenarios import load_scenario
-    from seacrane.sim import simulator
+    from seacrane.loop.metrics import METRICS, compute_all
+    from seacrane.loop.sim import simulator
+    from seacrane.study.plots import save_figure, scenario_figure
+    from seacrane.study.scenarios import load_scenario
 
     scenario = load_scenario(args.scenario)
     if args.integrator_step is not None:
@@ -95,8 +95,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from seacrane.compare import compare, parse_controller_list
-    from seacrane.scenarios import load_scenario
+    from seacrane.study.compare import compare, parse_controller_list
+    from seacrane.study.scenarios import load_scenario
 
     names = parse_controller_list(args.controllers)
     scenario = load_scenario(args.scenario)
@@ -109,7 +109,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
-    from seacrane.scenarios import builtin_ids, load_scenario
+    from seacrane.study.scenarios import builtin_ids, load_scenario
 
     for sid in builtin_ids():
         sc = load_scenario(sid)
@@ -168,7 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="List the built-in scenarios with the figure they reproduce.")
     p.set_defaults(func=_cmd_scenarios)
 
-    from seacrane.campaign_cli import add_campaign_parser
+    from seacrane.campaign.cli import add_campaign_parser
 
     add_campaign_parser(sub)
     return parser

@@ -1,9 +1,9 @@
-"""Fast closed loop: the reference loop of `seacrane.sim` compiled with numba, one run or many.
+"""Fast closed loop: the reference loop of `seacrane.loop.sim` compiled with numba, one run or many.
 
-`simulate_fast` gives the `SimulationResult` of `seacrane.sim.simulate` — the same signals,
+`simulate_fast` gives the `SimulationResult` of `seacrane.loop.sim.simulate` — the same signals,
 status, message and metadata — and `simulate_batch` runs many scenarios (different
 parameters, seeds, sea states, controllers) in parallel over the cores, returning the
-metrics of `seacrane.metrics.compute_all` (or full results with ``traces=True``).
+metrics of `seacrane.loop.metrics.compute_all` (or full results with ``traces=True``).
 
 How it is split
 ---------------
@@ -24,7 +24,7 @@ compiled kernel, exactly as the reference computes it, and handed in as arrays:
 The kernel does the rest, sample by sample, in the reference's order of operations:
 encoder quantisation, the Kalman update and prediction (3×3 matrices written out), eq. (4),
 backward differences with the filter constants, s and ṡ, the fuzzy gain (a port of the
-strong-partition closed form of `seacrane.fuzzy.FuzzyGainScheduler`), sat/sgn, m11 and w11,
+strong-partition closed form of `seacrane.control.fuzzy.FuzzyGainScheduler`), sat/sgn, m11 and w11,
 force limit, delay line, rig drive, the RK4 substeps, divergence checks and logging. The
 plant is ``_model_generated.mass_matrix_and_forcing`` and ``model._solve`` compiled from
 their own source; when the run stays planar (δ(0) = 0 and no pitch: then δ ≡ 0 exactly) the
@@ -51,7 +51,7 @@ The reference path is used, with the same result, when
 
 * numba is not importable (one warning per process);
 * a controller other than a plain `SlidingModeController` is given (the
-  `seacrane.baselines` controllers); the SMC/FSMC variants of `seacrane.compare`
+  `seacrane.control.baselines` controllers); the SMC/FSMC variants of `seacrane.study.compare`
   (``fsmc``, ``smc``, ``smc-sign``, ``bl-smc``) run on the kernel;
 * the fuzzy variables are not strong partitions (never the case for Table 1);
 * the kernel meets a state the reference answers with an exception (a non-finite fuzzy
@@ -82,25 +82,25 @@ from typing import Any
 import numpy as np
 
 from seacrane import __version__
-from seacrane import _model_generated as _gen
-from seacrane import model as _model
-from seacrane import trajectory as _trajectory
-from seacrane.control import SlidingModeController, Switching
-from seacrane.measurement import NominalModel
-from seacrane.metrics import METRICS, compute_all
-from seacrane.model import CraneParameters
-from seacrane.result import SimulationResult
-from seacrane.rig import (
+from seacrane.control import trajectory as _trajectory
+from seacrane.control.measurement import NominalModel
+from seacrane.control.smc import SlidingModeController, Switching
+from seacrane.loop.metrics import METRICS, compute_all
+from seacrane.loop.result import SimulationResult
+from seacrane.plant import _model_generated as _gen
+from seacrane.plant import model as _model
+from seacrane.plant.model import CraneParameters
+from seacrane.plant.rig import (
     DriveParameters,
     EncoderParameters,
     ImuParameters,
     ImuRollSensor,
     RigParameters,
 )
-from seacrane.scenarios import Scenario, SimulationSettings
+from seacrane.plant.sensors import SensorParameters
+from seacrane.plant.ship import HarmonicRoll, StillShip
 from seacrane.seeding import random_streams
-from seacrane.sensors import SensorParameters
-from seacrane.ship import HarmonicRoll, StillShip
+from seacrane.study.scenarios import Scenario, SimulationSettings
 
 __all__ = [
     "NUMBA_AVAILABLE",
@@ -191,7 +191,7 @@ def _warn_no_numba() -> None:
     global _WARNED
     if not _WARNED:
         warnings.warn(
-            "seacrane.engine: numba is not importable; running the reference path",
+            "seacrane.loop.engine: numba is not importable; running the reference path",
             RuntimeWarning,
             stacklevel=3,
         )
@@ -590,7 +590,7 @@ if NUMBA_AVAILABLE:
 
     @_jit
     def _settle(err: np.ndarray, count: int, ts: float, tol: float) -> float:
-        """`seacrane.metrics._settle` on ``err[:count]`` with time k·ts."""
+        """`seacrane.loop.metrics._settle` on ``err[:count]`` with time k·ts."""
         last_out = -1
         for k in range(count):
             if abs(err[k]) > tol:
@@ -642,7 +642,7 @@ def _make_run_one(fingerprint: str) -> Callable[..., tuple[int, int]]:
         fp: np.ndarray, ip: np.ndarray, fz: np.ndarray, kal: np.ndarray, ship: np.ndarray,
         meas: np.ndarray, log: np.ndarray, xfinal: np.ndarray, w: np.ndarray,
     ) -> tuple[int, int]:  # fmt: skip
-        """One closed-loop run (the loop of `seacrane.sim.simulate`).
+        """One closed-loop run (the loop of `seacrane.loop.sim.simulate`).
 
         Fills ``log[:, :last + 1]`` (rows `_NAMES`) and ``xfinal`` (the plant state where
         the run stopped) and returns ``(status, last)``: 0 ok, 1 non-finite input,
@@ -904,7 +904,7 @@ def _make_run_metrics(fingerprint: str) -> Callable[..., None]:
         fp: np.ndarray, ip: np.ndarray, ship: np.ndarray, log: np.ndarray, last: int,
         out: np.ndarray, scratch: np.ndarray,
     ) -> None:  # fmt: skip
-        """The metrics of `seacrane.metrics.compute_all` (order `_METRIC_NAMES`) from a
+        """The metrics of `seacrane.loop.metrics.compute_all` (order `_METRIC_NAMES`) from a
         run's log, without building the result."""
         _ = fingerprint
         h = fp[3]
@@ -1148,10 +1148,10 @@ def _field_check(obj: Any) -> str | None:
 def _named_controller_fields(
     name: str, params: Any, nominal: NominalModel, target: float, estimator: Any
 ) -> tuple[Any, NominalModel, Any] | None:
-    """(params, nominal, estimator) of the `seacrane.compare` controller ``name`` when it is
+    """(params, nominal, estimator) of the `seacrane.study.compare` controller ``name`` when it is
     a plain SMC/FSMC for these scenario fields, else None (cached: building a controller
     costs more than a run)."""
-    from seacrane.compare import make_controller
+    from seacrane.study.compare import make_controller
 
     probe = _ProbeScenario(params, nominal, target, estimator)
     try:
@@ -1165,7 +1165,7 @@ def _named_controller_fields(
 
 @dataclasses.dataclass(frozen=True)
 class _ProbeScenario:
-    """The scenario fields a `seacrane.compare` controller factory reads."""
+    """The scenario fields a `seacrane.study.compare` controller factory reads."""
 
     controller: Any
     nominal: NominalModel
@@ -1176,7 +1176,7 @@ class _ProbeScenario:
 def _as_scenario_controller(scenario: Scenario, controller: Any) -> Scenario | None:
     """The scenario whose own controller equals ``controller``, or None if there is none.
 
-    ``controller`` may be a name of `seacrane.compare.CONTROLLERS` or a controller object.
+    ``controller`` may be a name of `seacrane.study.compare.CONTROLLERS` or a controller object.
     Only a plain `SlidingModeController` with the Table-1 scheduler its parameters imply and
     the scenario's target is taken (the SMC/FSMC variants); anything else is None.
     """
@@ -1226,7 +1226,7 @@ def unsupported_reason(scenario: Scenario, controller: Any = None) -> str | None
     scenario : Scenario
         The scenario.
     controller : object or str, optional
-        A controller (or a `seacrane.compare.CONTROLLERS` name) given instead of the
+        A controller (or a `seacrane.study.compare.CONTROLLERS` name) given instead of the
         scenario's own: the SMC/FSMC variants run on the kernel, the baselines do not.
 
     Returns
@@ -1441,7 +1441,7 @@ def _result(p: _Prepared, log: np.ndarray, status: int, last: int, state: np.nda
 
 def _controller_object(scenario: Scenario, controller: Any) -> Any:
     if isinstance(controller, str):
-        from seacrane.compare import make_controller
+        from seacrane.study.compare import make_controller
 
         return make_controller(controller, scenario)
     return controller
@@ -1461,7 +1461,7 @@ def _thread_ship_buffer(size: int) -> np.ndarray:
 
 
 def _reference_path(scenario: Scenario, controller: Any = None) -> SimulationResult:
-    from seacrane.sim import simulate
+    from seacrane.loop.sim import simulate
 
     return simulate(scenario, controller)
 
@@ -1475,8 +1475,8 @@ def simulate_fast(scenario: Scenario, controller: Any = None) -> SimulationResul
         The validated scenario.
     controller : object or str, optional
         A controller to use instead of the scenario's own, or its name in
-        `seacrane.compare.CONTROLLERS`: a plain `SlidingModeController` (fsmc, smc,
-        smc-sign, bl-smc) runs on the kernel, a `seacrane.baselines` controller on the
+        `seacrane.study.compare.CONTROLLERS`: a plain `SlidingModeController` (fsmc, smc,
+        smc-sign, bl-smc) runs on the kernel, a `seacrane.control.baselines` controller on the
         reference path.
 
     Returns
@@ -1525,7 +1525,7 @@ def simulate_batch(
     scenarios : iterable of Scenario
         The runs; they may differ in every parameter, seed, ship motion and duration.
     controller : str, optional
-        A `seacrane.compare.CONTROLLERS` name to run instead of each scenario's own
+        A `seacrane.study.compare.CONTROLLERS` name to run instead of each scenario's own
         controller (paired comparisons); baselines run on the reference path.
     traces : bool
         False (default): return ``compute_all``-style metrics per run. True: return the
@@ -1541,7 +1541,7 @@ def simulate_batch(
     -------
     list of dict or list of SimulationResult
         In the order of ``scenarios``: ``{metric: value}`` with the keys of
-        `seacrane.metrics.METRICS` (NaN where a metric does not apply), or the results.
+        `seacrane.loop.metrics.METRICS` (NaN where a metric does not apply), or the results.
         Runs the kernel cannot take (see `unsupported_reason`) are run on the reference
         path and give the same numbers.
     """
@@ -1670,7 +1670,7 @@ def warm_up() -> float:
 
     start = time.perf_counter()
     if NUMBA_AVAILABLE:
-        from seacrane.scenarios import load_scenario
+        from seacrane.study.scenarios import load_scenario
 
         sc = load_scenario("fig5").with_simulation(duration=0.05)
         simulate_fast(sc)

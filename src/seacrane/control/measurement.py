@@ -19,10 +19,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from seacrane.control.estimation import RollKalmanFilter, RollKalmanParameters
+from seacrane.control.trajectory import compensated_reference, uncompensated_reference
 from seacrane.errors import SeacraneInputError
-from seacrane.estimation import RollKalmanFilter, RollKalmanParameters
-from seacrane.model import CraneParameters
-from seacrane.trajectory import compensated_reference, uncompensated_reference
+from seacrane.plant.model import CraneParameters
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [

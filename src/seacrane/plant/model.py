@@ -1,11 +1,11 @@
 """Public API of the derived crane-on-ship model.
 
 The equations of motion M(q, t) q̈ = F(q, q̇, t, f_y), q = (y, θ, δ), come from the sympy
-Lagrangian derivation in `seacrane.derivation`, through the generated pure-Python module
-``seacrane._model_generated``. Frames, sign conventions and the comparison with the printed
+Lagrangian derivation in `seacrane.plant.derivation`, through the generated pure-Python module
+``seacrane.plant._model_generated``. Frames, sign conventions and the comparison with the printed
 equations of the paper are in ``docs/model.md``.
 
-Prescribed inputs: the ship motion (`seacrane.ship.ShipKinematics`: heave z, roll φ, pitch
+Prescribed inputs: the ship motion (`seacrane.plant.ship.ShipKinematics`: heave z, roll φ, pitch
 ψ and their first two derivatives) and the rope length l(t) with l̇, l̈ (`RopeKinematics`).
 The only generalized force is the trolley force f_y [N] on y.
 
@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from seacrane import _model_generated as _gen
-from seacrane.ship import ShipKinematics
+from seacrane.plant import _model_generated as _gen
+from seacrane.plant.ship import ShipKinematics
 from seacrane.validation import finite, positive
 
 __all__ = [

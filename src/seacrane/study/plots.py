@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from seacrane.io import atomic_write_bytes  # noqa: E402
-from seacrane.result import SimulationResult  # noqa: E402
+from seacrane.loop.result import SimulationResult  # noqa: E402
 
 __all__ = ["scenario_figure", "comparison_figure", "roll_record_figure", "save_figure"]
 

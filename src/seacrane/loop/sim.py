@@ -27,15 +27,15 @@ from typing import Protocol
 import numpy as np
 
 from seacrane import __version__
-from seacrane.control import ControlOutput, SlidingModeController
+from seacrane.control.measurement import Measurement
+from seacrane.control.smc import ControlOutput, SlidingModeController
 from seacrane.errors import SeacraneInputError
-from seacrane.measurement import Measurement
-from seacrane.model import accelerations_scalar, payload_position
-from seacrane.result import SimulationResult
-from seacrane.rig import ImuRollSensor, quantise
-from seacrane.scenarios import Scenario
+from seacrane.loop.result import SimulationResult
+from seacrane.plant.model import accelerations_scalar, payload_position
+from seacrane.plant.rig import ImuRollSensor, quantise
+from seacrane.plant.sensors import RollSensor
 from seacrane.seeding import random_streams
-from seacrane.sensors import RollSensor
+from seacrane.study.scenarios import Scenario
 
 __all__ = ["Controller", "ENGINES", "simulate", "simulator", "build_controller"]
 
@@ -239,17 +239,17 @@ def simulate(scenario: Scenario, controller: Controller | None = None) -> Simula
 
 
 ENGINES = ("fast", "reference")
-"""Simulator choices: the compiled `seacrane.engine` (default) or this reference path."""
+"""Simulator choices: the compiled `seacrane.loop.engine` (default) or this reference path."""
 
 
 def simulator(engine: str = "fast") -> Callable[..., SimulationResult]:
-    """The simulate function of ``engine``: ``"fast"`` → `seacrane.engine.simulate_fast`
+    """The simulate function of ``engine``: ``"fast"`` → `seacrane.loop.engine.simulate_fast`
     (pinned to this module by tests; it falls back here for what it cannot compile),
     ``"reference"`` → `simulate`. Both take ``(scenario, controller=None)``."""
     if engine == "reference":
         return simulate
     if engine == "fast":
-        from seacrane.engine import simulate_fast
+        from seacrane.loop.engine import simulate_fast
 
         return simulate_fast
     raise SeacraneInputError(f"engine: must be one of {', '.join(ENGINES)}, got {engine!r}")

@@ -29,13 +29,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from seacrane.control import SlidingModeParameters
+from seacrane.control.estimation import RollKalmanParameters
+from seacrane.control.measurement import NominalModel
+from seacrane.control.smc import SlidingModeParameters
 from seacrane.errors import SeacraneInputError
-from seacrane.estimation import RollKalmanParameters
-from seacrane.measurement import NominalModel
-from seacrane.model import CraneParameters
-from seacrane.scenarios import Scenario, SimulationSettings
-from seacrane.ship import ShipKinematics, ShipMotion
+from seacrane.plant.model import CraneParameters
+from seacrane.plant.ship import ShipKinematics, ShipMotion
+from seacrane.study.scenarios import Scenario, SimulationSettings
 from seacrane.validation import positive
 
 __all__ = ["ScaledMotion", "scale_crane", "froude_scale"]

@@ -1,7 +1,7 @@
 """Operability over a wave scatter diagram: which share of the sea states is workable.
 
 A *scatter diagram* is an occurrence table of sea states in classes of significant wave
-height H_s × a wave period (T_p or T_z). An operability campaign (``seacrane.campaign``
+height H_s × a wave period (T_p or T_z). An operability campaign (``seacrane.campaign.spec``
 with an ``[operability]`` section) runs the closed loop on sea states drawn from each
 assessed cell; this module turns the runs into
 
@@ -436,7 +436,7 @@ def tz_to_tp(hs: float, tz: float, spectrum: str = "jonswap", gamma: float | Non
     """
     from scipy.optimize import brentq
 
-    from seacrane.sea import dnv_peak_enhancement
+    from seacrane.plant.sea import dnv_peak_enhancement
 
     if not (hs > 0.0 and tz > 0.0):
         raise SeacraneInputError(f"sea: tz_to_tp needs hs > 0 m and tz > 0 s, got {hs}, {tz}")
@@ -607,7 +607,7 @@ def compute_operability(
     level : float
         Confidence level of the Wilson intervals [-].
     """
-    from seacrane.campaign_stats import wilson_interval
+    from seacrane.campaign.stats import wilson_interval
 
     if not 0.0 < workable_probability <= 1.0:
         raise SeacraneInputError(

@@ -27,11 +27,11 @@ import enum
 import math
 from dataclasses import dataclass
 
+from seacrane.control.estimation import RollKalmanParameters
+from seacrane.control.fuzzy import FuzzyGainScheduler, table1_gain_system
+from seacrane.control.measurement import Measurement, NominalModel, ProcessingController
 from seacrane.errors import SeacraneInputError
-from seacrane.estimation import RollKalmanParameters
-from seacrane.fuzzy import FuzzyGainScheduler, table1_gain_system
-from seacrane.measurement import Measurement, NominalModel, ProcessingController
-from seacrane.model import reduced_trolley_dynamics
+from seacrane.plant.model import reduced_trolley_dynamics
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
@@ -251,7 +251,7 @@ class SlidingModeController(ProcessingController):
 
     Examples
     --------
-    >>> from seacrane.model import CraneParameters
+    >>> from seacrane.plant.model import CraneParameters
     >>> crane = CraneParameters(trolley_mass=4.5, payload_mass=1.0, crane_height=1.0)
     >>> ctl = SlidingModeController(SlidingModeParameters(), NominalModel(crane, 0.7), 0.5,
     ...                             RollKalmanParameters())

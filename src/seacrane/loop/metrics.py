@@ -14,7 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from seacrane.result import SimulationResult
+from seacrane.loop.result import SimulationResult
 
 __all__ = [
     "BAND_START_S",

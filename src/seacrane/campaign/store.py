@@ -6,14 +6,14 @@ Layout of a results folder::
                                 layout (samples, controllers, chunk size), sessions, status
     OUT/chunks/chunk-000042.parquet   one file per *completed* chunk (rows of its samples)
     OUT/results.parquet         the final table: every chunk in run-id order
-    OUT/summary.json, summary.md   statistics (seacrane.campaign_stats)
+    OUT/summary.json, summary.md   statistics (seacrane.campaign.stats)
 
 Crash safety. A chunk file is written to a temporary name in ``chunks/`` and renamed
 (``os.replace``, atomic) only when complete, so after a ``kill -9`` the folder holds whole
 chunks and maybe one stale ``.chunk-*.tmp``. `resume_campaign` deletes temporaries, checks
 every chunk file (readable, right campaign hash, right row count; a bad one is deleted and
 redone) and runs only the missing chunk ids. Rows depend only on the campaign and the sample
-ids (`seacrane.campaign`), so the final table of an interrupted and resumed campaign equals
+ids (`seacrane.campaign.spec`), so the final table of an interrupted and resumed campaign equals
 that of an uninterrupted one: no lost and no duplicated rows (`finalize` checks that the run
 ids are exactly 0 … runs − 1).
 
@@ -55,10 +55,10 @@ from typing import Any
 import numpy as np
 
 from seacrane import __version__
-from seacrane.campaign import Campaign, Runner, parse_campaign, run_chunk
+from seacrane.campaign.spec import Campaign, Runner, parse_campaign, run_chunk
 from seacrane.errors import SeacraneInputError
 from seacrane.io import atomic_write_bytes, atomic_write_text
-from seacrane.metrics import METRICS
+from seacrane.loop.metrics import METRICS
 
 __all__ = [
     "MANIFEST",
@@ -508,7 +508,7 @@ def execute(
         A Dask scheduler address, ``"local"`` (a LocalCluster of ``workers`` processes) or
         an open Client; None runs locally.
     runner : str or callable
-        The runner (`seacrane.campaign.resolve_runner`); a name is sent to the workers.
+        The runner (`seacrane.campaign.spec.resolve_runner`); a name is sent to the workers.
     progress : Progress, optional
         Progress reporter.
     on_chunk : callable, optional
@@ -743,8 +743,8 @@ def resume_campaign(
 
 
 def summarise_store(store: CampaignStore, campaign: Campaign | None = None) -> dict[str, Any]:
-    """Statistics of a results folder (`seacrane.campaign_stats.summarise`), with provenance."""
-    from seacrane.campaign_stats import summarise
+    """Statistics of a results folder (`seacrane.campaign.stats.summarise`), with provenance."""
+    from seacrane.campaign.stats import summarise
 
     campaign = campaign or store.campaign()
     metrics = list(campaign.report_metrics)

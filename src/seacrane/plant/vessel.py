@@ -7,7 +7,7 @@
 * `ParametricHull`: closed-form RAOs from main dimensions (heave and pitch after Jensen,
   Mansour & Olsen 2004; roll as a 1-DOF damped oscillator excited by the effective wave
   slope, with the IMO weather-criterion roll period).
-* `WaveInducedMotion`: a `seacrane.ship.ShipMotion` built from a wave spectrum, an RAO
+* `WaveInducedMotion`: a `seacrane.plant.ship.ShipMotion` built from a wave spectrum, an RAO
   source and a random generator; its kinematics are an analytic function of time.
 
 Conventions (see ``docs/sea.md``)
@@ -40,8 +40,8 @@ import numpy as np
 from scipy.integrate import trapezoid
 
 from seacrane.errors import SeacraneInputError
-from seacrane.sea import WaveSpectrum, spectral_moment
-from seacrane.ship import ShipKinematics
+from seacrane.plant.sea import WaveSpectrum, spectral_moment
+from seacrane.plant.ship import ShipKinematics
 from seacrane.validation import finite, in_range, non_negative, positive
 
 __all__ = [
@@ -818,7 +818,7 @@ class WaveInducedMotion:
     Parameters (keyword only)
     -------------------------
     spectrum : WaveSpectrum
-        The sea state (e.g. `seacrane.sea.JonswapSpectrum`).
+        The sea state (e.g. `seacrane.plant.sea.JonswapSpectrum`).
     rao : RaoSource
         RAOs (`RaoTable`, `ParametricHull`, or anything with ``rao(dof, omega, heading)``).
         If it has a ``speed`` attribute that is not None, it must equal ``speed``.

@@ -1,7 +1,7 @@
 """Command line of campaigns: ``seacrane campaign run | resume | summary | operability``.
 
 `add_campaign_parser` adds the ``campaign`` command to the ``seacrane`` parser
-(``seacrane.cli``); ``python -m seacrane.campaign_cli run FILE ...`` runs the same commands
+(``seacrane.cli``); ``python -m seacrane.campaign.cli run FILE ...`` runs the same commands
 on their own (the word ``campaign`` is implied).
 
 Exit status: 0 the campaign completed (diverged or invalid runs are results: they are
@@ -10,7 +10,7 @@ counted in the summary), 1 some runs failed with an unexpected error (status ``"
 disk are kept; ``seacrane campaign resume DIR`` finishes the campaign).
 
 Files written into the results folder: ``manifest.json``, ``chunks/``, ``results.parquet``
-(`seacrane.campaign_store`), ``summary.json`` and ``summary.md`` (`seacrane.campaign_stats`),
+(`seacrane.campaign.store`), ``summary.json`` and ``summary.md`` (`seacrane.campaign.stats`),
 and for an operability campaign ``operability.json``, ``operability.md``,
 ``operability-<controller>.png`` (heat map) and ``operability.png`` (bar chart).
 """
@@ -56,9 +56,9 @@ def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
 
     Parameters
     ----------
-    store : seacrane.campaign_store.CampaignStore
+    store : seacrane.campaign.store.CampaignStore
         The results folder.
-    campaign : seacrane.campaign.Campaign
+    campaign : seacrane.campaign.spec.Campaign
         Its campaign.
     echo : bool
         Print the Markdown to stdout.
@@ -68,10 +68,10 @@ def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
     list of Path
         The files written.
     """
-    from seacrane.campaign_stats import summary_markdown
-    from seacrane.campaign_store import summarise_store
+    from seacrane.campaign.stats import summary_markdown
+    from seacrane.campaign.store import summarise_store
     from seacrane.io import atomic_write_text
-    from seacrane.metrics import METRICS
+    from seacrane.loop.metrics import METRICS
 
     folder = store.folder
     summary = summarise_store(store, campaign)
@@ -95,14 +95,14 @@ def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
 
 
 def _write_operability(store: Any, campaign: Any, echo: bool) -> list[Path]:
-    from seacrane.io import atomic_write_text
-    from seacrane.operability import (
+    from seacrane.campaign.operability import (
         compute_operability,
         operability_bars,
         operability_heatmap,
         operability_markdown,
     )
-    from seacrane.plots import save_figure
+    from seacrane.io import atomic_write_text
+    from seacrane.study.plots import save_figure
 
     plan = campaign.operability
     table = store.read_results(columns=["cell", "controller", "success"])
@@ -149,7 +149,7 @@ def _scheduler(args: argparse.Namespace) -> Iterator[Any]:
     if not args.scheduler:
         yield None
         return
-    from seacrane.campaign_store import dask_client
+    from seacrane.campaign.store import dask_client
 
     client, cluster = dask_client(args.scheduler, args.workers or os.cpu_count() or 1)
     try:
@@ -161,8 +161,8 @@ def _scheduler(args: argparse.Namespace) -> Iterator[Any]:
 
 
 def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
-    from seacrane.campaign import load_campaign
-    from seacrane.campaign_store import CampaignStore, run_campaign
+    from seacrane.campaign.spec import load_campaign
+    from seacrane.campaign.store import CampaignStore, run_campaign
 
     workers = _workers(args.workers)
     campaign = load_campaign(args.file, chunk_size=args.chunk_size)
@@ -178,7 +178,7 @@ def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
 
 
 def _cmd_resume(args: argparse.Namespace) -> int:
-    from seacrane.campaign_store import CampaignStore, resume_campaign
+    from seacrane.campaign.store import CampaignStore, resume_campaign
 
     workers = _workers(args.workers)
     store = CampaignStore.open(args.dir)
@@ -191,7 +191,7 @@ def _cmd_resume(args: argparse.Namespace) -> int:
 
 
 def _cmd_summary(args: argparse.Namespace) -> int:
-    from seacrane.campaign_store import CampaignStore
+    from seacrane.campaign.store import CampaignStore
 
     store = CampaignStore.open(args.dir)
     write_reports(store, store.campaign())
@@ -199,7 +199,7 @@ def _cmd_summary(args: argparse.Namespace) -> int:
 
 
 def _cmd_operability(args: argparse.Namespace) -> int:
-    from seacrane.campaign_store import MANIFEST, CampaignStore
+    from seacrane.campaign.store import MANIFEST, CampaignStore
 
     target = Path(args.file)
     if target.is_dir() and (target / MANIFEST).exists():
@@ -303,7 +303,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m seacrane.campaign_cli SUBCOMMAND ...`` (= ``seacrane campaign ...``)."""
+    """``python -m seacrane.campaign.cli SUBCOMMAND ...`` (= ``seacrane campaign ...``)."""
     parser = _Parser(prog="seacrane")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
     add_campaign_parser(sub)

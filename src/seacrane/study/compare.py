@@ -12,7 +12,7 @@ Controllers (`CONTROLLERS`):
 - ``smc`` — sliding mode with constant K and the scenario's switching function;
 - ``smc-sign`` — sliding mode with constant K and sgn(s), eq. (12) as printed;
 - ``bl-smc`` — boundary-layer sliding mode: constant K with sat(s, λ), eq. (25);
-- ``lqr``, ``pd``, ``zvd`` — the baselines of `seacrane.baselines` with their defaults.
+- ``lqr``, ``pd``, ``zvd`` — the baselines of `seacrane.control.baselines` with their defaults.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
-from seacrane.baselines import (
+from seacrane.control.baselines import (
     LqrController,
     LqrParameters,
     PdAntiSwayController,
@@ -32,14 +32,14 @@ from seacrane.baselines import (
     ZvdShapedController,
     ZvdShaperParameters,
 )
-from seacrane.control import SlidingModeController, Switching
+from seacrane.control.smc import SlidingModeController, Switching
 from seacrane.errors import SeacraneInputError
 from seacrane.io import atomic_write_text
-from seacrane.metrics import METRICS, compute_all
-from seacrane.plots import comparison_figure, save_figure
-from seacrane.result import SimulationResult
-from seacrane.scenarios import Scenario
-from seacrane.sim import Controller, simulator
+from seacrane.loop.metrics import METRICS, compute_all
+from seacrane.loop.result import SimulationResult
+from seacrane.loop.sim import Controller, simulator
+from seacrane.study.plots import comparison_figure, save_figure
+from seacrane.study.scenarios import Scenario
 
 __all__ = ["CONTROLLERS", "make_controller", "compare", "parse_controller_list"]
 
@@ -126,7 +126,7 @@ def compare(
     """Run ``names`` on ``scenario`` (paired) and write the table and the overlay figure.
 
     Writes ``<id>.compare.csv``, ``<id>.compare.md`` and ``<id>.compare.png`` into ``out``.
-    ``engine`` is ``"fast"`` (default) or ``"reference"`` (`seacrane.sim.simulator`).
+    ``engine`` is ``"fast"`` (default) or ``"reference"`` (`seacrane.loop.sim.simulator`).
     """
     run = simulator(engine)
     folder = Path(out)

@@ -30,14 +30,14 @@ Schema (all keys optional unless marked; units in brackets)::
     roll_frequency = 1.25         # [rad/s]
     roll_phase = 0.0              # [rad]
     # kind = "recorded": file = "roll.csv" (relative to the scenario file), smoothing
-    # kind = "sea": a seeded irregular sea through RAOs (seacrane.sea, seacrane.vessel):
+    # kind = "sea": a seeded irregular sea through RAOs (seacrane.plant.sea, seacrane.plant.vessel):
     #   spectrum = "jonswap" | "pierson-moskowitz", hs [m], tp [s], gamma, heading_deg,
     #   speed [m/s], n_components, omega_min/omega_max [rad/s], motions = ["roll", ...],
     #   model_scale (Froude scale of a model, e.g. 25), and rao_file = "rao.csv" or
     #   [ship.hull] length, beam, draught [m], block_coefficient, metacentric_height [m],
     #   roll_period [s], roll_damping_ratio
 
-    [controller]                  # see seacrane.control.SlidingModeParameters
+    [controller]                  # see seacrane.control.smc.SlidingModeParameters
     fuzzy = true                  # FSMC (true) or SMC (false)
     k1 = 1.83                     # [1/s]
     k2 = 2.5                      # [m/(s rad)]
@@ -50,7 +50,7 @@ Schema (all keys optional unless marked; units in brackets)::
     [controller.nominal]          # the controller's crane model; defaults to [crane]
     rope_length = 0.7
 
-    [estimator]                   # see seacrane.estimation.RollKalmanParameters
+    [estimator]                   # see seacrane.control.estimation.RollKalmanParameters
     process_noise = [0.1, 20.0, 10000.0]
     measurement_noise = 1.0
     prediction_steps = 1
@@ -66,7 +66,7 @@ Schema (all keys optional unless marked; units in brackets)::
     initial_sway_theta = 0.0      # [rad]
     initial_sway_delta = 0.0      # [rad]
 
-    [rig]                         # the simulated test rig (seacrane.rig); omit for ideal
+    [rig]                         # the simulated test rig (seacrane.plant.rig); omit for ideal
     delay_samples = 1             # computation delay [samples]
     [rig.drive]                   # torque_constant, resistance, pulley_radius, gear_ratio,
     voltage_limit = 24.0          # voltage_limit, viscous_friction, coulomb_friction, ...
@@ -85,14 +85,14 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from seacrane.control import SlidingModeParameters
+from seacrane.control.estimation import RollKalmanParameters
+from seacrane.control.measurement import NominalModel
+from seacrane.control.smc import SlidingModeParameters
 from seacrane.errors import SeacraneInputError
-from seacrane.estimation import RollKalmanParameters
-from seacrane.measurement import NominalModel
-from seacrane.model import CraneParameters
-from seacrane.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
-from seacrane.sensors import SensorParameters
-from seacrane.ship import HarmonicRoll, RecordedMotion, SelectedMotion, ShipMotion, StillShip
+from seacrane.plant.model import CraneParameters
+from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
+from seacrane.plant.sensors import SensorParameters
+from seacrane.plant.ship import HarmonicRoll, RecordedMotion, SelectedMotion, ShipMotion, StillShip
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
@@ -338,10 +338,10 @@ def _build_crane(section: str, table: dict[str, Any], base: dict[str, Any]) -> t
 
 
 def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMotion:
-    from seacrane.scaling import ScaledMotion
-    from seacrane.sea import JonswapSpectrum, PiersonMoskowitzSpectrum
+    from seacrane.plant.sea import JonswapSpectrum, PiersonMoskowitzSpectrum
+    from seacrane.plant.vessel import ParametricHull, RaoTable, WaveInducedMotion
     from seacrane.seeding import random_streams
-    from seacrane.vessel import ParametricHull, RaoTable, WaveInducedMotion
+    from seacrane.study.scaling import ScaledMotion
 
     kind = table.get("spectrum", "jonswap")
     hs = _typed("ship.hs", table.get("hs", 2.0), float)

@@ -4,7 +4,7 @@ A campaign takes a base scenario, draws ``samples`` realisations of some of its 
 (and of the seed), and runs every controller of the list on every realisation (paired:
 each controller sees the same plant, sea and sensor noise). Each run is judged by a
 success criterion on its metrics. With an ``[operability]`` section the realisations are
-instead sea states drawn from the cells of a wave scatter diagram (`seacrane.operability`).
+instead sea states drawn from the cells of a wave scatter diagram (`seacrane.campaign.operability`).
 
 Campaign file (TOML)::
 
@@ -15,7 +15,7 @@ Campaign file (TOML)::
                                        # path (relative to this file)
     seed = 2024                        # campaign seed, integer >= 0 (default 0)
     samples = 70                       # realisations (not with [operability])
-    controllers = ["fsmc", "smc"]      # names of seacrane.compare.CONTROLLERS
+    controllers = ["fsmc", "smc"]      # names of seacrane.study.compare.CONTROLLERS
     criterion = "payload_band_m <= 0.02"   # 'metric op number' joined by 'and'; op <, <=, >, >=
     metrics = ["payload_band_m"]       # metrics to summarise (default: the criterion's and
                                        # payload_band_m, sway_band_rad, peak_force_N, control_tv_N)
@@ -33,7 +33,7 @@ Campaign file (TOML)::
     "controller.nominal.rope_length" = 0.7    # a bare value = { dist = "fixed", value = 0.7 }
     seed = { dist = "seed" }           # default: a fresh scenario seed per sample
 
-    [operability]                      # see seacrane.operability
+    [operability]                      # see seacrane.campaign.operability
     scatter = "iacs-north-atlantic"    # built-in table or a CSV path (relative to this file)
     occurrence = "counts"              # "counts" | "probability" | "percent"
     runs_per_cell = 4
@@ -58,7 +58,7 @@ parameters, their order, the chunking, the worker count nor the scheduler. Run i
 ``sample_id * len(controllers) + controller_index``.
 
 Execution: `run_chunk` runs the samples of one chunk through a *runner* (the reference
-simulator by default; `RUNNERS`, or ``"module:function"``); `seacrane.campaign_store`
+simulator by default; `RUNNERS`, or ``"module:function"``); `seacrane.campaign.store`
 schedules chunks on local processes or Dask and stores them.
 """
 
@@ -83,8 +83,8 @@ from typing import Any
 import numpy as np
 
 from seacrane.errors import SeacraneInputError
-from seacrane.metrics import METRICS
-from seacrane.scenarios import Scenario, parse_scenario
+from seacrane.loop.metrics import METRICS
+from seacrane.study.scenarios import Scenario, parse_scenario
 
 __all__ = [
     "DISTRIBUTIONS",
@@ -446,7 +446,7 @@ def parse_criterion(text: Any, where: str = "campaign.criterion") -> Criterion:
     Raises
     ------
     SeacraneInputError
-        Malformed term or a metric that is not in `seacrane.metrics.METRICS`.
+        Malformed term or a metric that is not in `seacrane.loop.metrics.METRICS`.
     """
     if not isinstance(text, str) or not text.strip():
         raise SeacraneInputError(f"{where}: must be a string like 'payload_band_m <= 0.02', "
@@ -527,8 +527,8 @@ class OperabilityPlan:
 
     @cached_property
     def diagram(self) -> Any:
-        """The (coarsened) `seacrane.operability.ScatterDiagram`."""
-        from seacrane.operability import parse_scatter_text
+        """The (coarsened) `seacrane.campaign.operability.ScatterDiagram`."""
+        from seacrane.campaign.operability import parse_scatter_text
 
         d = parse_scatter_text(self.scatter_text, source=self.scatter_source,
                                occurrence=self.occurrence)
@@ -536,15 +536,15 @@ class OperabilityPlan:
 
     @cached_property
     def cells(self) -> list[Any]:
-        """The simulated cells (`seacrane.operability.ScatterCell`), in sample order."""
-        from seacrane.operability import assessed_cells
+        """The simulated cells (`seacrane.campaign.operability.ScatterCell`), in sample order."""
+        from seacrane.campaign.operability import assessed_cells
 
         return assessed_cells(self.diagram, self.hs_max, self.min_occurrence)
 
     def sea_state(self, cell: Any, rng_hs: np.random.Generator,
                   rng_t: np.random.Generator) -> tuple[float, float, float]:
         """(H_s [m], scatter period [s], T_p [s]) of one sample of ``cell``."""
-        from seacrane.operability import tz_to_tp
+        from seacrane.campaign.operability import tz_to_tp
 
         if self.within_cell == "centre":
             hs, t = cell.hs_centre, cell.t_centre
@@ -559,8 +559,8 @@ class OperabilityPlan:
 
 def _parse_operability(table: Any, folder: Path | None, base: dict[str, Any],
                        scatter_text_override: str | None) -> OperabilityPlan:
-    from seacrane.operability import OCCURRENCE_KINDS, assessed_cells, parse_scatter_text
-    from seacrane.operability import scatter_text as read_text
+    from seacrane.campaign.operability import OCCURRENCE_KINDS, assessed_cells, parse_scatter_text
+    from seacrane.campaign.operability import scatter_text as read_text
 
     if not isinstance(table, dict):
         raise SeacraneInputError(f"operability: must be a table, got {table!r}")
@@ -864,7 +864,7 @@ def _base_text(base: str, folder: Path | None) -> tuple[str, str | None, str]:
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
-        from seacrane.scenarios import builtin_ids
+        from seacrane.study.scenarios import builtin_ids
 
         raise SeacraneInputError(
             f"campaign.base: cannot read {base!r} ({exc.strerror or exc}); give a built-in "
@@ -958,7 +958,7 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         raise SeacraneInputError(f"campaign.base: {base_name}: {exc}") from None
     seed = _integer("campaign.seed", camp.get("seed", 0), 0)
 
-    from seacrane.compare import CONTROLLERS
+    from seacrane.study.compare import CONTROLLERS
 
     ctls = camp.get("controllers")
     if not isinstance(ctls, list) or not ctls:
@@ -1099,7 +1099,7 @@ class RunOutcome:
     message : str
         Why a run did not complete (empty when it did).
     metrics : dict
-        `seacrane.metrics.METRICS` values (empty unless ``status == "ok"``).
+        `seacrane.loop.metrics.METRICS` values (empty unless ``status == "ok"``).
     """
 
     status: str
@@ -1117,15 +1117,15 @@ def _short(text: str) -> str:
 
 
 def reference_runner(scenarios: Sequence[Scenario], controller: str) -> list[RunOutcome]:
-    """`seacrane.sim.simulate` + `seacrane.metrics.compute_all`, one scenario at a time.
+    """`seacrane.loop.sim.simulate` + `seacrane.loop.metrics.compute_all`, one scenario at a time.
 
     A diverged run gives status ``"diverged"`` (NaN metrics), a `SeacraneInputError`
     ``"invalid"``, an overflow ``"diverged"``, any other exception ``"error"``; the campaign
     never stops for one run.
     """
-    from seacrane.compare import make_controller
-    from seacrane.metrics import compute_all
-    from seacrane.sim import simulate
+    from seacrane.loop.metrics import compute_all
+    from seacrane.loop.sim import simulate
+    from seacrane.study.compare import make_controller
 
     out: list[RunOutcome] = []
     for sc in scenarios:
@@ -1146,14 +1146,14 @@ def reference_runner(scenarios: Sequence[Scenario], controller: str) -> list[Run
 
 
 def _engine_runner(scenarios: Sequence[Scenario], controller: str) -> list[RunOutcome]:
-    """`seacrane.engine.simulate_batch` with traces (for the run status), metrics by
+    """`seacrane.loop.engine.simulate_batch` with traces (for the run status), metrics by
     `compute_all`; the engine runs what its kernel cannot take on the reference path."""
-    from seacrane.metrics import compute_all
+    from seacrane.loop.metrics import compute_all
 
     try:
-        from seacrane.engine import simulate_batch  # type: ignore[attr-defined]
+        from seacrane.loop.engine import simulate_batch  # type: ignore[attr-defined]
     except ImportError as exc:
-        raise SeacraneInputError(f"runner: 'engine' needs seacrane.engine.simulate_batch "
+        raise SeacraneInputError(f"runner: 'engine' needs seacrane.loop.engine.simulate_batch "
                                  f"({exc})") from None
     with np.errstate(all="ignore"):
         results = simulate_batch(list(scenarios), controller, traces=True)

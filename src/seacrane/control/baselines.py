@@ -1,6 +1,6 @@
-"""Baseline trolley controllers for a fair comparison with the (F)SMC of `seacrane.control`.
+"""Baseline trolley controllers for a fair comparison with the (F)SMC of `seacrane.control.smc`.
 
-Every baseline is a drop-in for `seacrane.control.SlidingModeController`: the same
+Every baseline is a drop-in for `seacrane.control.smc.SlidingModeController`: the same
 constructor ``(params, nominal, target_payload_y, estimator)``, ``reset()`` and
 ``step(Measurement) -> ControlOutput``. ``sliding``, ``sliding_dot`` and ``gain`` of the
 output are NaN (they belong to the SMC).
@@ -14,7 +14,7 @@ Fairness: the baselines see only the `Measurement` and process it exactly as the
    encoder samples, ẏ = Δy/T_s and θ̇ = Δθ*/T_s + φ̂̇ (optionally low-passed, zero at the
    first sample);
 3. the trolley reference is eq. (4) with the predicted roll when ``roll_compensation`` is
-   on (`seacrane.trajectory.compensated_reference`), the constant Y_d otherwise.
+   on (`seacrane.control.trajectory.compensated_reference`), the constant Y_d otherwise.
 
 The baselines:
 
@@ -30,7 +30,7 @@ The boundary-layer SMC is not duplicated here: it is `SlidingModeController` wit
 ``SlidingModeParameters(fuzzy=False, switching="sat")``.
 
 Feedforward (`Feedforward`). All three add u_ff = m11·ÿ_d + w11, the force the controller's
-nominal model (eq. 9, `seacrane.model.reduced_trolley_dynamics`, δ = ψ = z̈ = 0) needs to
+nominal model (eq. 9, `seacrane.plant.model.reduced_trolley_dynamics`, δ = ψ = z̈ = 0) needs to
 give the trolley the reference acceleration ÿ_d. By default (``"reference"``) m11 and w11
 are evaluated on the reference state — trolley at (y_d, ẏ_d), payload plumb (θ = θ̇ = 0) —
 with the estimated roll (φ̂, φ̂̇, φ̂̈). On a still ship after a step this is exactly zero, so
@@ -53,16 +53,16 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from seacrane.control import ControlOutput
-from seacrane.errors import SeacraneInputError
-from seacrane.estimation import RollKalmanParameters
-from seacrane.measurement import (
+from seacrane.control.estimation import RollKalmanParameters
+from seacrane.control.measurement import (
     Measurement,
     NominalModel,
     ProcessedMeasurement,
     ProcessingController,
 )
-from seacrane.model import reduced_trolley_dynamics
+from seacrane.control.smc import ControlOutput
+from seacrane.errors import SeacraneInputError
+from seacrane.plant.model import reduced_trolley_dynamics
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
@@ -333,7 +333,7 @@ def lqr_gain(params: LqrParameters, nominal: NominalModel, sample_period: float)
 class LqrController(ProcessingController):
     """LQR state feedback with nominal feedforward: u = u_ff − K·(e_y, θ, ė_y, θ̇).
 
-    Drop-in for `seacrane.control.SlidingModeController` (same constructor, ``reset``,
+    Drop-in for `seacrane.control.smc.SlidingModeController` (same constructor, ``reset``,
     ``step``). The gain is designed once on the linearised still-ship crane with the nominal
     l, m_t, m_p (`linearized_crane`, `lqr_gain`) and applied every T_s with the SMC's
     measurement processing (`MeasurementProcessor`); e_y = y − y_d, ė_y = ẏ − ẏ_d track the

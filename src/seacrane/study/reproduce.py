@@ -22,11 +22,11 @@ from pathlib import Path
 
 from seacrane import __version__
 from seacrane.io import atomic_write_text
-from seacrane.metrics import compute_all
-from seacrane.plots import comparison_figure, roll_record_figure, save_figure, scenario_figure
-from seacrane.result import SimulationResult
-from seacrane.scenarios import builtin_ids, load_scenario
-from seacrane.sim import simulator
+from seacrane.loop.metrics import compute_all
+from seacrane.loop.result import SimulationResult
+from seacrane.loop.sim import simulator
+from seacrane.study.plots import comparison_figure, roll_record_figure, save_figure, scenario_figure
+from seacrane.study.scenarios import builtin_ids, load_scenario
 
 __all__ = ["Claim", "CLAIMS", "evaluate_claims", "claims_markdown", "reproduce"]
 
@@ -205,7 +205,7 @@ def claims_markdown(metrics: Metrics) -> str:
     lines = [
         "# The paper's claims against what seacrane measures",
         "",
-        f"seacrane {__version__}; metrics defined in `seacrane.metrics`. A claim holds when "
+        f"seacrane {__version__}; metrics defined in `seacrane.loop.metrics`. A claim holds when "
         "its criterion holds. *Required* claims must hold; the others are reported as "
         "measured, with what the simulation shows.",
         "",
@@ -214,7 +214,7 @@ def claims_markdown(metrics: Metrics) -> str:
         ("Sec. 4.1 — simulation study", SIMULATION_CLAIMS, ""),
         ("Sec. 4.2 — experiments, on the simulated rig", EXPERIMENT_CLAIMS,
          "The rig scenarios (`exp*`) add the DC-motor/belt drive, encoder quantisation, the "
-         "IMU and one sample of delay (`seacrane.rig`), and replay the roll of a 1:25 model "
+         "IMU and one sample of delay (`seacrane.plant.rig`), and replay the roll of a 1:25 model "
          "of a mobile harbour in a JONSWAP beam sea (Hs 3 m, Tp 12 s at full scale)."),
     )
     held_required = total_required = 0
@@ -271,8 +271,8 @@ def reproduce(
     progress : callable, optional
         Receives one line per finished run.
     engine : str
-        ``"fast"`` (`seacrane.engine`, compiled; default) or ``"reference"``
-        (`seacrane.sim`, the readable path it is pinned to).
+        ``"fast"`` (`seacrane.loop.engine`, compiled; default) or ``"reference"``
+        (`seacrane.loop.sim`, the readable path it is pinned to).
     """
     run = simulator(engine)
     folder = Path(out)
