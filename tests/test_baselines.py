@@ -7,7 +7,6 @@ import pytest
 import scipy.linalg
 import scipy.signal
 
-import seacrane.loop.sim
 from seacrane.control.baselines import (
     Feedforward,
     LqrController,
@@ -23,10 +22,22 @@ from seacrane.control.baselines import (
     zvd_impulses,
 )
 from seacrane.control.estimation import RollKalmanParameters
-from seacrane.control.measurement import Measurement, MeasurementProcessor, NominalModel
-from seacrane.control.smc import SlidingModeController, SlidingModeParameters, control_force
+from seacrane.control.measurement import (
+    Measurement,
+    MeasurementProcessor,
+    NominalModel,
+    pack_nominal,
+)
+from seacrane.control.smc import (
+    SlidingModeController,
+    SlidingModeParameters,
+    Switching,
+    control_force,
+)
 from seacrane.errors import SeacraneInputError
+from seacrane.jit import interpreted
 from seacrane.loop.metrics import payload_band_m, sway_band_rad, trolley_settle_time_s
+from seacrane.loop.simulate import simulate
 from seacrane.plant.model import CraneParameters, accelerations_scalar
 from seacrane.study.scenarios import load_scenario
 
@@ -263,9 +274,11 @@ def test_measurement_processor_reproduces_the_smc_processing():
             - smc_params.k2 * p.sway_theta
         assert s == pytest.approx(out.sliding, abs=1e-12)
         # the SMC's force from the processed estimates: checks ẏ, θ̇ and φ̂, φ̂̇, φ̂̈ too
-        force = control_force(smc_params, NOMINAL, out.gain, p.reference, p.trolley_y,
-                              p.trolley_y_dot, p.sway_theta, p.sway_theta_dot, p.roll,
-                              p.roll_dot, p.roll_ddot)
+        force = interpreted(control_force)(
+            smc_params.k1, smc_params.k2, out.gain,
+            smc_params.switching is Switching.SATURATION, smc_params.saturation_width,
+            pack_nominal(NOMINAL), 0, *p.reference, p.trolley_y, p.trolley_y_dot,
+            p.sway_theta, p.sway_theta_dot, p.roll, p.roll_dot, p.roll_ddot)
         assert force == pytest.approx(out.force, rel=1e-12, abs=1e-9)
 
 
@@ -283,7 +296,7 @@ def test_drop_in_contract(name):
     with pytest.raises(SeacraneInputError, match="encoder values must be finite"):
         still(ctl, 1, y=float("nan"))
     out = still(ctl, 1, roll=float("nan"))  # a roll dropout coasts
-    assert math.isfinite(out.force) and ctl.estimator.dropouts == 1
+    assert math.isfinite(out.force) and ctl.dropouts == 1
 
 
 @pytest.mark.parametrize("name", CONTROLLERS)
@@ -298,7 +311,8 @@ def test_rolled_ship_reference_and_holding_force(name):
     assert out.trolley_y_ref == pytest.approx(yd, abs=1e-9)
     assert out.sway_theta_hat == pytest.approx(0.0, abs=1e-9)
     assert out.force == pytest.approx(5.5 * 9.81 * math.sin(phi), rel=1e-6)
-    assert nominal_feedforward(NOMINAL, Feedforward.NONE, ctl.processor.process(
+    proc = MeasurementProcessor(NOMINAL, 0.5, RollKalmanParameters())
+    assert nominal_feedforward(NOMINAL, Feedforward.NONE, proc.process(
         Measurement(time=4.0, trolley_y=yd, rope_angle_rel=-phi, roll=phi))) == 0.0
 
 
@@ -346,12 +360,8 @@ def test_bad_parameters_name_the_field(cls, kwargs, field):
 def closed_loop(monkeypatch, scenario_id, name, duration=12.0, **kwargs):
     ctl_cls, par_cls = CONTROLLERS[name]
     params = par_cls(**kwargs)
-    monkeypatch.setattr(
-        seacrane.loop.sim, "build_controller",
-        lambda sc: ctl_cls(params, sc.nominal, sc.target_payload_y, sc.estimator),
-    )
     sc = load_scenario(scenario_id).with_simulation(duration=duration)
-    result = seacrane.loop.sim.simulate(sc)
+    result = simulate(sc, ctl_cls(params, sc.nominal, sc.target_payload_y, sc.estimator))
     assert result.status == "ok"
     return result
 

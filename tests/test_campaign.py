@@ -317,7 +317,7 @@ def test_kill_9_then_resume_gives_the_uninterrupted_table(tmp_path, small_refere
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     proc = subprocess.Popen([sys.executable, "-m", "seacrane.campaign.cli", "run", str(path),
                              "--out", str(out), "--workers", "1", "--chunk-size", "1",
-                             "--runner", "reference", "--quiet"], cwd=ROOT, env=env,
+                             "--runner", "interpreted", "--quiet"], cwd=ROOT, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     chunks = out / "chunks"
     deadline = time.monotonic() + 120
@@ -414,15 +414,13 @@ def test_resume_of_a_complete_campaign_runs_nothing(small_reference):
     assert tables_identical(pq.read_table(run.results), ref)
 
 
-def test_engine_runner_agrees_with_the_reference():
-    engine = pytest.importorskip("seacrane.loop.engine")
-    if not hasattr(engine, "simulate_batch"):
-        pytest.skip("seacrane.loop.engine has no simulate_batch")
-    camp = parse_campaign(SMALL.replace('["fsmc", "lqr"]', '["fsmc", "smc"]'))
-    ref = run_chunk(camp, 0, "reference").to_pylist()
-    fast = run_chunk(camp, 0, "engine").to_pylist()
+def test_compiled_runner_agrees_with_the_interpreted_one():
+    # every controller of the campaign, the LQR baseline included, runs compiled
+    camp = parse_campaign(SMALL)
+    ref = run_chunk(camp, 0, "interpreted").to_pylist()
+    fast = run_chunk(camp, 0, "compiled").to_pylist()
     assert [r["status"] for r in fast] == [r["status"] for r in ref] == ["ok"] * 4
     for a, b in zip(ref, fast, strict=True):
         assert a["success"] == b["success"]
         for m in ("payload_band_m", "sway_band_rad", "control_tv_N"):
-            assert b[m] == pytest.approx(a[m], rel=1e-9)
+            assert b[m] == pytest.approx(a[m], rel=1e-12)

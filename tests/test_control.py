@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from seacrane.control.estimation import RollKalmanParameters
-from seacrane.control.measurement import Measurement, NominalModel
+from seacrane.control.measurement import Measurement, NominalModel, pack_nominal
 from seacrane.control.smc import (
     SlidingModeController,
     SlidingModeParameters,
@@ -22,11 +22,11 @@ CRANE = CraneParameters(trolley_mass=4.5, payload_mass=1.0, crane_height=1.0)
 
 
 def test_switching_functions():
-    assert switching_function(0.3, Switching.SIGN, 0.5) == 1.0
-    assert switching_function(-1e-9, Switching.SIGN, 0.5) == -1.0
-    assert switching_function(0.0, Switching.SIGN, 0.5) == 0.0
-    assert switching_function(0.25, Switching.SATURATION, 0.5) == 0.5
-    assert switching_function(-0.7, Switching.SATURATION, 0.5) == -1.0
+    assert switching_function(0.3, False, 0.5) == 1.0
+    assert switching_function(-1e-9, False, 0.5) == -1.0
+    assert switching_function(0.0, False, 0.5) == 0.0
+    assert switching_function(0.25, True, 0.5) == 0.5
+    assert switching_function(-0.7, True, 0.5) == -1.0
 
 
 def closed_loop_jacobian(params, rope, kappa, y_target=0.5, eps=1e-6):
@@ -35,7 +35,9 @@ def closed_loop_jacobian(params, rope, kappa, y_target=0.5, eps=1e-6):
 
     def f(x):
         y, th, yd, thd = x
-        u = control_force(params, nominal, kappa, (y_target, 0.0, 0.0), y, yd, th, thd,
+        u = control_force(params.k1, params.k2, kappa,
+                          params.switching is Switching.SATURATION, params.saturation_width,
+                          pack_nominal(nominal), 0, y_target, 0.0, 0.0, y, yd, th, thd,
                           0.0, 0.0, 0.0)
         ydd, thdd, _ = accelerations_scalar(y, th, 0.0, yd, thd, 0.0, 0.0, 0.0, 0.0, 0.0,
                                             0.0, 0.0, 0.0, rope, 0.0, 0.0, u, 4.5, 1.0, 9.81,
@@ -71,7 +73,8 @@ def test_linearised_loop_on_the_surface_has_the_polynomial_of_eq24(rope, k1, k2)
 
 def test_sliding_function_is_eq11():
     p = SlidingModeParameters()
-    assert sliding_function(p, -0.5, 0.1, 0.02) == pytest.approx(0.1 + 1.83 * -0.5 - 2.5 * 0.02)
+    s = sliding_function(p.k1, p.k2, -0.5, 0.1, 0.02)
+    assert s == pytest.approx(0.1 + 1.83 * -0.5 - 2.5 * 0.02)
 
 
 def make_controller(**kwargs):
@@ -122,7 +125,7 @@ def test_nan_encoder_is_rejected_and_nan_roll_coasts():
     out = ctl.step(Measurement(time=0.01, trolley_y=0.0, rope_angle_rel=0.0,
                                roll=float("nan")))
     assert math.isfinite(out.force)
-    assert ctl.estimator.dropouts == 1
+    assert ctl.dropouts == 1
 
 
 @pytest.mark.parametrize(

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 
 from seacrane.loop.metrics import compute_all
-from seacrane.loop.sim import simulate
+from seacrane.loop.simulate import simulate
 from seacrane.study.scenarios import load_scenario
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

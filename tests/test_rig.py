@@ -8,14 +8,9 @@ import pytest
 
 from seacrane.errors import SeacraneInputError
 from seacrane.loop.metrics import compute_all
-from seacrane.loop.sim import simulate
-from seacrane.plant.rig import (
-    DriveParameters,
-    ImuParameters,
-    ImuRollSensor,
-    RigParameters,
-    quantise,
-)
+from seacrane.loop.simulate import simulate
+from seacrane.plant.rig import DriveParameters, ImuParameters, RigParameters
+from seacrane.plant.sensors import ImuRollSensor, quantise
 from seacrane.study.scenarios import load_scenario, parse_scenario
 
 

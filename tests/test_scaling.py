@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from seacrane.errors import SeacraneInputError
-from seacrane.loop.sim import simulate
+from seacrane.loop.simulate import simulate
 from seacrane.plant.rig import RigParameters
 from seacrane.study.scaling import froude_scale
 from seacrane.study.scenarios import load_scenario

@@ -7,7 +7,7 @@ import pytest
 
 from seacrane.loop.metrics import compute_all
 from seacrane.loop.result import SimulationResult
-from seacrane.loop.sim import simulate
+from seacrane.loop.simulate import simulate
 from seacrane.seeding import STREAMS, random_streams
 from seacrane.study.scenarios import load_scenario
 

@@ -56,7 +56,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from seacrane.loop.metrics import METRICS, compute_all
-    from seacrane.loop.sim import simulator
+    from seacrane.loop.simulate import simulate
     from seacrane.study.plots import save_figure, scenario_figure
     from seacrane.study.scenarios import load_scenario
 
@@ -68,7 +68,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         scenario = replace(scenario, seed=args.seed)
     start = time.perf_counter()
-    result = simulator(args.engine)(scenario)
+    controller = None
+    if args.controller is not None:
+        from seacrane.control.dispatch import make_controller, parse_controller_list
+
+        parse_controller_list(args.controller, "--controller")
+        controller = make_controller(args.controller, scenario)
+    result = simulate(scenario, controller, engine=args.engine)
     wall = time.perf_counter() - start
     out = Path(args.out)
     metrics = compute_all(result)
@@ -85,11 +91,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     print(f"{scenario.id}: {scenario.title} ({wall:.2f} s wall)")
     for name, value in metrics.items():
-        print(f"  {name:<24} {value:12.6g} {METRICS[name][1]}")
+        print(f"  {name:<24} {value:12.6g} {METRICS[name][0]}")
     print(f"wrote {out / scenario.id}.{{csv,npz,png,metrics.json}}")
     if not result.ok:
-        print(f"seacrane: run diverged: {result.message}; partial results kept",
-              file=sys.stderr)
+        what = "controller failed" if result.status == "failed" else "run diverged"
+        print(f"seacrane: {what}: {result.message}; partial results kept", file=sys.stderr)
         return EXIT_DIVERGED
     return EXIT_OK
 
@@ -118,9 +124,9 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 
 
 def _engine_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--engine", choices=("fast", "reference"), default="fast",
-                   help="simulator: the compiled fast path (default) or the readable "
-                   "reference path it is pinned to")
+    p.add_argument("--engine", choices=("compiled", "interpreted"), default="compiled",
+                   help="the closed loop compiled by numba (default) or the same code run "
+                   "by CPython (readable, for debugging)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -129,7 +135,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="seacrane",
         description="Anti-sway control of container cranes on ships at sea: reproduce the "
         "paper 'Fuzzy sliding mode control of an offshore container crane' and run scenarios.",
-        epilog="Exit status: 0 ok, 1 a run diverged (partial results kept), 2 bad input.",
+        epilog="Exit status: 0 ok, 1 a run diverged or a user controller failed (partial "
+        "results kept), 2 bad input.",
     )
     parser.add_argument("--version", action="version", version=f"seacrane {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -149,6 +156,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="override the scenario's seed")
     p.add_argument("--integrator-step", type=float, metavar="SECONDS",
                    help="override the RK4 step (must divide the control period)")
+    p.add_argument("--controller", metavar="NAME",
+                   help="run another controller: fsmc, smc, smc-sign, bl-smc, lqr, pd, zvd, "
+                   "or a user controller path/to/file.py:name (docs/controllers.md)")
     _engine_option(p)
     p.set_defaults(func=_cmd_run)
 
@@ -158,8 +168,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "overlay figure.")
     p.add_argument("scenario", metavar="SCENARIO_ID_OR_TOML")
     p.add_argument("--controllers", default="fsmc,smc,lqr,zvd",
-                   help="comma-separated: fsmc, smc, smc-sign, bl-smc, lqr, pd, zvd "
-                   "(default: fsmc,smc,lqr,zvd)")
+                   help="comma-separated: fsmc, smc, smc-sign, bl-smc, lqr, pd, zvd or "
+                   "path/to/file.py:name (default: fsmc,smc,lqr,zvd)")
     p.add_argument("--out", default="out", help="output folder (default: out)")
     _engine_option(p)
     p.set_defaults(func=_cmd_compare)

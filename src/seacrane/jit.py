@@ -2,12 +2,11 @@
 
 Every piece of the closed loop (plant step, ship sampling, sensors, Kalman filter, eq. 4,
 measurement processing, fuzzy scheduler, control laws, actuator, metrics) is a small
-function over floats and float arrays decorated with `jitable`. Called from Python, such a
-function *is* the plain Python function (the readable/debug path); called from a compiled
-kernel, numba compiles it into the kernel. The kernels (whole run, batch, one control
-period) are compositions of these functions; `compile_kernel` compiles a composition, and
-the same composition called without compiling is the interpreted path. There is no second
-implementation to keep in sync: tests pin compiled against uncompiled.
+function over floats and float arrays decorated with `jitable` (a numba dispatcher). The
+kernels (whole run, batch, one control period) are compositions of these functions;
+`compile_kernel` compiles a composition, and `interpreted` gives the same composition run
+by CPython, every component it calls included (the readable/debug path). There is no
+second implementation to keep in sync: tests pin compiled against uncompiled.
 
 Caching. numba keys its on-disk cache on the entry function's own file only, so a kernel
 closes over `source_fingerprint` (numba hashes closure contents into the key): a change in
@@ -22,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import types
 import warnings
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -30,6 +30,8 @@ from typing import Any, TypeVar
 __all__ = [
     "NUMBA_AVAILABLE",
     "jitable",
+    "interpreted",
+    "specialise",
     "prange",
     "compile_kernel",
     "source_fingerprint",
@@ -41,7 +43,6 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 try:  # pragma: no cover - depends on the environment
     import numba
-    from numba.extending import register_jitable
 
     NUMBA_AVAILABLE = os.environ.get("NUMBA_DISABLE_JIT", "0") in ("", "0")
 except ImportError:  # pragma: no cover
@@ -59,16 +60,91 @@ NUMBA_AVAILABLE: bool
 _CACHE_WARNED = False
 
 
-def jitable(fn: F) -> F:
-    """Mark a component function: plain Python when called from Python, compiled into a
-    kernel when a compiled kernel calls it (``numba.extending.register_jitable``).
+def jitable(fn: F | None = None, *, inline: bool = False) -> Any:
+    """Mark a component function of the loop.
 
-    The function must be numba-compatible: floats, ints, bools, tuples and numpy arrays,
-    ``math`` functions, no Python objects.
+    With numba this is a lazily compiled ``numba.njit`` dispatcher (``error_model="numpy"``,
+    ``nogil``, not cached on its own: a kernel that calls it carries its machine code in
+    the kernel's cache entry). `interpreted` gives the same function run by CPython. The
+    function must be numba-compatible: floats, ints, bools, tuples and numpy arrays,
+    ``math`` functions, other components, no Python objects. ``inline=True`` inlines it
+    into its callers at numba's IR level.
     """
-    if numba is None:  # pragma: no cover
+    def wrap(f: F) -> F:
+        if not NUMBA_AVAILABLE:
+            return f
+        opts: dict[str, Any] = {"cache": False, "nogil": True, "error_model": "numpy"}
+        if inline:  # numba IR inlining: for a function whose many array arguments cost
+            opts["inline"] = "always"  # more to pass than its body does
+        return numba.njit(**opts)(f)  # type: ignore[no-any-return]
+
+    return wrap if fn is None else wrap(fn)
+
+
+def _is_component(value: object) -> bool:
+    return NUMBA_AVAILABLE and isinstance(value, numba.core.registry.CPUDispatcher)
+
+
+_TWINS: dict[int, Any] = {}
+
+
+def interpreted(fn: Any) -> Any:
+    """The interpreted twin of a component or composition: the same Python function with
+    every component it calls (through its globals or closure) replaced by that component's
+    own interpreted twin, recursively. Without numba, ``fn`` itself.
+
+    Globals are taken as they are when the twin is made (numba freezes them at compile
+    time too), so compiled and interpreted runs see the same constants.
+    """
+    if not NUMBA_AVAILABLE:
         return fn
-    return register_jitable(fn)  # type: ignore[no-any-return]
+    py = fn.py_func if _is_component(fn) else fn
+    if not isinstance(py, types.FunctionType):
+        return fn
+    key = id(py)
+    twin = _TWINS.get(key)
+    if twin is not None:
+        return twin
+    globs = dict(py.__globals__)
+    closure = None
+    if py.__closure__ is not None:
+        closure = tuple(types.CellType(c.cell_contents) for c in py.__closure__)
+    twin = types.FunctionType(py.__code__, globs, py.__name__, py.__defaults__, closure)
+    twin.__kwdefaults__ = py.__kwdefaults__
+    twin.__doc__ = py.__doc__
+    twin.__qualname__ = py.__qualname__
+    _TWINS[key] = twin
+    _KEEP.append(py)  # the id stays valid while the twin exists
+    for name in py.__code__.co_names:
+        value = globs.get(name)
+        if _is_component(value) or (isinstance(value, types.FunctionType) and value is not py
+                                     and value.__module__ == py.__module__):  # fmt: skip
+            globs[name] = interpreted(value)
+    if closure is not None:
+        for cell in closure:
+            value = cell.cell_contents
+            if _is_component(value) or isinstance(value, types.FunctionType):
+                cell.cell_contents = interpreted(value)
+    return twin
+
+
+_KEEP: list[Any] = []
+
+
+def specialise(fn: Any, **globals_: Any) -> Any:
+    """A copy of ``fn`` (a plain function or a component) whose global names ``globals_``
+    refer to other objects: one source specialised at compile time, e.g. the RK4 scheme
+    for a given right-hand side, or the whole-run composition for a given controller.
+    (A component passed as an argument or held in a closure instead would keep numba from
+    caching the kernel.)"""
+    component = _is_component(fn)
+    py = fn.py_func if component else fn
+    globs = dict(py.__globals__)
+    globs.update(globals_)
+    new = types.FunctionType(py.__code__, globs, py.__name__, py.__defaults__, py.__closure__)
+    new.__qualname__ = py.__qualname__
+    new.__doc__ = py.__doc__
+    return jitable(new) if component else new
 
 
 def _warn_no_cache(name: str, exc: Exception) -> None:

@@ -260,8 +260,8 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--chunk-size", type=int, metavar="N",
                    help="samples per result chunk (default: the file's, or ceil(samples/100) "
                    "up to 50)")
-    p.add_argument("--runner", default="engine",
-                   help="simulator: 'engine' (compiled, default), 'reference', "
+    p.add_argument("--runner", default="compiled",
+                   help="simulator: 'compiled' (default), 'interpreted', "
                    "or 'module:function'")
     _execution_options(p)
     p.set_defaults(func=_cmd_run)
@@ -289,7 +289,7 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("file", metavar="FILE_OR_DIR", help="campaign TOML or a results folder")
     p.add_argument("--out", metavar="DIR", help="results folder (default: out/<campaign id>)")
     p.add_argument("--chunk-size", type=int, metavar="N", help="samples per result chunk")
-    p.add_argument("--runner", default="engine", help=argparse.SUPPRESS)
+    p.add_argument("--runner", default="compiled", help=argparse.SUPPRESS)
     _execution_options(p)
     p.set_defaults(func=_cmd_operability)
     return camp

@@ -15,7 +15,7 @@ Campaign file (TOML)::
                                        # path (relative to this file)
     seed = 2024                        # campaign seed, integer >= 0 (default 0)
     samples = 70                       # realisations (not with [operability])
-    controllers = ["fsmc", "smc"]      # names of seacrane.study.compare.CONTROLLERS
+    controllers = ["fsmc", "smc"]      # names of seacrane.control.dispatch.CONTROLLERS
     criterion = "payload_band_m <= 0.02"   # 'metric op number' joined by 'and'; op <, <=, >, >=
     metrics = ["payload_band_m"]       # metrics to summarise (default: the criterion's and
                                        # payload_band_m, sway_band_rad, peak_force_N, control_tv_N)
@@ -57,8 +57,8 @@ Determinism. Sample i's value of parameter ``p`` is drawn from its own generator
 parameters, their order, the chunking, the worker count nor the scheduler. Run ids are
 ``sample_id * len(controllers) + controller_index``.
 
-Execution: `run_chunk` runs the samples of one chunk through a *runner* (the reference
-simulator by default; `RUNNERS`, or ``"module:function"``); `seacrane.campaign.store`
+Execution: `run_chunk` runs the samples of one chunk through a *runner* (the compiled
+batch kernel by default; `RUNNERS`, or ``"module:function"``); `seacrane.campaign.store`
 schedules chunks on local processes or Dask and stores them.
 """
 
@@ -83,8 +83,9 @@ from typing import Any
 import numpy as np
 
 from seacrane.errors import SeacraneInputError
+from seacrane.loop.config import Scenario
 from seacrane.loop.metrics import METRICS
-from seacrane.study.scenarios import Scenario, parse_scenario
+from seacrane.study.scenarios import parse_scenario
 
 __all__ = [
     "DISTRIBUTIONS",
@@ -101,7 +102,8 @@ __all__ = [
     "load_campaign",
     "parse_campaign",
     "parse_criterion",
-    "reference_runner",
+    "compiled_runner",
+    "interpreted_runner",
     "resolve_runner",
     "run_chunk",
 ]
@@ -958,16 +960,24 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         raise SeacraneInputError(f"campaign.base: {base_name}: {exc}") from None
     seed = _integer("campaign.seed", camp.get("seed", 0), 0)
 
-    from seacrane.study.compare import CONTROLLERS
+    from seacrane.control.dispatch import CONTROLLERS
+    from seacrane.control.user import is_user_spec, split_spec
 
     ctls = camp.get("controllers")
     if not isinstance(ctls, list) or not ctls:
         raise SeacraneInputError(f"campaign.controllers: required, a non-empty list of "
                                  f"{', '.join(CONTROLLERS)}")
-    for c in ctls:
-        if c not in CONTROLLERS:
+    for i, c in enumerate(ctls):
+        if is_user_spec(c):  # a user controller file, relative to the campaign file
+            path, name = split_spec(c, "campaign.controllers")
+            if not path.is_absolute() and folder is not None:
+                path = Path(folder) / path
+            if not path.is_file():
+                raise SeacraneInputError(f"campaign.controllers: no such file {str(path)!r}")
+            ctls[i] = f"{path.resolve()}:{name}"
+        elif c not in CONTROLLERS:
             raise SeacraneInputError(f"campaign.controllers: unknown controller {c!r}; allowed: "
-                                     f"{', '.join(CONTROLLERS)}")
+                                     f"{', '.join(CONTROLLERS)} or 'file.py:name'")
     if len(set(ctls)) != len(ctls):
         raise SeacraneInputError(f"campaign.controllers: a controller is named twice in {ctls!r}")
     if "criterion" not in camp:
@@ -1116,26 +1126,29 @@ def _short(text: str) -> str:
     return text if len(text) <= _MESSAGE_LIMIT else text[: _MESSAGE_LIMIT - 3] + "..."
 
 
-def reference_runner(scenarios: Sequence[Scenario], controller: str) -> list[RunOutcome]:
-    """`seacrane.loop.sim.simulate` + `seacrane.loop.metrics.compute_all`, one scenario at a time.
+def _outcomes(scenarios: Sequence[Scenario], controller: str, engine: str) -> list[RunOutcome]:
+    """`seacrane.loop.simulate.run_batch` (metrics only) as campaign outcomes: a diverged or
+    failed run gives ``"diverged"`` (no metrics). A scenario that cannot be packed for the
+    loop is ``"invalid"`` (a `SeacraneInputError`) or ``"error"``, run by run, so one run
+    never stops the campaign."""
+    from seacrane.loop.simulate import run_batch
 
-    A diverged run gives status ``"diverged"`` (NaN metrics), a `SeacraneInputError`
-    ``"invalid"``, an overflow ``"diverged"``, any other exception ``"error"``; the campaign
-    never stops for one run.
-    """
-    from seacrane.loop.metrics import compute_all
-    from seacrane.loop.sim import simulate
-    from seacrane.study.compare import make_controller
-
+    try:
+        with np.errstate(all="ignore"):
+            summaries = run_batch(list(scenarios), controller, engine=engine)
+    except Exception:  # noqa: BLE001 - find the culprit run by run
+        summaries = None
+    if summaries is not None:
+        return [RunOutcome("ok", "", s.metrics) if s.ok  # type: ignore[union-attr]
+                else RunOutcome("diverged", _short(s.message))  # type: ignore[union-attr]
+                for s in summaries]  # fmt: skip
     out: list[RunOutcome] = []
     for sc in scenarios:
         try:
             with np.errstate(all="ignore"):
-                result = simulate(sc, make_controller(controller, sc))
-                if not result.ok:
-                    out.append(RunOutcome("diverged", _short(result.message)))
-                    continue
-                out.append(RunOutcome("ok", "", compute_all(result)))
+                s = run_batch([sc], controller, engine=engine)[0]
+            out.append(RunOutcome("ok", "", s.metrics) if s.ok  # type: ignore[union-attr]
+                       else RunOutcome("diverged", _short(s.message)))  # type: ignore[union-attr]
         except SeacraneInputError as exc:
             out.append(RunOutcome("invalid", _short(str(exc))))
         except (OverflowError, FloatingPointError, ZeroDivisionError) as exc:
@@ -1145,28 +1158,17 @@ def reference_runner(scenarios: Sequence[Scenario], controller: str) -> list[Run
     return out
 
 
-def _engine_runner(scenarios: Sequence[Scenario], controller: str) -> list[RunOutcome]:
-    """`seacrane.loop.engine.simulate_batch` with traces (for the run status), metrics by
-    `compute_all`; the engine runs what its kernel cannot take on the reference path."""
-    from seacrane.loop.metrics import compute_all
-
-    try:
-        from seacrane.loop.engine import simulate_batch  # type: ignore[attr-defined]
-    except ImportError as exc:
-        raise SeacraneInputError(f"runner: 'engine' needs seacrane.loop.engine.simulate_batch "
-                                 f"({exc})") from None
-    with np.errstate(all="ignore"):
-        results = simulate_batch(list(scenarios), controller, traces=True)
-    out = []
-    for r in results:
-        if not r.ok:
-            out.append(RunOutcome("diverged", _short(r.message)))
-        else:
-            out.append(RunOutcome("ok", "", compute_all(r)))
-    return out
+def compiled_runner(scenarios: Sequence[Scenario], controller: str) -> list[RunOutcome]:
+    """The compiled batch kernel (parallel over the chunk's runs)."""
+    return _outcomes(scenarios, controller, "compiled")
 
 
-RUNNERS: dict[str, Runner] = {"reference": reference_runner, "engine": _engine_runner}
+def interpreted_runner(scenarios: Sequence[Scenario], controller: str) -> list[RunOutcome]:
+    """The same loop run by CPython (slow; for debugging and pinning)."""
+    return _outcomes(scenarios, controller, "interpreted")
+
+
+RUNNERS: dict[str, Runner] = {"compiled": compiled_runner, "interpreted": interpreted_runner}
 """Named runners; `resolve_runner` also accepts ``"package.module:function"``."""
 
 
@@ -1188,7 +1190,7 @@ def resolve_runner(name: str | Runner) -> Runner:
                              f"or 'module:function'")
 
 
-def run_chunk(campaign: Campaign, chunk_id: int, runner: str | Runner = "reference") -> Any:
+def run_chunk(campaign: Campaign, chunk_id: int, runner: str | Runner = "compiled") -> Any:
     """Run every sample of chunk ``chunk_id`` with every controller; one row per run.
 
     Parameters

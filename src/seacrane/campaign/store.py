@@ -490,7 +490,7 @@ def execute(
     *,
     workers: int | None = None,
     scheduler: str | Any | None = None,
-    runner: str | Runner = "reference",
+    runner: str | Runner = "compiled",
     progress: Progress | None = None,
     on_chunk: Callable[[int], None] | None = None,
 ) -> int:
@@ -706,7 +706,7 @@ def run_campaign(
     *,
     workers: int | None = None,
     scheduler: str | Any | None = None,
-    runner: str | Runner = "reference",
+    runner: str | Runner = "compiled",
     progress: bool = True,
     on_chunk: Callable[[int], None] | None = None,
 ) -> CampaignRun:
@@ -737,7 +737,7 @@ def resume_campaign(
     _pyarrow()
     campaign = store.campaign()
     if runner is None:
-        runner = store.manifest["provenance"].get("runner", "reference")
+        runner = store.manifest["provenance"].get("runner", "compiled")
     return _session(store, campaign, workers=workers, scheduler=scheduler, runner=runner,
                     progress=progress, kind="resume", on_chunk=None)
 

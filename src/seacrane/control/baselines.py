@@ -55,14 +55,25 @@ import scipy.linalg
 
 from seacrane.control.estimation import RollKalmanParameters
 from seacrane.control.measurement import (
-    Measurement,
+    EST_SIZE,
+    NOMINAL_SIZE,
+    PROC_PARAMS,
+    PROC_STATE,
+    Est,
+    Meas,
     NominalModel,
     ProcessedMeasurement,
-    ProcessingController,
+    ProcParam,
+    ProcState,
+    initial_processing_state,
+    nominal_trolley_dynamics,
+    pack_nominal,
+    pack_processing,
+    process_measurement,
 )
-from seacrane.control.smc import ControlOutput
+from seacrane.control.protocol import ControllerKind, Out, ProcessingController
 from seacrane.errors import SeacraneInputError
-from seacrane.plant.model import reduced_trolley_dynamics
+from seacrane.jit import interpreted, jitable
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
@@ -114,11 +125,37 @@ def _flag(name: str, value: object) -> bool:
     return value
 
 
+_FEEDFORWARD_CODE = {"reference": 0.0, "state": 1.0, "none": 2.0}
+
+
+@jitable
+def feedforward_force(cp: np.ndarray, no: int, kind: float, cs: np.ndarray, eo: int,
+                      yd: float, yd_dot: float, yd_ddot: float) -> float:  # fmt: skip
+    """u_ff = m11·ÿ_d + w11 of the nominal eq. (9) [N] (see the module docstring).
+
+    The nominal model is ``cp[no:]`` (`NominalParam`); ``kind`` is 0
+    (`Feedforward.REFERENCE`), 1 (`STATE`) or 2 (`NONE`); ``cs[eo:]`` the estimates
+    (`seacrane.control.measurement.Est`); (y_d [m], ẏ_d [m/s], ÿ_d [m/s²]) the reference
+    the feedforward is for.
+    """
+    if kind == 2.0:
+        return 0.0
+    if kind == 1.0:
+        y, y_dot = cs[eo + Est.TROLLEY_Y], cs[eo + Est.TROLLEY_Y_DOT]
+        th, th_dot = cs[eo + Est.SWAY_THETA], cs[eo + Est.SWAY_THETA_DOT]
+    else:
+        y, y_dot, th, th_dot = yd, yd_dot, 0.0, 0.0
+    m11, w11 = nominal_trolley_dynamics(cp, no, y, th, y_dot, th_dot, cs[eo + Est.ROLL],
+                                        cs[eo + Est.ROLL_DOT], cs[eo + Est.ROLL_DDOT])
+    return m11 * yd_ddot + w11
+
+
 def nominal_feedforward(
     nominal: NominalModel, kind: Feedforward, p: ProcessedMeasurement,
     reference: tuple[float, float, float] | None = None,
 ) -> float:  # fmt: skip
-    """u_ff = m11·ÿ_d + w11 of the nominal eq. (9) [N] (see the module docstring).
+    """u_ff = m11·ÿ_d + w11 of the nominal eq. (9) [N] (`feedforward_force` on Python
+    values).
 
     Parameters
     ----------
@@ -131,36 +168,158 @@ def nominal_feedforward(
     reference : tuple of float, optional
         (y_d [m], ẏ_d [m/s], ÿ_d [m/s²]); default ``p.reference``.
     """
-    if kind is Feedforward.NONE:
-        return 0.0
+    e = np.zeros(EST_SIZE)
+    e[Est.TROLLEY_Y], e[Est.TROLLEY_Y_DOT] = p.trolley_y, p.trolley_y_dot
+    e[Est.SWAY_THETA], e[Est.SWAY_THETA_DOT] = p.sway_theta, p.sway_theta_dot
+    e[Est.ROLL], e[Est.ROLL_DOT], e[Est.ROLL_DDOT] = p.roll, p.roll_dot, p.roll_ddot
     yd, yd_dot, yd_ddot = p.reference if reference is None else reference
-    if kind is Feedforward.STATE:
-        y, y_dot, th, th_dot = p.trolley_y, p.trolley_y_dot, p.sway_theta, p.sway_theta_dot
-    else:
-        y, y_dot, th, th_dot = yd, yd_dot, 0.0, 0.0
-    c = nominal.crane
-    m11, w11 = reduced_trolley_dynamics(
-        y, th, 0.0, y_dot, th_dot, 0.0,
-        0.0, p.roll, p.roll_dot, p.roll_ddot, 0.0, 0.0, 0.0,
-        nominal.rope_length, 0.0, 0.0,
-        c.trolley_mass, c.payload_mass, c.gravity, c.crane_height, c.gantry_position,
-    )  # fmt: skip
-    return m11 * yd_ddot + w11
+    ff = interpreted(feedforward_force)
+    return float(ff(pack_nominal(nominal), 0, _FEEDFORWARD_CODE[kind.value], e, 0, yd, yd_dot,
+                    yd_ddot))  # fmt: skip
 
 
-def _output(force: float, reference: tuple[float, float, float],
-            p: ProcessedMeasurement) -> ControlOutput:  # fmt: skip
-    return ControlOutput(
-        force=force,
-        sliding=_NAN,
-        sliding_dot=_NAN,
-        gain=_NAN,
-        trolley_y_ref=reference[0],
-        trolley_y_ref_dot=reference[1],
-        trolley_y_ref_ddot=reference[2],
-        roll_hat=p.roll,
-        sway_theta_hat=p.sway_theta,
-    )
+@jitable
+def _report(out: np.ndarray, force: float, yd: float, yd_dot: float, yd_ddot: float,
+            cs: np.ndarray) -> None:  # fmt: skip
+    """Write a baseline's output (no s, ṡ, κ: they belong to the SMC)."""
+    out[Out.FORCE] = force
+    out[Out.TROLLEY_Y_REF] = yd
+    out[Out.TROLLEY_Y_REF_DOT] = yd_dot
+    out[Out.TROLLEY_Y_REF_DDOT] = yd_ddot
+    out[Out.ROLL_HAT] = cs[ProcState.EST + Est.ROLL]
+    out[Out.SWAY_THETA_HAT] = cs[ProcState.EST + Est.SWAY_THETA]
+
+
+class LinearParam(enum.IntEnum):
+    """Law block (from `PROC_PARAMS`) of the LQR, PD and ZVD parameter vectors."""
+
+    NOMINAL = 0
+    """The nominal model (`NominalParam`, 5 entries)."""
+    FEEDFORWARD = NOMINAL_SIZE
+    """0 reference, 1 state, 2 none (`Feedforward`)."""
+    K = NOMINAL_SIZE + 1
+    """State feedback u = −K·(e_y, θ, ė_y, θ̇) (4 entries) [N/m, N/rad, N·s/m, N·s/rad]."""
+    IMPULSE_TIMES = NOMINAL_SIZE + 5
+    """ZVD impulse times (3) [s]."""
+    IMPULSE_AMPLITUDES = NOMINAL_SIZE + 8
+    """ZVD impulse amplitudes (3)."""
+
+
+LINEAR_SIZE = LinearParam.IMPULSE_AMPLITUDES + 3
+
+
+class ZvdState(enum.IntEnum):
+    """Law block (from `PROC_STATE`) of the ZVD state: the transfer's start."""
+
+    START_TIME = 0
+    START_Y = 1
+
+
+@jitable
+def _reference(cs: np.ndarray) -> tuple[float, float, float]:
+    e = ProcState.EST
+    return (cs[e + Est.TROLLEY_Y_REF], cs[e + Est.TROLLEY_Y_REF_DOT],
+            cs[e + Est.TROLLEY_Y_REF_DDOT])  # fmt: skip
+
+
+@jitable
+def lqr_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) -> None:
+    """One sample of `LqrController`: u = u_ff − K·(e_y, θ, ė_y, θ̇)."""
+    process_measurement(cp, cs, meas)
+    e, p = ProcState.EST, PROC_PARAMS
+    yd, yd_dot, yd_ddot = _reference(cs)
+    k = p + LinearParam.K
+    u = 0.0 + cp[k] * (cs[e + Est.TROLLEY_Y] - yd)
+    u = u + cp[k + 1] * cs[e + Est.SWAY_THETA]
+    u = u + cp[k + 2] * (cs[e + Est.TROLLEY_Y_DOT] - yd_dot)
+    u = u + cp[k + 3] * cs[e + Est.SWAY_THETA_DOT]
+    ff = feedforward_force(cp, p + LinearParam.NOMINAL, cp[p + LinearParam.FEEDFORWARD], cs, e,
+                           yd, yd_dot, yd_ddot)  # fmt: skip
+    _report(out, -u + ff, yd, yd_dot, yd_ddot, cs)
+
+
+@jitable
+def pd_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) -> None:
+    """One sample of `PdAntiSwayController`:
+    u = (m_t + m_p)(−k_p e_y − k_d ė_y + k_θ θ + k_θ̇ θ̇) + u_ff."""
+    process_measurement(cp, cs, meas)
+    e, p = ProcState.EST, PROC_PARAMS
+    yd, yd_dot, yd_ddot = _reference(cs)
+    k = p + LinearParam.K
+    total = cp[p + LinearParam.NOMINAL] + cp[p + LinearParam.NOMINAL + 1]
+    err = cs[e + Est.TROLLEY_Y] - yd
+    err_dot = cs[e + Est.TROLLEY_Y_DOT] - yd_dot
+    acc = (-cp[k] * err - cp[k + 2] * err_dot + cp[k + 1] * cs[e + Est.SWAY_THETA]
+           + cp[k + 3] * cs[e + Est.SWAY_THETA_DOT])  # fmt: skip
+    ff = feedforward_force(cp, p + LinearParam.NOMINAL, cp[p + LinearParam.FEEDFORWARD], cs, e,
+                           yd, yd_dot, yd_ddot)  # fmt: skip
+    _report(out, total * acc + ff, yd, yd_dot, yd_ddot, cs)
+
+
+@jitable
+def shaped_fraction(t: float, start: float, sample_period: float, cp: np.ndarray,
+                    to: int, ao: int, count: int) -> float:  # fmt: skip
+    """Σ A_i·clip((t − t_0 − t_i)/T_s + 1, 0, 1): the fraction of the transfer a shaped step
+    has made at ``t`` [s] (impulses split linearly between samples); the ``count`` impulse
+    times [s] are ``cp[to:]``, their amplitudes ``cp[ao:]``."""
+    frac = 0.0
+    for i in range(count):
+        ramp = (t - start - cp[to + i]) / sample_period + 1.0
+        frac = frac + cp[ao + i] * min(max(ramp, 0.0), 1.0)
+    return frac
+
+
+@jitable
+def zvd_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) -> None:
+    """One sample of `ZvdShapedController`: the ZVD-shaped step (plus the eq. (4) term)
+    tracked by u = (m_t + m_p)(−k_p e − k_d ė) + u_ff."""
+    process_measurement(cp, cs, meas)
+    e, p, st = ProcState.EST, PROC_PARAMS, PROC_STATE
+    t = meas[Meas.TIME]
+    if math.isnan(cs[st + ZvdState.START_TIME]):
+        cs[st + ZvdState.START_TIME] = t
+        cs[st + ZvdState.START_Y] = meas[Meas.TROLLEY_Y]
+    target = cp[ProcParam.TARGET_PAYLOAD_Y]
+    yd, yd_dot, yd_ddot = _reference(cs)
+    frac = shaped_fraction(t, cs[st + ZvdState.START_TIME], cp[ProcParam.SAMPLE_PERIOD], cp,
+                           p + LinearParam.IMPULSE_TIMES, p + LinearParam.IMPULSE_AMPLITUDES, 3)
+    y0 = cs[st + ZvdState.START_Y]
+    ref = y0 + (target - y0) * frac + (yd - target)
+    k = p + LinearParam.K
+    total = cp[p + LinearParam.NOMINAL] + cp[p + LinearParam.NOMINAL + 1]
+    err = cs[e + Est.TROLLEY_Y] - ref
+    err_dot = cs[e + Est.TROLLEY_Y_DOT] - yd_dot
+    ff = feedforward_force(cp, p + LinearParam.NOMINAL, cp[p + LinearParam.FEEDFORWARD], cs, e,
+                           ref, yd_dot, yd_ddot)  # fmt: skip
+    _report(out, total * (-cp[k] * err - cp[k + 2] * err_dot) + ff, ref, yd_dot, yd_ddot, cs)
+
+
+def _pack_linear(ctl: ProcessingController, kind: ControllerKind, step: object,
+                 gains: np.ndarray, times: np.ndarray | None = None,
+                 amplitudes: np.ndarray | None = None, name: str = "") -> None:  # fmt: skip
+    """Pack a baseline into its kernel vectors and initialise the `KernelController`."""
+    q = ctl.params  # type: ignore[attr-defined]
+    proc = pack_processing(ctl.nominal, ctl.target_payload_y, ctl.estimator_params,
+                           q.roll_compensation, q.velocity_filter_tau)  # fmt: skip
+    law = np.zeros(LINEAR_SIZE)
+    law[: NOMINAL_SIZE] = pack_nominal(ctl.nominal)
+    law[LinearParam.FEEDFORWARD] = _FEEDFORWARD_CODE[q.feedforward.value]
+    law[LinearParam.K : LinearParam.K + 4] = gains
+    if times is not None and amplitudes is not None:
+        law[LinearParam.IMPULSE_TIMES : LinearParam.IMPULSE_TIMES + 3] = times
+        law[LinearParam.IMPULSE_AMPLITUDES : LinearParam.IMPULSE_AMPLITUDES + 3] = amplitudes
+    state = np.concatenate([initial_processing_state(proc), [math.nan, math.nan]])
+    ProcessingController.__init__(ctl, step, np.concatenate([proc, law]), state, name=name,
+                                  kind=kind)  # fmt: skip
+
+
+def _common(ctl: object, params: object, nominal: NominalModel, target_payload_y: float,
+            estimator: RollKalmanParameters) -> None:  # fmt: skip
+    ctl.params = params  # type: ignore[attr-defined]
+    ctl.nominal = nominal  # type: ignore[attr-defined]
+    ctl.estimator_params = estimator  # type: ignore[attr-defined]
+    ctl.target_payload_y = finite("target.payload_y", target_payload_y, "m")  # type: ignore[attr-defined]
+    ctl.sample_period = estimator.sample_period  # type: ignore[attr-defined]
 
 
 # ---------------------------------------------------------------------------------------
@@ -358,8 +517,9 @@ class LqrController(ProcessingController):
         target_payload_y: float,
         estimator: RollKalmanParameters,
     ) -> None:
-        super().__init__(params, nominal, target_payload_y, estimator)
+        _common(self, params, nominal, target_payload_y, estimator)
         self.K = lqr_gain(params, nominal, self.sample_period)
+        _pack_linear(self, ControllerKind.LQR, lqr_step, self.K, name="lqr")
 
     def closed_loop_matrix(self) -> np.ndarray:
         """The designed linear loop: A_d − B_d K (discrete design) or A − B K (continuous)."""
@@ -367,16 +527,6 @@ class LqrController(ProcessingController):
         if self.params.design is LqrDesign.DISCRETE:
             A, B = zoh_discretize(A, B, self.sample_period)
         return A - B @ self.K[None, :]
-
-    def step(self, m: Measurement) -> ControlOutput:
-        """Process one measurement and return the force to hold until the next sample."""
-        p = self.processor.process(m)
-        yd, yd_dot, _ = p.reference
-        x = (p.trolley_y - yd, p.sway_theta, p.trolley_y_dot - yd_dot, p.sway_theta_dot)
-        u_fb = -float(sum(k * v for k, v in zip(self.K, x, strict=True)))
-        force = u_fb + nominal_feedforward(self.nominal, self.params.feedforward, p)
-        return _output(force, p.reference, p)
-
 
 # ---------------------------------------------------------------------------------------
 # PD anti-sway
@@ -450,10 +600,13 @@ class PdAntiSwayController(ProcessingController):
         target_payload_y: float,
         estimator: RollKalmanParameters,
     ) -> None:
-        super().__init__(params, nominal, target_payload_y, estimator)
+        _common(self, params, nominal, target_payload_y, estimator)
         c = nominal.crane
         self.total_mass = c.trolley_mass + c.payload_mass
         _check_stable("pd", self.closed_loop_matrix(), discrete=True)
+        _pack_linear(self, ControllerKind.PD, pd_step,
+                     np.array([params.kp, params.k_theta, params.kd, params.k_theta_dot]),
+                     name="pd")  # fmt: skip
 
     @property
     def K(self) -> np.ndarray:
@@ -469,16 +622,6 @@ class PdAntiSwayController(ProcessingController):
         if self.params.feedforward is Feedforward.STATE:
             F = F + _state_feedforward_row(self.nominal)
         return Ad + Bd @ F
-
-    def step(self, m: Measurement) -> ControlOutput:
-        """Process one measurement and return the force to hold until the next sample."""
-        p, q = self.processor.process(m), self.params
-        yd, yd_dot, _ = p.reference
-        e, e_dot = p.trolley_y - yd, p.trolley_y_dot - yd_dot
-        acc = -q.kp * e - q.kd * e_dot + q.k_theta * p.sway_theta + q.k_theta_dot * p.sway_theta_dot
-        force = self.total_mass * acc + nominal_feedforward(self.nominal, q.feedforward, p)
-        return _output(force, p.reference, p)
-
 
 # ---------------------------------------------------------------------------------------
 # ZVD input shaper
@@ -616,14 +759,15 @@ class ZvdShapedController(ProcessingController):
         target_payload_y: float,
         estimator: RollKalmanParameters,
     ) -> None:
-        super().__init__(params, nominal, target_payload_y, estimator)
+        _common(self, params, nominal, target_payload_y, estimator)
         c = nominal.crane
         self.total_mass = c.trolley_mass + c.payload_mass
         _check_stable("zvd", self.closed_loop_matrix(), discrete=True)
         wn, zeta = self.shaped_mode()
         self.natural_frequency, self.damping_ratio = wn, zeta
         self.impulse_times, self.impulse_amplitudes = zvd_impulses(wn, zeta)
-        self.reset()
+        _pack_linear(self, ControllerKind.ZVD, zvd_step, np.array([params.kp, 0.0, params.kd,
+                     0.0]), self.impulse_times, self.impulse_amplitudes, name="zvd")  # fmt: skip
 
     @property
     def K(self) -> np.ndarray:
@@ -662,12 +806,6 @@ class ZvdShapedController(ProcessingController):
             zeta = float(p.damping_ratio)
         return wn, zeta
 
-    def reset(self) -> None:
-        """Forget all past samples; the next sample starts a new shaped transfer."""
-        self.processor.reset()
-        self._start_time = _NAN
-        self._start_y = _NAN
-
     def shaped_step(self, t: float) -> float:
         """y_s(t) [m] of the current transfer (NaN before the first sample).
 
@@ -677,22 +815,12 @@ class ZvdShapedController(ProcessingController):
         centroid at the exact time, so timing on the T_s grid costs only O((ω T_s)²) of
         residual vibration instead of the O(ω T_s) of rounding each impulse to a sample.
         """
-        ramp = (t - self._start_time - self.impulse_times) / self.sample_period + 1.0
-        frac = float(np.sum(self.impulse_amplitudes * np.clip(ramp, 0.0, 1.0)))
-        return self._start_y + (self.target_payload_y - self._start_y) * frac
-
-    def step(self, m: Measurement) -> ControlOutput:
-        """Process one measurement and return the force to hold until the next sample."""
-        p, q = self.processor.process(m), self.params
-        if math.isnan(self._start_time):
-            self._start_time, self._start_y = m.time, m.trolley_y
-        yd, yd_dot, yd_ddot = p.reference
-        reference = (self.shaped_step(m.time) + (yd - self.target_payload_y), yd_dot, yd_ddot)
-        e, e_dot = p.trolley_y - reference[0], p.trolley_y_dot - yd_dot
-        force = self.total_mass * (-q.kp * e - q.kd * e_dot) + nominal_feedforward(
-            self.nominal, q.feedforward, p, reference
-        )
-        return _output(force, reference, p)
+        start = self.state[PROC_STATE + ZvdState.START_TIME]
+        y0 = self.state[PROC_STATE + ZvdState.START_Y]
+        law = PROC_PARAMS + LinearParam.IMPULSE_TIMES
+        frac = interpreted(shaped_fraction)(float(t), start, self.sample_period,
+                                            self.parameter_vector, law, law + 3, 3)
+        return float(y0 + (self.target_payload_y - y0) * frac)
 
 
 def _sway_mode(a_cl: np.ndarray, rope: float) -> tuple[float, float]:

@@ -23,14 +23,27 @@ Example
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 
 import numpy as np
 
 from seacrane.errors import SeacraneInputError
+from seacrane.jit import interpreted, jitable
 from seacrane.validation import finite, non_negative, positive
 
-__all__ = ["RollKalmanParameters", "RollKalmanFilter", "transition_matrix", "OBSERVATION"]
+__all__ = [
+    "RollKalmanParameters",
+    "RollKalmanFilter",
+    "KalmanParam",
+    "KalmanState",
+    "kalman_update",
+    "kalman_predict",
+    "pack_kalman",
+    "initial_kalman_state",
+    "transition_matrix",
+    "OBSERVATION",
+]
 
 OBSERVATION = np.array([[1.0, 0.0, 0.0]])
 """H of eq. (6): the roll angle is observed."""
@@ -90,8 +103,148 @@ class RollKalmanParameters:
             )
 
 
+class KalmanParam(enum.IntEnum):
+    """Layout of the filter's parameter vector (`pack_kalman`): row-major 3×3 blocks."""
+
+    A = 0
+    """Transition matrix A of eq. (6) (9 entries)."""
+    Q = 9
+    """Process noise covariance Q (9 entries)."""
+    R = 18
+    """Measurement noise variance r [rad²]."""
+    A_PREDICT = 19
+    """A^k of the k-step prediction (9 entries)."""
+    P0 = 28
+    """Initial covariance P_0 (9 entries)."""
+
+
+KALMAN_SIZE = KalmanParam.P0 + 9
+
+
+class KalmanState(enum.IntEnum):
+    """Layout of the filter's state vector (`initial_kalman_state`)."""
+
+    X = 0
+    """Estimate (φ̂, φ̂̇, φ̂̈) (3 entries)."""
+    P = 3
+    """Covariance P (9 entries, row-major)."""
+    STARTED = 12
+    """1 once the first finite measurement initialised the state."""
+    DROPOUTS = 13
+    """Number of non-finite measurements (coasted samples)."""
+    GAIN = 14
+    """Kalman gain of the last update (3 entries)."""
+
+
+KALMAN_STATE_SIZE = KalmanState.GAIN + 3
+
+
+def pack_kalman(params: RollKalmanParameters) -> np.ndarray:
+    """The `KalmanParam` vector of a filter tuning."""
+    a = transition_matrix(params.sample_period)
+    out = np.zeros(KALMAN_SIZE)
+    out[KalmanParam.A : KalmanParam.A + 9] = a.ravel()
+    out[KalmanParam.Q : KalmanParam.Q + 9] = np.diag(params.process_noise).ravel()
+    out[KalmanParam.R] = params.measurement_noise
+    out[KalmanParam.A_PREDICT : KalmanParam.A_PREDICT + 9] = np.linalg.matrix_power(
+        a, params.prediction_steps).ravel()
+    out[KalmanParam.P0 : KalmanParam.P0 + 9] = np.diag(params.initial_covariance).ravel()
+    return out
+
+
+def initial_kalman_state(kp: np.ndarray) -> np.ndarray:
+    """A fresh `KalmanState` (no measurement yet; P = P_0)."""
+    out = np.zeros(KALMAN_STATE_SIZE)
+    out[KalmanState.P : KalmanState.P + 9] = kp[KalmanParam.P0 : KalmanParam.P0 + 9]
+    return out
+
+
+@jitable
+def kalman_update(ks: np.ndarray, so: int, kp: np.ndarray, po: int, z: float) -> None:
+    """Process one roll sample ``z`` [rad] (eqs. 7–8), updating the state in place.
+
+    The state is ``ks[so:]`` (`KalmanState`), the parameters ``kp[po:]`` (`KalmanParam`):
+    the filter lives inside a controller's vectors, addressed by offset (no slices: a
+    slice costs an atomic reference count in compiled code).
+
+    The first finite sample initialises the state to (z, 0, 0) and is then processed as an
+    ordinary update. A non-finite sample (a dropout) skips the update: the filter coasts on
+    its prediction (before the first finite sample it does nothing).
+    """
+    finite_z = np.isfinite(z)
+    if ks[so + KalmanState.STARTED] == 0.0:
+        if not finite_z:
+            ks[so + KalmanState.DROPOUTS] += 1.0
+            return
+        ks[so + KalmanState.X] = z
+        ks[so + KalmanState.X + 1] = 0.0
+        ks[so + KalmanState.X + 2] = 0.0
+        ks[so + KalmanState.STARTED] = 1.0
+    a, q = po + KalmanParam.A, po + KalmanParam.Q
+    p, x = so + KalmanState.P, so + KalmanState.X
+    a00, a01, a02 = kp[a], kp[a + 1], kp[a + 2]
+    a10, a11, a12 = kp[a + 3], kp[a + 4], kp[a + 5]
+    a20, a21, a22 = kp[a + 6], kp[a + 7], kp[a + 8]
+    x0, x1, x2 = ks[x], ks[x + 1], ks[x + 2]
+    p00, p01, p02 = ks[p], ks[p + 1], ks[p + 2]
+    p10, p11, p12 = ks[p + 3], ks[p + 4], ks[p + 5]
+    p20, p21, p22 = ks[p + 6], ks[p + 7], ks[p + 8]
+    # prediction, eq. (7): x⁻ = A x, P⁻ = (A P) Aᵀ + Q
+    xp0 = a00 * x0 + a01 * x1 + a02 * x2
+    xp1 = a10 * x0 + a11 * x1 + a12 * x2
+    xp2 = a20 * x0 + a21 * x1 + a22 * x2
+    b00 = a00 * p00 + a01 * p10 + a02 * p20
+    b01 = a00 * p01 + a01 * p11 + a02 * p21
+    b02 = a00 * p02 + a01 * p12 + a02 * p22
+    b10 = a10 * p00 + a11 * p10 + a12 * p20
+    b11 = a10 * p01 + a11 * p11 + a12 * p21
+    b12 = a10 * p02 + a11 * p12 + a12 * p22
+    b20 = a20 * p00 + a21 * p10 + a22 * p20
+    b21 = a20 * p01 + a21 * p11 + a22 * p21
+    b22 = a20 * p02 + a21 * p12 + a22 * p22
+    q00 = (b00 * a00 + b01 * a01 + b02 * a02) + kp[q]
+    q01 = (b00 * a10 + b01 * a11 + b02 * a12) + kp[q + 1]
+    q02 = (b00 * a20 + b01 * a21 + b02 * a22) + kp[q + 2]
+    q10 = (b10 * a00 + b11 * a01 + b12 * a02) + kp[q + 3]
+    q11 = (b10 * a10 + b11 * a11 + b12 * a12) + kp[q + 4]
+    q12 = (b10 * a20 + b11 * a21 + b12 * a22) + kp[q + 5]
+    q20 = (b20 * a00 + b21 * a01 + b22 * a02) + kp[q + 6]
+    q21 = (b20 * a10 + b21 * a11 + b22 * a12) + kp[q + 7]
+    q22 = (b20 * a20 + b21 * a21 + b22 * a22) + kp[q + 8]
+    if finite_z:  # update, eq. (8); H = [1 0 0], so H P⁻ Hᵀ = P⁻[0, 0]
+        iv = kp[po + KalmanParam.R] + q00
+        g0, g1, g2 = q00 / iv, q10 / iv, q20 / iv
+        innov = z - xp0
+        ks[x], ks[x + 1], ks[x + 2] = xp0 + g0 * innov, xp1 + g1 * innov, xp2 + g2 * innov
+        ks[p], ks[p + 1], ks[p + 2] = q00 - g0 * q00, q01 - g0 * q01, q02 - g0 * q02
+        ks[p + 3], ks[p + 4], ks[p + 5] = q10 - g1 * q00, q11 - g1 * q01, q12 - g1 * q02
+        ks[p + 6], ks[p + 7], ks[p + 8] = q20 - g2 * q00, q21 - g2 * q01, q22 - g2 * q02
+        gk = so + KalmanState.GAIN
+        ks[gk], ks[gk + 1], ks[gk + 2] = g0, g1, g2
+    else:  # dropout: coast on the prediction
+        ks[so + KalmanState.DROPOUTS] += 1.0
+        ks[x], ks[x + 1], ks[x + 2] = xp0, xp1, xp2
+        ks[p], ks[p + 1], ks[p + 2] = q00, q01, q02
+        ks[p + 3], ks[p + 4], ks[p + 5] = q10, q11, q12
+        ks[p + 6], ks[p + 7], ks[p + 8] = q20, q21, q22
+
+
+@jitable
+def kalman_predict(ks: np.ndarray, so: int, kp: np.ndarray,
+                   po: int) -> tuple[float, float, float]:  # fmt: skip
+    """The k-step-ahead prediction A^k Φ̂_{k|k} = (φ, φ̇, φ̈) [rad, rad/s, rad/s²] of the
+    filter at ``ks[so:]``, ``kp[po:]``."""
+    a, x = po + KalmanParam.A_PREDICT, so + KalmanState.X
+    return (kp[a] * ks[x] + kp[a + 1] * ks[x + 1] + kp[a + 2] * ks[x + 2],
+            kp[a + 3] * ks[x] + kp[a + 4] * ks[x + 1] + kp[a + 5] * ks[x + 2],
+            kp[a + 6] * ks[x] + kp[a + 7] * ks[x + 1] + kp[a + 8] * ks[x + 2])  # fmt: skip
+
+
 class RollKalmanFilter:
     """Discrete Kalman filter for (φ, φ̇, φ̈) with k-step prediction (eqs. 5–8).
+
+    A thin wrapper holding the `KalmanState` of `kalman_update` / `kalman_predict`, the
+    functions the compiled loop runs.
 
     Parameters
     ----------
@@ -107,48 +260,50 @@ class RollKalmanFilter:
 
     def __init__(self, params: RollKalmanParameters) -> None:
         self.params = params
+        self.packed = pack_kalman(params)
         self.A = transition_matrix(params.sample_period)
         self.Q = np.diag(params.process_noise)
         self.r = float(params.measurement_noise)
-        self._a_pred = np.linalg.matrix_power(self.A, params.prediction_steps)
         self.reset()
 
     def reset(self) -> None:
         """Forget all measurements."""
-        self.x = np.zeros(3)
-        self.P = np.diag(self.params.initial_covariance)
-        self.gain = np.zeros(3)
-        self.started = False
-        self.dropouts = 0
+        self.state = initial_kalman_state(self.packed)
+
+    @property
+    def x(self) -> np.ndarray:
+        """Current estimate (φ̂ [rad], φ̂̇ [rad/s], φ̂̈ [rad/s²]) (a copy)."""
+        return self.state[KalmanState.X : KalmanState.X + 3].copy()
+
+    @property
+    def P(self) -> np.ndarray:
+        """Current covariance (3×3, a copy)."""
+        return self.state[KalmanState.P : KalmanState.P + 9].reshape(3, 3).copy()
+
+    @property
+    def started(self) -> bool:
+        """True once a finite measurement initialised the estimate."""
+        return bool(self.state[KalmanState.STARTED])
+
+    @property
+    def gain(self) -> np.ndarray:
+        """Kalman gain K of the last update (a copy; zeros before the first)."""
+        return self.state[KalmanState.GAIN : KalmanState.GAIN + 3].copy()
+
+    @property
+    def dropouts(self) -> int:
+        """Non-finite measurements so far."""
+        return int(self.state[KalmanState.DROPOUTS])
 
     def update(self, measured_roll: float) -> np.ndarray:
         """Process one roll sample [rad]; return the filtered (φ̂, φ̂̇, φ̂̈)."""
-        z = float(measured_roll)
-        if not self.started:
-            if not np.isfinite(z):
-                self.dropouts += 1
-                return self.x.copy()
-            self.x = np.array([z, 0.0, 0.0])
-            self.started = True
-        # prediction, eq. (7)
-        x_pred = self.A @ self.x
-        P_pred = self.A @ self.P @ self.A.T + self.Q
-        if not np.isfinite(z):
-            self.dropouts += 1
-            self.x, self.P = x_pred, P_pred
-            return self.x.copy()
-        # update, eq. (8); H = [1 0 0] so H P H^T = P[0, 0]
-        innovation_var = self.r + P_pred[0, 0]
-        K = P_pred[:, 0] / innovation_var
-        self.x = x_pred + K * (z - x_pred[0])
-        self.P = P_pred - np.outer(K, P_pred[0, :])
-        self.gain = K
-        return self.x.copy()
+        interpreted(kalman_update)(self.state, 0, self.packed, 0, float(measured_roll))
+        return self.x
 
     def predict(self, steps: int | None = None) -> np.ndarray:
         """k-step-ahead prediction A^k Φ̂_{k|k} (default k: ``params.prediction_steps``)."""
         if steps is None:
-            return self._a_pred @ self.x
+            return np.array(interpreted(kalman_predict)(self.state, 0, self.packed, 0))
         if steps < 0:
             raise SeacraneInputError(f"estimator.prediction_steps: must be >= 0, got {steps}")
         return np.linalg.matrix_power(self.A, steps) @ self.x

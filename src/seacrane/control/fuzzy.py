@@ -24,13 +24,15 @@ m/s², gain ``k̂`` in m/s².
 from __future__ import annotations
 
 import math
-from bisect import bisect_right
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import NoReturn
 
+import numpy as np
+
 from seacrane.errors import SeacraneInputError
+from seacrane.jit import interpreted, jitable
 from seacrane.validation import finite
 
 __all__ = [
@@ -42,6 +44,8 @@ __all__ = [
     "FuzzyVariable",
     "MamdaniSystem",
     "FuzzyGainScheduler",
+    "fuzzy_gain",
+    "FUZZY_SCRATCH",
     "clipped_centroid",
     "table1_rules",
     "table1_gain_system",
@@ -543,6 +547,122 @@ def _partition(var: FuzzyVariable) -> tuple[tuple[float, ...], tuple[int, ...]] 
     return centres, order
 
 
+FUZZY_SCRATCH = 16
+"""Length of the scratch vector `fuzzy_gain` needs (at most 15 output sets)."""
+
+
+@jitable
+def fuzzy_gain(s: float, s_dot: float, fz: np.ndarray, fo: int, w: np.ndarray,
+               wo: int) -> float:  # fmt: skip
+    """Exact Mamdani gain k̂(s, ṡ) of a strong-partition two-input system [output unit].
+
+    ``fz[fo:]`` packs the system (`FuzzyGainScheduler.packed`): the set counts n0, n1, n_out,
+    the input centres and widths, the output centres and widths, and the rule table (one
+    output index per (i, j); index n_out is a sink for missing rules). ``w[wo:]``
+    (>= n_out + 1 entries) is scratch. Inputs are clipped to their universes; at most
+    four rules fire (min), the aggregate is max, and the centroid is integrated in closed
+    form per pair of neighbouring output sets. NaN when an input is not finite or no rule fires.
+    """
+    if not (np.isfinite(s) and np.isfinite(s_dot)):
+        return np.nan
+    n0 = int(fz[fo + 0])
+    n1 = int(fz[fo + 1])
+    n_out = int(fz[fo + 2])
+    o0 = 3
+    o1 = o0 + 2 * n0 - 1
+    od = o1 + 2 * n1 - 1
+    ot = od + 2 * n_out - 1
+    if s <= fz[fo + o0]:
+        i = 0
+        u1 = 0.0
+    elif s >= fz[fo + o0 + n0 - 1]:
+        i = n0 - 2
+        u1 = 1.0
+    else:
+        i = -1
+        for q in range(n0):
+            if fz[fo + o0 + q] <= s:
+                i += 1
+        u1 = (s - fz[fo + o0 + i]) / fz[fo + o0 + n0 + i]
+    u0 = 1.0 - u1
+    if s_dot <= fz[fo + o1]:
+        j = 0
+        v1 = 0.0
+    elif s_dot >= fz[fo + o1 + n1 - 1]:
+        j = n1 - 2
+        v1 = 1.0
+    else:
+        j = -1
+        for q in range(n1):
+            if fz[fo + o1 + q] <= s_dot:
+                j += 1
+        v1 = (s_dot - fz[fo + o1 + j]) / fz[fo + o1 + n1 + j]
+    v0 = 1.0 - v1
+    # rule firing (min) and aggregation per output set (max)
+    for q in range(n_out + 1):
+        w[wo + q] = 0.0
+    r = i * n1 + j
+    k = int(fz[fo + ot + r])
+    x = u0 if u0 < v0 else v0
+    if x > w[wo + k]:
+        w[wo + k] = x
+    k = int(fz[fo + ot + r + 1])
+    x = u0 if u0 < v1 else v1
+    if x > w[wo + k]:
+        w[wo + k] = x
+    r += n1
+    k = int(fz[fo + ot + r])
+    x = u1 if u1 < v0 else v0
+    if x > w[wo + k]:
+        w[wo + k] = x
+    k = int(fz[fo + ot + r + 1])
+    x = u1 if u1 < v1 else v1
+    if x > w[wo + k]:
+        w[wo + k] = x
+    # Exact centroid. On [d_k, d_k+1] only sets k (falling, 1 - t) and k+1 (rising, t) are
+    # non-zero, t = (x - d_k)/h. f(t) = max(min(wl, 1-t), min(wr, t)); the first term is
+    # non-increasing and the second non-decreasing, so they cross once, at t*.
+    area = 0.0
+    moment = 0.0
+    for k in range(n_out - 1):
+        wl = w[wo + k]
+        wr = w[wo + k + 1]
+        if wl <= 0.0 and wr <= 0.0:
+            continue
+        if wl >= 0.5 and wr >= 0.5:
+            ts = 0.5
+        elif wl <= wr:
+            ts = wl
+        else:
+            ts = 1.0 - wr
+        # ∫_0^t* min(wl, 1-t) dt and ∫_0^t* t min(wl, 1-t) dt
+        b = 1.0 - wl
+        if ts <= b:
+            a0 = wl * ts
+            a1 = 0.5 * wl * ts * ts
+        else:
+            q = 1.0 - ts
+            a0 = wl * b + 0.5 * (wl * wl - q * q)
+            a1 = 0.5 * wl * b * b + ts * ts * (0.5 - ts / 3.0) - b * b * (0.5 - b / 3.0)
+        # ∫_t*^1 min(wr, t) dt etc., with u = 1 - t on [0, tau]
+        tau = 1.0 - ts
+        b = 1.0 - wr
+        if tau <= b:
+            b0 = wr * tau
+            b1 = 0.5 * wr * tau * tau
+        else:
+            b0 = wr * b + 0.5 * (wr * wr - ts * ts)
+            b1 = 0.5 * wr * b * b + tau * tau * (0.5 - tau / 3.0) - b * b * (0.5 - b / 3.0)
+        i0 = a0 + b0  # ∫ f dt
+        i1 = a1 + b0 - b1  # ∫ t f dt
+        h = fz[fo + od + n_out + k]
+        area += h * i0
+        moment += h * (fz[fo + od + k] * i0 + h * i1)
+    if area <= 0.0:
+        return np.nan
+    return moment / area
+
+
 class FuzzyGainScheduler:
     """Fast evaluator of a two-input `MamdaniSystem`, by default the Table-1 gain tuner.
 
@@ -569,6 +689,8 @@ class FuzzyGainScheduler:
         "_dh",
         "_out_sets",
         "_names",
+        "_w",
+        "_packed",
     )
 
     def __init__(self, system: MamdaniSystem | None = None) -> None:
@@ -585,7 +707,8 @@ class FuzzyGainScheduler:
         self._names = tuple(v.name for v in system.inputs)
         parts_in = [_partition(v) for v in system.inputs]
         part_out = _partition(system.output)
-        self._fast = all(p is not None for p in parts_in) and part_out is not None
+        self._fast = (all(p is not None for p in parts_in) and part_out is not None
+                      and len(system.output.sets) < FUZZY_SCRATCH)  # fmt: skip
 
         # Per input: (lo, hi, centres, widths) for partitions, else (lo, hi, sets-as-tuples).
         # Set indices below follow `orders[i]` (sorted by peak) for partitions.
@@ -630,6 +753,8 @@ class FuzzyGainScheduler:
                 if cons is not None:
                     table[i * n2 + j] = out_index[cons]
         self._table = tuple(table)
+        self._w = np.zeros(FUZZY_SCRATCH)
+        self._packed = self._pack() if self._fast else None
 
     @classmethod
     def from_table1(
@@ -640,6 +765,22 @@ class FuzzyGainScheduler:
     ) -> FuzzyGainScheduler:
         """Scheduler for `table1_gain_system` with the given universes (m/s, m/s², m/s²)."""
         return cls(table1_gain_system(s_range, s_dot_range, gain_range))
+
+    def _pack(self) -> np.ndarray:
+        _, _, cs0, hs0 = self._in[0]
+        _, _, cs1, hs1 = self._in[1]
+        n0, n1, n_out = len(cs0), len(cs1), self._n_out
+        return np.array([n0, n1, n_out, *cs0, *hs0, *cs1, *hs1, *self._d, *self._dh,
+                         *self._table], dtype=float)  # fmt: skip
+
+    @property
+    def packed(self) -> np.ndarray:
+        """The tables of `fuzzy_gain` (a strong-partition system only)."""
+        if self._packed is None:
+            raise SeacraneInputError(
+                "fuzzy: the compiled scheduler needs strong partitions with 2 to 15 output sets"
+            )
+        return self._packed
 
     @property
     def system(self) -> MamdaniSystem:
@@ -679,90 +820,10 @@ class FuzzyGainScheduler:
         if not (math.isfinite(s) and math.isfinite(s_dot)):
             self._reject(s, s_dot)
 
-        lo, hi, cs, hs = self._in[0]
-        if s <= lo:
-            i, u1 = 0, 0.0
-        elif s >= hi:
-            i, u1 = len(hs) - 1, 1.0
-        else:
-            i = bisect_right(cs, s) - 1
-            u1 = (s - cs[i]) / hs[i]
-        u0 = 1.0 - u1
-        lo, hi, cs, hs = self._in[1]
-        if s_dot <= lo:
-            j, v1 = 0, 0.0
-        elif s_dot >= hi:
-            j, v1 = len(hs) - 1, 1.0
-        else:
-            j = bisect_right(cs, s_dot) - 1
-            v1 = (s_dot - cs[j]) / hs[j]
-        v0 = 1.0 - v1
-
-        # Rule firing (min) and aggregation per output set (max); slot n_out is a sink.
-        W = [0.0] * (self._n_out + 1)
-        t = self._table
-        r = i * self._n2 + j
-        k = t[r]
-        w = u0 if u0 < v0 else v0
-        if w > W[k]:
-            W[k] = w
-        k = t[r + 1]
-        w = u0 if u0 < v1 else v1
-        if w > W[k]:
-            W[k] = w
-        r += self._n2
-        k = t[r]
-        w = u1 if u1 < v0 else v0
-        if w > W[k]:
-            W[k] = w
-        k = t[r + 1]
-        w = u1 if u1 < v1 else v1
-        if w > W[k]:
-            W[k] = w
-
-        # Exact centroid. On [d_k, d_k+1] only sets k (falling, 1 - t) and k+1 (rising, t)
-        # are non-zero, t = (x - d_k) / h. f(t) = max(min(wl, 1-t), min(wr, t)); the first
-        # term is non-increasing and the second non-decreasing, so they cross once, at t*.
-        d = self._d
-        dh = self._dh
-        area = moment = 0.0
-        for k in range(self._n_out - 1):
-            wl = W[k]
-            wr = W[k + 1]
-            if wl <= 0.0 and wr <= 0.0:
-                continue
-            if wl >= 0.5 and wr >= 0.5:
-                ts = 0.5
-            elif wl <= wr:
-                ts = wl
-            else:
-                ts = 1.0 - wr
-            # ∫_0^t* min(wl, 1-t) dt and ∫_0^t* t min(wl, 1-t) dt
-            b = 1.0 - wl
-            if ts <= b:
-                a0 = wl * ts
-                a1 = 0.5 * wl * ts * ts
-            else:
-                q = 1.0 - ts
-                a0 = wl * b + 0.5 * (wl * wl - q * q)
-                a1 = 0.5 * wl * b * b + ts * ts * (0.5 - ts / 3.0) - b * b * (0.5 - b / 3.0)
-            # ∫_t*^1 min(wr, t) dt etc., with u = 1 - t on [0, tau]
-            tau = 1.0 - ts
-            b = 1.0 - wr
-            if tau <= b:
-                b0 = wr * tau
-                b1 = 0.5 * wr * tau * tau
-            else:
-                b0 = wr * b + 0.5 * (wr * wr - ts * ts)
-                b1 = 0.5 * wr * b * b + tau * tau * (0.5 - tau / 3.0) - b * b * (0.5 - b / 3.0)
-            i0 = a0 + b0  # ∫ f dt
-            i1 = a1 + b0 - b1  # ∫ t f dt
-            h = dh[k]
-            area += h * i0
-            moment += h * (d[k] * i0 + h * i1)
-        if area <= 0.0:
+        k_hat = interpreted(fuzzy_gain)(s, s_dot, self._packed, 0, self._w, 0)
+        if math.isnan(k_hat):
             raise SeacraneInputError("rules: no rule fires, the output fuzzy set is empty")
-        return moment / area
+        return float(k_hat)
 
     def _reject(self, s: object, s_dot: object) -> NoReturn:
         for name, v in zip(self._names, (s, s_dot), strict=True):

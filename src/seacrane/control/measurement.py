@@ -1,9 +1,10 @@
 """What a controller knows: the rig's measurements and how every controller processes them.
 
-The controller sees only what a rig measures (`Measurement`): the trolley encoder y, the rope
-encoder θ* (rope angle relative to the trolley; θ = θ* + φ, Sec. 3.3) and a roll
-measurement. `MeasurementProcessor` turns each sample into estimates, identically for the
-SMC/FSMC and every baseline (a fair comparison needs the same information):
+The controller sees only what a rig measures: the trolley encoder y, the rope encoder θ*
+(rope angle relative to the trolley; θ = θ* + φ, Sec. 3.3) and a roll measurement — the
+measurement vector `Meas` (or the `Measurement` record in Python). `process_measurement`
+turns each sample into estimates, identically for the SMC/FSMC and every baseline (a fair
+comparison needs the same information):
 
 1. the Kalman roll filter of eqs. (5)–(8) gives φ̂, φ̂̇, φ̂̈, and its ``prediction_steps``
    prediction;
@@ -12,25 +13,53 @@ SMC/FSMC and every baseline (a fair comparison needs the same information):
 3. the absolute sway is θ = θ* + φ̂, and the velocities are backward differences of the
    encoder samples, ẏ = Δy/T_s and θ̇ = Δθ*/T_s + φ̂̇ (optionally low-passed; zero at the
    first sample).
+
+Every built-in controller's parameter vector starts with the processing block `ProcParam`
+(its Kalman filter included) and its state vector with `ProcState`; the law's own entries
+follow from `PROC_PARAMS` and `PROC_STATE`. A user controller may call
+`process_measurement` the same way (``docs/controllers.md``).
 """
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass
 
-from seacrane.control.estimation import RollKalmanFilter, RollKalmanParameters
-from seacrane.control.trajectory import compensated_reference, uncompensated_reference
-from seacrane.errors import SeacraneInputError
-from seacrane.plant.model import CraneParameters
+import numpy as np
+
+from seacrane.control.estimation import (
+    KALMAN_SIZE,
+    KALMAN_STATE_SIZE,
+    KalmanState,
+    RollKalmanParameters,
+    initial_kalman_state,
+    kalman_predict,
+    kalman_update,
+    pack_kalman,
+)
+from seacrane.control.trajectory import compensated_reference
+from seacrane.jit import interpreted, jitable
+from seacrane.plant.model import CraneParameters, planar_trolley_dynamics
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
     "NominalModel",
     "Measurement",
+    "NominalParam",
+    "pack_nominal",
+    "nominal_trolley_dynamics",
+    "Meas",
+    "Est",
+    "ProcParam",
+    "ProcState",
+    "PROC_PARAMS",
+    "PROC_STATE",
+    "pack_processing",
+    "initial_processing_state",
+    "process_measurement",
     "ProcessedMeasurement",
     "MeasurementProcessor",
-    "ProcessingController",
 ]
 
 _NAN = math.nan
@@ -55,9 +84,44 @@ class NominalModel:
         positive("controller.nominal.rope_length", self.rope_length, "m")
 
 
+class NominalParam(enum.IntEnum):
+    """Layout of a nominal-model block in a controller's parameter vector."""
+
+    TROLLEY_MASS = 0
+    PAYLOAD_MASS = 1
+    GRAVITY = 2
+    CRANE_HEIGHT = 3
+    ROPE_LENGTH = 4
+
+
+NOMINAL_SIZE = len(NominalParam)
+
+
+def pack_nominal(nominal: NominalModel) -> np.ndarray:
+    """The `NominalParam` block of a nominal model."""
+    c = nominal.crane
+    return np.array([c.trolley_mass, c.payload_mass, c.gravity, c.crane_height,
+                     nominal.rope_length])  # fmt: skip
+
+
+@jitable
+def nominal_trolley_dynamics(cp: np.ndarray, no: int, y: float, theta: float, y_dot: float,
+                             theta_dot: float, roll: float, roll_dot: float,
+                             roll_ddot: float) -> tuple[float, float]:  # fmt: skip
+    """(m11 [kg], w11 [N]) of eq. (9) in the nominal model at ``cp[no:]``
+    (`NominalParam`): the unmeasured δ, ψ, z̈ are taken as zero, so the planar form is
+    exact (`seacrane.plant.model.planar_trolley_dynamics`)."""
+    return planar_trolley_dynamics(
+        y, theta, y_dot, theta_dot, roll, roll_dot, roll_ddot,
+        cp[no + NominalParam.ROPE_LENGTH], cp[no + NominalParam.TROLLEY_MASS],
+        cp[no + NominalParam.PAYLOAD_MASS], cp[no + NominalParam.GRAVITY],
+        cp[no + NominalParam.CRANE_HEIGHT],
+    )  # fmt: skip
+
+
 @dataclass(frozen=True)
 class Measurement:
-    """One sample of what the rig measures.
+    """One sample of what the rig measures (the Python form of `Meas`).
 
     Attributes
     ----------
@@ -76,10 +140,178 @@ class Measurement:
     rope_angle_rel: float
     roll: float
 
+    def vector(self) -> np.ndarray:
+        """The `Meas` vector of this sample."""
+        out = np.empty(MEAS_SIZE)
+        out[Meas.TIME] = self.time
+        out[Meas.TROLLEY_Y] = self.trolley_y
+        out[Meas.ROPE_ANGLE_REL] = self.rope_angle_rel
+        out[Meas.ROLL] = self.roll
+        return out
+
+
+class Meas(enum.IntEnum):
+    """Layout of the measurement vector a controller step receives."""
+
+    TIME = 0
+    """Sample time [s]."""
+    TROLLEY_Y = 1
+    """Trolley encoder y [m]."""
+    ROPE_ANGLE_REL = 2
+    """Rope encoder θ* [rad]."""
+    ROLL = 3
+    """Roll measurement [rad] (NaN: dropout)."""
+
+
+MEAS_SIZE = len(Meas)
+
+
+class Est(enum.IntEnum):
+    """Layout of the estimate vector `process_measurement` writes."""
+
+    TROLLEY_Y = 0
+    """Encoder y [m]."""
+    TROLLEY_Y_DOT = 1
+    """Backward-difference ẏ [m/s]."""
+    SWAY_THETA = 2
+    """θ = θ* + φ̂ [rad]."""
+    SWAY_THETA_DOT = 3
+    """θ̇ = Δθ*/T_s + φ̂̇ [rad/s]."""
+    ROLL = 4
+    """φ̂ [rad]."""
+    ROLL_DOT = 5
+    """φ̂̇ [rad/s]."""
+    ROLL_DDOT = 6
+    """φ̂̈ [rad/s²]."""
+    TROLLEY_Y_REF = 7
+    """y_d [m]."""
+    TROLLEY_Y_REF_DOT = 8
+    """ẏ_d [m/s]."""
+    TROLLEY_Y_REF_DDOT = 9
+    """ÿ_d [m/s²]."""
+
+
+EST_SIZE = len(Est)
+
+
+class ProcParam(enum.IntEnum):
+    """Layout of the processing block of a controller's parameter vector."""
+
+    TARGET_PAYLOAD_Y = 0
+    """Y_d [m]."""
+    CRANE_HEIGHT = 1
+    """Nominal h of eq. (4) [m]."""
+    VELOCITY_ALPHA = 2
+    """T_s/(T_s + τ) of the velocity low-pass [-] (1: plain backward difference)."""
+    ROLL_COMPENSATION = 3
+    """1: eq. (4) reference, 0: y_d = Y_d."""
+    SAMPLE_PERIOD = 4
+    """T_s [s]."""
+    KALMAN = 5
+    """The `seacrane.control.estimation.KalmanParam` vector."""
+
+
+PROC_PARAMS = ProcParam.KALMAN + KALMAN_SIZE
+"""Length of the processing block; a law's parameters start here."""
+
+
+class ProcState(enum.IntEnum):
+    """Layout of the processing block of a controller's state vector."""
+
+    TROLLEY_Y_PREV = 0
+    ROPE_ANGLE_REL_PREV = 1
+    TROLLEY_Y_DOT = 2
+    ROPE_ANGLE_REL_DOT = 3
+    EST = 4
+    """The estimates of the current sample (`Est` layout)."""
+    KALMAN = 4 + EST_SIZE
+    """The `seacrane.control.estimation.KalmanState` vector."""
+
+
+PROC_STATE = ProcState.KALMAN + KALMAN_STATE_SIZE
+"""Length of the processing state; a law's state starts here."""
+
+
+def pack_processing(nominal: NominalModel, target_payload_y: float,
+                    estimator: RollKalmanParameters, roll_compensation: bool,
+                    velocity_filter_tau: float) -> np.ndarray:  # fmt: skip
+    """The `ProcParam` block of a controller."""
+    ts = estimator.sample_period
+    tau = non_negative("velocity_filter_tau", velocity_filter_tau, "s")
+    out = np.zeros(PROC_PARAMS)
+    out[ProcParam.TARGET_PAYLOAD_Y] = finite("target.payload_y", target_payload_y, "m")
+    out[ProcParam.CRANE_HEIGHT] = nominal.crane.crane_height
+    out[ProcParam.VELOCITY_ALPHA] = ts / (ts + tau)
+    out[ProcParam.ROLL_COMPENSATION] = 1.0 if roll_compensation else 0.0
+    out[ProcParam.SAMPLE_PERIOD] = ts
+    out[ProcParam.KALMAN :] = pack_kalman(estimator)
+    return out
+
+
+def initial_processing_state(params: np.ndarray) -> np.ndarray:
+    """A fresh `ProcState` block for the processing block ``params``."""
+    out = np.zeros(PROC_STATE)
+    out[ProcState.EST : ProcState.EST + EST_SIZE] = _NAN
+    out[ProcState.TROLLEY_Y_PREV] = _NAN
+    out[ProcState.ROPE_ANGLE_REL_PREV] = _NAN
+    out[ProcState.KALMAN :] = initial_kalman_state(params[ProcParam.KALMAN : PROC_PARAMS])
+    return out
+
+
+@jitable
+def process_measurement(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> None:
+    """Turn the measurement ``meas`` (`Meas`) into this sample's estimates.
+
+    ``cp``/``cs`` are a controller's parameter and state vectors, starting with the
+    `ProcParam`/`ProcState` blocks; the state is updated and the estimates (`Est` layout)
+    are written to ``cs[ProcState.EST:]`` (see `estimates`).
+    """
+    ko, so = ProcParam.KALMAN, ProcState.KALMAN
+    kalman_update(cs, so, cp, ko, meas[Meas.ROLL])
+    phi = cs[so + KalmanState.X]
+    phi_dot = cs[so + KalmanState.X + 1]
+    phi_ddot = cs[so + KalmanState.X + 2]
+    target = cp[ProcParam.TARGET_PAYLOAD_Y]
+    if cp[ProcParam.ROLL_COMPENSATION] != 0.0:
+        pp0, pp1, pp2 = kalman_predict(cs, so, cp, ko)
+        yd, yd_dot, yd_ddot = compensated_reference(target, cp[ProcParam.CRANE_HEIGHT], pp0,
+                                                    pp1, pp2)  # fmt: skip
+    else:
+        yd, yd_dot, yd_ddot = target, 0.0, 0.0
+    y = meas[Meas.TROLLEY_Y]
+    rel = meas[Meas.ROPE_ANGLE_REL]
+    ts = cp[ProcParam.SAMPLE_PERIOD]
+    alpha = cp[ProcParam.VELOCITY_ALPHA]
+    y_prev = cs[ProcState.TROLLEY_Y_PREV]
+    if math.isnan(y_prev):
+        y_dot_raw = 0.0
+        rel_dot_raw = 0.0
+    else:
+        y_dot_raw = (y - y_prev) / ts
+        rel_dot_raw = (rel - cs[ProcState.ROPE_ANGLE_REL_PREV]) / ts
+    y_dot = cs[ProcState.TROLLEY_Y_DOT] + alpha * (y_dot_raw - cs[ProcState.TROLLEY_Y_DOT])
+    rel_dot = cs[ProcState.ROPE_ANGLE_REL_DOT] + alpha * (
+        rel_dot_raw - cs[ProcState.ROPE_ANGLE_REL_DOT])
+    cs[ProcState.TROLLEY_Y_DOT] = y_dot
+    cs[ProcState.ROPE_ANGLE_REL_DOT] = rel_dot
+    cs[ProcState.TROLLEY_Y_PREV] = y
+    cs[ProcState.ROPE_ANGLE_REL_PREV] = rel
+    e = ProcState.EST
+    cs[e + Est.TROLLEY_Y] = y
+    cs[e + Est.TROLLEY_Y_DOT] = y_dot
+    cs[e + Est.SWAY_THETA] = rel + phi
+    cs[e + Est.SWAY_THETA_DOT] = rel_dot + phi_dot
+    cs[e + Est.ROLL] = phi
+    cs[e + Est.ROLL_DOT] = phi_dot
+    cs[e + Est.ROLL_DDOT] = phi_ddot
+    cs[e + Est.TROLLEY_Y_REF] = yd
+    cs[e + Est.TROLLEY_Y_REF_DOT] = yd_dot
+    cs[e + Est.TROLLEY_Y_REF_DDOT] = yd_ddot
+
 
 @dataclass(frozen=True)
 class ProcessedMeasurement:
-    """What a controller knows at one sample, after the SMC's measurement processing.
+    """What a controller knows at one sample (the Python form of `Est`).
 
     Attributes
     ----------
@@ -92,8 +324,7 @@ class ProcessedMeasurement:
     roll, roll_dot, roll_ddot : float
         Filtered roll φ̂ [rad], φ̂̇ [rad/s], φ̂̈ [rad/s²].
     reference : tuple of float
-        Trolley reference (y_d [m], ẏ_d [m/s], ÿ_d [m/s²]): eq. (4) with the predicted roll,
-        or the constant Y_d without compensation.
+        Trolley reference (y_d [m], ẏ_d [m/s], ÿ_d [m/s²]).
     """
 
     time: float
@@ -108,12 +339,7 @@ class ProcessedMeasurement:
 
 
 class MeasurementProcessor:
-    """The SMC's measurement processing, reusable by any controller.
-
-    Kalman roll filter (eqs. 5–8) and its prediction, θ = θ* + φ̂, backward-difference
-    velocities (θ̇ = Δθ*/T_s + φ̂̇, optionally low-passed with time constant
-    ``velocity_filter_tau``) and the eq. (4) trolley reference with the predicted roll when
-    ``roll_compensation`` is on.
+    """The controllers' measurement processing (`process_measurement`) as a Python object.
 
     Parameters
     ----------
@@ -139,96 +365,25 @@ class MeasurementProcessor:
         velocity_filter_tau: float = 0.0,
     ) -> None:
         self.nominal = nominal
-        self.target_payload_y = finite("target.payload_y", target_payload_y, "m")
-        self.estimator = RollKalmanFilter(estimator)
+        self.params = pack_processing(nominal, target_payload_y, estimator,
+                                      roll_compensation, velocity_filter_tau)  # fmt: skip
+        self.target_payload_y = float(target_payload_y)
         self.sample_period = estimator.sample_period
         self.roll_compensation = bool(roll_compensation)
-        tau = non_negative("velocity_filter_tau", velocity_filter_tau, "s")
-        self._alpha = self.sample_period / (self.sample_period + tau)
         self.reset()
 
     def reset(self) -> None:
         """Forget all past samples (estimator and differences)."""
-        self.estimator.reset()
-        self._y = _NAN
-        self._rel = _NAN
-        self._y_dot = 0.0
-        self._rel_dot = 0.0
+        self.state = initial_processing_state(self.params)
 
     def process(self, m: Measurement) -> ProcessedMeasurement:
         """Turn one measurement into estimates and the trolley reference."""
-        if not (math.isfinite(m.trolley_y) and math.isfinite(m.rope_angle_rel)):
-            raise SeacraneInputError(
-                f"measurement at t={m.time:g} s: encoder values must be finite, got "
-                f"trolley_y={m.trolley_y!r}, rope_angle_rel={m.rope_angle_rel!r}"
-            )
-        phi, phi_dot, phi_ddot = (float(v) for v in self.estimator.update(m.roll))
-        if self.roll_compensation:
-            pp, pp_dot, pp_ddot = (float(v) for v in self.estimator.predict())
-            reference = compensated_reference(
-                self.target_payload_y, self.nominal.crane.crane_height, pp, pp_dot, pp_ddot
-            )
-        else:
-            reference = uncompensated_reference(self.target_payload_y)
-        if math.isnan(self._y):
-            y_dot_raw = rel_dot_raw = 0.0
-        else:
-            y_dot_raw = (m.trolley_y - self._y) / self.sample_period
-            rel_dot_raw = (m.rope_angle_rel - self._rel) / self.sample_period
-        self._y_dot += self._alpha * (y_dot_raw - self._y_dot)
-        self._rel_dot += self._alpha * (rel_dot_raw - self._rel_dot)
-        self._y, self._rel = m.trolley_y, m.rope_angle_rel
+        interpreted(process_measurement)(self.params, self.state, m.vector())
+        e = [float(v) for v in self.state[ProcState.EST : ProcState.EST + EST_SIZE]]
         return ProcessedMeasurement(
-            time=m.time,
-            trolley_y=m.trolley_y,
-            trolley_y_dot=self._y_dot,
-            sway_theta=m.rope_angle_rel + phi,
-            sway_theta_dot=self._rel_dot + phi_dot,
-            roll=phi,
-            roll_dot=phi_dot,
-            roll_ddot=phi_ddot,
-            reference=reference,
-        )
-
-
-class ProcessingController:
-    """Base of the controllers that see the rig through a `MeasurementProcessor`.
-
-    Subclasses get ``params``, ``nominal``, ``processor`` (built with the parameters'
-    ``roll_compensation`` and ``velocity_filter_tau``), ``estimator`` (the processor's Kalman
-    filter), ``target_payload_y`` [m] and ``sample_period`` [s], and implement
-    ``step(Measurement) -> ControlOutput``; ``reset`` forgets the processor's past.
-
-    Parameters
-    ----------
-    params : object
-        The controller's tuning; must have ``roll_compensation`` and ``velocity_filter_tau``.
-    nominal : NominalModel
-        The controller's model of the crane.
-    target_payload_y : float
-        Y_d [m].
-    estimator : RollKalmanParameters
-        Roll filter; its ``sample_period`` is the control period T_s [s].
-    """
-
-    def __init__(
-        self,
-        params: object,
-        nominal: NominalModel,
-        target_payload_y: float,
-        estimator: RollKalmanParameters,
-    ) -> None:
-        self.params = params
-        self.nominal = nominal
-        self.processor = MeasurementProcessor(
-            nominal, target_payload_y, estimator,
-            roll_compensation=params.roll_compensation,  # type: ignore[attr-defined]
-            velocity_filter_tau=params.velocity_filter_tau,  # type: ignore[attr-defined]
+            time=m.time, trolley_y=e[Est.TROLLEY_Y], trolley_y_dot=e[Est.TROLLEY_Y_DOT],
+            sway_theta=e[Est.SWAY_THETA], sway_theta_dot=e[Est.SWAY_THETA_DOT],
+            roll=e[Est.ROLL], roll_dot=e[Est.ROLL_DOT], roll_ddot=e[Est.ROLL_DDOT],
+            reference=(e[Est.TROLLEY_Y_REF], e[Est.TROLLEY_Y_REF_DOT],
+                       e[Est.TROLLEY_Y_REF_DDOT]),
         )  # fmt: skip
-        self.target_payload_y = self.processor.target_payload_y
-        self.estimator = self.processor.estimator
-        self.sample_period = self.processor.sample_period
-
-    def reset(self) -> None:
-        """Forget all past samples."""
-        self.processor.reset()

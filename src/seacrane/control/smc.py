@@ -27,11 +27,27 @@ import enum
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from seacrane.control.estimation import RollKalmanParameters
-from seacrane.control.fuzzy import FuzzyGainScheduler, table1_gain_system
-from seacrane.control.measurement import Measurement, NominalModel, ProcessingController
+from seacrane.control.fuzzy import FUZZY_SCRATCH, FuzzyGainScheduler, fuzzy_gain, table1_gain_system
+from seacrane.control.measurement import (
+    NOMINAL_SIZE,
+    PROC_PARAMS,
+    PROC_STATE,
+    Est,
+    NominalModel,
+    ProcParam,
+    ProcState,
+    initial_processing_state,
+    nominal_trolley_dynamics,
+    pack_nominal,
+    pack_processing,
+    process_measurement,
+)
+from seacrane.control.protocol import ControllerKind, ControlOutput, Out, ProcessingController
 from seacrane.errors import SeacraneInputError
-from seacrane.plant.model import reduced_trolley_dynamics
+from seacrane.jit import jitable
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
@@ -39,6 +55,9 @@ __all__ = [
     "switching_function",
     "sliding_function",
     "control_force",
+    "SmcParam",
+    "SmcState",
+    "smc_step",
     "SlidingModeParameters",
     "ControlOutput",
     "SlidingModeController",
@@ -54,77 +73,132 @@ class Switching(enum.Enum):
     """sat(s, λ), eq. (25)."""
 
 
-def switching_function(s: float, kind: Switching, width: float) -> float:
+@jitable
+def switching_function(s: float, saturation: bool, width: float) -> float:
     """σ(s): sgn(s), or sat(s, λ) = s/λ for |s| ≤ λ and sgn(s) beyond (eq. 25).
 
     Parameters
     ----------
     s : float
         Sliding function [m/s].
-    kind : Switching
-        Which discontinuity.
+    saturation : bool
+        True: sat(s, λ); False: sgn(s).
     width : float
-        λ [m/s] (ignored for `Switching.SIGN`).
+        λ [m/s] (ignored for sgn).
     """
-    if kind is Switching.SATURATION:
+    if saturation:
         r = s / width
         return 1.0 if r > 1.0 else (-1.0 if r < -1.0 else r)
     return 1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)
 
 
-def sliding_function(
-    params: SlidingModeParameters, trolley_error: float, trolley_error_dot: float, theta: float
-) -> float:
-    """s = ė_y + k1·e_y − k2·θ (eq. 11) [m/s] for e_y [m], ė_y [m/s], θ [rad]."""
-    return trolley_error_dot + params.k1 * trolley_error - params.k2 * theta
+@jitable
+def sliding_function(k1: float, k2: float, trolley_error: float, trolley_error_dot: float,
+                     theta: float) -> float:  # fmt: skip
+    """s = ė_y + k1·e_y − k2·θ (eq. 11) [m/s] for e_y [m], ė_y [m/s], θ [rad]; k1 [1/s],
+    k2 [m/(s·rad)]."""
+    return trolley_error_dot + k1 * trolley_error - k2 * theta
 
 
+@jitable
 def control_force(
-    params: SlidingModeParameters,
-    nominal: NominalModel,
-    kappa: float,
-    reference: tuple[float, float, float],
-    y: float,
-    y_dot: float,
-    theta: float,
-    theta_dot: float,
-    roll: float,
-    roll_dot: float,
-    roll_ddot: float,
-) -> float:
-    """The control law u = m11·(η − κ·σ(s)) + w11 of eq. (12) [N] (pure function).
+    k1: float, k2: float, kappa: float, saturation: bool, width: float, cp: np.ndarray,
+    no: int, yd: float, yd_dot: float, yd_ddot: float, y: float, y_dot: float, theta: float,
+    theta_dot: float, roll: float, roll_dot: float, roll_ddot: float,
+) -> float:  # fmt: skip
+    """The control law u = m11·(η − κ·σ(s)) + w11 of eq. (12) [N].
 
     Parameters
     ----------
-    params : SlidingModeParameters
-        k1, k2, switching function and λ.
-    nominal : NominalModel
-        The controller's crane model for m11, w11 (δ, ψ, z̈, l̇ taken as zero).
+    k1, k2 : float
+        Sliding-surface weights [1/s], [m/(s·rad)].
     kappa : float
         Switching gain κ [m/s²].
-    reference : tuple of float
-        (y_d [m], ẏ_d [m/s], ÿ_d [m/s²]).
-    y, y_dot : float
-        Trolley position [m] and velocity [m/s] (estimates).
-    theta, theta_dot : float
-        Absolute sway [rad] and its rate [rad/s] (estimates).
+    saturation, width : bool, float
+        sat(s, λ) (True) or sgn(s); λ [m/s].
+    cp, no : ndarray, int
+        The nominal model at ``cp[no:]`` (`seacrane.control.measurement.NominalParam`) for
+        m11, w11 (δ, ψ, z̈ taken as zero).
+    yd, yd_dot, yd_ddot : float
+        Trolley reference y_d [m], ẏ_d [m/s], ÿ_d [m/s²].
+    y, y_dot, theta, theta_dot : float
+        Estimates y [m], ẏ [m/s], θ [rad], θ̇ [rad/s].
     roll, roll_dot, roll_ddot : float
         Roll estimate φ̂ [rad], φ̂̇ [rad/s], φ̂̈ [rad/s²].
     """
-    yd, yd_dot, yd_ddot = reference
-    e, e_dot = y - yd, y_dot - yd_dot
-    s = sliding_function(params, e, e_dot, theta)
-    sigma = switching_function(s, params.switching, params.saturation_width)
-    eta = yd_ddot - params.k1 * e_dot + params.k2 * theta_dot
-    crane = nominal.crane
-    m11, w11 = reduced_trolley_dynamics(
-        y, theta, 0.0, y_dot, theta_dot, 0.0,
-        0.0, roll, roll_dot, roll_ddot, 0.0, 0.0, 0.0,
-        nominal.rope_length, 0.0, 0.0,
-        crane.trolley_mass, crane.payload_mass, crane.gravity,
-        crane.crane_height, crane.gantry_position,
-    )  # fmt: skip
+    e_dot = y_dot - yd_dot
+    s = sliding_function(k1, k2, y - yd, e_dot, theta)
+    sigma = switching_function(s, saturation, width)
+    eta = yd_ddot - k1 * e_dot + k2 * theta_dot
+    m11, w11 = nominal_trolley_dynamics(cp, no, y, theta, y_dot, theta_dot, roll, roll_dot,
+                                        roll_ddot)  # fmt: skip
     return m11 * (eta - kappa * sigma) + w11
+
+
+class SmcParam(enum.IntEnum):
+    """Layout of the law block (from `PROC_PARAMS`) of the SMC parameter vector."""
+
+    NOMINAL = 0
+    """The nominal model (`seacrane.control.measurement.NominalParam`, 5 entries)."""
+    K1 = NOMINAL_SIZE
+    K2 = NOMINAL_SIZE + 1
+    SWITCHING_GAIN = NOMINAL_SIZE + 2
+    BOUNDARY_LAYER = NOMINAL_SIZE + 3
+    SATURATION_WIDTH = NOMINAL_SIZE + 4
+    FUZZY = NOMINAL_SIZE + 5
+    SATURATION = NOMINAL_SIZE + 6
+    SLIDING_RATE_ALPHA = NOMINAL_SIZE + 7
+    FUZZY_TABLE = NOMINAL_SIZE + 8
+    """The scheduler's tables (`seacrane.control.fuzzy.fuzzy_gain`), to the end."""
+
+
+class SmcState(enum.IntEnum):
+    """Layout of the law block (from `PROC_STATE`) of the SMC state vector."""
+
+    SLIDING_PREV = 0
+    SLIDING_DOT = 1
+    SCRATCH = 2
+    """Scratch of the fuzzy scheduler (`FUZZY_SCRATCH` entries)."""
+
+
+@jitable
+def smc_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) -> None:
+    """One sample of the SMC/FSMC: measurement processing, s and ṡ (eq. 11), κ (eq. 13),
+    u = m11·(η − κ·σ(s)) + w11 with η = ÿ_d − k1·ė_y + k2·θ̇ (eq. 12)."""
+    process_measurement(cp, cs, meas)
+    e = ProcState.EST
+    p = PROC_PARAMS
+    st = PROC_STATE
+    k1 = cp[p + SmcParam.K1]
+    k2 = cp[p + SmcParam.K2]
+    y, y_dot = cs[e + Est.TROLLEY_Y], cs[e + Est.TROLLEY_Y_DOT]
+    yd, yd_dot = cs[e + Est.TROLLEY_Y_REF], cs[e + Est.TROLLEY_Y_REF_DOT]
+    theta = cs[e + Est.SWAY_THETA]
+    s = sliding_function(k1, k2, y - yd, y_dot - yd_dot, theta)
+    s_prev = cs[st + SmcState.SLIDING_PREV]
+    s_dot_raw = 0.0 if math.isnan(s_prev) else (s - s_prev) / cp[ProcParam.SAMPLE_PERIOD]
+    s_dot = cs[st + SmcState.SLIDING_DOT] + cp[p + SmcParam.SLIDING_RATE_ALPHA] * (
+        s_dot_raw - cs[st + SmcState.SLIDING_DOT])
+    cs[st + SmcState.SLIDING_DOT] = s_dot
+    cs[st + SmcState.SLIDING_PREV] = s
+    if cp[p + SmcParam.FUZZY] == 0.0 or abs(s) > cp[p + SmcParam.BOUNDARY_LAYER]:
+        kappa = cp[p + SmcParam.SWITCHING_GAIN]
+    else:
+        kappa = fuzzy_gain(s, s_dot, cp, p + SmcParam.FUZZY_TABLE, cs, st + SmcState.SCRATCH)
+    out[Out.FORCE] = control_force(
+        k1, k2, kappa, cp[p + SmcParam.SATURATION] != 0.0, cp[p + SmcParam.SATURATION_WIDTH],
+        cp, p + SmcParam.NOMINAL, yd, yd_dot, cs[e + Est.TROLLEY_Y_REF_DDOT], y, y_dot, theta,
+        cs[e + Est.SWAY_THETA_DOT], cs[e + Est.ROLL], cs[e + Est.ROLL_DOT],
+        cs[e + Est.ROLL_DDOT],
+    )  # fmt: skip
+    out[Out.SLIDING] = s
+    out[Out.SLIDING_DOT] = s_dot
+    out[Out.GAIN] = kappa
+    out[Out.TROLLEY_Y_REF] = yd
+    out[Out.TROLLEY_Y_REF_DOT] = yd_dot
+    out[Out.TROLLEY_Y_REF_DDOT] = cs[e + Est.TROLLEY_Y_REF_DDOT]
+    out[Out.ROLL_HAT] = cs[e + Est.ROLL]
+    out[Out.SWAY_THETA_HAT] = theta
 
 
 @dataclass(frozen=True)
@@ -204,39 +278,11 @@ def _pair(name: str, value: object) -> tuple[float, float]:
     return lo, hi
 
 
-@dataclass(frozen=True)
-class ControlOutput:
-    """The force command and the controller's internals at one sample.
-
-    Attributes
-    ----------
-    force : float
-        Commanded trolley force f_y [N].
-    sliding, sliding_dot : float
-        s [m/s] and its estimated rate ṡ [m/s²].
-    gain : float
-        κ [m/s²].
-    trolley_y_ref, trolley_y_ref_dot, trolley_y_ref_ddot : float
-        y_d [m], ẏ_d [m/s], ÿ_d [m/s²].
-    roll_hat : float
-        Filtered roll estimate φ̂ [rad].
-    sway_theta_hat : float
-        Absolute sway estimate θ* + φ̂ [rad].
-    """
-
-    force: float
-    sliding: float
-    sliding_dot: float
-    gain: float
-    trolley_y_ref: float
-    trolley_y_ref_dot: float
-    trolley_y_ref_ddot: float
-    roll_hat: float
-    sway_theta_hat: float
-
-
 class SlidingModeController(ProcessingController):
     """SMC / FSMC trolley controller with Kalman roll prediction and eq. (4) compensation.
+
+    A thin wrapper around `smc_step` (the function the compiled loop runs): it packs the
+    parameters and holds the state; ``step`` runs `smc_step` interpreted.
 
     Parameters
     ----------
@@ -251,6 +297,7 @@ class SlidingModeController(ProcessingController):
 
     Examples
     --------
+    >>> from seacrane.control.measurement import Measurement
     >>> from seacrane.plant.model import CraneParameters
     >>> crane = CraneParameters(trolley_mass=4.5, payload_mass=1.0, crane_height=1.0)
     >>> ctl = SlidingModeController(SlidingModeParameters(), NominalModel(crane, 0.7), 0.5,
@@ -267,7 +314,11 @@ class SlidingModeController(ProcessingController):
         target_payload_y: float,
         estimator: RollKalmanParameters,
     ) -> None:
-        super().__init__(params, nominal, target_payload_y, estimator)
+        self.params = params
+        self.nominal = nominal
+        self.estimator = estimator
+        self.target_payload_y = finite("target.payload_y", target_payload_y, "m")
+        self.sample_period = estimator.sample_period
         self.scheduler: FuzzyGainScheduler | None = (
             FuzzyGainScheduler(
                 table1_gain_system(
@@ -277,44 +328,28 @@ class SlidingModeController(ProcessingController):
             if params.fuzzy
             else None
         )
-        self._alpha_s = self.sample_period / (self.sample_period + params.sliding_rate_filter_tau)
-        self.reset()
-
-    def reset(self) -> None:
-        """Forget all past samples (estimator, differences, filters)."""
-        self.processor.reset()
-        self._s = math.nan
-        self._s_dot = 0.0
+        ts = self.sample_period
+        law = np.zeros(SmcParam.FUZZY_TABLE)
+        law[SmcParam.NOMINAL : SmcParam.NOMINAL + NOMINAL_SIZE] = pack_nominal(nominal)
+        law[SmcParam.K1] = params.k1
+        law[SmcParam.K2] = params.k2
+        law[SmcParam.SWITCHING_GAIN] = params.switching_gain
+        law[SmcParam.BOUNDARY_LAYER] = params.boundary_layer
+        law[SmcParam.SATURATION_WIDTH] = params.saturation_width
+        law[SmcParam.FUZZY] = 1.0 if params.fuzzy else 0.0
+        law[SmcParam.SATURATION] = 1.0 if params.switching is Switching.SATURATION else 0.0
+        law[SmcParam.SLIDING_RATE_ALPHA] = ts / (ts + params.sliding_rate_filter_tau)
+        table = self.scheduler.packed if self.scheduler is not None else np.zeros(0)
+        proc = pack_processing(nominal, self.target_payload_y, estimator,
+                               params.roll_compensation, params.velocity_filter_tau)
+        state = np.concatenate([initial_processing_state(proc),
+                                [math.nan, 0.0], np.zeros(FUZZY_SCRATCH)])  # fmt: skip
+        super().__init__(smc_step, np.concatenate([proc, law, table]), state,
+                         name="fsmc" if params.fuzzy else "smc",
+                         kind=ControllerKind.SLIDING_MODE)  # fmt: skip
 
     def gain(self, s: float, s_dot: float) -> float:
         """κ of eq. (13) [m/s²] for s [m/s] and ṡ [m/s²]."""
         if self.scheduler is None or abs(s) > self.params.boundary_layer:
             return self.params.switching_gain
         return self.scheduler(s, s_dot)
-
-    def step(self, m: Measurement) -> ControlOutput:
-        """Process one measurement and return the force to hold until the next sample."""
-        p = self.params
-        e = self.processor.process(m)
-        yd, yd_dot, yd_ddot = e.reference
-        s = sliding_function(p, e.trolley_y - yd, e.trolley_y_dot - yd_dot, e.sway_theta)
-        s_dot_raw = 0.0 if math.isnan(self._s) else (s - self._s) / self.sample_period
-        self._s_dot += self._alpha_s * (s_dot_raw - self._s_dot)
-        self._s = s
-        kappa = self.gain(s, self._s_dot)
-        force = control_force(
-            p, self.nominal, kappa, e.reference,
-            e.trolley_y, e.trolley_y_dot, e.sway_theta, e.sway_theta_dot,
-            e.roll, e.roll_dot, e.roll_ddot,
-        )  # fmt: skip
-        return ControlOutput(
-            force=force,
-            sliding=s,
-            sliding_dot=self._s_dot,
-            gain=kappa,
-            trolley_y_ref=yd,
-            trolley_y_ref_dot=yd_dot,
-            trolley_y_ref_ddot=yd_ddot,
-            roll_hat=e.roll,
-            sway_theta_hat=e.sway_theta,
-        )

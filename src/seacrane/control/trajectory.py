@@ -22,9 +22,12 @@ from __future__ import annotations
 
 import math
 
+from seacrane.jit import jitable
+
 __all__ = ["compensated_reference", "uncompensated_reference"]
 
 
+@jitable
 def compensated_reference(
     target_payload_y: float,
     crane_height: float,

@@ -1,24 +1,34 @@
-"""Every reported number: pure functions of a `SimulationResult`.
+"""Every reported number, accumulated sample by sample (one source for every path).
 
-All metrics use the series at the control instants. "Band" metrics look at the window
-t ≥ ``start``: the scenario's ``band_start`` (recorded in ``result.meta``), 5 s by default
-as in the paper's figures, after the transfer. A metric that
-does not apply (a trolley settling time on a rolling ship, a payload that never settles)
-is NaN, and is written as ``null`` in JSON.
+The compiled loop updates the accumulator (`metrics_update`) at every control instant and
+finishes it (`metrics_finish`) at the end of the run, so a batch keeps no traces; for a
+`SimulationResult` in hand, `compute_all` runs the same two functions over its series. All
+metrics use the series at the control instants. "Band" metrics look at the window
+t ≥ ``band_start``: the scenario's (recorded in ``result.meta``), 5 s by default as in the
+paper's figures, after the transfer. A metric that does not apply (a trolley settling time
+on a rolling ship, a payload that never settles, a band window the run does not reach) is
+NaN, and is written as ``null`` in JSON.
 """
 
 from __future__ import annotations
 
+import enum
 import math
-from collections.abc import Callable
 
 import numpy as np
 
+from seacrane.jit import NUMBA_AVAILABLE, compile_kernel, interpreted, jitable
 from seacrane.loop.result import SimulationResult
 
 __all__ = [
     "BAND_START_S",
     "METRICS",
+    "MetricAcc",
+    "MetricParam",
+    "metric_parameters",
+    "initial_metrics",
+    "metrics_update",
+    "metrics_finish",
     "payload_band_m",
     "sway_band_rad",
     "settle_time_s",
@@ -31,50 +41,222 @@ __all__ = [
 ]
 
 BAND_START_S = 5.0
-"""Start of the window of the band metrics [s]."""
+"""Default start of the window of the band metrics [s]."""
+
+METRICS: dict[str, tuple[str, str]] = {
+    "payload_band_m": ("m", "max |Y_p − Y_d| for t ≥ band_start, Y_p the payload's horizontal "
+                            "position in the reference frame"),
+    "sway_band_rad": ("rad", "max |θ| for t ≥ band_start"),
+    "settle_time_s": ("s", "first time after which |Y_p − Y_d| ≤ 0.02 m for the rest of the "
+                           "run (NaN if outside at the end)"),
+    "trolley_settle_time_s": ("s", "first time after which the trolley stays within ±2 % of "
+                                   "Y_d (still ship only; NaN otherwise)"),
+    "peak_sway_rad": ("rad", "max |θ| over the whole run"),
+    "rms_sway_rad": ("rad", "root mean square of θ over the whole run"),
+    "peak_force_N": ("N", "max |f| of the applied trolley force"),
+    "control_tv_N": ("N", "total variation Σ|f_{k+1} − f_k| of the force command "
+                          "(a chattering measure)"),
+}
+"""Name → (unit, definition) of every reported metric, in the accumulator's order."""
+
+N_METRICS = len(METRICS)
 
 
-def _window(result: SimulationResult, start: float) -> np.ndarray:
-    return result.time >= start - 1e-9
+class MetricParam(enum.IntEnum):
+    """Layout of the metric parameter vector (`metric_parameters`)."""
+
+    TARGET_PAYLOAD_Y = 0
+    """Y_d [m]."""
+    BAND_START = 1
+    """Start of the band window [s]."""
+    SAMPLE_PERIOD = 2
+    """Control period [s] (sample k is at k·T_s)."""
+    SETTLE_TOLERANCE = 3
+    """Payload settling tolerance [m]."""
+    TROLLEY_FRACTION = 4
+    """Trolley settling band as a fraction of Y_d [-]."""
 
 
-def payload_error_m(result: SimulationResult) -> np.ndarray:
-    """Y_p − Y_d, the payload's horizontal error in the reference frame [m]."""
-    return result["payload_y"] - result.target_payload_y
+METRIC_PARAMS = len(MetricParam)
 
 
-def _start(result: SimulationResult, start: float | None) -> float:
-    return float(result.meta.get("band_start_s", BAND_START_S)) if start is None else start
+class MetricAcc(enum.IntEnum):
+    """Layout of the accumulator (`initial_metrics`)."""
+
+    PAYLOAD_BAND = 0
+    SWAY_BAND = 1
+    BAND_SAMPLES = 2
+    PAYLOAD_LAST_OUT = 3
+    TROLLEY_LAST_OUT = 4
+    SHIP_MOVED = 5
+    PEAK_SWAY = 6
+    SWAY_SQUARES = 7
+    PEAK_FORCE = 8
+    CONTROL_TV = 9
+    PREVIOUS_COMMAND = 10
+    SAMPLES = 11
+
+
+METRIC_ACC = len(MetricAcc)
+
+
+def metric_parameters(target_payload_y: float, band_start: float, sample_period: float,
+                      settle_tolerance: float = 0.02,
+                      trolley_fraction: float = 0.02) -> np.ndarray:  # fmt: skip
+    """The `MetricParam` vector: Y_d [m], band start [s], T_s [s], tolerance [m], fraction."""
+    out = np.zeros(METRIC_PARAMS)
+    out[MetricParam.TARGET_PAYLOAD_Y] = target_payload_y
+    out[MetricParam.BAND_START] = band_start
+    out[MetricParam.SAMPLE_PERIOD] = sample_period
+    out[MetricParam.SETTLE_TOLERANCE] = settle_tolerance
+    out[MetricParam.TROLLEY_FRACTION] = trolley_fraction
+    return out
+
+
+@jitable
+def initial_metrics(acc: np.ndarray) -> None:
+    """Reset the accumulator ``acc`` (`MetricAcc`) for a new run."""
+    acc[:] = 0.0
+    acc[MetricAcc.PAYLOAD_BAND] = -np.inf
+    acc[MetricAcc.SWAY_BAND] = -np.inf
+    acc[MetricAcc.PEAK_SWAY] = -np.inf
+    acc[MetricAcc.PEAK_FORCE] = -np.inf
+    acc[MetricAcc.PAYLOAD_LAST_OUT] = -1.0
+    acc[MetricAcc.TROLLEY_LAST_OUT] = -1.0
+    acc[MetricAcc.PREVIOUS_COMMAND] = np.nan
+
+
+@jitable
+def _max_abs(acc: np.ndarray, slot: int, value: float) -> None:
+    """acc[slot] = max(acc[slot], |value|), NaN sticky (as numpy's max)."""
+    v = abs(value)
+    current = acc[slot]
+    if current == current and not v <= current:
+        acc[slot] = v
+
+
+@jitable(inline=True)
+def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
+                   payload_y: float, trolley_y: float, ship_roll: float, ship_pitch: float,
+                   ship_heave: float, force: float, force_command: float) -> None:  # fmt: skip
+    """Add control instant ``k`` to the accumulator: θ [rad], payload Y_p [m], trolley y [m],
+    the true ship roll, pitch [rad] and heave [m], the applied force and the command [N]."""
+    target = mp[MetricParam.TARGET_PAYLOAD_Y]
+    err = payload_y - target
+    if k * mp[MetricParam.SAMPLE_PERIOD] >= mp[MetricParam.BAND_START] - 1e-9:
+        _max_abs(acc, MetricAcc.PAYLOAD_BAND, err)
+        _max_abs(acc, MetricAcc.SWAY_BAND, sway_theta)
+        acc[MetricAcc.BAND_SAMPLES] += 1.0
+    if abs(err) > mp[MetricParam.SETTLE_TOLERANCE]:
+        acc[MetricAcc.PAYLOAD_LAST_OUT] = k
+    if abs(trolley_y - target) > abs(mp[MetricParam.TROLLEY_FRACTION] * target):
+        acc[MetricAcc.TROLLEY_LAST_OUT] = k
+    if ship_roll != 0.0 or ship_pitch != 0.0 or ship_heave != 0.0:
+        acc[MetricAcc.SHIP_MOVED] = 1.0
+    _max_abs(acc, MetricAcc.PEAK_SWAY, sway_theta)
+    acc[MetricAcc.SWAY_SQUARES] += sway_theta * sway_theta
+    _max_abs(acc, MetricAcc.PEAK_FORCE, force)
+    if k > 0:
+        acc[MetricAcc.CONTROL_TV] += abs(force_command - acc[MetricAcc.PREVIOUS_COMMAND])
+    acc[MetricAcc.PREVIOUS_COMMAND] = force_command
+    acc[MetricAcc.SAMPLES] += 1.0
+
+
+@jitable
+def _settle(last_out: float, count: float, ts: float) -> float:
+    if last_out < 0.0:
+        return 0.0
+    if last_out == count - 1.0:
+        return np.nan
+    return (last_out + 1.0) * ts
+
+
+@jitable
+def metrics_finish(acc: np.ndarray, mp: np.ndarray, out: np.ndarray) -> None:
+    """Write the metrics of `METRICS` (in order) from a finished accumulator into ``out``."""
+    count = acc[MetricAcc.SAMPLES]
+    ts = mp[MetricParam.SAMPLE_PERIOD]
+    band = acc[MetricAcc.BAND_SAMPLES] > 0.0
+    out[0] = acc[MetricAcc.PAYLOAD_BAND] if band else np.nan
+    out[1] = acc[MetricAcc.SWAY_BAND] if band else np.nan
+    out[2] = _settle(acc[MetricAcc.PAYLOAD_LAST_OUT], count, ts)
+    if acc[MetricAcc.SHIP_MOVED] != 0.0 or mp[MetricParam.TARGET_PAYLOAD_Y] == 0.0:
+        out[3] = np.nan
+    else:
+        out[3] = _settle(acc[MetricAcc.TROLLEY_LAST_OUT], count, ts)
+    out[4] = acc[MetricAcc.PEAK_SWAY]
+    out[5] = math.sqrt(acc[MetricAcc.SWAY_SQUARES] / count)
+    out[6] = acc[MetricAcc.PEAK_FORCE]
+    out[7] = acc[MetricAcc.CONTROL_TV]
+
+
+def _series_metrics(mp: np.ndarray, theta: np.ndarray, payload_y: np.ndarray,
+                    trolley_y: np.ndarray, roll: np.ndarray, pitch: np.ndarray,
+                    heave: np.ndarray, force: np.ndarray, command: np.ndarray,
+                    out: np.ndarray) -> None:  # fmt: skip
+    acc = np.empty(METRIC_ACC)
+    initial_metrics(acc)
+    for k in range(theta.shape[0]):
+        metrics_update(acc, mp, k, theta[k], payload_y[k], trolley_y[k], roll[k], pitch[k],
+                       heave[k], force[k], command[k])  # fmt: skip
+    metrics_finish(acc, mp, out)
+
+
+_series_metrics_compiled = compile_kernel(_series_metrics) if NUMBA_AVAILABLE else None
+
+
+def compute_all(result: SimulationResult, *, band_start: float | None = None,
+                settle_tolerance: float = 0.02, trolley_fraction: float = 0.02,
+                compiled: bool = False) -> dict[str, float]:  # fmt: skip
+    """All `METRICS` of one result (the loop's accumulator over its series).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    band_start : float, optional
+        Start of the band window [s]; default the scenario's (``result.meta``).
+    settle_tolerance : float
+        Payload settling tolerance [m].
+    trolley_fraction : float
+        Trolley settling band as a fraction of Y_d [-].
+    compiled : bool
+        Run the compiled accumulator, or (default) the same functions interpreted (a few
+        ms for a 20 s run, no compilation).
+    """
+    n = len(result.time)
+    if n == 0:
+        return dict.fromkeys(METRICS, math.nan)
+    start = float(result.meta.get("band_start_s", BAND_START_S)) if band_start is None \
+        else float(band_start)
+    ts = float(result.time[1] - result.time[0]) if n > 1 else 1.0
+    ts = float(result.meta.get("control_period_s", ts))
+    mp = metric_parameters(float(result.target_payload_y), start, ts, settle_tolerance,
+                           trolley_fraction)  # fmt: skip
+    def sig(name: str) -> np.ndarray:
+        return np.ascontiguousarray(result[name], dtype=float)
+    out = np.empty(N_METRICS)
+    fn = _series_metrics_compiled if (compiled and _series_metrics_compiled) else interpreted(
+        _series_metrics)
+    fn(mp, sig("sway_theta"), sig("payload_y"), sig("trolley_y"), sig("ship_roll"),
+       sig("ship_pitch"), sig("ship_heave"), sig("force"), sig("force_command"), out)
+    return dict(zip(METRICS, (float(v) for v in out), strict=True))
 
 
 def payload_band_m(result: SimulationResult, start: float | None = None) -> float:
     """max |Y_p − Y_d| for t ≥ ``start`` [m] (``start`` in s; default: the scenario's)."""
-    w = _window(result, _start(result, start))
-    return float(np.max(np.abs(payload_error_m(result)[w]))) if w.any() else math.nan
+    return compute_all(result, band_start=start)["payload_band_m"]
 
 
 def sway_band_rad(result: SimulationResult, start: float | None = None) -> float:
     """max |θ| for t ≥ ``start`` [rad] (``start`` in s; default: the scenario's)."""
-    w = _window(result, _start(result, start))
-    return float(np.max(np.abs(result["sway_theta"][w]))) if w.any() else math.nan
-
-
-def _settle(time: np.ndarray, error: np.ndarray, tol: float) -> float:
-    outside = np.flatnonzero(np.abs(error) > tol)
-    if outside.size == 0:
-        return float(time[0])
-    last = outside[-1]
-    if last == time.size - 1:
-        return math.nan
-    return float(time[last + 1])
+    return compute_all(result, band_start=start)["sway_band_rad"]
 
 
 def settle_time_s(result: SimulationResult, tolerance: float = 0.02) -> float:
-    """First time after which |Y_p − Y_d| ≤ ``tolerance`` [m] for the rest of the run [s].
-
-    NaN when the payload is outside the tolerance at the last sample.
-    """
-    return _settle(result.time, payload_error_m(result), tolerance)
+    """First time after which |Y_p − Y_d| ≤ ``tolerance`` [m] for the rest of the run [s];
+    NaN when the payload is outside the tolerance at the last sample."""
+    return compute_all(result, settle_tolerance=tolerance)["settle_time_s"]
 
 
 def trolley_settle_time_s(result: SimulationResult, fraction: float = 0.02) -> float:
@@ -83,48 +265,24 @@ def trolley_settle_time_s(result: SimulationResult, fraction: float = 0.02) -> f
     Defined for a still ship only (the target is then Y_d); NaN when the ship moves or the
     trolley has not settled by the end.
     """
-    ship_moves = any(
-        np.any(result[name] != 0.0) for name in ("ship_roll", "ship_pitch", "ship_heave")
-    )
-    if ship_moves or result.target_payload_y == 0.0:
-        return math.nan
-    target = result.target_payload_y
-    return _settle(result.time, result["trolley_y"] - target, abs(fraction * target))
+    return compute_all(result, trolley_fraction=fraction)["trolley_settle_time_s"]
 
 
 def peak_sway_rad(result: SimulationResult) -> float:
     """max |θ| over the whole run [rad]."""
-    return float(np.max(np.abs(result["sway_theta"])))
+    return compute_all(result)["peak_sway_rad"]
 
 
 def rms_sway_rad(result: SimulationResult) -> float:
     """Root mean square of θ over the whole run [rad]."""
-    return float(np.sqrt(np.mean(np.square(result["sway_theta"]))))
+    return compute_all(result)["rms_sway_rad"]
 
 
 def peak_force_N(result: SimulationResult) -> float:
     """max |f| of the applied trolley force [N]."""
-    return float(np.max(np.abs(result["force"])))
+    return compute_all(result)["peak_force_N"]
 
 
 def control_tv_N(result: SimulationResult) -> float:
     """Total variation Σ|f_{k+1} − f_k| of the force command [N] (a chattering measure)."""
-    return float(np.sum(np.abs(np.diff(result["force_command"]))))
-
-
-METRICS: dict[str, tuple[Callable[[SimulationResult], float], str]] = {
-    "payload_band_m": (payload_band_m, "m"),
-    "sway_band_rad": (sway_band_rad, "rad"),
-    "settle_time_s": (settle_time_s, "s"),
-    "trolley_settle_time_s": (trolley_settle_time_s, "s"),
-    "peak_sway_rad": (peak_sway_rad, "rad"),
-    "rms_sway_rad": (rms_sway_rad, "rad"),
-    "peak_force_N": (peak_force_N, "N"),
-    "control_tv_N": (control_tv_N, "N"),
-}
-"""Name → (function, unit) of every reported metric."""
-
-
-def compute_all(result: SimulationResult) -> dict[str, float]:
-    """All `METRICS` of one result."""
-    return {name: fn(result) for name, (fn, _) in METRICS.items()}
+    return compute_all(result)["control_tv_N"]

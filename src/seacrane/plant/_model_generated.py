@@ -11,6 +11,7 @@ import math
 
 __all__ = [
     "mass_matrix_and_forcing",
+    "planar_mass_matrix_and_forcing",
     "trolley_position",
     "payload_position",
     "energy",
@@ -118,22 +119,22 @@ def mass_matrix_and_forcing(
     t14 = math.sin(t6)
     t15 = t11*t14
     t16 = t13*t15
-    t17 = l**2*m_p
-    t18 = t2**2
+    t17 = l*l*m_p
+    t18 = t2*t2
     t19 = h*t0
-    t20 = phi_dot**2
+    t20 = phi_dot*phi_dot
     t21 = t0*y
     t22 = t0*t4
     t23 = psi_ddot*x
     t24 = t22*math.cos(psi)
-    t25 = psi_dot**2
+    t25 = psi_dot*psi_dot
     t26 = 2*l_dot
     t27 = delta_dot*t26
     t28 = delta_dot*theta_dot
     t29 = t15*t5
     t30 = t29*t4
     t31 = 2*t30
-    t32 = delta_dot**2
+    t32 = delta_dot*delta_dot
     t33 = t13*t7
     t34 = t11*t33
     t35 = t1*t5
@@ -169,10 +170,91 @@ def mass_matrix_and_forcing(
     M22 = t17
     M23 = 0.0
     M33 = t17*t18
-    F1 = f_y - g*t24 + l_ddot*m_p*t36 - m_p*t10*t37 - m_p*t13*t14*t27 + phi_ddot*t19 - t11*t36*theta_dot**2 + (1/2)*t19*t25*math.sin(2*phi) + t20*t21 + t21*t25*t4**2 + t22*t23 - t24*z_ddot + t28*t31 - t32*t34
+    F1 = f_y - g*t24 + l_ddot*m_p*t36 - m_p*t10*t37 - m_p*t13*t14*t27 + phi_ddot*t19 - t11*t36*theta_dot*theta_dot + (1/2)*t19*t25*math.sin(2*phi) + t20*t21 + t21*t25*t4*t4 + t22*t23 - t24*z_ddot + t28*t31 - t32*t34
     F2 = h*t31*t49 - psi_ddot*t35*t43 + t11*t23*t8 - t11*t37 + t11*t48*t9 + t12*t52 + t12*t57 - t15*t35*t51 - t20*t47*t53 + t25*t35*t47*t7 + t29*t42 - t30*t44 - t30*t46 - 1/2*t32*t41 - t38*t39 - t39*t40 + t54*t55 + t54*t56
     F3 = psi_ddot*t3*t47*t7 - t11*t18*t27 + t15*t2*t23 + t16*t48 + t16*t52 + t16*t57 - t2*t42*t59 + t20*t61 + t25*t61 + t28*t41 + t3*t51*t59 - t33*t47*t50 + t34*t44 + t34*t46 - t38*t58 - t40*t58 - t55*t60 - t56*t60
     return (M11, M12, M13, M22, M23, M33, F1, F2, F3)
+
+
+def planar_mass_matrix_and_forcing(
+    y: float,
+    theta: float,
+    y_dot: float,
+    theta_dot: float,
+    z_ddot: float,
+    sin_phi: float,
+    cos_phi: float,
+    phi_dot: float,
+    phi_ddot: float,
+    l: float,
+    f_y: float,
+    m_t: float,
+    m_p: float,
+    g: float,
+    h: float,
+) -> tuple[float, ...]:
+    """M and F of the planar case: δ = δ̇ = 0, no pitch, constant rope length.
+
+    M13 = M23 = F3 = 0 there, so δ̈ = 0. The roll enters through sin φ and cos φ.
+    Equal to `mass_matrix_and_forcing` with those arguments (to round-off).
+
+    Parameters
+    ----------
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    y_dot : float
+        ẏ [m/s]
+    theta_dot : float
+        θ̇ [rad/s]
+    z_ddot : float
+        heave acceleration z̈ [m/s²]
+    sin_phi : float
+        sin φ of the roll φ [-]
+    cos_phi : float
+        cos φ of the roll φ [-]
+    phi_dot : float
+        φ̇ [rad/s]
+    phi_ddot : float
+        φ̈ [rad/s²]
+    l : float
+        rope length l [m]
+    f_y : float
+        trolley force f_y [N]
+    m_t : float
+        trolley mass m_t [kg]
+    m_p : float
+        payload mass m_p [kg]
+    g : float
+        gravitational acceleration g [m/s²]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+
+    Returns
+    -------
+    (M11, M12, M22, F1, F2) : tuple of float
+        M11 [kg], M12 [kg·m], M22 [kg·m²]; F1 [N], F2 [N·m].
+    """
+    t0 = m_p + m_t
+    t1 = math.cos(theta)
+    t2 = math.sin(theta)
+    t3 = l*m_p
+    t4 = t3*(cos_phi*t1 + sin_phi*t2)
+    t5 = h*phi_ddot
+    t6 = sin_phi*t0
+    t7 = phi_dot*phi_dot
+    t8 = t7*y
+    t9 = cos_phi*t2 - sin_phi*t1
+    t10 = t3*t9
+    t11 = t2*t3
+    t12 = -t3*t9
+    M11 = t0
+    M12 = t4
+    M22 = l*l*m_p
+    F1 = f_y - g*t6 + t0*t5 + t0*t8 + t10*theta_dot*theta_dot - t6*z_ddot
+    F2 = -g*t11 + h*t10*t7 + phi_ddot*t12*y + 2*phi_dot*t12*y_dot - t11*z_ddot + t4*t5 + t4*t8
+    return (M11, M12, M22, F1, F2)
 
 
 def trolley_position(
@@ -359,7 +441,7 @@ def energy(
     t18 = math.sin(delta)
     t19 = l_dot*t9
     t20 = l*t17*theta_dot
-    E = g*(m_p*(-t11 + t7) + m_t*t7) + (1/2)*m_p*((l_dot*t17 + t10*theta_dot + t12)**2 + (-delta_dot*t11 + t14 - t18*t19 + t18*t20)**2 + (delta_dot*t10*t18 + t16 - t19*t8 + t20*t8)**2) + (1/2)*m_t*(t12**2 + t14**2 + t16**2)
+    E = g*(m_p*(-t11 + t7) + m_t*t7) + (1/2)*m_p*((l_dot*t17 + t10*theta_dot + t12)*(l_dot*t17 + t10*theta_dot + t12) + (-delta_dot*t11 + t14 - t18*t19 + t18*t20)*(-delta_dot*t11 + t14 - t18*t19 + t18*t20) + (delta_dot*t10*t18 + t16 - t19*t8 + t20*t8)*(delta_dot*t10*t18 + t16 - t19*t8 + t20*t8)) + (1/2)*m_t*(t12*t12 + t14*t14 + t16*t16)
     return E
 
 
@@ -466,7 +548,7 @@ def jacobi_energy(
     t28 = 2*t2
     t29 = 2*t13
     t30 = 2*t15
-    H = delta_dot*t26*(2*l*t18*t25*t9 - t11*t24) + g*(m_p*(-t11 + t7) + m_t*t7) - t17*(t12**2 + t14**2 + t16**2) + t26*theta_dot*(2*t10*t27 + t18*t21*t24 + 2*t21*t25*t8) - t26*(t23**2 + t25**2 + t27**2) + y_dot*(t17*(t12*t28 + t14*t29 + t16*t30) + t26*(t23*t29 + t25*t30 + t27*t28))
+    H = delta_dot*t26*(2*l*t18*t25*t9 - t11*t24) + g*(m_p*(-t11 + t7) + m_t*t7) - t17*(t12*t12 + t14*t14 + t16*t16) + t26*theta_dot*(2*t10*t27 + t18*t21*t24 + 2*t21*t25*t8) - t26*(t23*t23 + t25*t25 + t27*t27) + y_dot*(t17*(t12*t28 + t14*t29 + t16*t30) + t26*(t23*t29 + t25*t30 + t27*t28))
     return H
 
 

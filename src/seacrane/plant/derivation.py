@@ -755,12 +755,18 @@ _UNITS = {
     "g": "gravitational acceleration g [m/s²]",
     "h": "crane height h (MH centre of gravity to trolley, along z_s) [m]",
     "x": "gantry position x along x_s [m]",
+    "sin_phi": "sin φ of the roll φ [-]",
+    "cos_phi": "cos φ of the roll φ [-]",
 }
 
 MASS_FORCING_ARGS = (
     "y", "theta", "delta", "y_dot", "theta_dot", "delta_dot", "z_ddot", "phi", "phi_dot",
     "phi_ddot", "psi", "psi_dot", "psi_ddot", "l", "l_dot", "l_ddot", "f_y", "m_t", "m_p",
     "g", "h", "x",
+)  # fmt: skip
+PLANAR_ARGS = (
+    "y", "theta", "y_dot", "theta_dot", "z_ddot", "sin_phi", "cos_phi", "phi_dot", "phi_ddot",
+    "l", "f_y", "m_t", "m_p", "g", "h",
 )  # fmt: skip
 TROLLEY_ARGS = ("y", "phi", "psi", "z", "h", "x")
 PAYLOAD_ARGS = ("y", "theta", "delta", "phi", "psi", "z", "l", "h", "x")
@@ -776,10 +782,21 @@ TIME_PARTIAL_ARGS = (
 
 
 class _Printer(PythonCodePrinter):
-    """Plain-Python printer using the ``math`` module."""
+    """Plain-Python printer using the ``math`` module.
+
+    Squares print as products: CPython evaluates ``x**2`` through the C library's ``pow``,
+    which is not always correctly rounded, while numba compiles it to ``x*x``; with
+    products the compiled and the interpreted model are the same IEEE operations.
+    """
 
     def __init__(self) -> None:
         super().__init__({"fully_qualified_modules": True, "standard": "python3"})
+
+    def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:  # noqa: N802
+        base, exp = expr.args
+        if exp == 2:
+            return f"{self.parenthesize(base, 100)}*{self.parenthesize(base, 100)}"
+        return super()._print_Pow(expr, rational=rational)
 
 
 def _function_source(
@@ -835,6 +852,7 @@ import math
 
 __all__ = [
     "mass_matrix_and_forcing",
+    "planar_mass_matrix_and_forcing",
     "trolley_position",
     "payload_position",
     "energy",
@@ -853,6 +871,31 @@ def _compact(expr: sp.Expr) -> sp.Expr:
             for mono in sorted(terms, key=sp.default_sort_key)
         ]
     )
+
+
+PLANAR = {delta: 0, delta_dot: 0, psi: 0, psi_dot: 0, psi_ddot: 0, l_dot: 0, l_ddot: 0}
+"""The planar case: no lateral sway (δ = δ̇ = 0), no pitch, constant rope length."""
+
+sin_phi, cos_phi = sp.symbols("sin_phi cos_phi", real=True)
+
+
+def planar_expressions(full: dict[str, sp.Expr]) -> dict[str, sp.Expr]:
+    """M11, M12, M22, F1, F2 of the planar case, in sin φ and cos φ (keys ``P_…``).
+
+    With δ = δ̇ = 0, ψ ≡ 0 and l̇ = l̈ = 0 the δ row decouples: M13 = M23 = F3 = 0, so δ̈ = 0
+    and δ stays exactly zero. Roll enters only through sin φ and cos φ, which a fixed-step
+    integrator evaluates once per grid point instead of once per stage.
+    """
+    out: dict[str, sp.Expr] = {}
+    for name in ("M13", "M23", "F3"):
+        if sp.simplify(full[name].subs(PLANAR)) != 0:
+            raise AssertionError(f"planar case: {name} is not zero")
+    trig = {sp.sin(phi): sin_phi, sp.cos(phi): cos_phi}
+    for name in ("M11", "M12", "M22", "F1", "F2"):
+        expr = sp.expand(sp.expand_trig(full[name].subs(PLANAR)))
+        out[f"P_{name}"] = _compact(expr.subs(trig)) if name.startswith("F") else sp.factor(
+            expr.subs(trig))
+    return out
 
 
 @cache
@@ -883,6 +926,7 @@ def codegen_expressions() -> dict[str, sp.Expr]:
     for axis, k in zip("XYZ", range(3), strict=True):
         out[f"trolley_{axis}"] = p_t[k]
         out[f"payload_{axis}"] = p_p[k]
+    out.update(planar_expressions(out))
     out["energy"] = kinetic + potential
     out["jacobi"] = jacobi
     out["time_partial"] = time_partial
@@ -904,6 +948,18 @@ def generate_source() -> str:
             "(M11, M12, M13, M22, M23, M33, F1, F2, F3) : tuple of float\n"
             "    M11 [kg], M12 = M21 and M13 = M31 [kg·m], M22, M23 = M32, M33 [kg·m²];\n"
             "    F1 [N], F2 and F3 [N·m].",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "planar_mass_matrix_and_forcing",
+            PLANAR_ARGS,
+            [(n, e[f"P_{n}"]) for n in ("M11", "M12", "M22", "F1", "F2")],
+            "M and F of the planar case: δ = δ̇ = 0, no pitch, constant rope length.\n\n"
+            "    M13 = M23 = F3 = 0 there, so δ̈ = 0. The roll enters through sin φ and cos φ.\n"
+            "    Equal to `mass_matrix_and_forcing` with those arguments (to round-off).",
+            "(M11, M12, M22, F1, F2) : tuple of float\n"
+            "    M11 [kg], M12 [kg·m], M22 [kg·m²]; F1 [N], F2 [N·m].",
         )
     )
     blocks.append(

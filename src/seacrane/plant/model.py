@@ -17,11 +17,13 @@ complement), which is the same elimination as the paper's eq. (9).
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from seacrane.jit import interpreted, jitable
 from seacrane.plant import _model_generated as _gen
 from seacrane.plant.ship import ShipKinematics
 from seacrane.validation import finite, positive
@@ -32,6 +34,9 @@ __all__ = [
     "CraneParameters",
     "RopeKinematics",
     "accelerations_scalar",
+    "solve_mass_matrix",
+    "planar_accelerations",
+    "planar_trolley_dynamics",
     "generalized_accelerations",
     "mass_matrix_and_forcing",
     "reduced_trolley_dynamics",
@@ -143,7 +148,14 @@ class RopeKinematics:
                                                        self.length_ddot, "m/s^2"))
 
 
-def _solve(
+# The generated functions as components of the compiled loop.
+generated_mass_matrix_and_forcing = jitable(_gen.mass_matrix_and_forcing)
+generated_planar_mass_matrix_and_forcing = jitable(_gen.planar_mass_matrix_and_forcing)
+generated_payload_position = jitable(_gen.payload_position)
+
+
+@jitable
+def solve_mass_matrix(
     M11: float, M12: float, M13: float, M22: float, M23: float, M33: float,
     F1: float, F2: float, F3: float,
 ) -> tuple[float, float, float, float, float]:  # fmt: skip
@@ -161,6 +173,46 @@ def _solve(
     s = F1 - (M12 * b2 + M13 * b3)
     y_dd = s / m11
     return y_dd, b2 - a2 * y_dd, b3 - a3 * y_dd, m11, s
+
+
+@jitable
+def planar_accelerations(
+    y: float, theta: float, y_dot: float, theta_dot: float, f_y: float, z_ddot: float,
+    sin_phi: float, cos_phi: float, phi_dot: float, phi_ddot: float, l: float,  # noqa: E741
+    m_t: float, m_p: float, g: float, h: float,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, m11, s) of the planar case (δ = δ̇ = 0, no pitch, constant rope).
+
+    The generated `planar_mass_matrix_and_forcing` (M13 = M23 = F3 = 0, so δ̈ = 0) solved
+    as `solve_mass_matrix` does: m11 = M11 − M12²/M22, s = F1 − M12·F2/M22, ÿ = s/m11,
+    θ̈ = (F2 − M12·ÿ)/M22. Units as in `accelerations_scalar`; the roll enters as
+    sin φ, cos φ [-].
+    """
+    M11, M12, M22, F1, F2 = generated_planar_mass_matrix_and_forcing(
+        y, theta, y_dot, theta_dot, z_ddot, sin_phi, cos_phi, phi_dot, phi_ddot, l, f_y,
+        m_t, m_p, g, h,
+    )  # fmt: skip
+    a2 = M12 / M22
+    b2 = F2 / M22
+    m11 = M11 - M12 * a2
+    s = F1 - M12 * b2
+    y_dd = s / m11
+    return y_dd, b2 - a2 * y_dd, m11, s
+
+
+@jitable
+def planar_trolley_dynamics(
+    y: float, theta: float, y_dot: float, theta_dot: float, phi: float, phi_dot: float,
+    phi_ddot: float, l: float, m_t: float, m_p: float, g: float, h: float,  # noqa: E741
+) -> tuple[float, float]:  # fmt: skip
+    """(m11 [kg], w11 [N]) of eq. (9) in the planar case with z̈ = 0 (the controllers'
+    nominal model: δ, ψ, z̈ unmeasured, taken as zero). Equal to
+    `reduced_trolley_dynamics` with those arguments, to round-off."""
+    _, _, m11, s = planar_accelerations(
+        y, theta, y_dot, theta_dot, 0.0, 0.0, math.sin(phi), math.cos(phi), phi_dot,
+        phi_ddot, l, m_t, m_p, g, h,
+    )  # fmt: skip
+    return m11, -s
 
 
 def accelerations_scalar(
@@ -190,7 +242,7 @@ def accelerations_scalar(
         y, theta, delta, y_dot, theta_dot, delta_dot, z_ddot, phi, phi_dot, phi_ddot, psi,
         psi_dot, psi_ddot, l, l_dot, l_ddot, f_y, m_t, m_p, g, h, x,
     )  # fmt: skip
-    y_dd, th_dd, de_dd, _, _ = _solve(*out)
+    y_dd, th_dd, de_dd, _, _ = interpreted(solve_mass_matrix)(*out)
     return y_dd, th_dd, de_dd
 
 
@@ -296,7 +348,7 @@ def reduced_trolley_dynamics(
         y, theta, delta, y_dot, theta_dot, delta_dot, z_ddot, phi, phi_dot, phi_ddot, psi,
         psi_dot, psi_ddot, l, l_dot, l_ddot, 0.0, m_t, m_p, g, h, x,
     )  # fmt: skip
-    _, _, _, m11, s = _solve(*out)
+    _, _, _, m11, s = interpreted(solve_mass_matrix)(*out)
     return m11, -s
 
 

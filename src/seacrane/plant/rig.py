@@ -46,22 +46,70 @@ Sensors
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from seacrane.errors import SeacraneInputError
+from seacrane.jit import interpreted, jitable
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
+    "DriveParam",
+    "drive_voltage",
+    "drive_force",
     "DriveParameters",
     "EncoderParameters",
     "ImuParameters",
     "RigParameters",
-    "quantise",
-    "ImuRollSensor",
 ]
+
+
+class DriveParam(enum.IntEnum):
+    """Layout of the drive vector (`DriveParameters.pack`)."""
+
+    FORCE_PER_VOLT = 0
+    """n k_t / (r R) [N/V]."""
+    BACK_EMF_DAMPING = 1
+    """n² k_t k_e / (r² R) [N·s/m]."""
+    VISCOUS_FRICTION = 2
+    """b [N·s/m]."""
+    COULOMB_FRICTION = 3
+    """F_c [N]."""
+    FRICTION_VELOCITY = 4
+    """v_s [m/s]."""
+    VOLTAGE_LIMIT = 5
+    """V_max [V]."""
+    EMF_PER_VELOCITY = 6
+    """k_e n / r [V·s/m]."""
+
+
+DRIVE_SIZE = len(DriveParam)
+
+
+@jitable
+def drive_voltage(force: float, velocity_estimate: float, dp: np.ndarray, do: int) -> float:
+    """Terminal voltage [V] that gives ``force`` [N] at ``velocity_estimate`` [m/s] by the
+    inverted motor model, clipped to ±V_max (``dp[do:]``: `DriveParam` layout)."""
+    v = (force / dp[do + DriveParam.FORCE_PER_VOLT]
+         + dp[do + DriveParam.EMF_PER_VELOCITY] * velocity_estimate)
+    limit = dp[do + DriveParam.VOLTAGE_LIMIT]
+    return min(max(v, -limit), limit)
+
+
+@jitable
+def drive_force(voltage: float, velocity: float, dp: np.ndarray, do: int) -> float:
+    """Net force on the trolley [N] at terminal ``voltage`` [V] and ``velocity`` [m/s]:
+    motor force, back-EMF, viscous and regularised Coulomb friction."""
+    return (
+        dp[do + DriveParam.FORCE_PER_VOLT] * voltage
+        - dp[do + DriveParam.BACK_EMF_DAMPING] * velocity
+        - dp[do + DriveParam.VISCOUS_FRICTION] * velocity
+        - dp[do + DriveParam.COULOMB_FRICTION]
+        * math.tanh(velocity / dp[do + DriveParam.FRICTION_VELOCITY])
+    )
 
 
 @dataclass(frozen=True)
@@ -117,22 +165,29 @@ class DriveParameters:
         """n² k_t k_e / (r² R) [N·s/m]: the electrical damping of a short-circuited drive."""
         return self.force_per_volt * self.torque_constant * self.gear_ratio / self.pulley_radius
 
+    def pack(self) -> np.ndarray:
+        """The drive as a `DriveParam` vector for the compiled loop."""
+        out = np.zeros(DRIVE_SIZE)
+        out[DriveParam.FORCE_PER_VOLT] = self.force_per_volt
+        out[DriveParam.BACK_EMF_DAMPING] = self.back_emf_damping
+        out[DriveParam.VISCOUS_FRICTION] = self.viscous_friction
+        out[DriveParam.COULOMB_FRICTION] = self.coulomb_friction
+        out[DriveParam.FRICTION_VELOCITY] = self.friction_velocity
+        out[DriveParam.VOLTAGE_LIMIT] = self.voltage_limit
+        emf = self.torque_constant * self.gear_ratio
+        out[DriveParam.EMF_PER_VELOCITY] = emf / self.pulley_radius
+        return out
+
     def voltage_for(self, force: float, velocity_estimate: float) -> float:
         """Terminal voltage [V] that produces ``force`` [N] at ``velocity_estimate`` [m/s],
-        clipped to ±V_max."""
-        v = force / self.force_per_volt + (
-            self.torque_constant * self.gear_ratio * velocity_estimate / self.pulley_radius
-        )
-        return min(max(v, -self.voltage_limit), self.voltage_limit)
+        clipped to ±V_max (`drive_voltage`)."""
+        fn = interpreted(drive_voltage)
+        return float(fn(float(force), float(velocity_estimate), self.pack(), 0))
 
     def trolley_force(self, voltage: float, velocity: float) -> float:
-        """Net force on the trolley [N] at terminal ``voltage`` [V] and ``velocity`` [m/s]."""
-        return (
-            self.force_per_volt * voltage
-            - self.back_emf_damping * velocity
-            - self.viscous_friction * velocity
-            - self.coulomb_friction * math.tanh(velocity / self.friction_velocity)
-        )
+        """Net force on the trolley [N] at terminal ``voltage`` [V] and ``velocity`` [m/s]
+        (`drive_force`)."""
+        return float(interpreted(drive_force)(float(voltage), float(velocity), self.pack(), 0))
 
 
 @dataclass(frozen=True)
@@ -209,34 +264,3 @@ class RigParameters:
             raise SeacraneInputError(
                 f"rig.delay_samples: must be an integer in [0, 10], got {self.delay_samples!r}"
             )
-
-
-def quantise(value: float, resolution: float) -> float:
-    """Round ``value`` to the nearest multiple of ``resolution`` (unchanged when 0)."""
-    if resolution == 0.0:
-        return value
-    return round(value / resolution) * resolution
-
-
-class ImuRollSensor:
-    """IMU roll measurement: truth + bias + white noise, quantised.
-
-    Parameters
-    ----------
-    params : ImuParameters
-        Noise density, bias, quantisation.
-    sample_rate : float
-        Output rate f_s [Hz] (the control rate).
-    rng : numpy.random.Generator
-        The sensor's own random stream.
-    """
-
-    def __init__(self, params: ImuParameters, sample_rate: float, rng: np.random.Generator):
-        self.params = params
-        self.sigma = params.noise_density * math.sqrt(0.5 * positive("sample_rate", sample_rate))
-        self.rng = rng
-
-    def measure(self, roll: float) -> float:
-        """One IMU sample of the true ``roll`` [rad]."""
-        noisy = roll + self.params.bias + self.sigma * float(self.rng.standard_normal())
-        return quantise(noisy, self.params.quantisation)

@@ -24,6 +24,7 @@ import numpy as np
 from scipy.interpolate import make_smoothing_spline
 
 from seacrane.errors import SeacraneInputError
+from seacrane.jit import interpreted, jitable
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
@@ -33,6 +34,8 @@ __all__ = [
     "HarmonicRoll",
     "RecordedMotion",
     "SelectedMotion",
+    "ScaledMotion",
+    "harmonic_channel",
 ]
 
 
@@ -106,6 +109,21 @@ class StillShip:
         return ShipKinematics(**{name: z for name in _FIELDS})
 
 
+@jitable
+def harmonic_channel(
+    t: float | np.ndarray, amplitude: float, frequency: float, phase: float
+) -> tuple:
+    """x = A·sin(ωt + phase) and its exact first two derivatives at ``t`` [s].
+
+    Works on a float (inside the compiled loop) and on an array (numpy). Returns
+    (x, ẋ, ẍ) in the channel's unit (rad or m) per 1, s and s².
+    """
+    arg = frequency * t + phase
+    sn = np.sin(arg)
+    x_ddot = -amplitude * frequency * frequency * sn
+    return amplitude * sn, amplitude * frequency * np.cos(arg), x_ddot
+
+
 @dataclass(frozen=True)
 class HarmonicRoll:
     """Harmonic roll φ(t) = A·sin(ωt + phase) with exact derivatives (Sec. 4.1).
@@ -131,19 +149,19 @@ class HarmonicRoll:
 
     def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
         """Roll and its exact derivatives at ``t`` [s]; heave and pitch zero."""
-        arg = self.frequency * np.asarray(t, dtype=float) + self.phase
-        a, w = self.amplitude, self.frequency
-        sin, cos = np.sin(arg), np.cos(arg)
-        z = np.zeros_like(arg)
-        if np.ndim(arg) == 0:
-            sin, cos, z = float(sin), float(cos), 0.0
+        tt = np.asarray(t, dtype=float)
+        channel = interpreted(harmonic_channel)
+        roll, roll_dot, roll_ddot = channel(tt, self.amplitude, self.frequency, self.phase)
+        z = np.zeros_like(tt)
+        if np.ndim(tt) == 0:
+            roll, roll_dot, roll_ddot, z = float(roll), float(roll_dot), float(roll_ddot), 0.0
         return ShipKinematics(
             heave=z,
             heave_dot=z,
             heave_ddot=z,
-            roll=a * sin,
-            roll_dot=a * w * cos,
-            roll_ddot=-a * w * w * sin,
+            roll=roll,
+            roll_dot=roll_dot,
+            roll_ddot=roll_ddot,
             pitch=z,
             pitch_dot=z,
             pitch_ddot=z,
@@ -353,4 +371,40 @@ class SelectedMotion:
                 name: (getattr(k, name) if name.split("_")[0] in self.keep else z)
                 for name in _FIELDS
             }
+        )
+
+
+@dataclass(frozen=True)
+class ScaledMotion:
+    """A ship motion seen at Froude scale λ: t' = √λ·t, heave' = λ·heave, angles unchanged.
+
+    Parameters
+    ----------
+    base : ShipMotion
+        The motion at the original scale.
+    factor : float
+        λ, length scale factor (> 0).
+    """
+
+    base: ShipMotion
+    factor: float
+
+    def __post_init__(self) -> None:
+        positive("scale.factor", self.factor)
+
+    def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
+        """Motion at scaled time ``t`` [s]."""
+        c = math.sqrt(self.factor)
+        k = self.base.kinematics(np.asarray(t, dtype=float) / c if np.ndim(t) else t / c)
+        lam = self.factor
+        return ShipKinematics(
+            heave=k.heave * lam,
+            heave_dot=k.heave_dot * c,
+            heave_ddot=k.heave_ddot,
+            roll=k.roll,
+            roll_dot=k.roll_dot / c,
+            roll_ddot=k.roll_ddot / lam,
+            pitch=k.pitch,
+            pitch_dot=k.pitch_dot / c,
+            pitch_ddot=k.pitch_ddot / lam,
         )

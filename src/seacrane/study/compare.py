@@ -13,6 +13,9 @@ Controllers (`CONTROLLERS`):
 - ``smc-sign`` — sliding mode with constant K and sgn(s), eq. (12) as printed;
 - ``bl-smc`` — boundary-layer sliding mode: constant K with sat(s, λ), eq. (25);
 - ``lqr``, ``pd``, ``zvd`` — the baselines of `seacrane.control.baselines` with their defaults.
+
+All of them run compiled (`seacrane.loop.simulate`); the registry is
+`seacrane.control.dispatch.CONTROLLERS`.
 """
 
 from __future__ import annotations
@@ -21,94 +24,27 @@ import csv
 import io
 import math
 from collections.abc import Callable
-from dataclasses import replace
 from pathlib import Path
 
-from seacrane.control.baselines import (
-    LqrController,
-    LqrParameters,
-    PdAntiSwayController,
-    PdParameters,
-    ZvdShapedController,
-    ZvdShaperParameters,
-)
-from seacrane.control.smc import SlidingModeController, Switching
-from seacrane.errors import SeacraneInputError
+from seacrane.control.dispatch import CONTROLLERS, make_controller, parse_controller_list
 from seacrane.io import atomic_write_text
+from seacrane.loop.config import Scenario
 from seacrane.loop.metrics import METRICS, compute_all
 from seacrane.loop.result import SimulationResult
-from seacrane.loop.sim import Controller, simulator
+from seacrane.loop.simulate import simulate
 from seacrane.study.plots import comparison_figure, save_figure
-from seacrane.study.scenarios import Scenario
 
 __all__ = ["CONTROLLERS", "make_controller", "compare", "parse_controller_list"]
-
-
-def _smc(**changes: object) -> Callable[[Scenario], Controller]:
-    def build(sc: Scenario) -> Controller:
-        return SlidingModeController(
-            replace(sc.controller, **changes), sc.nominal, sc.target_payload_y, sc.estimator
-        )
-
-    return build
-
-
-def _baseline(params_cls: type, ctl_cls: type) -> Callable[[Scenario], Controller]:
-    def build(sc: Scenario) -> Controller:
-        params = params_cls(roll_compensation=sc.controller.roll_compensation)
-        return ctl_cls(params, sc.nominal, sc.target_payload_y, sc.estimator)
-
-    return build
-
-
-CONTROLLERS: dict[str, tuple[str, Callable[[Scenario], Controller]]] = {
-    "fsmc": ("fuzzy sliding mode (eq. 13)", _smc(fuzzy=True)),
-    "smc": ("sliding mode, constant K", _smc(fuzzy=False)),
-    "smc-sign": ("sliding mode, constant K, sgn(s)", _smc(fuzzy=False, switching=Switching.SIGN)),
-    "bl-smc": ("boundary-layer sliding mode, sat(s, λ)",
-               _smc(fuzzy=False, switching=Switching.SATURATION)),
-    "lqr": ("LQR state feedback", _baseline(LqrParameters, LqrController)),
-    "pd": ("PD anti-sway", _baseline(PdParameters, PdAntiSwayController)),
-    "zvd": ("ZVD input shaper + PD trolley loop", _baseline(ZvdShaperParameters,
-                                                          ZvdShapedController)),
-}
-"""Name → (description, factory building the controller for a scenario)."""
-
-
-def parse_controller_list(text: str) -> list[str]:
-    """Split ``"fsmc,smc,lqr"``; raise `SeacraneInputError` on an unknown or repeated name."""
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    if not names:
-        raise SeacraneInputError(
-            f"--controllers: give at least one of {', '.join(CONTROLLERS)}"
-        )
-    for n in names:
-        if n not in CONTROLLERS:
-            raise SeacraneInputError(
-                f"--controllers: unknown controller {n!r}; allowed: {', '.join(CONTROLLERS)}"
-            )
-    if len(set(names)) != len(names):
-        raise SeacraneInputError(f"--controllers: a controller is named twice in {text!r}")
-    return names
-
-
-def make_controller(name: str, scenario: Scenario) -> Controller:
-    """Build controller ``name`` of `CONTROLLERS` for ``scenario``."""
-    if name not in CONTROLLERS:
-        raise SeacraneInputError(
-            f"controller: unknown controller {name!r}; allowed: {', '.join(CONTROLLERS)}"
-        )
-    return CONTROLLERS[name][1](scenario)
 
 
 def _table(metrics: dict[str, dict[str, float]]) -> tuple[str, str]:
     names = list(METRICS)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["controller", *[f"{m} [{METRICS[m][1]}]" for m in names]])
+    w.writerow(["controller", *[f"{m} [{METRICS[m][0]}]" for m in names]])
     for ctl, row in metrics.items():
         w.writerow([ctl, *[repr(row[m]) for m in names]])
-    md = ["| controller | " + " | ".join(f"{m} [{METRICS[m][1]}]" for m in names) + " |",
+    md = ["| controller | " + " | ".join(f"{m} [{METRICS[m][0]}]" for m in names) + " |",
           "|---" * (len(names) + 1) + "|"]
     for ctl, row in metrics.items():
         cells = [("n/a" if not math.isfinite(row[m]) else f"{row[m]:.4g}") for m in names]
@@ -121,19 +57,18 @@ def compare(
     names: list[str],
     out: str | Path,
     progress: Callable[[str], None] | None = None,
-    engine: str = "fast",
+    engine: str = "compiled",
 ) -> tuple[dict[str, dict[str, float]], dict[str, SimulationResult]]:
     """Run ``names`` on ``scenario`` (paired) and write the table and the overlay figure.
 
     Writes ``<id>.compare.csv``, ``<id>.compare.md`` and ``<id>.compare.png`` into ``out``.
-    ``engine`` is ``"fast"`` (default) or ``"reference"`` (`seacrane.loop.sim.simulator`).
+    ``engine`` is ``"compiled"`` (default) or ``"interpreted"`` (`seacrane.loop.simulate`).
     """
-    run = simulator(engine)
     folder = Path(out)
     metrics: dict[str, dict[str, float]] = {}
     results: dict[str, SimulationResult] = {}
     for i, name in enumerate(names, start=1):
-        result = run(scenario, make_controller(name, scenario))
+        result = simulate(scenario, name, engine=engine)
         results[name] = result
         metrics[name] = compute_all(result)
         if progress is not None:
@@ -147,7 +82,8 @@ def compare(
     atomic_write_text(folder / f"{scenario.id}.compare.csv", csv_text)
     atomic_write_text(folder / f"{scenario.id}.compare.md", header + md_text)
     fig = comparison_figure(list(results.values()),
-                            [f"{n}: {CONTROLLERS[n][0]}" for n in names],
+                            [f"{n}: {CONTROLLERS[n][0]}" if n in CONTROLLERS else n
+                             for n in names],
                             f"{scenario.id}: {scenario.title}")
     save_figure(fig, folder / f"{scenario.id}.compare.png")
     return metrics, results

@@ -24,7 +24,7 @@ from seacrane import __version__
 from seacrane.io import atomic_write_text
 from seacrane.loop.metrics import compute_all
 from seacrane.loop.result import SimulationResult
-from seacrane.loop.sim import simulator
+from seacrane.loop.simulate import simulate
 from seacrane.study.plots import comparison_figure, roll_record_figure, save_figure, scenario_figure
 from seacrane.study.scenarios import builtin_ids, load_scenario
 
@@ -258,7 +258,7 @@ def reproduce(
     out: str | Path,
     scenario_ids: list[str] | None = None,
     progress: Callable[[str], None] | None = None,
-    engine: str = "fast",
+    engine: str = "compiled",
 ) -> tuple[Metrics, dict[str, SimulationResult]]:
     """Run the built-in scenarios and write results.json, claims.md, CSVs and figures.
 
@@ -271,10 +271,9 @@ def reproduce(
     progress : callable, optional
         Receives one line per finished run.
     engine : str
-        ``"fast"`` (`seacrane.loop.engine`, compiled; default) or ``"reference"``
-        (`seacrane.loop.sim`, the readable path it is pinned to).
+        ``"compiled"`` (default) or ``"interpreted"``: the same loop run by CPython
+        (`seacrane.loop.simulate`).
     """
-    run = simulator(engine)
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     ids = scenario_ids or builtin_ids()
@@ -283,7 +282,7 @@ def reproduce(
     for i, sid in enumerate(ids, start=1):
         start = time.perf_counter()
         scenario = load_scenario(sid)
-        result = run(scenario)
+        result = simulate(scenario, engine=engine)
         results[sid] = result
         metrics[sid] = compute_all(result)
         result.to_csv(folder / f"{sid}.csv")

@@ -25,56 +25,18 @@ not scale with g), so a scenario with a ``[rig]`` is not scaled.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
-
-import numpy as np
+from dataclasses import replace
 
 from seacrane.control.estimation import RollKalmanParameters
 from seacrane.control.measurement import NominalModel
 from seacrane.control.smc import SlidingModeParameters
 from seacrane.errors import SeacraneInputError
+from seacrane.loop.config import Scenario, SimulationSettings
 from seacrane.plant.model import CraneParameters
-from seacrane.plant.ship import ShipKinematics, ShipMotion
-from seacrane.study.scenarios import Scenario, SimulationSettings
+from seacrane.plant.ship import ScaledMotion
 from seacrane.validation import positive
 
 __all__ = ["ScaledMotion", "scale_crane", "froude_scale"]
-
-
-@dataclass(frozen=True)
-class ScaledMotion:
-    """A ship motion seen at Froude scale λ: t' = √λ·t, heave' = λ·heave, angles unchanged.
-
-    Parameters
-    ----------
-    base : ShipMotion
-        The motion at the original scale.
-    factor : float
-        λ, length scale factor (> 0).
-    """
-
-    base: ShipMotion
-    factor: float
-
-    def __post_init__(self) -> None:
-        positive("scale.factor", self.factor)
-
-    def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
-        """Motion at scaled time ``t`` [s]."""
-        c = math.sqrt(self.factor)
-        k = self.base.kinematics(np.asarray(t, dtype=float) / c if np.ndim(t) else t / c)
-        lam = self.factor
-        return ShipKinematics(
-            heave=k.heave * lam,
-            heave_dot=k.heave_dot * c,
-            heave_ddot=k.heave_ddot,
-            roll=k.roll,
-            roll_dot=k.roll_dot / c,
-            roll_ddot=k.roll_ddot / lam,
-            pitch=k.pitch,
-            pitch_dot=k.pitch_dot / c,
-            pitch_ddot=k.pitch_ddot / lam,
-        )
 
 
 def scale_crane(crane: CraneParameters, factor: float) -> CraneParameters:

@@ -47,6 +47,8 @@ Schema (all keys optional unless marked; units in brackets)::
     saturation_width = 0.5        # lambda [m/s]
     roll_compensation = true
 
+    user = "my_ctl.py:make"       # a user controller instead of the SMC (docs/controllers.md)
+
     [controller.nominal]          # the controller's crane model; defaults to [crane]
     rope_length = 0.7
 
@@ -80,7 +82,7 @@ import difflib
 import math
 import re
 import tomllib
-from dataclasses import dataclass, fields, replace
+from dataclasses import fields
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -88,169 +90,21 @@ from typing import Any
 from seacrane.control.estimation import RollKalmanParameters
 from seacrane.control.measurement import NominalModel
 from seacrane.control.smc import SlidingModeParameters
+from seacrane.control.user import split_spec
 from seacrane.errors import SeacraneInputError
+from seacrane.loop.config import Scenario, SimulationSettings
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
 from seacrane.plant.sensors import SensorParameters
 from seacrane.plant.ship import HarmonicRoll, RecordedMotion, SelectedMotion, ShipMotion, StillShip
-from seacrane.validation import finite, non_negative, positive
+from seacrane.validation import non_negative, positive
 
 __all__ = [
-    "SimulationSettings",
-    "Scenario",
     "builtin_ids",
     "load_scenario",
     "parse_scenario",
 ]
 
-_ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
-
-
-@dataclass(frozen=True)
-class SimulationSettings:
-    """How a scenario is integrated.
-
-    Parameters
-    ----------
-    duration : float
-        Simulated time [s], > 0.
-    control_period : float
-        T_s, the controller's sample period [s], > 0.
-    integrator_step : float
-        Fixed RK4 step of the plant [s]; must divide T_s into a whole number of steps.
-    force_limit : float or None
-        Symmetric actuator limit on the trolley force [N]; None for none.
-    initial_trolley_y : float
-        y(0) [m].
-    initial_sway_theta, initial_sway_delta : float
-        θ(0), δ(0) [rad], absolute, in (−π/2, π/2).
-    """
-
-    duration: float = 20.0
-    control_period: float = 0.01
-    integrator_step: float = 0.002
-    force_limit: float | None = None
-    initial_trolley_y: float = 0.0
-    initial_sway_theta: float = 0.0
-    initial_sway_delta: float = 0.0
-
-    def __post_init__(self) -> None:
-        positive("simulation.duration", self.duration, "s")
-        positive("simulation.control_period", self.control_period, "s")
-        positive("simulation.integrator_step", self.integrator_step, "s")
-        if self.integrator_step > self.control_period * (1 + 1e-12):
-            raise SeacraneInputError(
-                f"simulation.integrator_step: must be <= control_period "
-                f"({self.control_period:g} s), got {self.integrator_step:g}"
-            )
-        ratio = self.control_period / self.integrator_step
-        if abs(ratio - round(ratio)) > 1e-9 * ratio:
-            raise SeacraneInputError(
-                f"simulation.integrator_step: must divide control_period "
-                f"({self.control_period:g} s) into whole steps, got {self.integrator_step:g} s"
-            )
-        if self.force_limit is not None:
-            positive("simulation.force_limit", self.force_limit, "N")
-        finite("simulation.initial_trolley_y", self.initial_trolley_y, "m")
-        for name in ("initial_sway_theta", "initial_sway_delta"):
-            v = finite(f"simulation.{name}", getattr(self, name), "rad")
-            if abs(v) >= math.pi / 2:
-                raise SeacraneInputError(
-                    f"simulation.{name}: must be in (-pi/2, pi/2) rad, got {v!r}"
-                )
-
-    @property
-    def substeps(self) -> int:
-        """Integrator steps per control period."""
-        return round(self.control_period / self.integrator_step)
-
-    @property
-    def samples(self) -> int:
-        """Control periods in the run."""
-        return round(self.duration / self.control_period)
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """Everything that defines one closed-loop run (validated on construction).
-
-    Parameters
-    ----------
-    id : str
-        Short identifier.
-    crane : CraneParameters
-        The plant's crane.
-    rope_length : float
-        The plant's rope length l [m], > 0.
-    ship : ShipMotion
-        Prescribed MH motion.
-    controller : SlidingModeParameters
-        Controller tuning.
-    nominal : NominalModel
-        The controller's model of the crane.
-    estimator : RollKalmanParameters
-        Roll filter; its sample period equals ``simulation.control_period``.
-    sensors : SensorParameters
-        Measurement noise.
-    target_payload_y : float
-        Y_d [m].
-    simulation : SimulationSettings
-        Duration, periods, limits, initial state.
-    seed : int
-        Root of all random streams, >= 0.
-    title, paper : str
-        Description and the paper's figure it reproduces.
-    rig : RigParameters or None
-        The simulated test rig (motor drive, encoders, IMU, delay); None for the ideal
-        force actuator and sensors of the paper's simulation study.
-    band_start : float
-        Start of the window of the band metrics [s], >= 0 (the paper's figures: 5 s);
-        band metrics are NaN when the run is shorter.
-    """
-
-    id: str
-    crane: CraneParameters
-    rope_length: float
-    ship: ShipMotion
-    controller: SlidingModeParameters
-    nominal: NominalModel
-    estimator: RollKalmanParameters
-    sensors: SensorParameters
-    target_payload_y: float
-    simulation: SimulationSettings
-    seed: int = 0
-    title: str = ""
-    paper: str = ""
-    rig: RigParameters | None = None
-    band_start: float = 5.0
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.id, str) or not _ID_RE.match(self.id):
-            raise SeacraneInputError(
-                f"id: must be letters, digits, '-' or '_' (starting with a letter or digit), "
-                f"got {self.id!r}"
-            )
-        positive("crane.rope_length", self.rope_length, "m")
-        finite("target_payload_y", self.target_payload_y, "m")
-        non_negative("band_start", self.band_start, "s")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise SeacraneInputError(f"seed: must be an integer >= 0, got {self.seed!r}")
-        if abs(self.estimator.sample_period - self.simulation.control_period) > 1e-15:
-            raise SeacraneInputError(
-                f"estimator.sample_period: must equal simulation.control_period "
-                f"({self.simulation.control_period:g} s), got {self.estimator.sample_period:g}"
-            )
-        if isinstance(self.ship, RecordedMotion) and not self.ship.covers(
-            self.simulation.duration
-        ):
-            raise SeacraneInputError(
-                f"ship.file: the record spans [{self.ship.time[0]:g}, {self.ship.time[-1]:g}] s "
-                f"but the run needs [0, {self.simulation.duration:g}] s (record too short)"
-            )
-
-    def with_simulation(self, **changes: Any) -> Scenario:
-        """A copy with some `SimulationSettings` fields changed (e.g. ``integrator_step``)."""
-        return replace(self, simulation=replace(self.simulation, **changes))
 
 
 # ---------------------------------------------------------------------------------------
@@ -276,7 +130,7 @@ _SHIP_KEYS = {
         "omega_min", "omega_max", "motions", "model_scale", "rao_file", "hull",
     },
 }
-_CONTROLLER_KEYS = {f.name for f in fields(SlidingModeParameters)} | {"nominal"}
+_CONTROLLER_KEYS = {f.name for f in fields(SlidingModeParameters)} | {"nominal", "user"}
 _ESTIMATOR_KEYS = {f.name for f in fields(RollKalmanParameters)} - {"sample_period"}
 _SENSOR_KEYS = {f.name for f in fields(SensorParameters)}
 _SIM_KEYS = {f.name for f in fields(SimulationSettings)} - {"duration"}
@@ -339,9 +193,9 @@ def _build_crane(section: str, table: dict[str, Any], base: dict[str, Any]) -> t
 
 def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMotion:
     from seacrane.plant.sea import JonswapSpectrum, PiersonMoskowitzSpectrum
+    from seacrane.plant.ship import ScaledMotion
     from seacrane.plant.vessel import ParametricHull, RaoTable, WaveInducedMotion
     from seacrane.seeding import random_streams
-    from seacrane.study.scaling import ScaledMotion
 
     kind = table.get("spectrum", "jonswap")
     hs = _typed("ship.hs", table.get("hs", 2.0), float)
@@ -460,6 +314,14 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
 
     ctl_table = dict(_check_keys("controller", data.get("controller", {}), _CONTROLLER_KEYS))
     nominal_table = ctl_table.pop("nominal", {})
+    user = ctl_table.pop("user", None)
+    if user is not None:
+        path, name = split_spec(_typed("controller.user", user, str), "controller.user")
+        if not path.is_absolute() and folder is not None:
+            path = folder / path
+        if not path.is_file():
+            raise SeacraneInputError(f"controller.user: no such file {str(path)!r}")
+        user = f"{path.resolve()}:{name}"
     nominal_crane, nominal_rope, _ = _build_crane(
         "controller.nominal", nominal_table, crane_table
     )
@@ -520,6 +382,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         seed=seed,
         rig=rig,
         band_start=_typed("band_start", data.get("band_start", 5.0), float),
+        user_controller=user,
     )
 
 

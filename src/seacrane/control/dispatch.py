@@ -1,0 +1,131 @@
+"""The built-in controllers by kind (for the compiled loop) and by name (for users).
+
+`builtin_step` selects the control law of a built-in `KernelController` by its
+`ControllerKind`: a compiled kernel closes over this one function, so its machine code can
+be cached on disk and serves every built-in controller. `CONTROLLERS` names the controller
+variants that `seacrane compare`, the campaigns and the API accept.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from seacrane.control.baselines import (
+    LqrController,
+    LqrParameters,
+    PdAntiSwayController,
+    PdParameters,
+    ZvdShapedController,
+    ZvdShaperParameters,
+    lqr_step,
+    pd_step,
+    zvd_step,
+)
+from seacrane.control.protocol import ControllerKind, KernelController
+from seacrane.control.smc import SlidingModeController, Switching, smc_step
+from seacrane.control.user import is_user_spec, split_spec, user_controller
+from seacrane.errors import SeacraneInputError
+from seacrane.jit import jitable
+
+__all__ = ["builtin_step", "CONTROLLERS", "make_controller", "parse_controller_list",
+           "is_builtin"]  # fmt: skip
+
+
+@jitable
+def builtin_step(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
+                 out: np.ndarray) -> None:  # fmt: skip
+    """One sample of the built-in controller of ``kind`` (`ControllerKind`)."""
+    if kind == ControllerKind.SLIDING_MODE:
+        smc_step(cp, cs, meas, out)
+    elif kind == ControllerKind.LQR:
+        lqr_step(cp, cs, meas, out)
+    elif kind == ControllerKind.PD:
+        pd_step(cp, cs, meas, out)
+    elif kind == ControllerKind.ZVD:
+        zvd_step(cp, cs, meas, out)
+
+
+_BUILTIN_STEPS = {
+    ControllerKind.SLIDING_MODE: smc_step,
+    ControllerKind.LQR: lqr_step,
+    ControllerKind.PD: pd_step,
+    ControllerKind.ZVD: zvd_step,
+}
+
+
+def is_builtin(controller: object) -> bool:
+    """True for a `KernelController` whose step is the built-in law of its kind."""
+    return (isinstance(controller, KernelController)
+            and _BUILTIN_STEPS.get(controller.kind) is controller.step_function)  # fmt: skip
+
+
+def _smc(**changes: object) -> Callable[[Any], KernelController]:
+    def build(sc: Any) -> KernelController:
+        return SlidingModeController(
+            replace(sc.controller, **changes), sc.nominal, sc.target_payload_y, sc.estimator
+        )
+
+    return build
+
+
+def _baseline(params_cls: type, ctl_cls: type) -> Callable[[Any], KernelController]:
+    def build(sc: Any) -> KernelController:
+        params = params_cls(roll_compensation=sc.controller.roll_compensation)
+        return ctl_cls(params, sc.nominal, sc.target_payload_y, sc.estimator)  # type: ignore[no-any-return]
+
+    return build
+
+
+CONTROLLERS: dict[str, tuple[str, Callable[[Any], KernelController]]] = {
+    "fsmc": ("fuzzy sliding mode (eq. 13)", _smc(fuzzy=True)),
+    "smc": ("sliding mode, constant K", _smc(fuzzy=False)),
+    "smc-sign": ("sliding mode, constant K, sgn(s)", _smc(fuzzy=False, switching=Switching.SIGN)),
+    "bl-smc": ("boundary-layer sliding mode, sat(s, λ)",
+               _smc(fuzzy=False, switching=Switching.SATURATION)),
+    "lqr": ("LQR state feedback", _baseline(LqrParameters, LqrController)),
+    "pd": ("PD anti-sway", _baseline(PdParameters, PdAntiSwayController)),
+    "zvd": ("ZVD input shaper + PD trolley loop", _baseline(ZvdShaperParameters,
+                                                          ZvdShapedController)),
+}
+"""Name → (description, factory building the controller for a scenario). A factory reads
+the scenario's ``controller`` (SMC tuning, its ``roll_compensation``), ``nominal``,
+``target_payload_y`` and ``estimator``."""
+
+
+def parse_controller_list(text: str, field: str = "--controllers") -> list[str]:
+    """Split ``"fsmc,smc,lqr,my_ctl.py:make"``; raise `SeacraneInputError` on an unknown or
+    repeated name (a ``file.py:name`` must name an existing file)."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise SeacraneInputError(f"{field}: give at least one of {', '.join(CONTROLLERS)}")
+    for n in names:
+        if is_user_spec(n):
+            path, _ = split_spec(n, field)
+            if not path.is_file():
+                raise SeacraneInputError(f"{field}: no such file {str(path)!r}")
+            continue
+        if n not in CONTROLLERS:
+            raise SeacraneInputError(
+                f"{field}: unknown controller {n!r}; allowed: {', '.join(CONTROLLERS)}"
+            )
+    if len(set(names)) != len(names):
+        raise SeacraneInputError(f"{field}: a controller is named twice in {text!r}")
+    return names
+
+
+def make_controller(name: str, scenario: Any) -> Any:
+    """Build controller ``name`` of `CONTROLLERS` (or a user ``file.py:name``) for
+    ``scenario``."""
+    if is_user_spec(name):
+        return user_controller(name, scenario)
+    if name not in CONTROLLERS:
+        raise SeacraneInputError(
+            f"controller: unknown controller {name!r}; allowed: {', '.join(CONTROLLERS)}"
+        )
+    ctl = CONTROLLERS[name][1](scenario)
+    ctl.name = name
+    return ctl

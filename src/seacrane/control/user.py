@@ -1,0 +1,93 @@
+"""User controllers named ``path/to/file.py:name`` (CLI, scenario and campaign files).
+
+``name`` in the file is either a controller (a `KernelController` or a Python controller
+with ``reset``/``step``) or a factory ``name(scenario) -> controller`` that builds one for
+the scenario (its nominal model, target, estimator). The file is user code: seacrane
+imports it as the user asked, the way a plugin is loaded (``docs/controllers.md``).
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib.util
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from seacrane.errors import SeacraneInputError
+
+__all__ = ["is_user_spec", "split_spec", "user_controller"]
+
+
+def is_user_spec(text: object) -> bool:
+    """True for ``something.py:name``."""
+    return isinstance(text, str) and ".py:" in text
+
+
+def split_spec(spec: str, field: str = "controller") -> tuple[Path, str]:
+    """(file, attribute) of ``file.py:name``; bad syntax raises `SeacraneInputError`."""
+    path, sep, name = spec.rpartition(":")
+    if not sep or not path.endswith(".py") or not name.isidentifier():
+        raise SeacraneInputError(
+            f"{field}: must be 'path/to/file.py:name' (name a Python identifier), got {spec!r}"
+        )
+    return Path(path), name
+
+
+@functools.lru_cache(maxsize=64)
+def _load(path: str) -> Any:
+    key = "seacrane_user_" + hashlib.sha256(path.encode()).hexdigest()[:16]
+    spec = importlib.util.spec_from_file_location(key, path)
+    if spec is None or spec.loader is None:
+        raise SeacraneInputError(f"controller: cannot load {path!r} as Python")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[key] = module
+    try:
+        spec.loader.exec_module(module)
+    except SeacraneInputError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - user code: one line, not a traceback
+        sys.modules.pop(key, None)
+        raise SeacraneInputError(
+            f"controller: importing {path!r} failed: {type(exc).__name__}: {exc}"
+        ) from None
+    return module
+
+
+def user_controller(spec: str, scenario: Any, field: str = "controller") -> Any:
+    """The controller ``file.py:name`` builds for ``scenario`` (named after the spec)."""
+    path, name = split_spec(spec, field)
+    if not path.is_file():
+        raise SeacraneInputError(f"{field}: no such file {str(path)!r} (from {spec!r})")
+    module = _load(str(path.resolve()))
+    obj: Any = getattr(module, name, None)
+    if obj is None:
+        raise SeacraneInputError(f"{field}: {str(path)!r} has no {name!r}")
+    if hasattr(obj, "step") and hasattr(obj, "reset"):
+        ctl = obj
+    elif callable(obj):
+        try:
+            ctl = obj(scenario)
+        except SeacraneInputError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - user code
+            raise SeacraneInputError(
+                f"{field}: {spec!r} failed to build a controller: {type(exc).__name__}: {exc}"
+            ) from None
+    else:
+        raise SeacraneInputError(f"{field}: {spec!r} is neither a controller nor a factory")
+    if not (callable(getattr(ctl, "step", None)) and callable(getattr(ctl, "reset", None))):
+        raise SeacraneInputError(
+            f"{field}: {spec!r} gave {type(ctl).__name__}, not a controller (needs reset() "
+            f"and step(Measurement), or a KernelController)"
+        )
+    try:
+        ctl.name = spec
+    except AttributeError:
+        pass
+    return ctl
+
+
+UserFactory = Callable[[Any], Any]

@@ -1,0 +1,177 @@
+"""What defines one closed-loop run: the validated `Scenario` and its `SimulationSettings`.
+
+These are the loop's inputs; the study layer builds them from scenario files
+(`seacrane.study.scenarios`), but they depend only on the plant and control layers.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, replace
+from typing import Any
+
+from seacrane.control.estimation import RollKalmanParameters
+from seacrane.control.measurement import NominalModel
+from seacrane.control.smc import SlidingModeParameters
+from seacrane.errors import SeacraneInputError
+from seacrane.plant.model import CraneParameters
+from seacrane.plant.rig import RigParameters
+from seacrane.plant.sensors import SensorParameters
+from seacrane.plant.ship import RecordedMotion, ShipMotion
+from seacrane.validation import finite, non_negative, positive
+
+__all__ = ["SimulationSettings", "Scenario"]
+
+_ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """How a scenario is integrated.
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time [s], > 0.
+    control_period : float
+        T_s, the controller's sample period [s], > 0.
+    integrator_step : float
+        Fixed RK4 step of the plant [s]; must divide T_s into a whole number of steps.
+    force_limit : float or None
+        Symmetric actuator limit on the trolley force [N]; None for none.
+    initial_trolley_y : float
+        y(0) [m].
+    initial_sway_theta, initial_sway_delta : float
+        θ(0), δ(0) [rad], absolute, in (−π/2, π/2).
+    """
+
+    duration: float = 20.0
+    control_period: float = 0.01
+    integrator_step: float = 0.002
+    force_limit: float | None = None
+    initial_trolley_y: float = 0.0
+    initial_sway_theta: float = 0.0
+    initial_sway_delta: float = 0.0
+
+    def __post_init__(self) -> None:
+        positive("simulation.duration", self.duration, "s")
+        positive("simulation.control_period", self.control_period, "s")
+        positive("simulation.integrator_step", self.integrator_step, "s")
+        if self.integrator_step > self.control_period * (1 + 1e-12):
+            raise SeacraneInputError(
+                f"simulation.integrator_step: must be <= control_period "
+                f"({self.control_period:g} s), got {self.integrator_step:g}"
+            )
+        ratio = self.control_period / self.integrator_step
+        if abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise SeacraneInputError(
+                f"simulation.integrator_step: must divide control_period "
+                f"({self.control_period:g} s) into whole steps, got {self.integrator_step:g} s"
+            )
+        if self.force_limit is not None:
+            positive("simulation.force_limit", self.force_limit, "N")
+        finite("simulation.initial_trolley_y", self.initial_trolley_y, "m")
+        for name in ("initial_sway_theta", "initial_sway_delta"):
+            v = finite(f"simulation.{name}", getattr(self, name), "rad")
+            if abs(v) >= math.pi / 2:
+                raise SeacraneInputError(
+                    f"simulation.{name}: must be in (-pi/2, pi/2) rad, got {v!r}"
+                )
+
+    @property
+    def substeps(self) -> int:
+        """Integrator steps per control period."""
+        return round(self.control_period / self.integrator_step)
+
+    @property
+    def samples(self) -> int:
+        """Control periods in the run."""
+        return round(self.duration / self.control_period)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything that defines one closed-loop run (validated on construction).
+
+    Parameters
+    ----------
+    id : str
+        Short identifier.
+    crane : CraneParameters
+        The plant's crane.
+    rope_length : float
+        The plant's rope length l [m], > 0.
+    ship : ShipMotion
+        Prescribed MH motion.
+    controller : SlidingModeParameters
+        Controller tuning.
+    nominal : NominalModel
+        The controller's model of the crane.
+    estimator : RollKalmanParameters
+        Roll filter; its sample period equals ``simulation.control_period``.
+    sensors : SensorParameters
+        Measurement noise.
+    target_payload_y : float
+        Y_d [m].
+    simulation : SimulationSettings
+        Duration, periods, limits, initial state.
+    seed : int
+        Root of all random streams, >= 0.
+    title, paper : str
+        Description and the paper's figure it reproduces.
+    rig : RigParameters or None
+        The simulated test rig (motor drive, encoders, IMU, delay); None for the ideal
+        force actuator and sensors of the paper's simulation study.
+    band_start : float
+        Start of the window of the band metrics [s], >= 0 (the paper's figures: 5 s);
+        band metrics are NaN when the run is shorter.
+    user_controller : str or None
+        ``path/to/file.py:name`` of a user controller that runs instead of the SMC/FSMC of
+        ``controller`` (`seacrane.control.user`); None for the scenario's own.
+    """
+
+    id: str
+    crane: CraneParameters
+    rope_length: float
+    ship: ShipMotion
+    controller: SlidingModeParameters
+    nominal: NominalModel
+    estimator: RollKalmanParameters
+    sensors: SensorParameters
+    target_payload_y: float
+    simulation: SimulationSettings
+    seed: int = 0
+    title: str = ""
+    paper: str = ""
+    rig: RigParameters | None = None
+    band_start: float = 5.0
+    user_controller: str | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.id, str) or not _ID_RE.match(self.id):
+            raise SeacraneInputError(
+                f"id: must be letters, digits, '-' or '_' (starting with a letter or digit), "
+                f"got {self.id!r}"
+            )
+        positive("crane.rope_length", self.rope_length, "m")
+        finite("target_payload_y", self.target_payload_y, "m")
+        non_negative("band_start", self.band_start, "s")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise SeacraneInputError(f"seed: must be an integer >= 0, got {self.seed!r}")
+        if abs(self.estimator.sample_period - self.simulation.control_period) > 1e-15:
+            raise SeacraneInputError(
+                f"estimator.sample_period: must equal simulation.control_period "
+                f"({self.simulation.control_period:g} s), got {self.estimator.sample_period:g}"
+            )
+        if isinstance(self.ship, RecordedMotion) and not self.ship.covers(
+            self.simulation.duration
+        ):
+            raise SeacraneInputError(
+                f"ship.file: the record spans [{self.ship.time[0]:g}, {self.ship.time[-1]:g}] s "
+                f"but the run needs [0, {self.simulation.duration:g}] s (record too short)"
+            )
+
+    def with_simulation(self, **changes: Any) -> Scenario:
+        """A copy with some `SimulationSettings` fields changed (e.g. ``integrator_step``)."""
+        return replace(self, simulation=replace(self.simulation, **changes))

@@ -1,0 +1,362 @@
+"""The closed loop as compositions of the components: one period, one run, many runs.
+
+Timeline of control period k (T_s = control period, t_k = k·T_s):
+
+1. `sense`: the sensors sample the plant at t_k — trolley encoder y, rope encoder
+   θ* = θ − φ, roll φ + noise (`seacrane.plant.sensors`);
+2. the controller turns the measurement into a force command (`Out`);
+3. `advance`: the actuator clips, delays and holds it (`seacrane.plant.actuator`), the
+   sample is recorded (log rows and the metric accumulator, `seacrane.loop.metrics`), the
+   plant is integrated over [t_k, t_{k+1}] by RK4 (`seacrane.plant.dynamics`), the state is
+   checked, and the sensors sample t_{k+1}.
+
+`run` composes these into a whole run around a controller step, `batch` runs many runs in
+parallel (numba ``prange``), and `advance_runs` is the step API's kernel: it advances N
+runs by one period with given commands. Each composition is a plain
+function of `jitable` components: `compile_kernel` compiles it, and the same function
+called as it is runs interpreted.
+
+A run stops early when the held input is not finite, the state becomes non-finite or a
+sway leaves (−π/2, π/2); everything up to that sample is kept (`Status`).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seacrane.control.dispatch import builtin_step
+from seacrane.control.measurement import MEAS_SIZE, Meas
+from seacrane.control.protocol import OUT_SIZE, Out
+from seacrane.jit import jitable, prange, source_fingerprint, specialise
+from seacrane.loop.metrics import metrics_finish, metrics_update
+from seacrane.plant.actuator import ActuatorParam, actuate
+from seacrane.plant.dynamics import (
+    GRID_ROWS,
+    PlantParam,
+    ShipKind,
+    ShipRow,
+    ShipSource,
+    fill_harmonic_grid,
+    rk4_period,
+    ship_point,
+)
+from seacrane.plant.model import generated_payload_position
+from seacrane.plant.sensors import encoder_readings, roll_measurement
+
+__all__ = [
+    "Status",
+    "RunParam",
+    "LogRow",
+    "LOG_ROWS",
+    "sense",
+    "advance",
+    "prepare_ship",
+    "run",
+    "run_for",
+    "batch",
+    "advance_runs",
+    "FINGERPRINT",
+]
+
+_HALF_PI = 0.5 * math.pi
+_HARMONIC = float(ShipKind.HARMONIC)
+
+
+def _component_files() -> list[Path]:
+    """Every source file a kernel compiles in (numba keys its cache on the entry's file)."""
+    root = Path(__file__).resolve().parents[1]
+    files = [root / "jit.py"]
+    for layer in ("plant", "control", "loop"):
+        files += sorted((root / layer).glob("*.py"))
+    return files
+
+
+FINGERPRINT = source_fingerprint(_component_files())
+"""SHA-256 of the plant, control and loop sources: closed over by every kernel."""
+
+
+class Status(enum.IntEnum):
+    """How a run (or one period of it) ended."""
+
+    RUNNING = -1
+    OK = 0
+    BAD_FORCE = 1
+    """The held input (force or voltage) is not finite."""
+    BAD_STATE = 2
+    """The plant state became non-finite during the period."""
+    BAD_SWAY = 3
+    """A sway angle left (−π/2, π/2)."""
+    CONTROLLER_FAILED = 4
+    """A Python controller raised or returned something that is not a force."""
+
+
+class RunParam(enum.IntEnum):
+    """Layout of the run vector."""
+
+    SAMPLES = 0
+    """n: control periods; samples 0…n are logged."""
+    SUBSTEPS = 1
+    """RK4 steps per period."""
+    SAMPLE_PERIOD = 2
+    """T_s [s]."""
+    INTEGRATOR_STEP = 3
+    """dt [s]."""
+    PLANAR = 4
+    """1: the run stays planar (δ ≡ 0), the planar model is used."""
+    TRACES = 5
+    """1: fill the log rows."""
+
+
+RUN_SIZE = len(RunParam)
+
+# Status codes as plain ints inside the kernels (numba casts IntEnum members to floats badly).
+_RUNNING = int(Status.RUNNING)
+_OK = int(Status.OK)
+_BAD_FORCE = int(Status.BAD_FORCE)
+_BAD_STATE = int(Status.BAD_STATE)
+_BAD_SWAY = int(Status.BAD_SWAY)
+
+
+class LogRow(enum.IntEnum):
+    """Rows of a run's log (the signals of `seacrane.loop.result.SIGNALS`)."""
+
+    TROLLEY_Y = 0
+    SWAY_THETA = 1
+    SWAY_DELTA = 2
+    TROLLEY_Y_DOT = 3
+    SWAY_THETA_DOT = 4
+    SWAY_DELTA_DOT = 5
+    SHIP_ROLL_MEASURED = 6
+    SHIP_ROLL_HAT = 7
+    TROLLEY_Y_REF = 8
+    FORCE_COMMAND = 9
+    FORCE = 10
+    SLIDING = 11
+    SLIDING_DOT = 12
+    GAIN = 13
+    VOLTAGE = 14
+    SHIP_ROLL = 15
+    SHIP_PITCH = 16
+    SHIP_HEAVE = 17
+    PAYLOAD_X = 18
+    PAYLOAD_Y = 19
+    PAYLOAD_Z = 20
+
+
+LOG_ROWS = len(LogRow)
+SIGNAL_NAMES = tuple(r.name.lower() for r in LogRow)
+
+
+@jitable(inline=True)
+def sense(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarray,
+          sens: np.ndarray, draws: np.ndarray, meas: np.ndarray,
+          ship_now: np.ndarray) -> None:  # fmt: skip
+    """Sample the plant at t_k: the measurement ``meas`` (`Meas`) and the true ship
+    kinematics ``ship_now`` (`ShipRow`) at that instant."""
+    sh = ship_point(sp, grid, 2 * k * int(rp[RunParam.SUBSTEPS]))
+    for r in range(GRID_ROWS):
+        ship_now[r] = sh[r]
+    roll = sh[3]  # ShipRow.ROLL
+    y_m, rel_m = encoder_readings(x[0], x[1], roll, sens)
+    meas[Meas.TIME] = k * rp[RunParam.SAMPLE_PERIOD]
+    meas[Meas.TROLLEY_Y] = y_m
+    meas[Meas.ROPE_ANGLE_REL] = rel_m
+    meas[Meas.ROLL] = roll_measurement(roll, draws[k], sens)
+
+
+@jitable(inline=True)
+def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: np.ndarray,
+            held: float, force: float, pp: np.ndarray, ap: np.ndarray, rp: np.ndarray,
+            mp: np.ndarray, acc: np.ndarray, log: np.ndarray) -> None:  # fmt: skip
+    """Add sample k to the metric accumulator and, with traces, to the log."""
+    roll = ship_now[ShipRow.ROLL]
+    pitch = ship_now[ShipRow.PITCH]
+    heave = ship_now[ShipRow.HEAVE]
+    px, py, pz = generated_payload_position(x[0], x[1], x[2], roll, pitch, heave,
+                                       pp[PlantParam.ROPE_LENGTH], pp[PlantParam.CRANE_HEIGHT],
+                                       pp[PlantParam.GANTRY_POSITION])  # fmt: skip
+    command = out[Out.FORCE]
+    metrics_update(acc, mp, k, x[1], py, x[0], roll, pitch, heave, force, command)
+    if rp[RunParam.TRACES] != 0.0:
+        for r in range(6):
+            log[r, k] = x[r]
+        log[LogRow.SHIP_ROLL_MEASURED, k] = meas[Meas.ROLL]
+        log[LogRow.SHIP_ROLL_HAT, k] = out[Out.ROLL_HAT]
+        log[LogRow.TROLLEY_Y_REF, k] = out[Out.TROLLEY_Y_REF]
+        log[LogRow.FORCE_COMMAND, k] = command
+        log[LogRow.FORCE, k] = force
+        log[LogRow.SLIDING, k] = out[Out.SLIDING]
+        log[LogRow.SLIDING_DOT, k] = out[Out.SLIDING_DOT]
+        log[LogRow.GAIN, k] = out[Out.GAIN]
+        log[LogRow.VOLTAGE, k] = held if ap[ActuatorParam.HAS_DRIVE] != 0.0 else math.nan
+        log[LogRow.SHIP_ROLL, k] = roll
+        log[LogRow.SHIP_PITCH, k] = pitch
+        log[LogRow.SHIP_HEAVE, k] = heave
+        log[LogRow.PAYLOAD_X, k] = px
+        log[LogRow.PAYLOAD_Y, k] = py
+        log[LogRow.PAYLOAD_Z, k] = pz
+
+
+@jitable
+def advance(k: int, out: np.ndarray, x: np.ndarray, meas: np.ndarray, ship_now: np.ndarray,
+            rp: np.ndarray, pp: np.ndarray, sp: np.ndarray, grid: np.ndarray,
+            sens: np.ndarray, draws: np.ndarray, ap: np.ndarray, ast: np.ndarray,
+            mp: np.ndarray, acc: np.ndarray, log: np.ndarray) -> int:  # fmt: skip
+    """Period k with the controller output ``out`` (`Out`): actuate, record, integrate,
+    check, and sense t_{k+1}. Returns a `Status` (RUNNING while the run goes on)."""
+    held, force = actuate(out[Out.FORCE], meas[Meas.TROLLEY_Y], x[3], ap, ast)
+    _record(k, x, meas, out, ship_now, held, force, pp, ap, rp, mp, acc, log)
+    if k == int(rp[RunParam.SAMPLES]):
+        return _OK
+    if not math.isfinite(held):
+        return _BAD_FORCE
+    n_sub = int(rp[RunParam.SUBSTEPS])
+    rk4_period(x, sp, grid, 2 * k * n_sub, n_sub, rp[RunParam.INTEGRATOR_STEP], held, pp,
+               ap, ActuatorParam.DRIVE, ap[ActuatorParam.HAS_DRIVE] != 0.0,
+               rp[RunParam.PLANAR] != 0.0)  # fmt: skip
+    for r in range(6):
+        if not math.isfinite(x[r]):
+            return _BAD_STATE
+    if abs(x[1]) >= _HALF_PI or abs(x[2]) >= _HALF_PI:
+        return _BAD_SWAY
+    sense(k + 1, x, rp, sp, grid, sens, draws, meas, ship_now)
+    return _RUNNING
+
+
+@jitable
+def prepare_ship(sp: np.ndarray, rp: np.ndarray, grid: np.ndarray) -> None:
+    """Fill the grid of a harmonic ship source for this run (other kinds come filled)."""
+    if sp[ShipSource.KIND] == _HARMONIC:
+        count = 2 * int(rp[RunParam.SAMPLES]) * int(rp[RunParam.SUBSTEPS]) + 1
+        fill_harmonic_grid(sp, 0.5 * rp[RunParam.INTEGRATOR_STEP], count, grid)
+
+
+control_step = builtin_step
+"""The controller step `run` calls: the built-in laws (`builtin_step`); `run_for` swaps in
+another (a user `KernelController`) by specialising the same source."""
+
+
+def _make_run() -> Callable[..., None]:
+    fingerprint = FINGERPRINT  # in the closure: numba hashes it into the cache key
+
+    def run(kind: int, cp: np.ndarray, cs: np.ndarray, x: np.ndarray, rp: np.ndarray,
+            pp: np.ndarray, sp: np.ndarray, grid: np.ndarray, sens: np.ndarray,
+            draws: np.ndarray, ap: np.ndarray, ast: np.ndarray, mp: np.ndarray,
+            acc: np.ndarray, metrics: np.ndarray, log: np.ndarray,
+            res: np.ndarray) -> None:  # fmt: skip
+        """One whole run around ``control_step(kind, cp, cs, meas, out)``: from the plant
+        state ``x`` (updated in place), fill the log (with traces) and ``metrics``
+        (`seacrane.loop.metrics.METRICS` order); ``res = (status, last sample)``."""
+        _ = fingerprint
+        meas = np.empty(MEAS_SIZE)
+        out = np.empty(OUT_SIZE)
+        ship_now = np.empty(GRID_ROWS)
+        n = int(rp[RunParam.SAMPLES])
+        prepare_ship(sp, rp, grid)
+        sense(0, x, rp, sp, grid, sens, draws, meas, ship_now)
+        status = _RUNNING
+        last = n
+        for k in range(n + 1):
+            out[:] = np.nan
+            control_step(kind, cp, cs, meas, out)
+            status = advance(k, out, x, meas, ship_now, rp, pp, sp, grid, sens, draws, ap,
+                             ast, mp, acc, log)  # fmt: skip
+            if status != _RUNNING:
+                last = k
+                break
+        metrics_finish(acc, mp, metrics)
+        res[0] = status
+        res[1] = last
+
+    return run
+
+
+run = _make_run()
+"""The whole-run composition (a plain function: `seacrane.jit.compile_kernel` compiles it,
+`seacrane.jit.interpreted` runs it in CPython)."""
+run_component = jitable(run)
+
+
+def run_for(step: Callable[..., None]) -> Callable[..., None]:
+    """`run` with another controller step ``step(kind, cp, cs, meas, out)`` (a component)."""
+    return specialise(run, control_step=step)
+
+
+def _make_batch() -> Callable[..., None]:
+    fingerprint = FINGERPRINT
+
+    def batch(rows: np.ndarray, kind: np.ndarray, cp: np.ndarray, cs: np.ndarray,
+              x: np.ndarray, rp: np.ndarray, pp: np.ndarray, sp: np.ndarray,
+              grid: np.ndarray, sens: np.ndarray, draws: np.ndarray, ap: np.ndarray,
+              ast: np.ndarray, mp: np.ndarray, acc: np.ndarray, metrics: np.ndarray,
+              log: np.ndarray, res: np.ndarray) -> None:  # fmt: skip
+        """`run` for the ``rows`` given, in parallel; every argument of `run` becomes an
+        array with one row per run."""
+        _ = fingerprint
+        for q in prange(rows.shape[0]):
+            r = rows[q]
+            run_component(kind[r], cp[r], cs[r], x[r], rp[r], pp[r], sp[r], grid[r], sens[r],
+                          draws[r], ap[r], ast[r], mp[r], acc[r], metrics[r], log[r], res[r])
+
+    return batch
+
+
+batch = _make_batch()
+"""Many runs of `run` in parallel (numba ``prange``)."""
+
+
+def _make_entries() -> tuple[Callable[..., Any], ...]:
+    """Entry points for drivers that step from Python (the step API, Python controllers):
+    `prepare_ship`, `sense` and `advance` for one run, and `advance_runs` for N. Each closes
+    over the fingerprint so that its cache entry follows every component it compiles in."""
+    fingerprint = FINGERPRINT
+
+    def prepare_entry(sp: np.ndarray, rp: np.ndarray, grid: np.ndarray) -> None:
+        _ = fingerprint
+        prepare_ship(sp, rp, grid)
+
+    def sense_entry(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarray,
+                    sens: np.ndarray, draws: np.ndarray, meas: np.ndarray,
+                    ship_now: np.ndarray) -> None:  # fmt: skip
+        _ = fingerprint
+        sense(k, x, rp, sp, grid, sens, draws, meas, ship_now)
+
+    def advance_entry(k: int, out: np.ndarray, x: np.ndarray, meas: np.ndarray,
+                      ship_now: np.ndarray, rp: np.ndarray, pp: np.ndarray, sp: np.ndarray,
+                      grid: np.ndarray, sens: np.ndarray, draws: np.ndarray, ap: np.ndarray,
+                      ast: np.ndarray, mp: np.ndarray, acc: np.ndarray,
+                      log: np.ndarray) -> int:  # fmt: skip
+        _ = fingerprint
+        return advance(k, out, x, meas, ship_now, rp, pp, sp, grid, sens, draws, ap, ast, mp,
+                       acc, log)
+
+    def advance_runs(out: np.ndarray, x: np.ndarray, meas: np.ndarray, ship_now: np.ndarray,
+                     k: np.ndarray, rp: np.ndarray, pp: np.ndarray, sp: np.ndarray,
+                     grid: np.ndarray, sens: np.ndarray, draws: np.ndarray, ap: np.ndarray,
+                     ast: np.ndarray, mp: np.ndarray, acc: np.ndarray, log: np.ndarray,
+                     status: np.ndarray) -> None:  # fmt: skip
+        """The step API's kernel: advance every run whose status is RUNNING by one period
+        with its controller output ``out[r]`` (`advance`), in parallel; ``k[r]`` counts
+        periods."""
+        _ = fingerprint
+        for r in prange(out.shape[0]):
+            if status[r] != _RUNNING:
+                continue
+            status[r] = advance(k[r], out[r], x[r], meas[r], ship_now[r], rp[r], pp[r], sp[r],
+                                grid[r], sens[r], draws[r], ap[r], ast[r], mp[r], acc[r],
+                                log[r])  # fmt: skip
+            if status[r] == _RUNNING:
+                k[r] += 1
+
+    return prepare_entry, sense_entry, advance_entry, advance_runs
+
+
+prepare_entry, sense_entry, advance_entry, advance_runs = _make_entries()
+
+

@@ -1,0 +1,690 @@
+"""Run scenarios through the closed loop: one run, many runs, any controller.
+
+``simulate(scenario)`` runs one scenario with its own SMC/FSMC; ``simulate(scenario, c)``
+with another controller: a `seacrane.control.dispatch.CONTROLLERS` name, a built-in or user
+`KernelController`, or a Python controller (``reset``/``step``). ``simulate_batch`` runs
+many scenarios in parallel and returns their metrics (or full results).
+
+Engines (`ENGINES`): ``"compiled"`` (default) runs the compositions of `seacrane.loop.kernel`
+compiled by numba; ``"interpreted"`` runs the *same functions* in CPython (the readable /
+debug path). A Python controller always runs interpreted, driven period by period through
+the same `advance` composition (compiled unless the engine is ``"interpreted"``).
+
+Everything that does not depend on the plant state is prepared here, in numpy: the ship
+motion on the RK4 half-step grid (for motions other than still and harmonic, which the
+kernel evaluates in place), the roll sensor's draws from its own random stream, and the
+parameter vectors of plant, sensors, actuator, controller and metrics (`Prepared`).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import threading
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from seacrane import __version__
+from seacrane.control.dispatch import is_builtin, make_controller
+from seacrane.control.measurement import Meas, Measurement
+from seacrane.control.protocol import OUT_SIZE, ControlOutput, KernelController, Out
+from seacrane.control.smc import SlidingModeController
+from seacrane.errors import SeacraneInputError
+from seacrane.jit import (
+    NUMBA_AVAILABLE,
+    compile_kernel,
+    interpreted,
+    jitable,
+    set_threads,
+    thread_count,
+)
+from seacrane.loop.config import Scenario
+from seacrane.loop.kernel import (
+    LOG_ROWS,
+    RUN_SIZE,
+    SIGNAL_NAMES,
+    LogRow,
+    RunParam,
+    Status,
+    advance_entry,
+    advance_runs,
+    batch,
+    prepare_entry,
+    run,
+    run_for,
+    sense_entry,
+)
+from seacrane.loop.metrics import (
+    METRIC_ACC,
+    METRICS,
+    N_METRICS,
+    compute_all,
+    initial_metrics,
+    metric_parameters,
+    metrics_finish,
+)
+from seacrane.loop.result import SimulationResult
+from seacrane.plant.actuator import initial_actuator_state, pack_actuator
+from seacrane.plant.dynamics import (
+    GRID_ROWS,
+    PLANT_SIZE,
+    SHIP_ROWS,
+    SHIP_SOURCE_SIZE,
+    PlantParam,
+    ShipKind,
+    ShipRow,
+    ShipSource,
+    fill_roll_trig,
+)
+from seacrane.plant.sensors import pack_sensors, sensor_draws
+from seacrane.plant.ship import HarmonicRoll, StillShip
+from seacrane.seeding import random_streams
+
+__all__ = [
+    "ENGINES",
+    "Prepared",
+    "prepare",
+    "simulate",
+    "simulate_batch",
+    "run_batch",
+    "RunSummary",
+    "scenario_controller",
+    "warm_up",
+]
+
+ENGINES = ("compiled", "interpreted")
+"""``compiled``: numba; ``interpreted``: the same functions in CPython."""
+
+
+def _check_engine(engine: str) -> bool:
+    if engine not in ENGINES:
+        raise SeacraneInputError(f"engine: must be one of {', '.join(ENGINES)}, got {engine!r}")
+    return engine == "compiled" and NUMBA_AVAILABLE
+
+
+# --------------------------------------------------------------------------------------
+# Preparation
+# --------------------------------------------------------------------------------------
+
+
+def scenario_controller(scenario: Scenario) -> SlidingModeController:
+    """The scenario's own controller (its SMC/FSMC), freshly built."""
+    return SlidingModeController(scenario.controller, scenario.nominal,
+                                 scenario.target_payload_y, scenario.estimator)  # fmt: skip
+
+
+def _resolve_controller(scenario: Scenario, controller: Any) -> Any:
+    if controller is None:
+        if scenario.user_controller is not None:
+            return make_controller(scenario.user_controller, scenario)
+        return scenario_controller(scenario)
+    if isinstance(controller, str):
+        return make_controller(controller, scenario)
+    return controller
+
+
+@functools.lru_cache(maxsize=16)
+def _half_grid(size: int, dt: float) -> np.ndarray:
+    t = np.arange(size) * (0.5 * dt)
+    t.flags.writeable = False
+    return t
+
+
+def _ship_source(motion: Any, size: int, dt: float, grid_out: np.ndarray | None
+                 ) -> tuple[np.ndarray, np.ndarray, bool]:  # fmt: skip
+    """(source vector, grid, pitch-free) of a ship motion on the half-step grid of ``size``
+    points. A harmonic grid is left for the kernel to fill (`prepare_ship`)."""
+    sp = np.zeros(SHIP_SOURCE_SIZE)
+    if type(motion) is StillShip:
+        sp[ShipSource.KIND] = ShipKind.STILL
+        still = np.zeros((GRID_ROWS, 1))
+        still[ShipRow.COS_ROLL] = 1.0
+        return sp, still, True
+    grid = np.empty((GRID_ROWS, size)) if grid_out is None else grid_out[:, :size]
+    if type(motion) is HarmonicRoll:
+        sp[ShipSource.KIND] = ShipKind.HARMONIC
+        sp[ShipSource.ROLL_AMPLITUDE] = motion.amplitude
+        sp[ShipSource.ROLL_FREQUENCY] = motion.frequency
+        sp[ShipSource.ROLL_PHASE] = motion.phase
+        return sp, grid, True
+    sp[ShipSource.KIND] = ShipKind.GRID
+    t = _half_grid(size, dt)
+    kin = motion.kinematics(t)
+    for row, name in enumerate(SHIP_ROWS):
+        grid[row] = np.broadcast_to(getattr(kin, name), t.shape)
+    fill_roll_trig(grid)
+    pitch_free = not (np.any(grid[ShipRow.PITCH]) or np.any(grid[ShipRow.PITCH_DOT])
+                      or np.any(grid[ShipRow.PITCH_DDOT]))  # fmt: skip
+    return sp, grid, pitch_free
+
+
+_TLS = threading.local()
+
+
+def _thread_grid(size: int) -> np.ndarray:
+    """This thread's reusable ship-grid buffer (first-touch page faults of a fresh buffer
+    cost more than a run)."""
+    buf = getattr(_TLS, "grid", None)
+    if buf is None or buf.shape[1] < size:
+        buf = np.zeros((GRID_ROWS, size))
+        _TLS.grid = buf
+    return buf
+
+
+@dataclass
+class Prepared:
+    """One scenario and controller, packed for the kernels (see `seacrane.loop.kernel`)."""
+
+    scenario: Scenario
+    controller: Any
+    kind: int
+    cp: np.ndarray
+    cs: np.ndarray
+    x: np.ndarray
+    rp: np.ndarray
+    pp: np.ndarray
+    sp: np.ndarray
+    grid: np.ndarray
+    sens: np.ndarray
+    draws: np.ndarray
+    ap: np.ndarray
+    ast: np.ndarray
+    mp: np.ndarray
+    traces: bool
+
+    @property
+    def samples(self) -> int:
+        """n: control periods (samples 0…n)."""
+        return int(self.rp[RunParam.SAMPLES])
+
+
+def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
+            grid_out: np.ndarray | None = None) -> Prepared:  # fmt: skip
+    """Pack a scenario and a controller for the kernels.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The validated scenario.
+    controller : str, KernelController or Python controller, optional
+        Instead of the scenario's own SMC/FSMC.
+    traces : bool
+        Keep the log rows (full signals) or only the metrics.
+    grid_out : ndarray, optional
+        A (11, >= grid) buffer for the ship grid (reused).
+    """
+    sim = scenario.simulation
+    ts, n_sub, n = sim.control_period, sim.substeps, sim.samples
+    dt = ts / n_sub
+    ctl = _resolve_controller(scenario, controller)
+    sp, grid, pitch_free = _ship_source(scenario.ship, 2 * n * n_sub + 1, dt, grid_out)
+    rp = np.zeros(RUN_SIZE)
+    rp[RunParam.SAMPLES] = n
+    rp[RunParam.SUBSTEPS] = n_sub
+    rp[RunParam.SAMPLE_PERIOD] = ts
+    rp[RunParam.INTEGRATOR_STEP] = dt
+    rp[RunParam.PLANAR] = 1.0 if (pitch_free and sim.initial_sway_delta == 0.0) else 0.0
+    rp[RunParam.TRACES] = 1.0 if traces else 0.0
+    crane = scenario.crane
+    pp = np.zeros(PLANT_SIZE)
+    pp[PlantParam.TROLLEY_MASS] = crane.trolley_mass
+    pp[PlantParam.PAYLOAD_MASS] = crane.payload_mass
+    pp[PlantParam.GRAVITY] = crane.gravity
+    pp[PlantParam.CRANE_HEIGHT] = crane.crane_height
+    pp[PlantParam.GANTRY_POSITION] = crane.gantry_position
+    pp[PlantParam.ROPE_LENGTH] = scenario.rope_length
+    rig = scenario.rig
+    ap = pack_actuator(sim.force_limit, 0 if rig is None else rig.delay_samples,
+                       None if rig is None else rig.drive, ts)  # fmt: skip
+    x = np.array([sim.initial_trolley_y, sim.initial_sway_theta, sim.initial_sway_delta,
+                  0.0, 0.0, 0.0])  # fmt: skip
+    if isinstance(ctl, KernelController):
+        kind, cp, cs = int(ctl.kind), ctl.parameter_vector, ctl.initial_state.copy()
+    else:
+        kind, cp, cs = -1, np.zeros(1), np.zeros(1)
+    return Prepared(
+        scenario=scenario, controller=ctl, kind=kind, cp=cp, cs=cs, x=x, rp=rp, pp=pp,
+        sp=sp, grid=grid, sens=pack_sensors(scenario.sensors, rig, 1.0 / ts),
+        draws=sensor_draws(random_streams(scenario.seed)["roll_sensor"], n + 1),
+        ap=ap, ast=initial_actuator_state(),
+        mp=metric_parameters(float(scenario.target_payload_y), scenario.band_start, ts),
+        traces=traces,
+    )  # fmt: skip
+
+
+# --------------------------------------------------------------------------------------
+# Kernels (compiled lazily, cached on disk)
+# --------------------------------------------------------------------------------------
+
+
+_COMPOSITIONS = {"run": run, "batch": batch, "advance": advance_entry,
+                 "sense": sense_entry, "prepare_ship": prepare_entry,
+                 "advance_runs": advance_runs, "initial_metrics": initial_metrics,
+                 "metrics_finish": metrics_finish}  # fmt: skip
+
+
+@functools.cache
+def _compiled(name: str) -> Callable[..., Any]:
+    """The compiled form of a built-in composition (numba caches it on disk)."""
+    fn = _COMPOSITIONS[name]
+    if name in ("initial_metrics", "metrics_finish"):
+        return fn  # type: ignore[no-any-return]  # components: compiled on their own when called
+    return compile_kernel(fn, parallel=name in ("batch", "advance_runs"))
+
+
+@functools.cache
+def _plain(name: str) -> Callable[..., Any]:
+    """The interpreted form of a built-in composition."""
+    return interpreted(_COMPOSITIONS[name])
+
+
+def _user_kernels(ctl: KernelController) -> tuple[Callable[..., Any], Callable[..., Any]]:
+    """(interpreted run, compiled run) for a user `KernelController` (compiled without a
+    cache: its code lives outside seacrane)."""
+    cached = _USER_KERNELS.get(id(ctl.step_function))
+    if cached is not None and cached[0] is ctl.step_function:
+        return cached[1]  # type: ignore[no-any-return]
+    user = jitable(ctl.step_function)
+
+    def adapter(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
+                out: np.ndarray) -> None:  # fmt: skip
+        user(cp, cs, meas, out)
+
+    user_run = run_for(jitable(adapter))
+    kernels = (interpreted(user_run), compile_kernel(user_run, cache=False))
+    _USER_KERNELS[id(ctl.step_function)] = (ctl.step_function, kernels)
+    return kernels
+
+
+_USER_KERNELS: dict[int, tuple[Any, tuple[Callable[..., Any], Callable[..., Any]]]] = {}
+"""Kernels of user step functions, compiled once per function and process."""
+
+
+# --------------------------------------------------------------------------------------
+# Results
+# --------------------------------------------------------------------------------------
+
+
+def _message(status: int, last: int, ts: float, x: np.ndarray, name: str) -> tuple[str, str]:
+    if status == Status.OK:
+        return "ok", ""
+    if status == Status.BAD_FORCE:
+        return "diverged", (f"controller {name!r} produced a non-finite force at "
+                            f"t={last * ts:.4g} s")  # fmt: skip
+    if status == Status.BAD_STATE:
+        return "diverged", (f"state became non-finite between t={last * ts:.4g} s and "
+                            f"{(last + 1) * ts:.4g} s")  # fmt: skip
+    return "diverged", (f"sway left (-pi/2, pi/2) rad by t={(last + 1) * ts:.4g} s "
+                        f"(theta={x[1]:.3g}, delta={x[2]:.3g} rad)")  # fmt: skip
+
+
+def _controller_name(ctl: Any) -> str:
+    return str(getattr(ctl, "name", type(ctl).__name__))
+
+
+def _result(p: Prepared, log: np.ndarray, count: int, status: str, message: str
+            ) -> SimulationResult:  # fmt: skip
+    sc = p.scenario
+    ts = float(p.rp[RunParam.SAMPLE_PERIOD])
+    signals: dict[str, np.ndarray] = {"time": np.arange(count) * ts}
+    drive = sc.rig is not None
+    for row, name in enumerate(SIGNAL_NAMES):
+        if row == LogRow.VOLTAGE and not drive:
+            continue
+        signals[name] = log[row, :count].copy()
+    signals["rope_length"] = np.full(count, sc.rope_length)
+    return SimulationResult(
+        scenario_id=sc.id,
+        signals=signals,
+        target_payload_y=sc.target_payload_y,
+        status=status,
+        message=message,
+        meta={
+            "seed": sc.seed,
+            "control_period_s": ts,
+            "integrator_step_s": float(p.rp[RunParam.INTEGRATOR_STEP]),
+            "duration_s": sc.simulation.duration,
+            "band_start_s": sc.band_start,
+            "controller": _controller_name(p.controller),
+            "seacrane_version": __version__,
+        },
+    )
+
+
+# --------------------------------------------------------------------------------------
+# One run
+# --------------------------------------------------------------------------------------
+
+
+def _run_kernel(p: Prepared, compiled: bool) -> SimulationResult:
+    n = p.samples
+    log = np.full((LOG_ROWS, n + 1) if p.traces else (LOG_ROWS, 1), math.nan)
+    acc = np.empty(METRIC_ACC)
+    _plain("initial_metrics")(acc)
+    metrics = np.empty(N_METRICS)
+    res = np.zeros(2)
+    ctl = p.controller
+    if is_builtin(ctl):
+        kernel = _compiled("run") if compiled else _plain("run")
+    else:
+        plain_run, compiled_run = _user_kernels(ctl)
+        kernel = compiled_run if compiled else plain_run
+    with np.errstate(all="ignore"):
+        kernel(p.kind, p.cp, p.cs, p.x, p.rp, p.pp, p.sp, p.grid, p.sens, p.draws, p.ap, p.ast,
+            p.mp, acc, metrics, log, res)  # fmt: skip
+    status, last = int(res[0]), int(res[1])
+    text, message = _message(status, last, float(p.rp[RunParam.SAMPLE_PERIOD]), p.x,
+                             _controller_name(ctl))  # fmt: skip
+    return _result(p, log, last + 1, text, message)
+
+
+def _as_output(value: Any, out: np.ndarray) -> str | None:
+    """Copy a Python controller's return value into ``out``; an error text if it is no force."""
+    if isinstance(value, ControlOutput):
+        for slot, name in zip(Out, ("force", "sliding", "sliding_dot", "gain", "trolley_y_ref",
+                                    "trolley_y_ref_dot", "trolley_y_ref_ddot", "roll_hat",
+                                    "sway_theta_hat"), strict=True):  # fmt: skip
+            out[slot] = float(getattr(value, name))
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+        shape = getattr(value, "shape", None)
+        what = f"an array of shape {shape}" if shape is not None else type(value).__name__
+        return f"returned {what}, expected a ControlOutput or a force [N]"
+    out[Out.FORCE] = float(value)
+    return None
+
+
+def _run_python_controller(p: Prepared, compiled: bool) -> SimulationResult:
+    """Drive a Python controller period by period through `advance` (same sensors,
+    actuator, plant and metrics as the kernels)."""
+    ctl = p.controller
+    name = _controller_name(ctl)
+    n = p.samples
+    ts = float(p.rp[RunParam.SAMPLE_PERIOD])
+    log = np.full((LOG_ROWS, n + 1) if p.traces else (LOG_ROWS, 1), math.nan)
+    acc = np.empty(METRIC_ACC)
+    _plain("initial_metrics")(acc)
+    meas = np.empty(len(Meas))
+    ship_now = np.empty(GRID_ROWS)
+    out = np.empty(OUT_SIZE)
+    adv = _compiled("advance") if compiled else _plain("advance")
+    sns = _compiled("sense") if compiled else _plain("sense")
+    ctl.reset()
+    (_compiled("prepare_ship") if compiled else _plain("prepare_ship"))(p.sp, p.rp, p.grid)
+    sns(0, p.x, p.rp, p.sp, p.grid, p.sens, p.draws, meas, ship_now)
+    status, last = Status.RUNNING, n
+    for k in range(n + 1):
+        m = Measurement(time=float(meas[Meas.TIME]), trolley_y=float(meas[Meas.TROLLEY_Y]),
+                        rope_angle_rel=float(meas[Meas.ROPE_ANGLE_REL]),
+                        roll=float(meas[Meas.ROLL]))  # fmt: skip
+        out[:] = math.nan
+        try:
+            problem = _as_output(ctl.step(m), out)
+        except Exception as exc:  # noqa: BLE001 - a user controller failed: report, keep data
+            problem = f"raised {type(exc).__name__}: {exc}"
+        if problem is not None:
+            message = f"controller {name!r} failed at t={k * ts:.4g} s: {problem}"
+            return _result(p, log, k, "failed", message)
+        with np.errstate(all="ignore"):
+            status = Status(int(adv(k, out, p.x, meas, ship_now, p.rp, p.pp, p.sp, p.grid,
+                                    p.sens, p.draws, p.ap, p.ast, p.mp, acc, log)))
+        if status != Status.RUNNING:
+            last = k
+            break
+    text, message = _message(int(status), last, ts, p.x, name)
+    return _result(p, log, last + 1, text, message)
+
+
+def simulate(scenario: Scenario, controller: Any = None, *,
+             engine: str = "compiled") -> SimulationResult:  # fmt: skip
+    """Run one scenario through the closed loop.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The validated scenario.
+    controller : str, KernelController or Python controller, optional
+        Instead of the scenario's own SMC/FSMC: a `seacrane.control.dispatch.CONTROLLERS`
+        name, a built-in controller object, a user `KernelController`, or any object with
+        ``reset()`` and ``step(Measurement)`` (run interpreted). It is reset before the run.
+    engine : str
+        ``"compiled"`` (default) or ``"interpreted"`` (the same functions in CPython).
+
+    Returns
+    -------
+    SimulationResult
+        Series at the control instants; ``status`` is ``"diverged"`` when the run stopped
+        early (or ``"failed"`` when a Python controller failed), with the samples up to
+        that point and the reason in ``message``.
+    """
+    compiled = _check_engine(engine)
+    sim = scenario.simulation
+    p = prepare(scenario, controller,
+                grid_out=_thread_grid(2 * sim.samples * sim.substeps + 1))  # fmt: skip
+    if isinstance(p.controller, KernelController):
+        return _run_kernel(p, compiled)
+    if not (callable(getattr(p.controller, "step", None))
+            and callable(getattr(p.controller, "reset", None))):  # fmt: skip
+        raise SeacraneInputError(
+            f"controller: must be a controller name, a KernelController or an object with "
+            f"reset() and step(Measurement), got {type(p.controller).__name__}"
+        )
+    return _run_python_controller(p, compiled)
+
+
+# --------------------------------------------------------------------------------------
+# Many runs
+# --------------------------------------------------------------------------------------
+
+
+class _Chunk:
+    """Stacked kernel arrays of up to ``cap`` runs (reused from chunk to chunk)."""
+
+    def __init__(self, cap: int, widths: dict[str, int], grid: int, n: int,
+                 traces: bool) -> None:  # fmt: skip
+        self.cap = cap
+        self.kind = np.zeros(cap, dtype=np.int64)
+        self.cp = np.zeros((cap, widths["cp"]))
+        self.cs = np.zeros((cap, widths["cs"]))
+        self.x = np.zeros((cap, 6))
+        self.rp = np.zeros((cap, RUN_SIZE))
+        self.pp = np.zeros((cap, PLANT_SIZE))
+        self.sp = np.zeros((cap, SHIP_SOURCE_SIZE))
+        self.grid = np.zeros((cap, GRID_ROWS, grid))
+        self.sens = np.zeros((cap, widths["sens"]))
+        self.draws = np.zeros((cap, n))
+        self.ap = np.zeros((cap, widths["ap"]))
+        self.ast = np.zeros((cap, widths["ast"]))
+        self.mp = np.zeros((cap, widths["mp"]))
+        self.acc = np.zeros((cap, METRIC_ACC))
+        self.metrics = np.zeros((cap, N_METRICS))
+        self.log = np.full((cap, LOG_ROWS, n if traces else 1), math.nan)
+        self.res = np.zeros((cap, 2))
+        self.prepared: list[tuple[int, Prepared]] = []
+
+    def fill(self, slot: int, p: Prepared) -> None:
+        self.kind[slot] = p.kind
+        for name in ("cp", "cs", "sens", "ap", "ast", "mp", "rp", "pp", "sp", "x"):
+            row = getattr(self, name)[slot]
+            v = getattr(p, name)
+            row[: v.size] = v
+            row[v.size :] = 0.0
+        self.draws[slot, : p.draws.size] = p.draws
+        grid_kind = p.sp[ShipSource.KIND] == ShipKind.GRID
+        if grid_kind and not np.shares_memory(p.grid, self.grid[slot]):
+            self.grid[slot, :, : p.grid.shape[1]] = p.grid
+        _plain("initial_metrics")(self.acc[slot])
+        if p.traces:
+            self.log[slot] = math.nan
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """How one run of a batch ended and what it measured (no traces).
+
+    Attributes
+    ----------
+    status : str
+        ``"ok"``, ``"diverged"`` or ``"failed"`` (a Python controller failed).
+    message : str
+        Why the run stopped early (empty when it did not).
+    metrics : dict
+        `seacrane.loop.metrics.METRICS` of the samples it has.
+    """
+
+    status: str
+    message: str
+    metrics: dict[str, float]
+
+    @property
+    def ok(self) -> bool:
+        """True when the run reached its end."""
+        return self.status == "ok"
+
+
+def simulate_batch(
+    scenarios: Iterable[Scenario],
+    controller: str | None = None,
+    *,
+    traces: bool = False,
+    workers: int | None = None,
+    chunk_size: int | None = None,
+    memory_budget: int = 32 * 2**20,
+    engine: str = "compiled",
+) -> list[dict[str, float]] | list[SimulationResult]:
+    """Run many scenarios in parallel; return their metrics (or full results with
+    ``traces=True``). Arguments as in `run_batch`, which also gives each run's status."""
+    out = run_batch(scenarios, controller, traces=traces, workers=workers,
+                    chunk_size=chunk_size, memory_budget=memory_budget, engine=engine)
+    return out if traces else [s.metrics for s in out]  # type: ignore[union-attr]
+
+
+def run_batch(
+    scenarios: Iterable[Scenario],
+    controller: str | None = None,
+    *,
+    traces: bool = False,
+    workers: int | None = None,
+    chunk_size: int | None = None,
+    memory_budget: int = 32 * 2**20,
+    engine: str = "compiled",
+) -> list[RunSummary] | list[SimulationResult]:
+    """Run many scenarios in parallel; return their metrics (or full results).
+
+    Runs are prepared in chunks (ship kinematics and sensor draws in numpy) and each chunk
+    is integrated by one parallel kernel (numba ``prange`` over the runs, GIL released).
+    Without traces only the metrics of each run are kept (the loop accumulates them).
+
+    Parameters
+    ----------
+    scenarios : iterable of Scenario
+        The runs; they may differ in every parameter, seed, ship motion and duration.
+    controller : str, optional
+        A `seacrane.control.dispatch.CONTROLLERS` name to run instead of each scenario's
+        own controller (paired comparisons). Every built-in runs compiled.
+    traces : bool
+        False (default): ``{metric: value}`` per run. True: the `SimulationResult` of every
+        run.
+    workers : int, optional
+        Threads for the kernel (default: all cores numba may use).
+    chunk_size : int, optional
+        Runs per kernel call (default: as many as fit in ``memory_budget``, 8 to 512).
+    memory_budget : int
+        Bytes one chunk's buffers aim at [B].
+    engine : str
+        ``"compiled"`` or ``"interpreted"``.
+
+    Returns
+    -------
+    list of RunSummary or list of SimulationResult
+        In the order of ``scenarios``: status, message and metrics (keys of
+        `seacrane.loop.metrics.METRICS`, NaN where a metric does not apply), or the full
+        results with ``traces=True``.
+    """
+    compiled = _check_engine(engine)
+    items = list(scenarios)
+    out: list[Any] = [None] * len(items)
+    if not items:
+        return out
+    threads = set_threads(thread_count() if workers is None else int(workers))
+    # size the chunk from the largest run
+    n_max = max(sc.simulation.samples for sc in items) + 1
+    grid_max = 1
+    for sc in items:
+        if type(sc.ship) is not StillShip:
+            sim = sc.simulation
+            grid_max = max(grid_max, 2 * sim.samples * sim.substeps + 1)
+    per_run = 8 * (GRID_ROWS * grid_max + n_max * (1 + (LOG_ROWS if traces else 0)))
+    cap = chunk_size or min(512, max(8, memory_budget // per_run))
+    cap = max(1, min(cap, len(items)))
+    runner = _compiled("batch") if compiled else _plain("batch")
+    chunk: _Chunk | None = None
+    for start in range(0, len(items), cap):
+        group = range(start, min(start + cap, len(items)))
+        prepared = [(i, prepare(items[i], controller, traces=traces,
+                                grid_out=None if chunk is None else chunk.grid[slot]))
+                    for slot, i in enumerate(group)]  # fmt: skip
+        widths = {name: max(getattr(p, name).size for _, p in prepared)
+                  for name in ("cp", "cs", "sens", "ap", "ast", "mp")}  # fmt: skip
+        if chunk is None or any(getattr(chunk, k).shape[1] < w for k, w in widths.items()):
+            chunk = _Chunk(cap, widths, grid_max, n_max, traces)
+        rows = []
+        for slot, (i, p) in enumerate(prepared):
+            if is_builtin(p.controller):
+                chunk.fill(slot, p)
+                rows.append(slot)
+            else:  # user controllers: one run at a time, same kernels
+                res = simulate(items[i], p.controller, engine=engine)
+                out[i] = res if traces else RunSummary(res.status, res.message,
+                                                       compute_all(res))  # fmt: skip
+        if rows:
+            with np.errstate(all="ignore"):
+                runner(np.array(rows, dtype=np.int64), chunk.kind, chunk.cp, chunk.cs,
+                       chunk.x, chunk.rp, chunk.pp, chunk.sp, chunk.grid, chunk.sens,
+                       chunk.draws, chunk.ap, chunk.ast, chunk.mp, chunk.acc, chunk.metrics,
+                       chunk.log, chunk.res)  # fmt: skip
+        for slot in rows:
+            i, p = prepared[slot]
+            status, last = int(chunk.res[slot, 0]), int(chunk.res[slot, 1])
+            text, message = _message(status, last, float(p.rp[RunParam.SAMPLE_PERIOD]),
+                                     chunk.x[slot], _controller_name(p.controller))
+            if traces:
+                out[i] = _result(p, chunk.log[slot], last + 1, text, message)
+            else:
+                out[i] = RunSummary(text, message, dict(zip(
+                    METRICS, (float(v) for v in chunk.metrics[slot]), strict=True)))
+    del threads
+    return out
+
+
+def warm_up() -> float:
+    """Compile (or load from the on-disk cache) the built-in kernels by running a short
+    still-ship case through each of them; return the seconds it took."""
+    import time
+
+    start = time.perf_counter()
+    if NUMBA_AVAILABLE:
+        sc = _warm_up_scenario()
+        simulate(sc)
+        simulate_batch([sc], workers=1)
+        simulate_batch([sc], traces=True, workers=1)
+    return time.perf_counter() - start
+
+
+def _warm_up_scenario() -> Scenario:
+    from seacrane.control.estimation import RollKalmanParameters
+    from seacrane.control.measurement import NominalModel
+    from seacrane.control.smc import SlidingModeParameters
+    from seacrane.loop.config import SimulationSettings
+    from seacrane.plant.model import CraneParameters
+    from seacrane.plant.sensors import SensorParameters
+
+    crane = CraneParameters(trolley_mass=4.5, payload_mass=1.0, crane_height=1.0)
+    return Scenario(id="warm-up", crane=crane, rope_length=0.7, ship=StillShip(),
+                    controller=SlidingModeParameters(), nominal=NominalModel(crane, 0.7),
+                    estimator=RollKalmanParameters(), sensors=SensorParameters(),
+                    target_payload_y=0.5,
+                    simulation=SimulationSettings(duration=0.05, integrator_step=0.01))

@@ -1,0 +1,250 @@
+"""The plant step of the closed loop: ship sampling, model accelerations, fixed-step RK4.
+
+Components of the compiled loop (`seacrane.jit.jitable`): the same functions run in
+CPython for the interpreted path.
+
+Ship motion reaches the plant as a *ship source*: a small float vector (`ShipSource`) and a
+grid of the motion on the RK4 half-step grid t_i = i·dt/2 (rows `ShipRow`, with sin φ and
+cos φ). A still ship needs no grid; harmonic channels (heave, roll, pitch, each
+A·sin(ωt + phase)) are filled into the grid by `fill_harmonic_grid` inside the loop (in
+parallel in a batch); every other motion (a recorded record, a spectral sea, a scaled or
+selected motion) is sampled in numpy by its own ``kinematics``. A realisation never depends
+on the integrator step, and each grid point's sines and cosines are computed once.
+
+Planar case: with δ(0) = 0, no pitch and a constant rope the δ row decouples (δ̈ = 0), and
+the generated `planar_mass_matrix_and_forcing` is used; it takes sin φ and cos φ.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+
+import numpy as np
+
+from seacrane.jit import jitable, specialise
+from seacrane.plant.model import (
+    generated_mass_matrix_and_forcing,
+    planar_accelerations,
+    solve_mass_matrix,
+)
+from seacrane.plant.rig import drive_force
+from seacrane.plant.ship import harmonic_channel
+
+__all__ = [
+    "ShipKind",
+    "ShipSource",
+    "ShipRow",
+    "PlantParam",
+    "SHIP_ROWS",
+    "ship_point",
+    "fill_harmonic_grid",
+    "fill_roll_trig",
+    "planar_derivative",
+    "full_derivative",
+    "rk4_planar_steps",
+    "rk4_full_steps",
+    "rk4_period",
+]
+
+
+class ShipKind(enum.IntEnum):
+    """How a ship source is evaluated."""
+
+    STILL = 0
+    HARMONIC = 1
+    GRID = 2
+
+
+class ShipSource(enum.IntEnum):
+    """Layout of the ship-source vector: kind, then (A, ω, phase) per harmonic channel
+    (heave [m], roll [rad], pitch [rad]; ω [rad/s], phase [rad])."""
+
+    KIND = 0
+    HEAVE_AMPLITUDE = 1
+    HEAVE_FREQUENCY = 2
+    HEAVE_PHASE = 3
+    ROLL_AMPLITUDE = 4
+    ROLL_FREQUENCY = 5
+    ROLL_PHASE = 6
+    PITCH_AMPLITUDE = 7
+    PITCH_FREQUENCY = 8
+    PITCH_PHASE = 9
+
+
+SHIP_SOURCE_SIZE = len(ShipSource)
+
+
+class ShipRow(enum.IntEnum):
+    """Rows of a ship grid (and the fields of `ship_point`)."""
+
+    HEAVE = 0
+    HEAVE_DOT = 1
+    HEAVE_DDOT = 2
+    ROLL = 3
+    ROLL_DOT = 4
+    ROLL_DDOT = 5
+    PITCH = 6
+    PITCH_DOT = 7
+    PITCH_DDOT = 8
+    SIN_ROLL = 9
+    COS_ROLL = 10
+
+
+GRID_ROWS = len(ShipRow)
+SHIP_ROWS = tuple(r.name.lower() for r in ShipRow)[:9]
+"""Names of the kinematic grid rows, as the fields of `seacrane.plant.ship.ShipKinematics`
+(followed by sin φ and cos φ)."""
+
+
+class PlantParam(enum.IntEnum):
+    """Layout of the plant vector: m_t, m_p [kg], g [m/s²], h, x, l [m]."""
+
+    TROLLEY_MASS = 0
+    PAYLOAD_MASS = 1
+    GRAVITY = 2
+    CRANE_HEIGHT = 3
+    GANTRY_POSITION = 4
+    ROPE_LENGTH = 5
+
+
+PLANT_SIZE = len(PlantParam)
+
+
+@jitable
+def fill_harmonic_grid(sp: np.ndarray, half_dt: float, count: int, grid: np.ndarray) -> None:
+    """Fill the first ``count`` grid points of a harmonic ship source, t_i = i·dt/2 [s]."""
+    for i in range(count):
+        t = i * half_dt
+        z = zd = zdd = phi = phid = phidd = psi = psid = psidd = 0.0
+        if sp[ShipSource.HEAVE_AMPLITUDE] != 0.0:
+            z, zd, zdd = harmonic_channel(t, sp[ShipSource.HEAVE_AMPLITUDE],
+                                          sp[ShipSource.HEAVE_FREQUENCY],
+                                          sp[ShipSource.HEAVE_PHASE])  # fmt: skip
+        if sp[ShipSource.ROLL_AMPLITUDE] != 0.0:
+            phi, phid, phidd = harmonic_channel(t, sp[ShipSource.ROLL_AMPLITUDE],
+                                                sp[ShipSource.ROLL_FREQUENCY],
+                                                sp[ShipSource.ROLL_PHASE])  # fmt: skip
+        if sp[ShipSource.PITCH_AMPLITUDE] != 0.0:
+            psi, psid, psidd = harmonic_channel(t, sp[ShipSource.PITCH_AMPLITUDE],
+                                                sp[ShipSource.PITCH_FREQUENCY],
+                                                sp[ShipSource.PITCH_PHASE])  # fmt: skip
+        grid[0, i], grid[1, i], grid[2, i] = z, zd, zdd
+        grid[3, i], grid[4, i], grid[5, i] = phi, phid, phidd
+        grid[6, i], grid[7, i], grid[8, i] = psi, psid, psidd
+        grid[9, i] = math.sin(phi)
+        grid[10, i] = math.cos(phi)
+
+
+def fill_roll_trig(grid: np.ndarray) -> None:
+    """The sin φ and cos φ rows of a grid filled from a motion's kinematics (numpy)."""
+    np.sin(grid[ShipRow.ROLL], out=grid[ShipRow.SIN_ROLL])
+    np.cos(grid[ShipRow.ROLL], out=grid[ShipRow.COS_ROLL])
+
+
+@jitable(inline=True)
+def ship_point(sp: np.ndarray, grid: np.ndarray, i: int) -> tuple:
+    """Ship kinematics at grid point ``i``, in the order of `ShipRow` (11 values)."""
+    j = i * int(sp[ShipSource.KIND] != 0.0)  # ShipKind.STILL: the grid is one still point
+    return (grid[0, j], grid[1, j], grid[2, j], grid[3, j], grid[4, j], grid[5, j],
+            grid[6, j], grid[7, j], grid[8, j], grid[9, j], grid[10, j])  # fmt: skip
+
+
+@jitable(inline=True)
+def _force(u: float, velocity: float, dp: np.ndarray, do: int, has_drive: bool) -> float:
+    """Trolley force [N] of the held input ``u``: the force itself, or through the drive."""
+    if has_drive:
+        return drive_force(u, velocity, dp, do)
+    return u
+
+
+@jitable(inline=True)
+def planar_derivative(
+    x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, u: float,
+    sh: tuple, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+) -> tuple[float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, δ̈ = 0) of the planar case (`planar_accelerations`) for the held input ``u``
+    (force [N], or voltage [V] with the rig drive ``dp[do:]``) at state
+    x = (y, θ, δ, ẏ, θ̇, δ̇) and ship point ``sh`` (`ship_point`)."""
+    f = _force(u, x3, dp, do, has_drive)
+    ydd, thdd, _, _ = planar_accelerations(
+        x0, x1, x3, x4, f, sh[2], sh[9], sh[10], sh[4], sh[5], pp[PlantParam.ROPE_LENGTH],
+        pp[PlantParam.TROLLEY_MASS], pp[PlantParam.PAYLOAD_MASS], pp[PlantParam.GRAVITY],
+        pp[PlantParam.CRANE_HEIGHT],
+    )  # fmt: skip
+    return ydd, thdd, 0.0
+
+
+@jitable(inline=True)
+def full_derivative(
+    x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, u: float,
+    sh: tuple, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+) -> tuple[float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, δ̈) of the full model (generated M, F solved by `solve_mass_matrix`); the
+    arguments as in `planar_derivative`."""
+    f = _force(u, x3, dp, do, has_drive)
+    c = generated_mass_matrix_and_forcing(
+        x0, x1, x2, x3, x4, x5, sh[2], sh[3], sh[4], sh[5], sh[6], sh[7], sh[8],
+        pp[PlantParam.ROPE_LENGTH], 0.0, 0.0, f, pp[PlantParam.TROLLEY_MASS],
+        pp[PlantParam.PAYLOAD_MASS], pp[PlantParam.GRAVITY], pp[PlantParam.CRANE_HEIGHT],
+        pp[PlantParam.GANTRY_POSITION],
+    )  # fmt: skip
+    ydd, thdd, dedd, _, _ = solve_mass_matrix(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7],
+                                              c[8])  # fmt: skip
+    return ydd, thdd, dedd
+
+
+def _rk4_steps(
+    x: np.ndarray, sp: np.ndarray, grid: np.ndarray, i0: int, n_sub: int, dt: float,
+    u: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+) -> None:  # fmt: skip
+    """``n_sub`` classic RK4 steps of ``dt`` [s] of the plant state ``x`` (6,) in place, from
+    grid point ``i0`` with the input ``u`` held. The right-hand side is the global
+    ``derivative``, fixed per specialisation (`rk4_planar_steps`, `rk4_full_steps`), so
+    that it inlines."""
+    hd = 0.5 * dt
+    c6 = dt / 6.0
+    s0, s1, s2, s3, s4, s5 = x[0], x[1], x[2], x[3], x[4], x[5]
+    ta = ship_point(sp, grid, i0)
+    for j in range(n_sub):
+        i = i0 + 2 * j
+        tb = ship_point(sp, grid, i + 1)
+        tc = ship_point(sp, grid, i + 2)
+        a3, a4, a5 = derivative(s0, s1, s2, s3, s4, s5, u, ta, pp, dp, do, has_drive)
+        b0, b1, b2 = s3 + hd * a3, s4 + hd * a4, s5 + hd * a5
+        b3, b4, b5 = derivative(s0 + hd * s3, s1 + hd * s4, s2 + hd * s5, b0, b1, b2, u, tb,
+                                pp, dp, do, has_drive)  # fmt: skip
+        c0, c1, c2 = s3 + hd * b3, s4 + hd * b4, s5 + hd * b5
+        c3, c4, c5 = derivative(s0 + hd * b0, s1 + hd * b1, s2 + hd * b2, c0, c1, c2, u, tb,
+                                pp, dp, do, has_drive)  # fmt: skip
+        d0, d1, d2 = s3 + dt * c3, s4 + dt * c4, s5 + dt * c5
+        d3, d4, d5 = derivative(s0 + dt * c0, s1 + dt * c1, s2 + dt * c2, d0, d1, d2, u, tc,
+                                pp, dp, do, has_drive)  # fmt: skip
+        s0 = s0 + c6 * (s3 + 2.0 * b0 + 2.0 * c0 + d0)
+        s1 = s1 + c6 * (s4 + 2.0 * b1 + 2.0 * c1 + d1)
+        s2 = s2 + c6 * (s5 + 2.0 * b2 + 2.0 * c2 + d2)
+        s3 = s3 + c6 * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
+        s4 = s4 + c6 * (a4 + 2.0 * b4 + 2.0 * c4 + d4)
+        s5 = s5 + c6 * (a5 + 2.0 * b5 + 2.0 * c5 + d5)
+        ta = tc
+    x[0], x[1], x[2], x[3], x[4], x[5] = s0, s1, s2, s3, s4, s5
+
+
+derivative = full_derivative
+rk4_planar_steps = jitable(specialise(_rk4_steps, derivative=planar_derivative))
+"""`_rk4_steps` with `planar_derivative`."""
+rk4_full_steps = jitable(specialise(_rk4_steps, derivative=full_derivative))
+"""`_rk4_steps` with `full_derivative`."""
+
+
+@jitable
+def rk4_period(
+    x: np.ndarray, sp: np.ndarray, grid: np.ndarray, i0: int, n_sub: int, dt: float,
+    u: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool, planar: bool,
+) -> None:  # fmt: skip
+    """Advance the plant state ``x`` (6,) in place over one control period (`_rk4_steps`),
+    with the planar model when ``planar`` (δ ≡ 0, no pitch) and the full model otherwise."""
+    if planar:
+        rk4_planar_steps(x, sp, grid, i0, n_sub, dt, u, pp, dp, do, has_drive)
+    else:
+        rk4_full_steps(x, sp, grid, i0, n_sub, dt, u, pp, dp, do, has_drive)

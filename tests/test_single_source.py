@@ -1,0 +1,293 @@
+"""One closed loop, written once: compiled = interpreted = the golden numbers of main.
+
+* Every built-in scenario and every `seacrane compare` controller on fig5 and exp3 run
+  compiled and interpreted (the same source in CPython): every metric agrees to 1e-12.
+* The same runs reproduce ``tests/data/golden_metrics.json``, taken on main before the
+  single-source loop (commit in the file), to 1e-9.
+* Batch = single runs; the step API driven by a controller = the whole-run kernel; a
+  Python controller = the same law as a kernel controller; user controllers, failures.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from seacrane.control.dispatch import CONTROLLERS, make_controller
+from seacrane.control.measurement import Measurement
+from seacrane.jit import NUMBA_AVAILABLE
+from seacrane.loop.metrics import compute_all
+from seacrane.loop.simulate import run_batch, scenario_controller, simulate, simulate_batch
+from seacrane.loop.step import StepRunner
+from seacrane.study.scenarios import builtin_ids, load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+GOLDEN = json.loads((ROOT / "tests" / "data" / "golden_metrics.json").read_text())
+USER = ROOT / "examples" / "user_controller.py"
+CASES = [(sid, None) for sid in builtin_ids()] + [
+    (sid, name) for sid in ("fig5", "exp3") for name in CONTROLLERS
+]
+
+
+def _golden(sid: str, name: str | None) -> dict:
+    return GOLDEN["scenarios"][sid] if name is None else GOLDEN["compare"][sid][name]
+
+
+def _close(a: float, b: float | None, rel: float) -> bool:
+    if b is None or math.isnan(a) or (b is not None and math.isnan(b)):
+        return (b is None or math.isnan(b)) and math.isnan(a)
+    return abs(a - b) <= rel * max(abs(b), 1e-300)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """Every case, compiled and interpreted (about 20 s interpreted in all)."""
+    out = {}
+    for sid, name in CASES:
+        sc = load_scenario(sid)
+        out[sid, name] = (simulate(sc, name), simulate(sc, name, engine="interpreted"))
+    return out
+
+
+def test_golden_cases_cover_every_builtin_and_controller():
+    assert {sid for sid, _ in CASES} >= set(GOLDEN["scenarios"])
+    assert set(GOLDEN["compare"]["fig5"]) == set(CONTROLLERS)
+
+
+@pytest.mark.parametrize("sid, name", CASES)
+def test_compiled_equals_interpreted(runs, sid, name):
+    compiled, plain = runs[sid, name]
+    assert compiled.status == plain.status == "ok"
+    mc, mi = compute_all(compiled), compute_all(plain)
+    for metric, v in mc.items():
+        assert _close(v, mi[metric], 1e-12), (metric, v, mi[metric])
+    np.testing.assert_allclose(compiled["payload_y"], plain["payload_y"], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("sid, name", CASES)
+def test_golden_metrics_reproduced(runs, sid, name):
+    m = compute_all(runs[sid, name][0])
+    for metric, ref in _golden(sid, name).items():
+        assert _close(m[metric], ref, 1e-9), (metric, m[metric], ref)
+
+
+def test_batch_equals_single_runs_for_every_controller():
+    scs = [load_scenario(s).with_simulation(duration=6.0) for s in ("fig5", "fig6", "exp3")]
+    for name in ("fsmc", "lqr", "pd", "zvd"):
+        single = [compute_all(simulate(sc, name)) for sc in scs]
+        batch = simulate_batch(scs, name, workers=2)
+        traces = simulate_batch(scs, name, traces=True, chunk_size=2)
+        for a, b, r in zip(single, batch, traces, strict=True):
+            assert a == pytest.approx(b, rel=0, abs=0, nan_ok=True)
+            assert compute_all(r) == pytest.approx(a, rel=0, abs=0, nan_ok=True)
+
+
+def test_in_kernel_metrics_equal_compute_all_of_the_traces():
+    sc = load_scenario("exp3")
+    summary = run_batch([sc])[0]
+    assert summary.ok
+    assert summary.metrics == pytest.approx(compute_all(simulate(sc)), rel=1e-15, nan_ok=True)
+
+
+def test_same_seed_same_run_bit_for_bit_compiled_and_batch():
+    sc = load_scenario("fig6")
+    a, b = simulate(sc), simulate_batch([sc, sc], traces=True)
+    for r in b:
+        for name in a:
+            np.testing.assert_array_equal(a[name], r[name], err_msg=name)
+
+
+@pytest.mark.parametrize("engine", ["compiled", "interpreted"])
+def test_step_api_driven_by_the_fsmc_is_the_whole_run_kernel(engine):
+    sc = load_scenario("exp3").with_simulation(duration=8.0)
+    ref = simulate(sc)
+    runs = StepRunner([sc, sc.with_simulation(duration=4.0)], engine=engine)
+    meas = runs.reset()
+    ctls = [scenario_controller(sc), scenario_controller(sc)]
+    states = []
+    while not runs.done[0]:
+        states.append(runs.x[0].copy())
+        force = [c.step(Measurement(*m)).force for c, m in zip(ctls, meas, strict=True)]
+        meas, _, status = runs.step(force)
+    s = np.array(states)
+    assert len(s) == len(ref.time) and list(status) == [0, 0]
+    for j, name in enumerate(("trolley_y", "sway_theta", "sway_delta", "trolley_y_dot",
+                              "sway_theta_dot")):
+        np.testing.assert_allclose(s[:, j], ref[name], rtol=0, atol=1e-12, err_msg=name)
+    assert runs.metrics()[0] == pytest.approx(compute_all(ref), rel=1e-12, nan_ok=True)
+
+
+class _DelegatingPython:
+    """A plain Python controller (not a KernelController) around the FSMC."""
+
+    def __init__(self, inner):
+        self.inner = inner
+
+    def reset(self):
+        self.inner.reset()
+
+    def step(self, m):
+        return self.inner.step(m)
+
+
+def test_python_controller_has_the_semantics_of_the_builtins():
+    sc = load_scenario("exp3").with_simulation(duration=6.0)
+    kernel = simulate(sc)
+    python = simulate(sc, _DelegatingPython(scenario_controller(sc)))
+    assert python.status == "ok"
+    for name in kernel:
+        np.testing.assert_allclose(python[name], kernel[name], rtol=0, atol=1e-12,
+                                   err_msg=name)
+
+
+def test_user_kernel_controller_compiled_interpreted_python_and_batch():
+    sc = load_scenario("fig5").with_simulation(duration=8.0)
+    spec = f"{USER}:make_kernel_pd"
+    compiled = simulate(sc, spec)
+    plain = simulate(sc, spec, engine="interpreted")
+    python = simulate(sc, f"{USER}:make_python_pd")
+    assert compiled.status == plain.status == python.status == "ok"
+    assert compiled.meta["controller"] == spec
+    for r in (plain, python):
+        np.testing.assert_allclose(r["trolley_y"], compiled["trolley_y"], rtol=0, atol=1e-12)
+    batch = simulate_batch([sc, sc], spec)
+    assert batch[0] == pytest.approx(compute_all(compiled), rel=1e-12, nan_ok=True)
+    # the law matters: the user PD is not the FSMC
+    assert compute_all(compiled)["control_tv_N"] != compute_all(simulate(sc))["control_tv_N"]
+
+
+def _bad_controllers(tmp_path):
+    path = tmp_path / "bad.py"
+    path.write_text(textwrap.dedent("""
+        import numpy as np
+
+        class Boom:
+            def __init__(self):
+                self.k = 0
+            def reset(self):
+                self.k = 0
+            def step(self, m):
+                self.k += 1
+                if self.k > 150:
+                    raise RuntimeError("sensor fusion lost")
+                return 1.0
+
+        class Shape:
+            def reset(self):
+                pass
+            def step(self, m):
+                return np.zeros(3)
+
+        class Late:
+            def reset(self):
+                pass
+            def step(self, m):
+                return float("nan") if m.time > 0.5 else 0.0
+
+        boom, shape, late = Boom(), Shape(), Late()
+    """))
+    return path
+
+
+@pytest.mark.parametrize("name, status, text, kept", [
+    ("boom", "failed", "failed at t=1.5 s: raised RuntimeError: sensor fusion lost", 150),
+    ("shape", "failed", "failed at t=0 s: returned an array of shape (3,)", 0),
+    ("late", "diverged", "produced a non-finite force at t=0.51 s", 52),
+])
+def test_failing_user_controller_is_one_line_with_time_and_keeps_the_data(
+        tmp_path, name, status, text, kept):
+    path = _bad_controllers(tmp_path)
+    spec = f"{path}:{name}"
+    r = simulate(load_scenario("fig5"), spec)
+    assert r.status == status and text in r.message and spec in r.message
+    assert len(r.time) == kept
+    proc = subprocess.run([sys.executable, "-m", "seacrane.cli", "run", "fig5", "--controller",
+                           spec, "--out", str(tmp_path / "out")], capture_output=True,
+                          text=True, timeout=300)  # fmt: skip
+    assert proc.returncode == 1, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and text in lines[0] and "Traceback" not in proc.stderr
+    assert (tmp_path / "out" / "fig5.csv").exists()
+
+
+def test_user_controller_from_a_scenario_and_a_campaign_file(tmp_path):
+    import shutil
+
+    from seacrane.campaign.spec import load_campaign, run_chunk
+
+    shutil.copy(USER, tmp_path / "ctl.py")
+    (tmp_path / "s.toml").write_text(
+        'id = "u"\nduration = 6.0\n[ship]\nkind = "harmonic"\n'
+        '[controller]\nuser = "ctl.py:make_kernel_pd"\n'
+    )
+    from seacrane.study.scenarios import load_scenario as load
+
+    sc = load(str(tmp_path / "s.toml"))
+    assert sc.user_controller == f"{(tmp_path / 'ctl.py').resolve()}:make_kernel_pd"
+    r = simulate(sc)
+    assert r.ok and r.meta["controller"] == sc.user_controller
+    (tmp_path / "c.toml").write_text(textwrap.dedent("""
+        [campaign]
+        id = "u"
+        base = "s.toml"
+        samples = 3
+        controllers = ["fsmc", "ctl.py:make_kernel_pd"]
+        criterion = "payload_band_m <= 0.05"
+        [parameters]
+        "crane.payload_mass" = { dist = "uniform", low = 0.8, high = 1.2 }
+    """))
+    camp = load_campaign(tmp_path / "c.toml")
+    rows = run_chunk(camp, 0).to_pylist()
+    assert {r["status"] for r in rows} == {"ok"} and len(rows) == 2  # a chunk: 1 sample
+
+
+def test_layouts_are_consistent_with_the_python_records():
+    from seacrane.control.measurement import EST_SIZE, PROC_STATE, Est, Meas, ProcState
+    from seacrane.control.protocol import OUT_SIZE, ControlOutput, Out
+    from seacrane.loop.kernel import SIGNAL_NAMES
+    from seacrane.loop.result import SIGNALS
+
+    assert [m.name.lower() for m in Meas] == ["time", "trolley_y", "rope_angle_rel", "roll"]
+    assert [o.name.lower() for o in Out] == list(ControlOutput.__dataclass_fields__)
+    assert OUT_SIZE == 9 and EST_SIZE == len(Est)
+    assert ProcState.KALMAN + 17 == PROC_STATE
+    assert set(SIGNAL_NAMES) <= set(SIGNALS)
+
+
+def test_every_builtin_controller_is_a_kernel_controller():
+    from seacrane.control.dispatch import is_builtin
+
+    sc = load_scenario("fig5")
+    for name in CONTROLLERS:
+        assert is_builtin(make_controller(name, sc)), name
+
+
+@pytest.mark.skipif(not NUMBA_AVAILABLE, reason="numba is not importable")
+def test_no_writable_cache_location_still_runs_with_one_warning(tmp_path):
+    # numba finds no cache locator (as for a read-only package, no HOME, no
+    # NUMBA_CACHE_DIR): every kernel compiles without a cache, one warning, no error
+    code = textwrap.dedent("""
+        import warnings
+        warnings.simplefilter("always")
+        from numba.core import caching
+        caching.CacheImpl._locator_classes = []
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            from seacrane.loop.simulate import simulate
+            from seacrane.study.scenarios import load_scenario
+            r = simulate(load_scenario("fig5").with_simulation(duration=0.5))
+        cache = [x for x in w if "no writable cache location" in str(x.message)]
+        print(r.status, len(cache))
+    """)
+    env = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path / "nohome")}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=600, env=env, cwd=tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.split() == ["ok", "1"], proc.stdout + proc.stderr[-2000:]
