@@ -8,12 +8,11 @@
 
 The campaign: the Fig. 5 lab set-up, 10 s runs, rope length, payload mass, roll amplitude
 and frequency and roll-sensor noise drawn per realisation, a fresh seed per realisation,
-two controllers paired (``--controllers``, default FSMC and SMC, which the fast engine runs
-on its kernel; baselines such as LQR run on the reference path), chunks of 50
-realisations.
+two controllers paired (``--controllers``, default FSMC and SMC; every built-in controller,
+the baselines included, runs on the compiled kernel), chunks of 50 realisations.
 
-Runners: ``auto`` (default) uses ``seacrane.loop.engine.simulate_batch`` when that module exists
-(the fast engine), else the reference simulator; ``reference``, ``engine``; ``null`` skips
+Runners: ``compiled`` (default, `seacrane.loop.simulate.run_batch`), ``interpreted``; ``null``
+skips
 the simulation (each run returns fixed metrics) and so measures everything else — sampling,
 building each scenario, chunk files, the final table and the summary — at the full size.
 
@@ -124,14 +123,7 @@ class PeakMemory:
 
 
 def _pick_runner(name: str) -> str:
-    if name != "auto":
-        return "bench_campaign:null_runner" if name == "null" else name
-    try:
-        from seacrane.loop import engine  # type: ignore[attr-defined]
-
-        return "engine" if hasattr(engine, "simulate_batch") else "reference"
-    except ImportError:
-        return "reference"
+    return "bench_campaign:null_runner" if name == "null" else name
 
 
 def run_once(runs: int, out: Path, workers: int | None, runner: str, scheduler: str | None,
@@ -165,11 +157,11 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=int, default=100_000)
     ap.add_argument("--workers", type=int, default=None)
-    ap.add_argument("--runner", default="auto",
-                    choices=["auto", "reference", "engine", "null"])
+    ap.add_argument("--runner", default="compiled",
+                    choices=["compiled", "interpreted", "null"])
     ap.add_argument("--chunk-size", type=int, default=50)
     ap.add_argument("--controllers", default="fsmc,smc",
-                    help="paired controllers (default fsmc,smc: both run on the fast engine)")
+                    help="paired controllers (default fsmc,smc; every built-in runs compiled)")
     ap.add_argument("--dask", action="store_true",
                     help="also run on a local Dask cluster and compare the rows")
     ap.add_argument("--out", type=Path, default=None, help="results folder (default: a temp)")

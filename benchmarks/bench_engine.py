@@ -1,4 +1,4 @@
-"""Benchmark of the compiled closed loop (`seacrane.loop.engine`) against its contenders.
+"""Benchmark of the compiled closed loop (`seacrane.loop.simulate`) against its contenders.
 
 One command, all contenders side by side in one process::
 
@@ -9,8 +9,8 @@ Sections (see docs/performance.md):
 
 * JIT: compilation with an empty numba cache and loading from a warm one, each measured in
   a fresh subprocess; ``seacrane reproduce`` on the fast path with a cold cache.
-* (a) the reference loop (`seacrane.loop.sim.simulate`) vs `seacrane.loop.engine.simulate_fast` on
-  ``fig5``;
+* (a) the loop interpreted (`simulate(..., engine="interpreted")`: the same source in
+  CPython) vs compiled on ``fig5``;
 * (b) the same plant and controller with scipy ``solve_ivp`` and with python-control
   ``nlsys`` / ``input_output_response`` (the controller is sampled with a zero-order hold,
   so each control period is one integration), at the loosest tolerance that is as accurate
@@ -45,15 +45,15 @@ from pathlib import Path
 import numpy as np
 
 from seacrane.control.measurement import Measurement
-from seacrane.loop import engine
+from seacrane.loop.config import Scenario
 from seacrane.loop.metrics import compute_all
 from seacrane.loop.result import SimulationResult
-from seacrane.loop.sim import build_controller, simulate
+from seacrane.loop.simulate import scenario_controller, simulate, simulate_batch, warm_up
 from seacrane.plant.model import accelerations_scalar, payload_position
 from seacrane.plant.sensors import RollSensor
 from seacrane.plant.ship import HarmonicRoll
 from seacrane.seeding import random_streams
-from seacrane.study.scenarios import Scenario, load_scenario
+from seacrane.study.scenarios import load_scenario
 
 ROWS: list[tuple[str, str, str, str, str]] = []
 """(section, contender, wall, sim-s/s, note) rows of the final table."""
@@ -118,29 +118,29 @@ def _subprocess_seconds(code: str, cache_dir: str) -> float:
 
 def bench_jit(quick: bool) -> None:
     print("JIT compilation (fresh subprocesses)", flush=True)
-    code = ("import time; t = time.perf_counter(); import seacrane.loop.engine as E; "
+    code = ("import time; t = time.perf_counter(); import seacrane.loop.simulate as E; "
             "E.warm_up(); print(time.perf_counter() - t)")
-    bare = "import seacrane.loop.engine"
+    bare = "import seacrane.loop.simulate"
     with tempfile.TemporaryDirectory() as cache:
         base = _subprocess_seconds(bare, cache)
         cold = _subprocess_seconds(code, cache)
         warm = _subprocess_seconds(code, cache)
-        row("JIT", "python + import seacrane.loop.engine", base, None)
+        row("JIT", "python + import seacrane.loop.simulate", base, None)
         row("JIT", "import + warm_up, empty numba cache (compile)", cold, None,
             f"compile ≈ {cold - base:.1f} s")
         row("JIT", "import + warm_up, warm cache (load)", warm, None,
             f"load ≈ {warm - base:.2f} s")
         if not quick:
-            repro = ("import tempfile, seacrane.loop.engine as E, seacrane.study.reproduce as R; "
-                     "R.simulate = E.simulate_fast; R.reproduce(tempfile.mkdtemp())")
+            repro = ("import tempfile, seacrane.study.reproduce as R; "
+                     "R.reproduce(tempfile.mkdtemp())")
             with tempfile.TemporaryDirectory() as cache2:
                 t_fast = _subprocess_seconds(repro, cache2)
-            row("JIT", "reproduce (all built-ins, fast path, empty cache)", t_fast, None,
+            row("JIT", "reproduce (all built-ins, compiled, empty cache)", t_fast, None,
                 "figures and CSVs included")
             ref = ("import tempfile, seacrane.study.reproduce as R; "
-                   "R.reproduce(tempfile.mkdtemp())")
+                   "R.reproduce(tempfile.mkdtemp(), engine='interpreted')")
             t_ref = _subprocess_seconds(ref, cache)
-            row("JIT", "reproduce (all built-ins, reference path)", t_ref, None)
+            row("JIT", "reproduce (all built-ins, interpreted)", t_ref, None)
 
 
 # --------------------------------------------------------------------------------------
@@ -151,67 +151,14 @@ def bench_jit(quick: bool) -> None:
 def bench_single(sc: Scenario, quick: bool) -> tuple[float, float]:
     print(f"(a) one run of {sc.id} ({sc.simulation.duration:g} s simulated)", flush=True)
     dur = sc.simulation.duration
-    engine.warm_up()
-    t_ref = best_of(lambda: simulate(sc), 1 if quick else 3)
-    t_fast = best_of(lambda: engine.simulate_fast(sc), 20 if quick else 100)
-    dev = max_rel(compute_all(simulate(sc)), compute_all(engine.simulate_fast(sc)))
-    row("(a)", "reference sim.simulate", t_ref, dur)
-    row("(a)", "engine.simulate_fast", t_fast, dur,
+    warm_up()
+    t_ref = best_of(lambda: simulate(sc, engine="interpreted"), 1 if quick else 3)
+    t_fast = best_of(lambda: simulate(sc), 20 if quick else 100)
+    dev = max_rel(compute_all(simulate(sc, engine="interpreted")), compute_all(simulate(sc)))
+    row("(a)", "simulate, interpreted (same source, CPython)", t_ref, dur)
+    row("(a)", "simulate, compiled", t_fast, dur,
         f"{t_ref / t_fast:.0f}x faster; metrics agree to {dev:.1e}")
     return t_ref, t_fast
-
-
-def bench_profile(sc: Scenario) -> None:
-    """Where the fast single run spends its time."""
-    print("profile of simulate_fast", flush=True)
-    p = engine._prepare(sc)
-    log = np.empty((engine._N_LOG, p.n + 1))
-    state = np.empty(6)
-    w = np.empty(int(p.fz[2]) + 1)
-    t_total = best_of(lambda: engine.simulate_fast(sc), 50)
-    t_prep = best_of(lambda: engine._prepare(sc), 50)
-    t_kernel = best_of(lambda: engine._run_one(p.fp, p.ip, p.fz, p.kal, p.ship, p.meas, log,
-                                               state, w), 50)
-    status, last = engine._run_one(p.fp, p.ip, p.fz, p.kal, p.ship, p.meas, log, state, w)
-    t_result = best_of(lambda: engine._result(p, log, int(status), int(last), state), 50)
-    t_plant = best_of(lambda: _plant_only(p), 20)
-    row("profile", "simulate_fast total", t_total, None)
-    row("profile", "  preparation (ship kinematics, draws, constants)", t_prep, None)
-    row("profile", "  kernel", t_kernel, None)
-    row("profile", "    of which plant (RK4 periods alone)", t_plant, None,
-        f"{100 * t_plant / t_kernel:.0f} % of the kernel")
-    row("profile", "  result (signals, payload position)", t_result, None)
-
-
-def _plant_only(p: engine._Prepared) -> None:
-    _plant_loop(p.fp, p.ship, p.n, p.n_sub, bool(p.ip[9]))
-
-
-_plant_loop_jit = None
-
-
-def _plant_loop(fp: np.ndarray, ship: np.ndarray, n: int, n_sub: int, planar: bool) -> None:
-    global _plant_loop_jit
-    if _plant_loop_jit is None:
-        import numba
-
-        period_planar, period_generic = engine._period_planar, engine._period_generic
-
-        @numba.njit(cache=False)
-        def loop(fp, ship, n, n_sub, planar):  # pragma: no cover - compiled
-            s0, s1, s2, s3, s4, s5 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-            for k in range(n):
-                if planar:
-                    s0, s1, s3, s4 = period_planar(s0, s1, s3, s4, ship, 2 * k * n_sub, n_sub,
-                                                   1.0, fp, False)
-                else:
-                    s0, s1, s2, s3, s4, s5 = period_generic(s0, s1, s2, s3, s4, s5, ship,
-                                                            2 * k * n_sub, n_sub, 1.0, fp,
-                                                            False)
-            return s0
-
-        _plant_loop_jit = loop
-    _plant_loop_jit(fp, ship, n, n_sub, planar)
 
 
 # --------------------------------------------------------------------------------------
@@ -243,7 +190,7 @@ def sampled_loop(sc: Scenario, integrate: Callable[[float, float, np.ndarray, fl
     """
     sim = sc.simulation
     ts, n = sim.control_period, sim.samples
-    ctl = build_controller(sc)
+    ctl = scenario_controller(sc)
     sensor = RollSensor(sc.sensors, random_streams(sc.seed)["roll_sensor"])
     x = np.array([sim.initial_trolley_y, sim.initial_sway_theta, sim.initial_sway_delta,
                   0.0, 0.0, 0.0])
@@ -312,7 +259,7 @@ def bench_integrators(sc: Scenario, t_fast: float, quick: bool) -> None:
     fine = compute_all(simulate(sc.with_simulation(
         integrator_step=sc.simulation.integrator_step / 8)))
     ref = compute_all(simulate(sc))
-    fast = compute_all(engine.simulate_fast(sc))
+    fast = compute_all(simulate(sc))
     err_ref = max(max_rel(fine, ref), 1e-12)
     print(f"  RK4 (2 ms) vs step-converged (0.25 ms): {err_ref:.2e} (metrics, max rel.)")
     chosen, err_ivp, t_ivp = None, math.inf, math.nan
@@ -366,12 +313,12 @@ def random_fig5(n: int, seed: int = 7) -> list[Scenario]:
 def bench_batch(quick: bool) -> None:
     sizes = (100, 1000) if quick else (1000, 10000)
     print(f"(c) batches of fig5 variations: {sizes}", flush=True)
-    engine.simulate_batch(random_fig5(8))
+    simulate_batch(random_fig5(8))
     for n in sizes:
         scs = random_fig5(n)
         sim_s = sum(s.simulation.duration for s in scs)
         t, c = time.perf_counter(), time.process_time()
-        metrics = engine.simulate_batch(scs)
+        metrics = simulate_batch(scs)
         wall, cpu = time.perf_counter() - t, time.process_time() - c
         ok = sum(math.isfinite(m["peak_sway_rad"]) for m in metrics)
         row("(c)", f"simulate_batch, {n} runs, all cores", wall, sim_s,
@@ -379,7 +326,7 @@ def bench_batch(quick: bool) -> None:
             f"{sim_s / cpu:,.0f} sim-s per CPU-s; peak RSS {peak_rss_mib():.0f} MiB")
         if n == sizes[0]:
             t = time.perf_counter()
-            engine.simulate_batch(scs, workers=1)
+            simulate_batch(scs, workers=1)
             wall1 = time.perf_counter() - t
             row("(c)", f"simulate_batch, {n} runs, 1 thread", wall1, sim_s,
                 f"threads give {wall1 / wall:.2f}x")
@@ -387,9 +334,9 @@ def bench_batch(quick: bool) -> None:
     scs = random_fig5(n_ref)
     t = time.perf_counter()
     for sc in scs:
-        compute_all(simulate(sc))
+        compute_all(simulate(sc, engine="interpreted"))
     wall = time.perf_counter() - t
-    row("(c)", f"reference sim.simulate, {n_ref} runs, one core", wall,
+    row("(c)", f"interpreted simulate, {n_ref} runs, one core", wall,
         sum(s.simulation.duration for s in scs))
 
 
@@ -401,23 +348,23 @@ def bench_batch(quick: bool) -> None:
 def bench_fuzzy(quick: bool) -> None:
     import numba
 
-    from seacrane.control.fuzzy import FuzzyGainScheduler, table1_gain_system
+    from seacrane.control.fuzzy import FuzzyGainScheduler, fuzzy_gain, table1_gain_system
 
     print("(d) fuzzy gain k̂(s, ṡ) of Table 1", flush=True)
     system = table1_gain_system()
     sch = FuzzyGainScheduler(system)
-    fz = engine._fuzzy_tables(sch)
+    fz = sch.packed
     rng = np.random.default_rng(3)
     m = 20000 if quick else 200000
     s = rng.uniform(-0.35, 0.35, m)
     sd = rng.uniform(-2.2, 2.2, m)
-    gain_fn = engine._fuzzy_gain
+    gain_fn = fuzzy_gain
 
     @numba.njit(cache=False)
     def many(s, sd, fz, out):  # pragma: no cover - compiled
         w = np.empty(int(fz[2]) + 1)
         for i in range(s.size):
-            out[i] = gain_fn(s[i], sd[i], fz, w)
+            out[i] = gain_fn(s[i], sd[i], fz, 0, w, 0)
 
     out = np.empty(m)
     many(s[:10], sd[:10], fz, out[:10])
@@ -430,9 +377,9 @@ def bench_fuzzy(quick: bool) -> None:
     t_exact = best_of(lambda: [system.evaluate(a, b) for a, b in zip(s[:200], sd[:200],
                                                                       strict=True)], 1) / 200
     dev = float(np.max(np.abs(out[:k2] - exact) / np.abs(exact)))
-    row("(d)", "numba kernel (engine._fuzzy_gain), per evaluation", t_kernel, None,
+    row("(d)", "compiled fuzzy_gain, per evaluation", t_kernel, None,
         f"max rel. deviation from the exact centroid {dev:.1e}")
-    row("(d)", "FuzzyGainScheduler (pure Python), per evaluation", t_sched, None,
+    row("(d)", "FuzzyGainScheduler (fuzzy_gain interpreted), per evaluation", t_sched, None,
         f"{t_sched / t_kernel:.0f}x the kernel")
     row("(d)", "MamdaniSystem.evaluate (general exact), per evaluation", t_exact, None)
     try:
@@ -500,8 +447,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smoke mode: short and small")
     ap.add_argument("--json", type=Path, help="also write the rows as JSON here")
-    ap.add_argument("--sections", default="jit,a,profile,b,c,d,e",
-                    help="comma-separated subset of jit,a,profile,b,c,d,e (default: all)")
+    ap.add_argument("--sections", default="jit,a,b,c,d,e",
+                    help="comma-separated subset of jit,a,b,c,d,e (default: all)")
     args = ap.parse_args(argv)
     import numba
 
@@ -509,7 +456,9 @@ def main(argv: list[str] | None = None) -> int:
           f"{platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
           f"{os.cpu_count()} cores, numba threads {numba.get_num_threads()}, "
           f"load average {os.getloadavg()[0]:.2f}", flush=True)
-    if not engine.NUMBA_AVAILABLE:
+    from seacrane.jit import NUMBA_AVAILABLE
+
+    if not NUMBA_AVAILABLE:
         print("numba is not importable: nothing to benchmark")
         return 1
     want = set(args.sections.split(","))
@@ -518,12 +467,10 @@ def main(argv: list[str] | None = None) -> int:
     sc = load_scenario("fig5")
     if args.quick:
         sc = sc.with_simulation(duration=6.0)
-    engine.warm_up()
-    t_fast = best_of(lambda: engine.simulate_fast(sc), 20)
+    warm_up()
+    t_fast = best_of(lambda: simulate(sc), 20)
     if "a" in want:
         _, t_fast = bench_single(sc, args.quick)
-    if "profile" in want:
-        bench_profile(sc)
     if "b" in want:
         short = sc if not args.quick else sc.with_simulation(duration=2.0)
         bench_integrators(short, t_fast * short.simulation.duration / sc.simulation.duration,
