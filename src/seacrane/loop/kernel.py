@@ -44,7 +44,6 @@ from seacrane.plant.dynamics import (
     ShipSource,
     fill_harmonic_grid,
     rk4_period,
-    ship_point,
 )
 from seacrane.plant.model import generated_payload_position
 from seacrane.plant.sensors import encoder_readings, roll_measurement
@@ -159,10 +158,10 @@ def sense(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarra
           ship_now: np.ndarray) -> None:  # fmt: skip
     """Sample the plant at t_k: the measurement ``meas`` (`Meas`) and the true ship
     kinematics ``ship_now`` (`ShipRow`) at that instant."""
-    sh = ship_point(sp, grid, 2 * k * int(rp[RunParam.SUBSTEPS]))
+    i = 2 * k * int(rp[RunParam.SUBSTEPS]) * int(sp[0] != 0.0)  # a still ship: point 0
     for r in range(GRID_ROWS):
-        ship_now[r] = sh[r]
-    roll = sh[3]  # ShipRow.ROLL
+        ship_now[r] = grid[r, i]
+    roll = ship_now[ShipRow.ROLL]
     y_m, rel_m = encoder_readings(x[0], x[1], roll, sens)
     meas[Meas.TIME] = k * rp[RunParam.SAMPLE_PERIOD]
     meas[Meas.TROLLEY_Y] = y_m
