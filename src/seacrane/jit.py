@@ -32,6 +32,7 @@ __all__ = [
     "jitable",
     "interpreted",
     "specialise",
+    "raw",
     "prange",
     "compile_kernel",
     "source_fingerprint",
@@ -60,25 +61,18 @@ NUMBA_AVAILABLE: bool
 _CACHE_WARNED = False
 
 
-def jitable(fn: F | None = None, *, inline: bool = False) -> Any:
+def jitable(fn: F) -> F:
     """Mark a component function of the loop.
 
     With numba this is a lazily compiled ``numba.njit`` dispatcher (``error_model="numpy"``,
     ``nogil``, not cached on its own: a kernel that calls it carries its machine code in
     the kernel's cache entry). `interpreted` gives the same function run by CPython. The
     function must be numba-compatible: floats, ints, bools, tuples and numpy arrays,
-    ``math`` functions, other components, no Python objects. ``inline=True`` inlines it
-    into its callers at numba's IR level.
+    ``math`` functions, other components, no Python objects.
     """
-    def wrap(f: F) -> F:
-        if not NUMBA_AVAILABLE:
-            return f
-        opts: dict[str, Any] = {"cache": False, "nogil": True, "error_model": "numpy"}
-        if inline:  # numba IR inlining: for a function whose many array arguments cost
-            opts["inline"] = "always"  # more to pass than its body does
-        return numba.njit(**opts)(f)  # type: ignore[no-any-return]
-
-    return wrap if fn is None else wrap(fn)
+    if not NUMBA_AVAILABLE:
+        return fn
+    return numba.njit(cache=False, nogil=True, error_model="numpy")(fn)  # type: ignore[no-any-return]
 
 
 def _is_component(value: object) -> bool:
@@ -145,6 +139,45 @@ def specialise(fn: Any, **globals_: Any) -> Any:
     new.__qualname__ = py.__qualname__
     new.__doc__ = py.__doc__
     return jitable(new) if component else new
+
+
+def raw(arr: Any) -> Any:
+    """``arr`` itself; inside a compiled kernel, a view of the same memory without numba's
+    reference count (for a C-contiguous array).
+
+    numba updates the reference count of every array argument of every (non-inlined)
+    function call with an atomic instruction; on the loop's per-period path that cost more
+    than the arithmetic. A kernel therefore takes raw views of the arrays its caller owns
+    (arguments, never its own allocations: a raw view does not keep its memory alive) and
+    passes those down. Interpreted, this is the identity.
+    """
+    return arr
+
+
+if NUMBA_AVAILABLE:  # pragma: no branch
+    from numba.core import types as _nbtypes
+    from numba.extending import intrinsic as _intrinsic
+    from numba.extending import overload as _overload
+
+    @_intrinsic
+    def _data_pointer(typingctx: Any, arr: Any) -> Any:
+        sig = _nbtypes.CPointer(arr.dtype)(arr)
+
+        def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+            ary = context.make_array(signature.args[0])(context, builder, value=args[0])
+            return ary.data
+
+        return sig, codegen
+
+    @_overload(raw, jit_options={"error_model": "numpy"})
+    def _raw_overload(arr: Any) -> Any:
+        if isinstance(arr, _nbtypes.Array) and arr.layout == "C":
+            def impl(arr: Any) -> Any:
+                return numba.carray(_data_pointer(arr), arr.shape)
+        else:
+            def impl(arr: Any) -> Any:
+                return arr
+        return impl
 
 
 def _warn_no_cache(name: str, exc: Exception) -> None:

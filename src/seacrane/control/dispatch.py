@@ -31,8 +31,8 @@ from seacrane.control.user import is_user_spec, split_spec, user_controller
 from seacrane.errors import SeacraneInputError
 from seacrane.jit import jitable
 
-__all__ = ["builtin_step", "CONTROLLERS", "make_controller", "parse_controller_list",
-           "is_builtin"]  # fmt: skip
+__all__ = ["builtin_step", "CONTROL_BY_KIND", "CONTROLLERS", "make_controller",
+           "parse_controller_list", "is_builtin"]  # fmt: skip
 
 
 @jitable
@@ -48,6 +48,43 @@ def builtin_step(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
     elif kind == ControllerKind.ZVD:
         zvd_step(cp, cs, meas, out)
 
+
+@jitable
+def smc_control(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
+                out: np.ndarray) -> None:  # fmt: skip
+    """`smc_step` with the loop's controller-step signature."""
+    smc_step(cp, cs, meas, out)
+
+
+@jitable
+def lqr_control(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
+                out: np.ndarray) -> None:  # fmt: skip
+    """`lqr_step` with the loop's controller-step signature."""
+    lqr_step(cp, cs, meas, out)
+
+
+@jitable
+def pd_control(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
+               out: np.ndarray) -> None:  # fmt: skip
+    """`pd_step` with the loop's controller-step signature."""
+    pd_step(cp, cs, meas, out)
+
+
+@jitable
+def zvd_control(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
+                out: np.ndarray) -> None:  # fmt: skip
+    """`zvd_step` with the loop's controller-step signature."""
+    zvd_step(cp, cs, meas, out)
+
+
+CONTROL_BY_KIND = {
+    ControllerKind.SLIDING_MODE: smc_control,
+    ControllerKind.LQR: lqr_control,
+    ControllerKind.PD: pd_control,
+    ControllerKind.ZVD: zvd_control,
+}
+"""The controller step of each built-in kind (the whole-run kernel is specialised per kind:
+a run compiles only the law it uses)."""
 
 _BUILTIN_STEPS = {
     ControllerKind.SLIDING_MODE: smc_step,

@@ -33,7 +33,7 @@ import numpy as np
 from seacrane.control.dispatch import builtin_step
 from seacrane.control.measurement import MEAS_SIZE, Meas
 from seacrane.control.protocol import OUT_SIZE, Out
-from seacrane.jit import jitable, prange, source_fingerprint, specialise
+from seacrane.jit import jitable, prange, raw, source_fingerprint, specialise
 from seacrane.loop.metrics import metrics_finish, metrics_update
 from seacrane.plant.actuator import ActuatorParam, actuate
 from seacrane.plant.dynamics import (
@@ -59,6 +59,7 @@ __all__ = [
     "run",
     "run_for",
     "batch",
+    "batch_for",
     "advance_runs",
     "FINGERPRINT",
 ]
@@ -113,6 +114,8 @@ class RunParam(enum.IntEnum):
 
 
 RUN_SIZE = len(RunParam)
+SCRATCH = MEAS_SIZE + OUT_SIZE + GRID_ROWS
+"""Scratch floats of one run (measurement, controller output, true ship at the sample)."""
 
 # Status codes as plain ints inside the kernels (numba casts IntEnum members to floats badly).
 _RUNNING = int(Status.RUNNING)
@@ -152,7 +155,7 @@ LOG_ROWS = len(LogRow)
 SIGNAL_NAMES = tuple(r.name.lower() for r in LogRow)
 
 
-@jitable(inline=True)
+@jitable
 def sense(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarray,
           sens: np.ndarray, draws: np.ndarray, meas: np.ndarray,
           ship_now: np.ndarray) -> None:  # fmt: skip
@@ -169,7 +172,7 @@ def sense(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarra
     meas[Meas.ROLL] = roll_measurement(roll, draws[k], sens)
 
 
-@jitable(inline=True)
+@jitable
 def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: np.ndarray,
             held: float, force: float, pp: np.ndarray, ap: np.ndarray, rp: np.ndarray,
             mp: np.ndarray, acc: np.ndarray, log: np.ndarray) -> None:  # fmt: skip
@@ -241,21 +244,29 @@ control_step = builtin_step
 another (a user `KernelController`) by specialising the same source."""
 
 
-def _make_run() -> Callable[..., None]:
-    fingerprint = FINGERPRINT  # in the closure: numba hashes it into the cache key
+def _make_run(label: str = "builtin") -> Callable[..., None]:
+    # in the closure: numba hashes it into the cache key (sources, and which specialisation)
+    fingerprint = FINGERPRINT + ":" + label
 
     def run(kind: int, cp: np.ndarray, cs: np.ndarray, x: np.ndarray, rp: np.ndarray,
             pp: np.ndarray, sp: np.ndarray, grid: np.ndarray, sens: np.ndarray,
             draws: np.ndarray, ap: np.ndarray, ast: np.ndarray, mp: np.ndarray,
-            acc: np.ndarray, metrics: np.ndarray, log: np.ndarray,
-            res: np.ndarray) -> None:  # fmt: skip
+            acc: np.ndarray, metrics: np.ndarray, log: np.ndarray, res: np.ndarray,
+            scratch: np.ndarray) -> None:  # fmt: skip
         """One whole run around ``control_step(kind, cp, cs, meas, out)``: from the plant
         state ``x`` (updated in place), fill the log (with traces) and ``metrics``
-        (`seacrane.loop.metrics.METRICS` order); ``res = (status, last sample)``."""
+        (`seacrane.loop.metrics.METRICS` order); ``res = (status, last sample)``.
+        ``scratch`` (`SCRATCH` floats) holds the measurement, the controller output and the
+        true ship of the current sample."""
         _ = fingerprint
-        meas = np.empty(MEAS_SIZE)
-        out = np.empty(OUT_SIZE)
-        ship_now = np.empty(GRID_ROWS)
+        cp, cs, x, rp, pp, sp = raw(cp), raw(cs), raw(x), raw(rp), raw(pp), raw(sp)
+        grid, sens, draws, ap, ast, mp = raw(grid), raw(sens), raw(draws), raw(ap), raw(ast), \
+            raw(mp)
+        acc, metrics, log, res, scratch = raw(acc), raw(metrics), raw(log), raw(res), \
+            raw(scratch)
+        meas = scratch[:MEAS_SIZE]
+        out = scratch[MEAS_SIZE : MEAS_SIZE + OUT_SIZE]
+        ship_now = scratch[MEAS_SIZE + OUT_SIZE : SCRATCH]
         n = int(rp[RunParam.SAMPLES])
         prepare_ship(sp, rp, grid)
         sense(0, x, rp, sp, grid, sens, draws, meas, ship_now)
@@ -282,26 +293,33 @@ run = _make_run()
 run_component = jitable(run)
 
 
-def run_for(step: Callable[..., None]) -> Callable[..., None]:
-    """`run` with another controller step ``step(kind, cp, cs, meas, out)`` (a component)."""
-    return specialise(run, control_step=step)
+def run_for(step: Callable[..., None], label: str) -> Callable[..., None]:
+    """`run` with another controller step ``step(kind, cp, cs, meas, out)`` (a component);
+    ``label`` names the specialisation in the kernel's cache key."""
+    return specialise(_make_run(label), control_step=step)
 
 
-def _make_batch() -> Callable[..., None]:
-    fingerprint = FINGERPRINT
+def batch_for(run_fn: Callable[..., None], label: str) -> Callable[..., None]:
+    """`batch` over another run composition (``run_for``)."""
+    return specialise(_make_batch(label), run_component=jitable(run_fn))
+
+
+def _make_batch(label: str = "builtin") -> Callable[..., None]:
+    fingerprint = FINGERPRINT + ":" + label
 
     def batch(rows: np.ndarray, kind: np.ndarray, cp: np.ndarray, cs: np.ndarray,
               x: np.ndarray, rp: np.ndarray, pp: np.ndarray, sp: np.ndarray,
               grid: np.ndarray, sens: np.ndarray, draws: np.ndarray, ap: np.ndarray,
               ast: np.ndarray, mp: np.ndarray, acc: np.ndarray, metrics: np.ndarray,
-              log: np.ndarray, res: np.ndarray) -> None:  # fmt: skip
+              log: np.ndarray, res: np.ndarray, scratch: np.ndarray) -> None:  # fmt: skip
         """`run` for the ``rows`` given, in parallel; every argument of `run` becomes an
         array with one row per run."""
         _ = fingerprint
         for q in prange(rows.shape[0]):
             r = rows[q]
             run_component(kind[r], cp[r], cs[r], x[r], rp[r], pp[r], sp[r], grid[r], sens[r],
-                          draws[r], ap[r], ast[r], mp[r], acc[r], metrics[r], log[r], res[r])
+                          draws[r], ap[r], ast[r], mp[r], acc[r], metrics[r], log[r], res[r],
+                          scratch[r])  # fmt: skip
 
     return batch
 
@@ -318,13 +336,14 @@ def _make_entries() -> tuple[Callable[..., Any], ...]:
 
     def prepare_entry(sp: np.ndarray, rp: np.ndarray, grid: np.ndarray) -> None:
         _ = fingerprint
-        prepare_ship(sp, rp, grid)
+        prepare_ship(raw(sp), raw(rp), raw(grid))
 
     def sense_entry(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarray,
                     sens: np.ndarray, draws: np.ndarray, meas: np.ndarray,
                     ship_now: np.ndarray) -> None:  # fmt: skip
         _ = fingerprint
-        sense(k, x, rp, sp, grid, sens, draws, meas, ship_now)
+        sense(k, raw(x), raw(rp), raw(sp), raw(grid), raw(sens), raw(draws), raw(meas),
+              raw(ship_now))
 
     def advance_entry(k: int, out: np.ndarray, x: np.ndarray, meas: np.ndarray,
                       ship_now: np.ndarray, rp: np.ndarray, pp: np.ndarray, sp: np.ndarray,
@@ -332,8 +351,9 @@ def _make_entries() -> tuple[Callable[..., Any], ...]:
                       ast: np.ndarray, mp: np.ndarray, acc: np.ndarray,
                       log: np.ndarray) -> int:  # fmt: skip
         _ = fingerprint
-        return advance(k, out, x, meas, ship_now, rp, pp, sp, grid, sens, draws, ap, ast, mp,
-                       acc, log)
+        return advance(k, raw(out), raw(x), raw(meas), raw(ship_now), raw(rp), raw(pp), raw(sp),
+                       raw(grid), raw(sens), raw(draws), raw(ap), raw(ast), raw(mp), raw(acc),
+                       raw(log))
 
     def advance_runs(out: np.ndarray, x: np.ndarray, meas: np.ndarray, ship_now: np.ndarray,
                      k: np.ndarray, rp: np.ndarray, pp: np.ndarray, sp: np.ndarray,
@@ -347,9 +367,10 @@ def _make_entries() -> tuple[Callable[..., Any], ...]:
         for r in prange(out.shape[0]):
             if status[r] != _RUNNING:
                 continue
-            status[r] = advance(k[r], out[r], x[r], meas[r], ship_now[r], rp[r], pp[r], sp[r],
-                                grid[r], sens[r], draws[r], ap[r], ast[r], mp[r], acc[r],
-                                log[r])  # fmt: skip
+            status[r] = advance(k[r], raw(out[r]), raw(x[r]), raw(meas[r]), raw(ship_now[r]),
+                                raw(rp[r]), raw(pp[r]), raw(sp[r]), raw(grid[r]),
+                                raw(sens[r]), raw(draws[r]), raw(ap[r]), raw(ast[r]),
+                                raw(mp[r]), raw(acc[r]), raw(log[r]))  # fmt: skip
             if status[r] == _RUNNING:
                 k[r] += 1
 

@@ -135,7 +135,7 @@ def _max_abs(acc: np.ndarray, slot: int, value: float) -> None:
         acc[slot] = v
 
 
-@jitable(inline=True)
+@jitable
 def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
                    payload_y: float, trolley_y: float, ship_roll: float, ship_pitch: float,
                    ship_heave: float, force: float, force_command: float) -> None:  # fmt: skip

@@ -28,9 +28,15 @@ from typing import Any
 import numpy as np
 
 from seacrane import __version__
-from seacrane.control.dispatch import is_builtin, make_controller
+from seacrane.control.dispatch import CONTROL_BY_KIND, is_builtin, make_controller
 from seacrane.control.measurement import Meas, Measurement
-from seacrane.control.protocol import OUT_SIZE, ControlOutput, KernelController, Out
+from seacrane.control.protocol import (
+    OUT_SIZE,
+    ControllerKind,
+    ControlOutput,
+    KernelController,
+    Out,
+)
 from seacrane.control.smc import SlidingModeController
 from seacrane.errors import SeacraneInputError
 from seacrane.jit import (
@@ -45,15 +51,15 @@ from seacrane.loop.config import Scenario
 from seacrane.loop.kernel import (
     LOG_ROWS,
     RUN_SIZE,
+    SCRATCH,
     SIGNAL_NAMES,
     LogRow,
     RunParam,
     Status,
     advance_entry,
     advance_runs,
-    batch,
+    batch_for,
     prepare_entry,
-    run,
     run_for,
     sense_entry,
 )
@@ -116,6 +122,17 @@ def scenario_controller(scenario: Scenario) -> SlidingModeController:
                                  scenario.target_payload_y, scenario.estimator)  # fmt: skip
 
 
+@functools.lru_cache(maxsize=512)
+def _packed_controller(params: Any, nominal: Any, target: float, estimator: Any
+                       ) -> tuple[int, np.ndarray, np.ndarray]:  # fmt: skip
+    """(kind, parameter vector, initial state) of an SMC/FSMC, built once per tuning (the
+    frozen dataclasses are the key; building costs more than a short run)."""
+    ctl = SlidingModeController(params, nominal, target, estimator)
+    cp = ctl.parameter_vector
+    cp.flags.writeable = False
+    return int(ctl.kind), cp, ctl.initial_state
+
+
 def _resolve_controller(scenario: Scenario, controller: Any) -> Any:
     if controller is None:
         if scenario.user_controller is not None:
@@ -168,10 +185,24 @@ def _thread_grid(size: int) -> np.ndarray:
     """This thread's reusable ship-grid buffer (first-touch page faults of a fresh buffer
     cost more than a run)."""
     buf = getattr(_TLS, "grid", None)
-    if buf is None or buf.shape[1] < size:
-        buf = np.zeros((GRID_ROWS, size))
+    if buf is None or buf.size < GRID_ROWS * size:
+        buf = np.zeros(GRID_ROWS * size)
         _TLS.grid = buf
-    return buf
+    return buf[: GRID_ROWS * size].reshape(GRID_ROWS, size)  # C-contiguous
+
+
+@dataclass(frozen=True)
+class _OwnController:
+    """Stands for the scenario's own SMC/FSMC (packed once per tuning, `_packed_controller`)."""
+
+    name: str
+
+
+_OWN = {True: _OwnController("fsmc"), False: _OwnController("smc")}
+
+
+def _compiled_builtin(ctl: Any) -> bool:
+    return isinstance(ctl, _OwnController) or is_builtin(ctl)
 
 
 @dataclass
@@ -219,7 +250,9 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
     sim = scenario.simulation
     ts, n_sub, n = sim.control_period, sim.substeps, sim.samples
     dt = ts / n_sub
-    ctl = _resolve_controller(scenario, controller)
+    ctl = (_OWN[bool(scenario.controller.fuzzy)]
+           if controller is None and scenario.user_controller is None
+           else _resolve_controller(scenario, controller))
     sp, grid, pitch_free = _ship_source(scenario.ship, 2 * n * n_sub + 1, dt, grid_out)
     rp = np.zeros(RUN_SIZE)
     rp[RunParam.SAMPLES] = n
@@ -241,7 +274,12 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
                        None if rig is None else rig.drive, ts)  # fmt: skip
     x = np.array([sim.initial_trolley_y, sim.initial_sway_theta, sim.initial_sway_delta,
                   0.0, 0.0, 0.0])  # fmt: skip
-    if isinstance(ctl, KernelController):
+    if controller is None and scenario.user_controller is None:
+        kind, cp, cs0 = _packed_controller(scenario.controller, scenario.nominal,
+                                           float(scenario.target_payload_y),
+                                           scenario.estimator)  # fmt: skip
+        cs = cs0.copy()
+    elif isinstance(ctl, KernelController):
         kind, cp, cs = int(ctl.kind), ctl.parameter_vector, ctl.initial_state.copy()
     else:
         kind, cp, cs = -1, np.zeros(1), np.zeros(1)
@@ -260,7 +298,7 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
 # --------------------------------------------------------------------------------------
 
 
-_COMPOSITIONS = {"run": run, "batch": batch, "advance": advance_entry,
+_COMPOSITIONS = {"advance": advance_entry,
                  "sense": sense_entry, "prepare_ship": prepare_entry,
                  "advance_runs": advance_runs, "initial_metrics": initial_metrics,
                  "metrics_finish": metrics_finish}  # fmt: skip
@@ -272,7 +310,28 @@ def _compiled(name: str) -> Callable[..., Any]:
     fn = _COMPOSITIONS[name]
     if name in ("initial_metrics", "metrics_finish"):
         return fn  # type: ignore[no-any-return]  # components: compiled on their own when called
-    return compile_kernel(fn, parallel=name in ("batch", "advance_runs"))
+    return compile_kernel(fn, parallel=name == "advance_runs")
+
+
+@functools.cache
+def _kind_kernels(kind: int) -> tuple[Any, Any]:
+    """(run, batch) compositions specialised to the built-in law of ``kind``."""
+    label = f"kind{int(kind)}"
+    run_fn = run_for(CONTROL_BY_KIND[ControllerKind(kind)], label)
+    return run_fn, batch_for(run_fn, label)
+
+
+@functools.cache
+def _kind_compiled(kind: int, name: str) -> Callable[..., Any]:
+    """The compiled run or batch kernel of the built-in law ``kind`` (cached on disk)."""
+    fn = _kind_kernels(kind)[0 if name == "run" else 1]
+    return compile_kernel(fn, parallel=name == "batch")
+
+
+@functools.cache
+def _kind_plain(kind: int, name: str) -> Callable[..., Any]:
+    """The interpreted run or batch composition of the built-in law ``kind``."""
+    return interpreted(_kind_kernels(kind)[0 if name == "run" else 1])
 
 
 @functools.cache
@@ -293,7 +352,7 @@ def _user_kernels(ctl: KernelController) -> tuple[Callable[..., Any], Callable[.
                 out: np.ndarray) -> None:  # fmt: skip
         user(cp, cs, meas, out)
 
-    user_run = run_for(jitable(adapter))
+    user_run = run_for(jitable(adapter), f"user:{id(ctl.step_function)}")
     kernels = (interpreted(user_run), compile_kernel(user_run, cache=False))
     _USER_KERNELS[id(ctl.step_function)] = (ctl.step_function, kernels)
     return kernels
@@ -367,14 +426,14 @@ def _run_kernel(p: Prepared, compiled: bool) -> SimulationResult:
     metrics = np.empty(N_METRICS)
     res = np.zeros(2)
     ctl = p.controller
-    if is_builtin(ctl):
-        kernel = _compiled("run") if compiled else _plain("run")
+    if _compiled_builtin(ctl):
+        kernel = _kind_compiled(p.kind, "run") if compiled else _kind_plain(p.kind, "run")
     else:
         plain_run, compiled_run = _user_kernels(ctl)
         kernel = compiled_run if compiled else plain_run
     with np.errstate(all="ignore"):
         kernel(p.kind, p.cp, p.cs, p.x, p.rp, p.pp, p.sp, p.grid, p.sens, p.draws, p.ap, p.ast,
-            p.mp, acc, metrics, log, res)  # fmt: skip
+               p.mp, acc, metrics, log, res, np.empty(SCRATCH))  # fmt: skip
     status, last = int(res[0]), int(res[1])
     text, message = _message(status, last, float(p.rp[RunParam.SAMPLE_PERIOD]), p.x,
                              _controller_name(ctl))  # fmt: skip
@@ -464,7 +523,7 @@ def simulate(scenario: Scenario, controller: Any = None, *,
     sim = scenario.simulation
     p = prepare(scenario, controller,
                 grid_out=_thread_grid(2 * sim.samples * sim.substeps + 1))  # fmt: skip
-    if isinstance(p.controller, KernelController):
+    if isinstance(p.controller, KernelController | _OwnController):
         return _run_kernel(p, compiled)
     if not (callable(getattr(p.controller, "step", None))
             and callable(getattr(p.controller, "reset", None))):  # fmt: skip
@@ -503,6 +562,7 @@ class _Chunk:
         self.metrics = np.zeros((cap, N_METRICS))
         self.log = np.full((cap, LOG_ROWS, n if traces else 1), math.nan)
         self.res = np.zeros((cap, 2))
+        self.scratch = np.zeros((cap, SCRATCH))
         self.prepared: list[tuple[int, Prepared]] = []
 
     def fill(self, slot: int, p: Prepared) -> None:
@@ -620,7 +680,6 @@ def run_batch(
     per_run = 8 * (GRID_ROWS * grid_max + n_max * (1 + (LOG_ROWS if traces else 0)))
     cap = chunk_size or min(512, max(8, memory_budget // per_run))
     cap = max(1, min(cap, len(items)))
-    runner = _compiled("batch") if compiled else _plain("batch")
     chunk: _Chunk | None = None
     for start in range(0, len(items), cap):
         group = range(start, min(start + cap, len(items)))
@@ -633,19 +692,21 @@ def run_batch(
             chunk = _Chunk(cap, widths, grid_max, n_max, traces)
         rows = []
         for slot, (i, p) in enumerate(prepared):
-            if is_builtin(p.controller):
+            if _compiled_builtin(p.controller):
                 chunk.fill(slot, p)
                 rows.append(slot)
             else:  # user controllers: one run at a time, same kernels
                 res = simulate(items[i], p.controller, engine=engine)
                 out[i] = res if traces else RunSummary(res.status, res.message,
                                                        compute_all(res))  # fmt: skip
-        if rows:
+        for kind in sorted({int(chunk.kind[r]) for r in rows}):  # one kernel per law
+            runner = _kind_compiled(kind, "batch") if compiled else _kind_plain(kind, "batch")
+            these = np.array([r for r in rows if chunk.kind[r] == kind], dtype=np.int64)
             with np.errstate(all="ignore"):
-                runner(np.array(rows, dtype=np.int64), chunk.kind, chunk.cp, chunk.cs,
-                       chunk.x, chunk.rp, chunk.pp, chunk.sp, chunk.grid, chunk.sens,
-                       chunk.draws, chunk.ap, chunk.ast, chunk.mp, chunk.acc, chunk.metrics,
-                       chunk.log, chunk.res)  # fmt: skip
+                runner(these, chunk.kind, chunk.cp, chunk.cs, chunk.x, chunk.rp, chunk.pp,
+                       chunk.sp, chunk.grid, chunk.sens, chunk.draws, chunk.ap, chunk.ast,
+                       chunk.mp, chunk.acc, chunk.metrics, chunk.log, chunk.res,
+                       chunk.scratch)  # fmt: skip
         for slot in rows:
             i, p = prepared[slot]
             status, last = int(chunk.res[slot, 0]), int(chunk.res[slot, 1])
