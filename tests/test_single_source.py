@@ -291,3 +291,33 @@ def test_no_writable_cache_location_still_runs_with_one_warning(tmp_path):
                           timeout=600, env=env, cwd=tmp_path)  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.split() == ["ok", "1"], proc.stdout + proc.stderr[-2000:]
+
+
+@pytest.mark.skipif(not NUMBA_AVAILABLE, reason="numba is not importable")
+def test_cached_kernels_of_different_laws_do_not_mix(tmp_path):
+    # The LQR and the FSMC batch kernels compiled in two processes, then both loaded from
+    # the disk cache in a third: each must run its own law (numba names machine code after
+    # the function; every specialisation carries its own name).
+    code = textwrap.dedent("""
+        import sys
+        from seacrane.loop.simulate import run_batch, simulate
+        from seacrane.study.scenarios import load_scenario
+        sc = load_scenario("fig5").with_simulation(duration=3.0)
+        names = sys.argv[1].split(",")
+        for name in names:
+            batch = run_batch([sc, sc], name)[0]
+            single = simulate(sc, name, engine="interpreted")
+            ok = batch.ok and abs(batch.metrics["control_tv_N"] - __import__(
+                "seacrane.loop.metrics", fromlist=["x"]).compute_all(single)["control_tv_N"]
+            ) <= 1e-9 * batch.metrics["control_tv_N"]
+            print(name, batch.status, ok)
+    """)
+    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    outs = []
+    for names in ("lqr", "fsmc", "fsmc,lqr,pd,zvd"):
+        proc = subprocess.run([sys.executable, "-c", code, names], capture_output=True,
+                              text=True, timeout=600, env=env)  # fmt: skip
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        outs.append(proc.stdout.split())
+    assert outs[-1] == ["fsmc", "ok", "True", "lqr", "ok", "True", "pd", "ok", "True",
+                        "zvd", "ok", "True"], outs

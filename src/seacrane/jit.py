@@ -32,7 +32,7 @@ __all__ = [
     "jitable",
     "interpreted",
     "specialise",
-    "raw",
+    "composition",
     "prange",
     "compile_kernel",
     "source_fingerprint",
@@ -66,13 +66,17 @@ def jitable(fn: F) -> F:
 
     With numba this is a lazily compiled ``numba.njit`` dispatcher (``error_model="numpy"``,
     ``nogil``, not cached on its own: a kernel that calls it carries its machine code in
-    the kernel's cache entry). `interpreted` gives the same function run by CPython. The
-    function must be numba-compatible: floats, ints, bools, tuples and numpy arrays,
-    ``math`` functions, other components, no Python objects.
+    the kernel's cache entry), compiled without numba's reference counting (``_nrt=False``):
+    a component never allocates, it reads and writes the vectors its kernel owns, and an
+    atomic reference-count update per array argument per call cost more than the
+    arithmetic (40 % of a run, measured). `interpreted` gives the same function run by
+    CPython. The function must be numba-compatible: floats, ints, bools, tuples and numpy
+    arrays, ``math`` functions, other components, no Python objects, no allocation.
     """
     if not NUMBA_AVAILABLE:
         return fn
-    return numba.njit(cache=False, nogil=True, error_model="numpy")(fn)  # type: ignore[no-any-return]
+    options = {"cache": False, "nogil": True, "error_model": "numpy", "_nrt": False}
+    return numba.njit(**options)(fn)  # type: ignore[no-any-return]
 
 
 def _is_component(value: object) -> bool:
@@ -135,49 +139,25 @@ def specialise(fn: Any, **globals_: Any) -> Any:
     py = fn.py_func if component else fn
     globs = dict(py.__globals__)
     globs.update(globals_)
-    new = types.FunctionType(py.__code__, globs, py.__name__, py.__defaults__, py.__closure__)
-    new.__qualname__ = py.__qualname__
+    # a distinct name per specialisation: numba names machine code after the function's
+    # qualified name (and a counter that restarts in every process), so two cached kernels
+    # holding different specialisations under one name would be linked to one of them
+    tag = "__".join(f"{k}_{getattr(v, '__name__', type(v).__name__)}"
+                    for k, v in sorted(globals_.items()))  # fmt: skip
+    new = types.FunctionType(py.__code__, globs, f"{py.__name__}__{tag}", py.__defaults__,
+                             py.__closure__)  # fmt: skip
+    new.__qualname__ = f"{py.__qualname__}__{tag}"
     new.__doc__ = py.__doc__
     return jitable(new) if component else new
 
 
-def raw(arr: Any) -> Any:
-    """``arr`` itself; inside a compiled kernel, a view of the same memory without numba's
-    reference count (for a C-contiguous array).
-
-    numba updates the reference count of every array argument of every (non-inlined)
-    function call with an atomic instruction; on the loop's per-period path that cost more
-    than the arithmetic. A kernel therefore takes raw views of the arrays its caller owns
-    (arguments, never its own allocations: a raw view does not keep its memory alive) and
-    passes those down. Interpreted, this is the identity.
-    """
-    return arr
-
-
-if NUMBA_AVAILABLE:  # pragma: no branch
-    from numba.core import types as _nbtypes
-    from numba.extending import intrinsic as _intrinsic
-    from numba.extending import overload as _overload
-
-    @_intrinsic
-    def _data_pointer(typingctx: Any, arr: Any) -> Any:
-        sig = _nbtypes.CPointer(arr.dtype)(arr)
-
-        def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
-            ary = context.make_array(signature.args[0])(context, builder, value=args[0])
-            return ary.data
-
-        return sig, codegen
-
-    @_overload(raw, jit_options={"error_model": "numpy"})
-    def _raw_overload(arr: Any) -> Any:
-        if isinstance(arr, _nbtypes.Array) and arr.layout == "C":
-            def impl(arr: Any) -> Any:
-                return numba.carray(_data_pointer(arr), arr.shape)
-        else:
-            def impl(arr: Any) -> Any:
-                return arr
-        return impl
+def composition(fn: F) -> F:
+    """A composition of components called from another kernel (the whole run inside the
+    batch kernel): a dispatcher with numba's reference counting (it may allocate), not
+    cached on its own."""
+    if not NUMBA_AVAILABLE:
+        return fn
+    return numba.njit(cache=False, nogil=True, error_model="numpy")(fn)  # type: ignore[no-any-return]
 
 
 def _warn_no_cache(name: str, exc: Exception) -> None:

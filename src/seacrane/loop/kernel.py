@@ -33,7 +33,7 @@ import numpy as np
 from seacrane.control.dispatch import builtin_step
 from seacrane.control.measurement import MEAS_SIZE, Meas
 from seacrane.control.protocol import OUT_SIZE, Out
-from seacrane.jit import jitable, prange, raw, source_fingerprint, specialise
+from seacrane.jit import composition, jitable, prange, source_fingerprint, specialise
 from seacrane.loop.metrics import metrics_finish, metrics_update
 from seacrane.plant.actuator import ActuatorParam, actuate
 from seacrane.plant.dynamics import (
@@ -45,7 +45,7 @@ from seacrane.plant.dynamics import (
     fill_harmonic_grid,
     rk4_period,
 )
-from seacrane.plant.model import generated_payload_position
+from seacrane.plant.model import generated_payload_position, generated_planar_payload_position
 from seacrane.plant.sensors import encoder_readings, roll_measurement
 
 __all__ = [
@@ -180,9 +180,15 @@ def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: 
     roll = ship_now[ShipRow.ROLL]
     pitch = ship_now[ShipRow.PITCH]
     heave = ship_now[ShipRow.HEAVE]
-    px, py, pz = generated_payload_position(x[0], x[1], x[2], roll, pitch, heave,
-                                       pp[PlantParam.ROPE_LENGTH], pp[PlantParam.CRANE_HEIGHT],
-                                       pp[PlantParam.GANTRY_POSITION])  # fmt: skip
+    rope, h, x_g = (pp[PlantParam.ROPE_LENGTH], pp[PlantParam.CRANE_HEIGHT],
+                    pp[PlantParam.GANTRY_POSITION])
+    if rp[RunParam.PLANAR] != 0.0:  # δ ≡ 0, no pitch: sin φ, cos φ come with the grid
+        px, py, pz = generated_planar_payload_position(
+            x[0], x[1], ship_now[ShipRow.SIN_ROLL], ship_now[ShipRow.COS_ROLL], heave, rope, h,
+            x_g)  # fmt: skip
+    else:
+        px, py, pz = generated_payload_position(x[0], x[1], x[2], roll, pitch, heave, rope, h,
+                                                x_g)  # fmt: skip
     command = out[Out.FORCE]
     metrics_update(acc, mp, k, x[1], py, x[0], roll, pitch, heave, force, command)
     if rp[RunParam.TRACES] != 0.0:
@@ -259,11 +265,6 @@ def _make_run(label: str = "builtin") -> Callable[..., None]:
         ``scratch`` (`SCRATCH` floats) holds the measurement, the controller output and the
         true ship of the current sample."""
         _ = fingerprint
-        cp, cs, x, rp, pp, sp = raw(cp), raw(cs), raw(x), raw(rp), raw(pp), raw(sp)
-        grid, sens, draws, ap, ast, mp = raw(grid), raw(sens), raw(draws), raw(ap), raw(ast), \
-            raw(mp)
-        acc, metrics, log, res, scratch = raw(acc), raw(metrics), raw(log), raw(res), \
-            raw(scratch)
         meas = scratch[:MEAS_SIZE]
         out = scratch[MEAS_SIZE : MEAS_SIZE + OUT_SIZE]
         ship_now = scratch[MEAS_SIZE + OUT_SIZE : SCRATCH]
@@ -290,7 +291,7 @@ def _make_run(label: str = "builtin") -> Callable[..., None]:
 run = _make_run()
 """The whole-run composition (a plain function: `seacrane.jit.compile_kernel` compiles it,
 `seacrane.jit.interpreted` runs it in CPython)."""
-run_component = jitable(run)
+run_component = composition(run)
 
 
 def run_for(step: Callable[..., None], label: str) -> Callable[..., None]:
@@ -301,7 +302,7 @@ def run_for(step: Callable[..., None], label: str) -> Callable[..., None]:
 
 def batch_for(run_fn: Callable[..., None], label: str) -> Callable[..., None]:
     """`batch` over another run composition (``run_for``)."""
-    return specialise(_make_batch(label), run_component=jitable(run_fn))
+    return specialise(_make_batch(label), run_component=composition(run_fn))
 
 
 def _make_batch(label: str = "builtin") -> Callable[..., None]:
@@ -336,14 +337,13 @@ def _make_entries() -> tuple[Callable[..., Any], ...]:
 
     def prepare_entry(sp: np.ndarray, rp: np.ndarray, grid: np.ndarray) -> None:
         _ = fingerprint
-        prepare_ship(raw(sp), raw(rp), raw(grid))
+        prepare_ship(sp, rp, grid)
 
     def sense_entry(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarray,
                     sens: np.ndarray, draws: np.ndarray, meas: np.ndarray,
                     ship_now: np.ndarray) -> None:  # fmt: skip
         _ = fingerprint
-        sense(k, raw(x), raw(rp), raw(sp), raw(grid), raw(sens), raw(draws), raw(meas),
-              raw(ship_now))
+        sense(k, x, rp, sp, grid, sens, draws, meas, ship_now)
 
     def advance_entry(k: int, out: np.ndarray, x: np.ndarray, meas: np.ndarray,
                       ship_now: np.ndarray, rp: np.ndarray, pp: np.ndarray, sp: np.ndarray,
@@ -351,9 +351,8 @@ def _make_entries() -> tuple[Callable[..., Any], ...]:
                       ast: np.ndarray, mp: np.ndarray, acc: np.ndarray,
                       log: np.ndarray) -> int:  # fmt: skip
         _ = fingerprint
-        return advance(k, raw(out), raw(x), raw(meas), raw(ship_now), raw(rp), raw(pp), raw(sp),
-                       raw(grid), raw(sens), raw(draws), raw(ap), raw(ast), raw(mp), raw(acc),
-                       raw(log))
+        return advance(k, out, x, meas, ship_now, rp, pp, sp, grid, sens, draws, ap, ast, mp,
+                       acc, log)
 
     def advance_runs(out: np.ndarray, x: np.ndarray, meas: np.ndarray, ship_now: np.ndarray,
                      k: np.ndarray, rp: np.ndarray, pp: np.ndarray, sp: np.ndarray,
@@ -367,10 +366,9 @@ def _make_entries() -> tuple[Callable[..., Any], ...]:
         for r in prange(out.shape[0]):
             if status[r] != _RUNNING:
                 continue
-            status[r] = advance(k[r], raw(out[r]), raw(x[r]), raw(meas[r]), raw(ship_now[r]),
-                                raw(rp[r]), raw(pp[r]), raw(sp[r]), raw(grid[r]),
-                                raw(sens[r]), raw(draws[r]), raw(ap[r]), raw(ast[r]),
-                                raw(mp[r]), raw(acc[r]), raw(log[r]))  # fmt: skip
+            status[r] = advance(k[r], out[r], x[r], meas[r], ship_now[r], rp[r], pp[r], sp[r],
+                                grid[r], sens[r], draws[r], ap[r], ast[r], mp[r], acc[r],
+                                log[r])  # fmt: skip
             if status[r] == _RUNNING:
                 k[r] += 1
 

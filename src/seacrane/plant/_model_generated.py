@@ -14,6 +14,7 @@ __all__ = [
     "planar_mass_matrix_and_forcing",
     "trolley_position",
     "payload_position",
+    "planar_payload_position",
     "energy",
     "jacobi_energy",
     "lagrangian_time_partial",
@@ -348,6 +349,51 @@ def payload_position(
     X = t0*x + t1*t3 + t1*t5 - t6*math.sin(delta)
     Y = -h*t4 + l*math.sin(theta) + t2*y
     Z = t0*t3 + t0*t5 - t1*x - t6*math.cos(delta) + z
+    return (X, Y, Z)
+
+
+def planar_payload_position(
+    y: float,
+    theta: float,
+    sin_phi: float,
+    cos_phi: float,
+    z: float,
+    l: float,
+    h: float,
+    x: float,
+) -> tuple[float, ...]:
+    """Payload position in the reference frame in the planar case (δ = 0, no pitch).
+
+    Equal to `payload_position` with those arguments (to round-off); the roll enters
+    through sin φ and cos φ.
+
+    Parameters
+    ----------
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    sin_phi : float
+        sin φ of the roll φ [-]
+    cos_phi : float
+        cos φ of the roll φ [-]
+    z : float
+        heave z of the MH centre of gravity, up positive [m]
+    l : float
+        rope length l [m]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+    x : float
+        gantry position x along x_s [m]
+
+    Returns
+    -------
+    (X, Y, Z) : tuple of float
+        Reference-frame coordinates [m].
+    """
+    X = x
+    Y = cos_phi*y - h*sin_phi + l*math.sin(theta)
+    Z = cos_phi*h - l*math.cos(theta) + sin_phi*y + z
     return (X, Y, Z)
 
 

@@ -770,6 +770,7 @@ PLANAR_ARGS = (
 )  # fmt: skip
 TROLLEY_ARGS = ("y", "phi", "psi", "z", "h", "x")
 PAYLOAD_ARGS = ("y", "theta", "delta", "phi", "psi", "z", "l", "h", "x")
+PLANAR_PAYLOAD_ARGS = ("y", "theta", "sin_phi", "cos_phi", "z", "l", "h", "x")
 ENERGY_ARGS = (
     "y", "theta", "delta", "y_dot", "theta_dot", "delta_dot", "z", "z_dot", "phi", "phi_dot",
     "psi", "psi_dot", "l", "l_dot", "m_t", "m_p", "g", "h", "x",
@@ -855,6 +856,7 @@ __all__ = [
     "planar_mass_matrix_and_forcing",
     "trolley_position",
     "payload_position",
+    "planar_payload_position",
     "energy",
     "jacobi_energy",
     "lagrangian_time_partial",
@@ -895,6 +897,9 @@ def planar_expressions(full: dict[str, sp.Expr]) -> dict[str, sp.Expr]:
         expr = sp.expand(sp.expand_trig(full[name].subs(PLANAR)))
         out[f"P_{name}"] = _compact(expr.subs(trig)) if name.startswith("F") else sp.factor(
             expr.subs(trig))
+    for axis in "XYZ":
+        expr = sp.expand(sp.expand_trig(full[f"payload_{axis}"].subs(PLANAR)))
+        out[f"P_payload_{axis}"] = sp.factor_terms(expr.subs(trig))
     return out
 
 
@@ -977,6 +982,17 @@ def generate_source() -> str:
             PAYLOAD_ARGS,
             [(a, e[f"payload_{a}"]) for a in "XYZ"],
             "Payload position in the reference frame.",
+            "(X, Y, Z) : tuple of float\n    Reference-frame coordinates [m].",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "planar_payload_position",
+            PLANAR_PAYLOAD_ARGS,
+            [(a, e[f"P_payload_{a}"]) for a in "XYZ"],
+            "Payload position in the reference frame in the planar case (δ = 0, no pitch).\n\n"
+            "    Equal to `payload_position` with those arguments (to round-off); the roll enters\n"
+            "    through sin φ and cos φ.",
             "(X, Y, Z) : tuple of float\n    Reference-frame coordinates [m].",
         )
     )

@@ -152,6 +152,7 @@ class RopeKinematics:
 generated_mass_matrix_and_forcing = jitable(_gen.mass_matrix_and_forcing)
 generated_planar_mass_matrix_and_forcing = jitable(_gen.planar_mass_matrix_and_forcing)
 generated_payload_position = jitable(_gen.payload_position)
+generated_planar_payload_position = jitable(_gen.planar_payload_position)
 
 
 @jitable
