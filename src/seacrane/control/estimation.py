@@ -24,6 +24,7 @@ Example
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -171,7 +172,7 @@ def kalman_update(ks: np.ndarray, so: int, kp: np.ndarray, po: int, z: float) ->
     ordinary update. A non-finite sample (a dropout) skips the update: the filter coasts on
     its prediction (before the first finite sample it does nothing).
     """
-    finite_z = np.isfinite(z)
+    finite_z = math.isfinite(z)
     if ks[so + KalmanState.STARTED] == 0.0:
         if not finite_z:
             ks[so + KalmanState.DROPOUTS] += 1.0

@@ -563,7 +563,7 @@ def fuzzy_gain(s: float, s_dot: float, fz: np.ndarray, fo: int, w: np.ndarray,
     four rules fire (min), the aggregate is max, and the centroid is integrated in closed
     form per pair of neighbouring output sets. NaN when an input is not finite or no rule fires.
     """
-    if not (np.isfinite(s) and np.isfinite(s_dot)):
+    if not (math.isfinite(s) and math.isfinite(s_dot)):
         return np.nan
     n0 = int(fz[fo + 0])
     n1 = int(fz[fo + 1])

@@ -605,6 +605,68 @@ class RunSummary:
         return self.status == "ok"
 
 
+class _BatchState:
+    """The buffers and bookkeeping of one `run_batch` call."""
+
+    def __init__(self, items: list[Scenario], controller: Any, traces: bool, engine: str,
+                 compiled: bool, threads: int, cap: int, grid_max: int, n_max: int,
+                 out: list[Any]) -> None:  # fmt: skip
+        self.items, self.controller, self.traces = items, controller, traces
+        self.engine, self.compiled, self.threads = engine, compiled, threads
+        self.cap, self.grid_max, self.n_max, self.out = cap, grid_max, n_max, out
+        self.buffers: list[_Chunk | None] = [None, None]
+
+    def fill(self, which: int, group: range) -> tuple[_Chunk, list[tuple[int, Prepared]],
+                                                       list[int]]:  # fmt: skip
+        """Prepare the runs of ``group`` into buffer ``which``; user controllers run here."""
+        buf = self.buffers[which]
+        prepared = [(i, prepare(self.items[i], self.controller, traces=self.traces,
+                                grid_out=None if buf is None else buf.grid[slot]))
+                    for slot, i in enumerate(group)]  # fmt: skip
+        widths = {name: max(getattr(p, name).size for _, p in prepared)
+                  for name in ("cp", "cs", "sens", "ap", "ast", "mp")}  # fmt: skip
+        if buf is None or any(getattr(buf, k).shape[1] < w for k, w in widths.items()):
+            buf = _Chunk(self.cap, widths, self.grid_max, self.n_max, self.traces)
+            self.buffers[which] = buf
+        rows = []
+        for slot, (i, p) in enumerate(prepared):
+            if _compiled_builtin(p.controller):
+                buf.fill(slot, p)
+                rows.append(slot)
+            else:  # user controllers: one run at a time, same kernels
+                res = simulate(self.items[i], p.controller, engine=self.engine)
+                self.out[i] = res if self.traces else RunSummary(res.status, res.message,
+                                                                 compute_all(res))  # fmt: skip
+        return buf, prepared, rows
+
+    def launch(self, job: tuple[_Chunk, list[tuple[int, Prepared]], list[int]]) -> None:
+        """Run the kernels of a filled buffer (one per control law); releases the GIL."""
+        buf, _, rows = job
+        set_threads(self.threads)  # numba's thread count is per launching thread
+        for kind in sorted({int(buf.kind[r]) for r in rows}):
+            runner = (_kind_compiled(kind, "batch") if self.compiled
+                      else _kind_plain(kind, "batch"))  # fmt: skip
+            these = np.array([r for r in rows if buf.kind[r] == kind], dtype=np.int64)
+            with np.errstate(all="ignore"):
+                runner(these, buf.kind, buf.cp, buf.cs, buf.x, buf.rp, buf.pp, buf.sp,
+                       buf.grid, buf.sens, buf.draws, buf.ap, buf.ast, buf.mp, buf.acc,
+                       buf.metrics, buf.log, buf.res, buf.scratch)  # fmt: skip
+
+    def collect(self, job: tuple[_Chunk, list[tuple[int, Prepared]], list[int]]) -> None:
+        """Move a finished buffer's metrics (or results) into the output."""
+        buf, prepared, rows = job
+        for slot in rows:
+            i, p = prepared[slot]
+            status, last = int(buf.res[slot, 0]), int(buf.res[slot, 1])
+            text, message = _message(status, last, float(p.rp[RunParam.SAMPLE_PERIOD]),
+                                     buf.x[slot], _controller_name(p.controller))
+            if self.traces:
+                self.out[i] = _result(p, buf.log[slot], last + 1, text, message)
+            else:
+                self.out[i] = RunSummary(text, message, dict(zip(
+                    METRICS, (float(v) for v in buf.metrics[slot]), strict=True)))
+
+
 def simulate_batch(
     scenarios: Iterable[Scenario],
     controller: str | None = None,
@@ -680,44 +742,23 @@ def run_batch(
     per_run = 8 * (GRID_ROWS * grid_max + n_max * (1 + (LOG_ROWS if traces else 0)))
     cap = chunk_size or min(512, max(8, memory_budget // per_run))
     cap = max(1, min(cap, len(items)))
-    chunk: _Chunk | None = None
-    for start in range(0, len(items), cap):
-        group = range(start, min(start + cap, len(items)))
-        prepared = [(i, prepare(items[i], controller, traces=traces,
-                                grid_out=None if chunk is None else chunk.grid[slot]))
-                    for slot, i in enumerate(group)]  # fmt: skip
-        widths = {name: max(getattr(p, name).size for _, p in prepared)
-                  for name in ("cp", "cs", "sens", "ap", "ast", "mp")}  # fmt: skip
-        if chunk is None or any(getattr(chunk, k).shape[1] < w for k, w in widths.items()):
-            chunk = _Chunk(cap, widths, grid_max, n_max, traces)
-        rows = []
-        for slot, (i, p) in enumerate(prepared):
-            if _compiled_builtin(p.controller):
-                chunk.fill(slot, p)
-                rows.append(slot)
-            else:  # user controllers: one run at a time, same kernels
-                res = simulate(items[i], p.controller, engine=engine)
-                out[i] = res if traces else RunSummary(res.status, res.message,
-                                                       compute_all(res))  # fmt: skip
-        for kind in sorted({int(chunk.kind[r]) for r in rows}):  # one kernel per law
-            runner = _kind_compiled(kind, "batch") if compiled else _kind_plain(kind, "batch")
-            these = np.array([r for r in rows if chunk.kind[r] == kind], dtype=np.int64)
-            with np.errstate(all="ignore"):
-                runner(these, chunk.kind, chunk.cp, chunk.cs, chunk.x, chunk.rp, chunk.pp,
-                       chunk.sp, chunk.grid, chunk.sens, chunk.draws, chunk.ap, chunk.ast,
-                       chunk.mp, chunk.acc, chunk.metrics, chunk.log, chunk.res,
-                       chunk.scratch)  # fmt: skip
-        for slot in rows:
-            i, p = prepared[slot]
-            status, last = int(chunk.res[slot, 0]), int(chunk.res[slot, 1])
-            text, message = _message(status, last, float(p.rp[RunParam.SAMPLE_PERIOD]),
-                                     chunk.x[slot], _controller_name(p.controller))
-            if traces:
-                out[i] = _result(p, chunk.log[slot], last + 1, text, message)
-            else:
-                out[i] = RunSummary(text, message, dict(zip(
-                    METRICS, (float(v) for v in chunk.metrics[slot]), strict=True)))
-    del threads
+    state = _BatchState(items, controller, traces, engine, compiled, threads, cap, grid_max,
+                        n_max, out)  # fmt: skip
+    starts = list(range(0, len(items), cap))
+    from concurrent.futures import ThreadPoolExecutor
+
+    # double-buffered: numpy prepares chunk k+1 while the kernel (GIL released) runs chunk k
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        running = None
+        for turn, start in enumerate(starts):
+            job = state.fill(turn % 2, range(start, min(start + cap, len(items))))
+            if running is not None:
+                running[0].result()
+                state.collect(running[1])
+            running = (pool.submit(state.launch, job), job)
+        if running is not None:
+            running[0].result()
+            state.collect(running[1])
     return out
 
 
