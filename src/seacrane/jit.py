@@ -61,7 +61,7 @@ NUMBA_AVAILABLE: bool
 _CACHE_WARNED = False
 
 
-def jitable(fn: F) -> F:
+def jitable(fn: F | None = None, *, inline: bool = False) -> Any:
     """Mark a component function of the loop.
 
     With numba this is a lazily compiled ``numba.njit`` dispatcher (``error_model="numpy"``,
@@ -72,11 +72,19 @@ def jitable(fn: F) -> F:
     arithmetic (40 % of a run, measured). `interpreted` gives the same function run by
     CPython. The function must be numba-compatible: floats, ints, bools, tuples and numpy
     arrays, ``math`` functions, other components, no Python objects, no allocation.
+    ``inline=True`` inlines a small component into its callers at numba's IR level (the
+    per-sample helpers of the plant, sensors and recorder: ~4 % of a run).
     """
-    if not NUMBA_AVAILABLE:
-        return fn
-    options = {"cache": False, "nogil": True, "error_model": "numpy", "_nrt": False}
-    return numba.njit(**options)(fn)  # type: ignore[no-any-return]
+    def wrap(f: F) -> F:
+        if not NUMBA_AVAILABLE:
+            return f
+        options: dict[str, Any] = {"cache": False, "nogil": True, "error_model": "numpy",
+                                   "_nrt": False}  # fmt: skip
+        if inline:
+            options["inline"] = "always"
+        return numba.njit(**options)(f)  # type: ignore[no-any-return]
+
+    return wrap if fn is None else wrap(fn)
 
 
 def _is_component(value: object) -> bool:

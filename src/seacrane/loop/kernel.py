@@ -155,7 +155,7 @@ LOG_ROWS = len(LogRow)
 SIGNAL_NAMES = tuple(r.name.lower() for r in LogRow)
 
 
-@jitable
+@jitable(inline=True)
 def sense(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarray,
           sens: np.ndarray, draws: np.ndarray, meas: np.ndarray,
           ship_now: np.ndarray) -> None:  # fmt: skip
@@ -172,7 +172,7 @@ def sense(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarra
     meas[Meas.ROLL] = roll_measurement(roll, draws[k], sens)
 
 
-@jitable
+@jitable(inline=True)
 def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: np.ndarray,
             held: float, force: float, pp: np.ndarray, ap: np.ndarray, rp: np.ndarray,
             mp: np.ndarray, acc: np.ndarray, log: np.ndarray) -> None:  # fmt: skip

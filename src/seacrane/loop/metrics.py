@@ -126,7 +126,7 @@ def initial_metrics(acc: np.ndarray) -> None:
     acc[MetricAcc.PREVIOUS_COMMAND] = np.nan
 
 
-@jitable
+@jitable(inline=True)
 def _max_abs(acc: np.ndarray, slot: int, value: float) -> None:
     """acc[slot] = max(acc[slot], |value|), NaN sticky (as numpy's max)."""
     v = abs(value)
@@ -135,7 +135,7 @@ def _max_abs(acc: np.ndarray, slot: int, value: float) -> None:
         acc[slot] = v
 
 
-@jitable
+@jitable(inline=True)
 def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
                    payload_y: float, trolley_y: float, ship_roll: float, ship_pitch: float,
                    ship_heave: float, force: float, force_command: float) -> None:  # fmt: skip

@@ -75,7 +75,7 @@ def initial_actuator_state() -> np.ndarray:
     return out
 
 
-@jitable
+@jitable(inline=True)
 def actuate(command: float, trolley_y_measured: float, trolley_y_dot: float,
             ap: np.ndarray, st: np.ndarray) -> tuple[float, float]:  # fmt: skip
     """(held input, trolley force [N]) for the force ``command`` [N] of this sample.

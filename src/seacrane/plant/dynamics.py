@@ -142,7 +142,7 @@ def fill_roll_trig(grid: np.ndarray) -> None:
     np.cos(grid[ShipRow.ROLL], out=grid[ShipRow.COS_ROLL])
 
 
-@jitable
+@jitable(inline=True)
 def ship_point(sp: np.ndarray, grid: np.ndarray, i: int) -> tuple:
     """Ship kinematics at grid point ``i``, in the order of `ShipRow` (11 values)."""
     j = i * int(sp[ShipSource.KIND] != 0.0)  # ShipKind.STILL: the grid is one still point
@@ -150,7 +150,7 @@ def ship_point(sp: np.ndarray, grid: np.ndarray, i: int) -> tuple:
             grid[6, j], grid[7, j], grid[8, j], grid[9, j], grid[10, j])  # fmt: skip
 
 
-@jitable
+@jitable(inline=True)
 def _force(u: float, velocity: float, dp: np.ndarray, do: int, has_drive: bool) -> float:
     """Trolley force [N] of the held input ``u``: the force itself, or through the drive."""
     if has_drive:
@@ -158,7 +158,7 @@ def _force(u: float, velocity: float, dp: np.ndarray, do: int, has_drive: bool) 
     return u
 
 
-@jitable
+@jitable(inline=True)
 def planar_derivative(
     x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, u: float,
     sh: tuple, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
@@ -175,7 +175,7 @@ def planar_derivative(
     return ydd, thdd, 0.0
 
 
-@jitable
+@jitable(inline=True)
 def full_derivative(
     x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, u: float,
     sh: tuple, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,

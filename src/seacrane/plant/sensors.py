@@ -69,7 +69,7 @@ class SensorParam(enum.IntEnum):
 SENSOR_SIZE = len(SensorParam)
 
 
-@jitable
+@jitable(inline=True)
 def quantise(value: float, resolution: float) -> float:
     """``value`` rounded to the nearest multiple of ``resolution`` (half to even, as
     Python's ``round``); unchanged when ``resolution`` is 0."""
@@ -78,7 +78,7 @@ def quantise(value: float, resolution: float) -> float:
     return float(np.rint(value / resolution)) * resolution
 
 
-@jitable
+@jitable(inline=True)
 def roll_measurement(roll: float, draw: float, sp: np.ndarray) -> float:
     """One roll sample [rad]: quantise(φ + bias + σ·draw, q) for the true roll ``roll``
     [rad] and a standard normal ``draw``."""
@@ -86,7 +86,7 @@ def roll_measurement(roll: float, draw: float, sp: np.ndarray) -> float:
     return quantise(noisy, sp[SensorParam.ROLL_QUANTISATION])
 
 
-@jitable
+@jitable(inline=True)
 def encoder_readings(trolley_y: float, sway_theta: float, roll: float,
                      sp: np.ndarray) -> tuple[float, float]:  # fmt: skip
     """(y [m], θ* [rad]) read by the encoders: trolley position and the rope angle relative
