@@ -1,9 +1,9 @@
 """The built-in controllers by kind (for the compiled loop) and by name (for users).
 
-`builtin_step` selects the control law of a built-in `KernelController` by its
-`ControllerKind`: a compiled kernel closes over this one function, so its machine code can
-be cached on disk and serves every built-in controller. `CONTROLLERS` names the controller
-variants that `seacrane compare`, the campaigns and the API accept.
+`CONTROL_BY_KIND` gives the controller step of each built-in law in the loop's signature
+``step(kind, cp, cs, meas, out)``; the whole-run and batch kernels are specialised per law
+(`seacrane.loop.kernel.run_for`), so a run compiles only the law it uses. `CONTROLLERS`
+names the controller variants that `seacrane compare`, the campaigns and the API accept.
 """
 
 from __future__ import annotations
@@ -31,22 +31,8 @@ from seacrane.control.user import is_user_spec, split_spec, user_controller
 from seacrane.errors import SeacraneInputError
 from seacrane.jit import jitable
 
-__all__ = ["builtin_step", "CONTROL_BY_KIND", "CONTROLLERS", "make_controller",
-           "parse_controller_list", "is_builtin"]  # fmt: skip
-
-
-@jitable
-def builtin_step(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
-                 out: np.ndarray) -> None:  # fmt: skip
-    """One sample of the built-in controller of ``kind`` (`ControllerKind`)."""
-    if kind == ControllerKind.SLIDING_MODE:
-        smc_step(cp, cs, meas, out)
-    elif kind == ControllerKind.LQR:
-        lqr_step(cp, cs, meas, out)
-    elif kind == ControllerKind.PD:
-        pd_step(cp, cs, meas, out)
-    elif kind == ControllerKind.ZVD:
-        zvd_step(cp, cs, meas, out)
+__all__ = ["CONTROL_BY_KIND", "CONTROLLERS", "make_controller", "parse_controller_list",
+           "is_builtin"]  # fmt: skip
 
 
 @jitable

@@ -552,6 +552,22 @@ FUZZY_SCRATCH = 16
 
 
 @jitable
+def _fuzzify(x: float, fz: np.ndarray, o: int, n: int) -> tuple[int, float]:
+    """(i, μ) for a strong partition with centres ``fz[o:o + n]`` and widths
+    ``fz[o + n:o + 2n − 1]``: x (clipped to the universe) lies between centres i and i + 1,
+    with membership μ in set i + 1 and 1 − μ in set i."""
+    if x <= fz[o]:
+        return 0, 0.0
+    if x >= fz[o + n - 1]:
+        return n - 2, 1.0
+    i = -1
+    for q in range(n):
+        if fz[o + q] <= x:
+            i += 1
+    return i, (x - fz[o + i]) / fz[o + n + i]
+
+
+@jitable
 def fuzzy_gain(s: float, s_dot: float, fz: np.ndarray, fo: int, w: np.ndarray,
                wo: int) -> float:  # fmt: skip
     """Exact Mamdani gain k̂(s, ṡ) of a strong-partition two-input system [output unit].
@@ -572,31 +588,9 @@ def fuzzy_gain(s: float, s_dot: float, fz: np.ndarray, fo: int, w: np.ndarray,
     o1 = o0 + 2 * n0 - 1
     od = o1 + 2 * n1 - 1
     ot = od + 2 * n_out - 1
-    if s <= fz[fo + o0]:
-        i = 0
-        u1 = 0.0
-    elif s >= fz[fo + o0 + n0 - 1]:
-        i = n0 - 2
-        u1 = 1.0
-    else:
-        i = -1
-        for q in range(n0):
-            if fz[fo + o0 + q] <= s:
-                i += 1
-        u1 = (s - fz[fo + o0 + i]) / fz[fo + o0 + n0 + i]
+    i, u1 = _fuzzify(s, fz, fo + o0, n0)
     u0 = 1.0 - u1
-    if s_dot <= fz[fo + o1]:
-        j = 0
-        v1 = 0.0
-    elif s_dot >= fz[fo + o1 + n1 - 1]:
-        j = n1 - 2
-        v1 = 1.0
-    else:
-        j = -1
-        for q in range(n1):
-            if fz[fo + o1 + q] <= s_dot:
-                j += 1
-        v1 = (s_dot - fz[fo + o1 + j]) / fz[fo + o1 + n1 + j]
+    j, v1 = _fuzzify(s_dot, fz, fo + o1, n1)
     v0 = 1.0 - v1
     # rule firing (min) and aggregation per output set (max)
     for q in range(n_out + 1):

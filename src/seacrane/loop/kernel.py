@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from seacrane.control.dispatch import builtin_step
+from seacrane.control.dispatch import smc_control
 from seacrane.control.measurement import MEAS_SIZE, Meas
 from seacrane.control.protocol import OUT_SIZE, Out
 from seacrane.jit import composition, jitable, prange, source_fingerprint, specialise
@@ -245,9 +245,10 @@ def prepare_ship(sp: np.ndarray, rp: np.ndarray, grid: np.ndarray) -> None:
         fill_harmonic_grid(sp, 0.5 * rp[RunParam.INTEGRATOR_STEP], count, grid)
 
 
-control_step = builtin_step
-"""The controller step `run` calls: the built-in laws (`builtin_step`); `run_for` swaps in
-another (a user `KernelController`) by specialising the same source."""
+control_step = smc_control
+"""The controller step `run` calls: the paper's SMC/FSMC; `run_for` specialises the same
+source for another law (`seacrane.control.dispatch.CONTROL_BY_KIND`) or a user
+`KernelController`."""
 
 
 def _make_run(label: str = "builtin") -> Callable[..., None]:
