@@ -321,3 +321,43 @@ def test_cached_kernels_of_different_laws_do_not_mix(tmp_path):
         outs.append(proc.stdout.split())
     assert outs[-1] == ["fsmc", "ok", "True", "lqr", "ok", "True", "pd", "ok", "True",
                         "zvd", "ok", "True"], outs
+
+
+@pytest.mark.parametrize("engine", ["compiled", "interpreted"])
+def test_failing_user_kernel_controller(tmp_path, engine):
+    (tmp_path / "k.py").write_text(textwrap.dedent("""
+        import numpy as np
+        from seacrane.control.protocol import KernelController
+
+        def raising(params, state, meas, out):
+            if meas[0] > 0.5:
+                raise ValueError("lost the roll sensor")
+            out[0] = 0.0
+
+        def untyped(params, state, meas, out):
+            out[0] = meas[1] + object()
+
+        def make_raising(sc):
+            return KernelController(raising, np.zeros(3), np.zeros(2))
+
+        def make_untyped(sc):
+            return KernelController(untyped, np.zeros(3), np.zeros(2))
+    """))
+
+    def run(name):
+        return subprocess.run([sys.executable, "-m", "seacrane.cli", "run", "fig5",
+                               "--controller", f"{tmp_path / 'k.py'}:{name}", "--engine",
+                               engine, "--out", str(tmp_path / name)],
+                              capture_output=True, text=True, timeout=600)  # fmt: skip
+
+    proc = run("make_raising")
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    line, = proc.stderr.strip().splitlines()
+    assert "failed at t=0.51 s: raised ValueError: lost the roll sensor" in line
+    assert (tmp_path / "make_raising" / "fig5.csv").exists()
+    proc = run("make_untyped")
+    assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    if engine == "compiled":  # numba cannot type it: bad input
+        assert proc.returncode == 2 and "does not compile with numba" in proc.stderr
+    else:  # CPython runs it and it raises at the first sample
+        assert proc.returncode == 1 and "failed at t=0 s: raised TypeError" in proc.stderr

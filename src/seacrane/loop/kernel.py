@@ -275,6 +275,7 @@ def _make_run(label: str = "builtin") -> Callable[..., None]:
         status = _RUNNING
         last = n
         for k in range(n + 1):
+            res[1] = k  # progress, for a controller that raises (interpreted)
             out[:] = np.nan
             control_step(kind, cp, cs, meas, out)
             status = advance(k, out, x, meas, ship_now, rp, pp, sp, grid, sens, draws, ap,

@@ -431,13 +431,40 @@ def _run_kernel(p: Prepared, compiled: bool) -> SimulationResult:
     else:
         plain_run, compiled_run = _user_kernels(ctl)
         kernel = compiled_run if compiled else plain_run
-    with np.errstate(all="ignore"):
-        kernel(p.kind, p.cp, p.cs, p.x, p.rp, p.pp, p.sp, p.grid, p.sens, p.draws, p.ap, p.ast,
-               p.mp, acc, metrics, log, res, np.empty(SCRATCH))  # fmt: skip
+    try:
+        with np.errstate(all="ignore"):
+            kernel(p.kind, p.cp, p.cs, p.x, p.rp, p.pp, p.sp, p.grid, p.sens, p.draws, p.ap,
+                   p.ast, p.mp, acc, metrics, log, res, np.empty(SCRATCH))  # fmt: skip
+    except Exception as exc:
+        if _compiled_builtin(ctl):
+            raise  # a built-in law does not raise: a bug, not a bad input
+        return _user_failure(p, ctl, exc, log, int(res[1]))
     status, last = int(res[0]), int(res[1])
     text, message = _message(status, last, float(p.rp[RunParam.SAMPLE_PERIOD]), p.x,
                              _controller_name(ctl))  # fmt: skip
     return _result(p, log, last + 1, text, message)
+
+
+def _user_failure(p: Prepared, ctl: Any, exc: Exception, log: np.ndarray,
+                  k: int) -> SimulationResult:  # fmt: skip
+    """A user kernel controller that does not compile (bad input, exit 2) or raised at
+    sample ``k`` (a failed run: the samples before it are kept)."""
+    name = _controller_name(ctl)
+    text = " ".join(str(exc).split())
+    if NUMBA_AVAILABLE:
+        from numba.core.errors import NumbaError
+
+        if isinstance(exc, NumbaError):
+            first = text.split("During:")[0].strip()[:300]
+            raise SeacraneInputError(
+                f"controller {name!r}: the step function does not compile with numba "
+                f"({type(exc).__name__}: {first}); fix it, or give a Python controller with "
+                f"reset() and step() instead"
+            ) from None
+    ts = float(p.rp[RunParam.SAMPLE_PERIOD])
+    message = (f"controller {name!r} failed at t={k * ts:.4g} s: raised "
+               f"{type(exc).__name__}: {text[:300]}")  # fmt: skip
+    return _result(p, log, k, "failed", message)
 
 
 def _as_output(value: Any, out: np.ndarray) -> str | None:
