@@ -361,3 +361,44 @@ def test_failing_user_kernel_controller(tmp_path, engine):
         assert proc.returncode == 2 and "does not compile with numba" in proc.stderr
     else:  # CPython runs it and it raises at the first sample
         assert proc.returncode == 1 and "failed at t=0 s: raised TypeError" in proc.stderr
+
+
+def _varied():
+    """Cases off the paper's planar path: lateral sway, pitch and heave from a sea state,
+    a recorded-roll rig run with other encoders, the sgn switching, a force limit."""
+    import dataclasses
+
+    from seacrane.study.scenarios import parse_scenario
+
+    fig5 = load_scenario("fig5").with_simulation(duration=6.0)
+    exp3 = load_scenario("exp3").with_simulation(duration=6.0)
+    sea = parse_scenario({
+        "id": "sea-3d", "duration": 6.0, "seed": 4,
+        "ship": {"kind": "sea", "hs": 3.0, "tp": 9.0, "heading_deg": 135.0,
+                 "motions": ["roll", "pitch", "heave"], "model_scale": 25.0,
+                 "hull": {"length": 120.0, "beam": 40.0, "draught": 5.0,
+                          "block_coefficient": 0.85, "metacentric_height": 8.0}},
+        "crane": {"gantry_position": 0.3},
+    })  # fmt: skip
+    rig = dataclasses.replace(exp3.rig, encoders=dataclasses.replace(
+        exp3.rig.encoders, trolley_resolution=1e-4), delay_samples=2)
+    return {
+        "lateral-sway": (fig5.with_simulation(initial_sway_delta=0.05), None),
+        "sea-pitch-heave": (sea, None),
+        "sea-pitch-heave-lqr": (sea, "lqr"),
+        "rig-encoders-delay": (dataclasses.replace(exp3, rig=rig), "smc-sign"),
+        "force-limit-zvd": (fig5.with_simulation(force_limit=20.0), "zvd"),
+    }
+
+
+@pytest.mark.parametrize("case", list(_varied()))
+def test_compiled_equals_interpreted_off_the_planar_path(case):
+    sc, name = _varied()[case]
+    a, b = simulate(sc, name), simulate(sc, name, engine="interpreted")
+    assert a.status == b.status == "ok", (a.message, b.message)
+    if case.startswith(("lateral", "sea")):
+        assert np.max(np.abs(a["sway_delta"])) > 1e-6  # the full model was in play
+    for metric, v in compute_all(a).items():
+        assert _close(v, compute_all(b)[metric], 1e-12), (metric, v)
+    for signal in ("trolley_y", "sway_theta", "sway_delta", "payload_x", "payload_z"):
+        np.testing.assert_allclose(a[signal], b[signal], rtol=0, atol=1e-12, err_msg=signal)
