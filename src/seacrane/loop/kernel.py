@@ -44,6 +44,7 @@ from seacrane.plant.dynamics import (
     ShipSource,
     fill_harmonic_grid,
     rk4_period,
+    rk4_planar_period,
 )
 from seacrane.plant.model import generated_payload_position, generated_planar_payload_position
 from seacrane.plant.sensors import encoder_readings, roll_measurement
@@ -245,6 +246,9 @@ def prepare_ship(sp: np.ndarray, rp: np.ndarray, grid: np.ndarray) -> None:
         fill_harmonic_grid(sp, 0.5 * rp[RunParam.INTEGRATOR_STEP], count, grid)
 
 
+advance_planar = specialise(advance, rk4_period=rk4_planar_period)
+"""`advance` of a run known to be planar."""
+
 control_step = smc_control
 """The controller step `run` calls: the paper's SMC/FSMC; `run_for` specialises the same
 source for another law (`seacrane.control.dispatch.CONTROL_BY_KIND`) or a user
@@ -296,9 +300,13 @@ run = _make_run()
 run_component = composition(run)
 
 
-def run_for(step: Callable[..., None], label: str) -> Callable[..., None]:
-    """`run` with another controller step ``step(kind, cp, cs, meas, out)`` (a component);
-    ``label`` names the specialisation in the kernel's cache key."""
+def run_for(step: Callable[..., None], label: str, planar: bool = False) -> Callable[..., None]:
+    """`run` with another controller step ``step(kind, cp, cs, meas, out)`` (a component),
+    and for a planar run with the planar plant step only (the full model is then not
+    compiled in); ``label`` names the specialisation in the kernel's cache key."""
+    if planar:
+        return specialise(_make_run(label + ":planar"), control_step=step,
+                          advance=advance_planar)  # fmt: skip
     return specialise(_make_run(label), control_step=step)
 
 

@@ -314,24 +314,25 @@ def _compiled(name: str) -> Callable[..., Any]:
 
 
 @functools.cache
-def _kind_kernels(kind: int) -> tuple[Any, Any]:
-    """(run, batch) compositions specialised to the built-in law of ``kind``."""
+def _kind_kernels(kind: int, planar: bool) -> tuple[Any, Any]:
+    """(run, batch) compositions specialised to the built-in law of ``kind`` (and to the
+    planar plant step for a planar run)."""
     label = f"kind{int(kind)}"
-    run_fn = run_for(CONTROL_BY_KIND[ControllerKind(kind)], label)
-    return run_fn, batch_for(run_fn, label)
+    run_fn = run_for(CONTROL_BY_KIND[ControllerKind(kind)], label, planar)
+    return run_fn, batch_for(run_fn, label + (":planar" if planar else ""))
 
 
 @functools.cache
-def _kind_compiled(kind: int, name: str) -> Callable[..., Any]:
+def _kind_compiled(kind: int, planar: bool, name: str) -> Callable[..., Any]:
     """The compiled run or batch kernel of the built-in law ``kind`` (cached on disk)."""
-    fn = _kind_kernels(kind)[0 if name == "run" else 1]
+    fn = _kind_kernels(kind, planar)[0 if name == "run" else 1]
     return compile_kernel(fn, parallel=name == "batch")
 
 
 @functools.cache
-def _kind_plain(kind: int, name: str) -> Callable[..., Any]:
+def _kind_plain(kind: int, planar: bool, name: str) -> Callable[..., Any]:
     """The interpreted run or batch composition of the built-in law ``kind``."""
-    return interpreted(_kind_kernels(kind)[0 if name == "run" else 1])
+    return interpreted(_kind_kernels(kind, planar)[0 if name == "run" else 1])
 
 
 @functools.cache
@@ -427,7 +428,9 @@ def _run_kernel(p: Prepared, compiled: bool) -> SimulationResult:
     res = np.zeros(2)
     ctl = p.controller
     if _compiled_builtin(ctl):
-        kernel = _kind_compiled(p.kind, "run") if compiled else _kind_plain(p.kind, "run")
+        planar = bool(p.rp[RunParam.PLANAR])
+        kernel = (_kind_compiled(p.kind, planar, "run") if compiled
+                  else _kind_plain(p.kind, planar, "run"))  # fmt: skip
     else:
         plain_run, compiled_run = _user_kernels(ctl)
         kernel = compiled_run if compiled else plain_run
@@ -670,10 +673,13 @@ class _BatchState:
         """Run the kernels of a filled buffer (one per control law); releases the GIL."""
         buf, _, rows = job
         set_threads(self.threads)  # numba's thread count is per launching thread
-        for kind in sorted({int(buf.kind[r]) for r in rows}):
-            runner = (_kind_compiled(kind, "batch") if self.compiled
-                      else _kind_plain(kind, "batch"))  # fmt: skip
-            these = np.array([r for r in rows if buf.kind[r] == kind], dtype=np.int64)
+        groups = sorted({(int(buf.kind[r]), bool(buf.rp[r, RunParam.PLANAR])) for r in rows})
+        for kind, planar in groups:  # one kernel per law and plant model
+            runner = (_kind_compiled(kind, planar, "batch") if self.compiled
+                      else _kind_plain(kind, planar, "batch"))  # fmt: skip
+            these = np.array([r for r in rows if buf.kind[r] == kind
+                              and bool(buf.rp[r, RunParam.PLANAR]) == planar],
+                             dtype=np.int64)  # fmt: skip
             with np.errstate(all="ignore"):
                 runner(these, buf.kind, buf.cp, buf.cs, buf.x, buf.rp, buf.pp, buf.sp,
                        buf.grid, buf.sens, buf.draws, buf.ap, buf.ast, buf.mp, buf.acc,

@@ -45,6 +45,7 @@ __all__ = [
     "rk4_planar_steps",
     "rk4_full_steps",
     "rk4_period",
+    "rk4_planar_period",
 ]
 
 
@@ -248,3 +249,13 @@ def rk4_period(
         rk4_planar_steps(x, sp, grid, i0, n_sub, dt, u, pp, dp, do, has_drive)
     else:
         rk4_full_steps(x, sp, grid, i0, n_sub, dt, u, pp, dp, do, has_drive)
+
+
+@jitable
+def rk4_planar_period(
+    x: np.ndarray, sp: np.ndarray, grid: np.ndarray, i0: int, n_sub: int, dt: float,
+    u: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool, planar: bool,
+) -> None:  # fmt: skip
+    """`rk4_period` of a run known to be planar (a kernel specialised for it compiles only
+    the planar model)."""
+    rk4_planar_steps(x, sp, grid, i0, n_sub, dt, u, pp, dp, do, has_drive)
