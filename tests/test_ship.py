@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from seacrane.errors import SeacraneInputError
-from seacrane.plant.ship import HarmonicRoll, RecordedMotion, ShipMotion, StillShip
+from seacrane.plant.ship import HarmonicMotion, HarmonicRoll, RecordedMotion, ShipMotion, StillShip
 
 
 def test_sources_satisfy_the_protocol():
@@ -91,3 +91,36 @@ def test_bad_harmonic_parameters():
         HarmonicRoll(0.02, 0.0)
     with pytest.raises(SeacraneInputError, match="ship.roll_amplitude"):
         HarmonicRoll(float("nan"), 1.0)
+
+
+def test_harmonic_motion_has_exact_derivatives_in_every_channel():
+    src = HarmonicMotion(heave_amplitude=0.01, heave_frequency=0.8, heave_phase=0.1,
+                         roll_amplitude=0.02, roll_frequency=1.25, roll_phase=0.3,
+                         pitch_amplitude=0.015, pitch_frequency=0.9, pitch_phase=-0.4)
+    assert isinstance(src, ShipMotion)
+    t = np.linspace(0, 10, 100001)
+    dt = t[1] - t[0]
+    k = src.kinematics(t)
+    for name, (amp, freq, phase) in src.channels().items():
+        x = getattr(k, name)
+        np.testing.assert_allclose(x, amp * np.sin(freq * t + phase), atol=1e-15)
+        np.testing.assert_allclose(np.gradient(x, dt)[1:-1], getattr(k, f"{name}_dot")[1:-1],
+                                   atol=1e-8)
+        np.testing.assert_allclose(np.gradient(getattr(k, f"{name}_dot"), dt)[1:-1],
+                                   getattr(k, f"{name}_ddot")[1:-1], atol=1e-8)
+    one = src.kinematics(2.5)
+    assert isinstance(one.pitch, float) and one.pitch == k.pitch[25000]
+
+
+def test_harmonic_motion_without_a_channel_leaves_it_at_rest():
+    k = HarmonicMotion(pitch_amplitude=0.01).kinematics(np.linspace(0, 3, 7))
+    assert np.all(k.roll == 0) and np.all(k.heave_ddot == 0) and np.any(k.pitch != 0)
+
+
+@pytest.mark.parametrize(("field", "value"), [
+    ("pitch_amplitude", 0.51), ("roll_amplitude", -0.01), ("heave_amplitude", float("inf")),
+    ("pitch_frequency", 0.0), ("heave_phase", float("nan")),
+])
+def test_bad_harmonic_motion_names_the_field(field, value):
+    with pytest.raises(SeacraneInputError, match=f"ship.{field}"):
+        HarmonicMotion(**{field: value})

@@ -388,6 +388,13 @@ def _varied():
         "sea-pitch-heave-lqr": (sea, "lqr"),
         "rig-encoders-delay": (dataclasses.replace(exp3, rig=rig), "smc-sign"),
         "force-limit-zvd": (fig5.with_simulation(force_limit=20.0), "zvd"),
+        "harmonic-roll-pitch-heave": (parse_scenario({
+            "id": "h3", "duration": 6.0, "target_payload_y": 0.5,
+            "crane": {"gantry_position": 0.3},
+            "ship": {"kind": "harmonic", "roll_amplitude": 0.02, "roll_frequency": 1.25,
+                     "pitch_amplitude_deg": 1.0, "pitch_frequency": 0.9,
+                     "pitch_phase_deg": 30.0, "heave_amplitude": 0.01,
+                     "heave_frequency": 0.8}}), None),  # fmt: skip
     }
 
 
@@ -396,7 +403,7 @@ def test_compiled_equals_interpreted_off_the_planar_path(case):
     sc, name = _varied()[case]
     a, b = simulate(sc, name), simulate(sc, name, engine="interpreted")
     assert a.status == b.status == "ok", (a.message, b.message)
-    if case.startswith(("lateral", "sea")):
+    if case.startswith(("lateral", "sea", "harmonic")):
         assert np.max(np.abs(a["sway_delta"])) > 1e-6  # the full model was in play
     for metric, v in compute_all(a).items():
         assert _close(v, compute_all(b)[metric], 1e-12), (metric, v)

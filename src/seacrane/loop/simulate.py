@@ -86,7 +86,7 @@ from seacrane.plant.dynamics import (
     fill_roll_trig,
 )
 from seacrane.plant.sensors import pack_sensors, sensor_draws
-from seacrane.plant.ship import HarmonicRoll, StillShip
+from seacrane.plant.ship import HarmonicMotion, HarmonicRoll, StillShip
 from seacrane.seeding import random_streams
 
 __all__ = [
@@ -167,6 +167,13 @@ def _ship_source(motion: Any, size: int, dt: float, grid_out: np.ndarray | None
         sp[ShipSource.ROLL_FREQUENCY] = motion.frequency
         sp[ShipSource.ROLL_PHASE] = motion.phase
         return sp, grid, True
+    if type(motion) is HarmonicMotion:
+        sp[ShipSource.KIND] = ShipKind.HARMONIC
+        first = {"heave": ShipSource.HEAVE_AMPLITUDE, "roll": ShipSource.ROLL_AMPLITUDE,
+                 "pitch": ShipSource.PITCH_AMPLITUDE}  # fmt: skip
+        for name, values in motion.channels().items():
+            sp[first[name] : first[name] + 3] = values
+        return sp, grid, motion.pitch_amplitude == 0.0
     sp[ShipSource.KIND] = ShipKind.GRID
     t = _half_grid(size, dt)
     kin = motion.kinematics(t)

@@ -25,13 +25,15 @@ from scipy.interpolate import make_smoothing_spline
 
 from seacrane.errors import SeacraneInputError
 from seacrane.jit import interpreted, jitable
-from seacrane.validation import finite, non_negative, positive
+from seacrane.validation import finite, in_range, non_negative, positive
 
 __all__ = [
     "ShipKinematics",
     "ShipMotion",
     "StillShip",
     "HarmonicRoll",
+    "HarmonicMotion",
+    "MAX_ATTITUDE_AMPLITUDE",
     "RecordedMotion",
     "SelectedMotion",
     "ScaledMotion",
@@ -166,6 +168,80 @@ class HarmonicRoll:
             pitch_dot=z,
             pitch_ddot=z,
         )
+
+
+MAX_ATTITUDE_AMPLITUDE = 0.5
+"""Largest roll or pitch amplitude of a harmonic motion [rad] (≈ 29°): beyond it the MH has
+capsized or the crane has stopped work long before."""
+
+
+@dataclass(frozen=True)
+class HarmonicMotion:
+    """Deterministic harmonic heave, roll and pitch, each A·sin(ωt + phase), with exact
+    derivatives: the regression case of a ship moving in all three channels.
+
+    Parameters
+    ----------
+    heave_amplitude : float
+        Heave amplitude [m], >= 0.
+    heave_frequency : float
+        Heave angular frequency [rad/s], > 0.
+    heave_phase : float
+        Heave phase [rad].
+    roll_amplitude : float
+        Roll amplitude [rad], in [0, `MAX_ATTITUDE_AMPLITUDE`].
+    roll_frequency : float
+        Roll angular frequency [rad/s], > 0.
+    roll_phase : float
+        Roll phase [rad].
+    pitch_amplitude : float
+        Pitch amplitude [rad], in [0, `MAX_ATTITUDE_AMPLITUDE`].
+    pitch_frequency : float
+        Pitch angular frequency [rad/s], > 0.
+    pitch_phase : float
+        Pitch phase [rad].
+    """
+
+    heave_amplitude: float = 0.0
+    heave_frequency: float = 1.0
+    heave_phase: float = 0.0
+    roll_amplitude: float = 0.0
+    roll_frequency: float = 1.0
+    roll_phase: float = 0.0
+    pitch_amplitude: float = 0.0
+    pitch_frequency: float = 1.0
+    pitch_phase: float = 0.0
+
+    def __post_init__(self) -> None:
+        non_negative("ship.heave_amplitude", self.heave_amplitude, "m")
+        for channel in ("roll", "pitch"):
+            in_range(f"ship.{channel}_amplitude", getattr(self, f"{channel}_amplitude"), 0.0,
+                     MAX_ATTITUDE_AMPLITUDE, "rad")  # fmt: skip
+        units = {"heave": "m", "roll": "rad", "pitch": "rad"}
+        for channel in units:
+            positive(f"ship.{channel}_frequency", getattr(self, f"{channel}_frequency"),
+                     "rad/s")  # fmt: skip
+            finite(f"ship.{channel}_phase", getattr(self, f"{channel}_phase"), "rad")
+
+    def channels(self) -> dict[str, tuple[float, float, float]]:
+        """(amplitude, frequency, phase) of ``heave``, ``roll`` and ``pitch``."""
+        return {c: (getattr(self, f"{c}_amplitude"), getattr(self, f"{c}_frequency"),
+                    getattr(self, f"{c}_phase")) for c in ("heave", "roll", "pitch")}  # fmt: skip
+
+    def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
+        """Heave, roll, pitch and their exact derivatives at ``t`` [s]."""
+        tt = np.asarray(t, dtype=float)
+        channel = interpreted(harmonic_channel)
+        out: dict[str, float | np.ndarray] = {}
+        for name, (amp, freq, phase) in self.channels().items():
+            if amp == 0.0:
+                values: tuple = (np.zeros_like(tt),) * 3
+            else:
+                values = channel(tt, amp, freq, phase)
+            if np.ndim(tt) == 0:
+                values = tuple(float(v) for v in values)
+            out[name], out[f"{name}_dot"], out[f"{name}_ddot"] = values
+        return ShipKinematics(**out)
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,9 @@ Schema (all keys optional unless marked; units in brackets)::
     roll_amplitude = 0.02         # [rad]  (or roll_amplitude_deg [deg])
     roll_frequency = 1.25         # [rad/s]
     roll_phase = 0.0              # [rad]
+    # with any heave_* or pitch_* key: deterministic heave, roll and pitch, each with
+    #   *_amplitude (heave [m]; roll, pitch [rad] or *_amplitude_deg, at most 0.5 rad),
+    #   *_frequency [rad/s] (default 1.0) and *_phase [rad] (or *_phase_deg)
     # kind = "recorded": file = "roll.csv" (relative to the scenario file), smoothing
     # kind = "sea": a seeded irregular sea through RAOs (seacrane.plant.sea, seacrane.plant.vessel):
     #   spectrum = "jonswap" | "pierson-moskowitz", hs [m], tp [s], gamma, heading_deg,
@@ -96,8 +99,16 @@ from seacrane.loop.config import Scenario, SimulationSettings
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
 from seacrane.plant.sensors import SensorParameters
-from seacrane.plant.ship import HarmonicRoll, RecordedMotion, SelectedMotion, ShipMotion, StillShip
-from seacrane.validation import non_negative, positive
+from seacrane.plant.ship import (
+    MAX_ATTITUDE_AMPLITUDE,
+    HarmonicMotion,
+    HarmonicRoll,
+    RecordedMotion,
+    SelectedMotion,
+    ShipMotion,
+    StillShip,
+)
+from seacrane.validation import in_range, non_negative, positive
 
 __all__ = [
     "builtin_ids",
@@ -116,14 +127,11 @@ _RIG_PARTS = {"drive": DriveParameters, "encoders": EncoderParameters, "imu": Im
 _CRANE_KEYS = {f.name for f in fields(CraneParameters)} | {"rope_length"}
 _SHIP_KEYS = {
     "still": {"kind"},
-    "harmonic": {
-        "kind",
-        "roll_amplitude",
-        "roll_amplitude_deg",
-        "roll_frequency",
-        "roll_phase",
-        "roll_phase_deg",
-    },
+    "harmonic": {"kind"} | {
+        f"{channel}_{key}"
+        for channel in ("heave", "roll", "pitch")
+        for key in ("amplitude", "frequency", "phase", "phase_deg")
+    } | {"roll_amplitude_deg", "pitch_amplitude_deg"},
     "recorded": {"kind", "file", "smoothing"},
     "sea": {
         "kind", "spectrum", "hs", "tp", "gamma", "heading_deg", "speed", "n_components",
@@ -252,6 +260,45 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
     return motion
 
 
+def _angle(table: dict[str, Any], key: str, default: float, limit: float | None = None
+           ) -> float:  # fmt: skip
+    """``key`` [rad] or ``key_deg`` [deg] of a table (not both), checked against
+    [0, ``limit``] [rad] in the unit the file uses when ``limit`` is given."""
+    if key in table and f"{key}_deg" in table:
+        raise SeacraneInputError(f"ship: give {key} or {key}_deg, not both")
+    if f"{key}_deg" in table:
+        value = _typed(f"ship.{key}_deg", table[f"{key}_deg"], float)
+        if limit is not None:
+            in_range(f"ship.{key}_deg", value, 0.0, math.degrees(limit), "deg")
+        return math.radians(value)
+    value = float(_typed(f"ship.{key}", table.get(key, default), float))
+    if limit is not None:
+        in_range(f"ship.{key}", value, 0.0, limit, "rad")
+    return value
+
+
+def _build_harmonic(table: dict[str, Any]) -> ShipMotion:
+    """``kind = "harmonic"``: the paper's roll (`HarmonicRoll`, roll keys only) or heave,
+    roll and pitch channels (`HarmonicMotion`)."""
+    if not any(k.startswith(("heave_", "pitch_")) for k in table):
+        return HarmonicRoll(amplitude=_angle(table, "roll_amplitude", 0.02),
+                            frequency=_typed("ship.roll_frequency",
+                                             table.get("roll_frequency", 1.25), float),
+                            phase=_angle(table, "roll_phase", 0.0))  # fmt: skip
+    values: dict[str, float] = {}
+    for channel in ("heave", "roll", "pitch"):
+        if channel == "heave":
+            values["heave_amplitude"] = _typed("ship.heave_amplitude",
+                                               table.get("heave_amplitude", 0.0), float)
+        else:
+            values[f"{channel}_amplitude"] = _angle(table, f"{channel}_amplitude", 0.0,
+                                                    MAX_ATTITUDE_AMPLITUDE)  # fmt: skip
+        values[f"{channel}_frequency"] = _typed(f"ship.{channel}_frequency",
+                                                table.get(f"{channel}_frequency", 1.0), float)
+        values[f"{channel}_phase"] = _angle(table, f"{channel}_phase", 0.0)
+    return HarmonicMotion(**values)
+
+
 def _build_ship(table: Any, folder: Path | None, seed: int = 0) -> ShipMotion:
     if not isinstance(table, dict):
         raise SeacraneInputError(f"ship: must be a table, got {table!r}")
@@ -266,20 +313,7 @@ def _build_ship(table: Any, folder: Path | None, seed: int = 0) -> ShipMotion:
     if kind == "sea":
         return _build_sea(table, folder, seed)
     if kind == "harmonic":
-        if "roll_amplitude" in table and "roll_amplitude_deg" in table:
-            raise SeacraneInputError("ship: give roll_amplitude or roll_amplitude_deg, not both")
-        amp = (
-            math.radians(_typed("ship.roll_amplitude_deg", table["roll_amplitude_deg"], float))
-            if "roll_amplitude_deg" in table
-            else _typed("ship.roll_amplitude", table.get("roll_amplitude", 0.02), float)
-        )
-        phase = (
-            math.radians(_typed("ship.roll_phase_deg", table["roll_phase_deg"], float))
-            if "roll_phase_deg" in table
-            else _typed("ship.roll_phase", table.get("roll_phase", 0.0), float)
-        )
-        freq = _typed("ship.roll_frequency", table.get("roll_frequency", 1.25), float)
-        return HarmonicRoll(amplitude=amp, frequency=freq, phase=phase)
+        return _build_harmonic(table)
     if "file" not in table:
         raise SeacraneInputError("ship.file: required for kind = 'recorded' (a CSV path)")
     path = Path(_typed("ship.file", table["file"], str))
