@@ -54,3 +54,47 @@ def test_compute_all_names_every_metric():
     r = make(t, payload_y=np.full_like(t, 0.5))
     out = metrics.compute_all(r)
     assert set(out) == set(metrics.METRICS)
+
+
+def test_three_d_metrics_on_known_series():
+    t = np.arange(0, 10.001, 0.01)
+    late = t >= 5
+    ex = np.where(late, 0.03 * np.sin(t), 0.4)  # X error
+    ey = np.where(late, 0.04 * np.cos(t), 0.4)  # Y error
+    ez = np.where(late, 0.01, -0.2)
+    delta = np.where(late, 0.002 * np.sin(3 * t), 0.3)
+    tension = 9.81 * (1 + 0.1 * np.sin(t) ** 2)
+    base = {name: np.zeros(t.size) for name in SIGNALS}
+    base.update(time=t, payload_x=0.3 + ex, payload_y=0.5 + ey, payload_z=0.3 + ez,
+                sway_delta=delta, rope_tension=tension)
+    r = SimulationResult("synthetic", base, target_payload_y=0.5,
+                         meta={"target_payload_x_m": 0.3, "target_payload_z_m": 0.3,
+                               "static_tension_N": 9.81})
+    m = metrics.compute_all(r)
+    assert m["payload_band_x_m"] == pytest.approx(np.max(np.abs(ex[late])))
+    assert m["payload_band_m"] == pytest.approx(np.max(np.abs(ey[late])))
+    assert m["payload_band_z_m"] == pytest.approx(0.01)
+    assert m["payload_band_radius_m"] == pytest.approx(np.max(np.hypot(ex, ey)[late]))
+    assert m["payload_rms_x_m"] == pytest.approx(np.sqrt(np.mean(ex[late] ** 2)))
+    assert m["payload_rms_y_m"] == pytest.approx(np.sqrt(np.mean(ey[late] ** 2)))
+    assert m["payload_rms_radius_m"] == pytest.approx(
+        np.sqrt(np.mean(ex[late] ** 2 + ey[late] ** 2)))
+    assert m["delta_band_rad"] == pytest.approx(np.max(np.abs(delta[late])))
+    assert m["peak_delta_rad"] == pytest.approx(0.3)
+    assert m["peak_tension_N"] == pytest.approx(np.max(tension))
+    assert m["tension_daf"] == pytest.approx(np.max(tension) / 9.81)
+
+
+def test_three_d_metrics_of_an_old_result_are_nan_not_wrong():
+    t = np.arange(0, 6, 0.01)
+    base = {name: np.zeros(t.size) for name in SIGNALS if name != "rope_tension"}
+    base["time"] = t
+    m = metrics.compute_all(SimulationResult("old", base, target_payload_y=0.0))
+    assert math.isnan(m["peak_tension_N"]) and math.isnan(m["payload_band_z_m"])
+
+
+def test_every_metric_has_a_unit_and_a_definition():
+    for name, (unit, text) in metrics.METRICS.items():
+        assert unit and len(text) > 10, name
+        suffix = {"m": "_m", "rad": "_rad", "s": "_s", "N": "_N", "1": ""}[unit]
+        assert name.endswith(suffix), name

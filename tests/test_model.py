@@ -387,3 +387,62 @@ def test_crane_parameters_valid_and_frozen() -> None:
 def test_rope_kinematics_validation(args: tuple, field: str) -> None:  # type: ignore[type-arg]
     with pytest.raises(SeacraneInputError, match=f"^{field}: must be"):
         RopeKinematics(*args)
+
+
+def _smooth_motion(rng: np.random.Generator):
+    """Random smooth q(t), ship(t), l(t) (sums of sines) and their exact derivatives."""
+    def channel(scale: float):
+        a, w, p = rng.uniform(0.2, 1.0, 3) * scale, rng.uniform(0.5, 2.0, 3), rng.uniform(0, 6, 3)
+        return (lambda t: float(np.sum(a * np.sin(w * t + p))),
+                lambda t: float(np.sum(a * w * np.cos(w * t + p))),
+                lambda t: float(np.sum(-a * w * w * np.sin(w * t + p))))
+    return {name: channel(s) for name, s in (("y", 0.5), ("theta", 0.3), ("delta", 0.3),
+                                              ("z", 0.2), ("phi", 0.05), ("psi", 0.05),
+                                              ("l", 0.1))}
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_rope_tension_is_the_payload_equation_of_motion(seed: int) -> None:
+    """T from the generated code equals −m_p u·(p̈_p + g e_z) with p̈_p by central
+    differences of the generated payload position along a random smooth 3-D motion
+    (hoisting included): an independent check of the symbolic second derivative."""
+    rng = np.random.default_rng(seed)
+    mo = _smooth_motion(rng)
+    h_, x_, m_p, g = 1.8, 0.4, 7.0, 9.81
+
+    def pos(t: float) -> np.ndarray:
+        return np.array(gen.payload_position(mo["y"][0](t), mo["theta"][0](t),
+                                             mo["delta"][0](t), mo["phi"][0](t),
+                                             mo["psi"][0](t), mo["z"][0](t),
+                                             1.0 + mo["l"][0](t), h_, x_))
+
+    for t in rng.uniform(0, 10, 4):
+        step = 1e-4
+        acc = (pos(t + step) - 2 * pos(t) + pos(t - step)) / step**2
+        th, de = mo["theta"][0](t), mo["delta"][0](t)
+        u = np.array([-math.cos(th) * math.sin(de), math.sin(th), -math.cos(th) * math.cos(de)])
+        expected = -m_p * (u @ acc + g * u[2])
+        v = {k: tuple(f(t) for f in fs) for k, fs in mo.items()}
+        got = gen.rope_tension(v["y"][0], th, de, v["y"][1], v["theta"][1], v["delta"][1],
+                               v["y"][2], v["z"][2], v["phi"][0], v["phi"][1], v["phi"][2],
+                               v["psi"][0], v["psi"][1], v["psi"][2], 1.0 + v["l"][0],
+                               v["l"][2], m_p, g, h_, x_)
+        assert got == pytest.approx(expected, rel=1e-5, abs=1e-5)
+
+
+def test_planar_rope_tension_equals_the_full_one_and_is_static_at_rest() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        y, th, yd, thd, ydd = rng.uniform(-1, 1, 5)
+        zdd, phi, phid, phidd, l_ = rng.uniform(-0.3, 0.3, 5) + np.array([0, 0, 0, 0, 1.0])
+        full = gen.rope_tension(y, th, 0.0, yd, thd, 0.0, ydd, zdd, phi, phid, phidd, 0.0,
+                                0.0, 0.0, l_, 0.0, 7.0, 9.81, 1.8, 0.4)
+        planar = gen.planar_rope_tension(y, th, yd, thd, ydd, zdd, math.sin(phi),
+                                         math.cos(phi), phid, phidd, l_, 7.0, 9.81, 1.8)
+        assert planar == pytest.approx(full, rel=1e-12, abs=1e-12)
+    hanging = gen.rope_tension(0.3, 0.0, 0.0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.7, 0, 7.0,
+                               9.81, 1.8, 0.4)
+    assert hanging == pytest.approx(7.0 * 9.81, rel=1e-15)
+    swinging = gen.rope_tension(0.0, 0.2, 0.0, 0, 0.5, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.7, 0, 7.0,
+                                9.81, 1.8, 0.4)  # pendulum on a fixed trolley
+    assert swinging == pytest.approx(7.0 * (9.81 * math.cos(0.2) + 0.7 * 0.25), rel=1e-14)

@@ -156,7 +156,9 @@ def specialise(fn: Any, **globals_: Any) -> Any:
                              py.__closure__)  # fmt: skip
     new.__qualname__ = f"{py.__qualname__}__{tag}"
     new.__doc__ = py.__doc__
-    return jitable(new) if component else new
+    if not component:
+        return new
+    return jitable(new, inline=fn.targetoptions.get("inline") == "always")
 
 
 def composition(fn: F) -> F:

@@ -38,15 +38,15 @@ from seacrane.loop.metrics import metrics_finish, metrics_update
 from seacrane.plant.actuator import ActuatorParam, actuate
 from seacrane.plant.dynamics import (
     GRID_ROWS,
-    PlantParam,
     ShipKind,
     ShipRow,
     ShipSource,
     fill_harmonic_grid,
     rk4_period,
     rk4_planar_period,
+    sample,
+    sample_planar_only,
 )
-from seacrane.plant.model import generated_payload_position, generated_planar_payload_position
 from seacrane.plant.sensors import encoder_readings, roll_measurement
 
 __all__ = [
@@ -150,6 +150,7 @@ class LogRow(enum.IntEnum):
     PAYLOAD_X = 18
     PAYLOAD_Y = 19
     PAYLOAD_Z = 20
+    ROPE_TENSION = 21
 
 
 LOG_ROWS = len(LogRow)
@@ -181,17 +182,10 @@ def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: 
     roll = ship_now[ShipRow.ROLL]
     pitch = ship_now[ShipRow.PITCH]
     heave = ship_now[ShipRow.HEAVE]
-    rope, h, x_g = (pp[PlantParam.ROPE_LENGTH], pp[PlantParam.CRANE_HEIGHT],
-                    pp[PlantParam.GANTRY_POSITION])
-    if rp[RunParam.PLANAR] != 0.0:  # δ ≡ 0, no pitch: sin φ, cos φ come with the grid
-        px, py, pz = generated_planar_payload_position(
-            x[0], x[1], ship_now[ShipRow.SIN_ROLL], ship_now[ShipRow.COS_ROLL], heave, rope, h,
-            x_g)  # fmt: skip
-    else:
-        px, py, pz = generated_payload_position(x[0], x[1], x[2], roll, pitch, heave, rope, h,
-                                                x_g)  # fmt: skip
+    px, py, pz, tension = sample_plant(x, ship_now, force, pp, rp[RunParam.PLANAR] != 0.0)
     command = out[Out.FORCE]
-    metrics_update(acc, mp, k, x[1], py, x[0], roll, pitch, heave, force, command)
+    metrics_update(acc, mp, k, x[1], x[2], px, py, pz, x[0], roll, pitch, heave, force,
+                   command, tension)  # fmt: skip
     if rp[RunParam.TRACES] != 0.0:
         for r in range(6):
             log[r, k] = x[r]
@@ -210,6 +204,7 @@ def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: 
         log[LogRow.PAYLOAD_X, k] = px
         log[LogRow.PAYLOAD_Y, k] = py
         log[LogRow.PAYLOAD_Z, k] = pz
+        log[LogRow.ROPE_TENSION, k] = tension
 
 
 @jitable
@@ -246,7 +241,12 @@ def prepare_ship(sp: np.ndarray, rp: np.ndarray, grid: np.ndarray) -> None:
         fill_harmonic_grid(sp, 0.5 * rp[RunParam.INTEGRATOR_STEP], count, grid)
 
 
-advance_planar = specialise(advance, rk4_period=rk4_planar_period)
+sample_plant = sample
+"""What `_record` samples of the plant (payload position, rope tension): `sample`, or in
+a planar kernel `sample_planar_only`."""
+
+_record_planar = specialise(_record, sample_plant=sample_planar_only)
+advance_planar = specialise(advance, rk4_period=rk4_planar_period, _record=_record_planar)
 """`advance` of a run known to be planar."""
 
 control_step = smc_control

@@ -56,6 +56,22 @@ METRICS: dict[str, tuple[str, str]] = {
     "peak_force_N": ("N", "max |f| of the applied trolley force"),
     "control_tv_N": ("N", "total variation Σ|f_{k+1} − f_k| of the force command "
                           "(a chattering measure)"),
+    "payload_band_x_m": ("m", "max |X_p − X_d| for t ≥ band_start (X_d: the gantry position "
+                              "x, where the payload hangs on a ship at rest)"),
+    "payload_band_z_m": ("m", "max |Z_p − Z_d| for t ≥ band_start (Z_d = h − l: the height "
+                              "of the payload hanging on a ship at rest)"),
+    "payload_band_radius_m": ("m", "max √((X_p − X_d)² + (Y_p − Y_d)²) for t ≥ band_start: "
+                                   "the horizontal payload error"),
+    "payload_rms_x_m": ("m", "root mean square of X_p − X_d for t ≥ band_start"),
+    "payload_rms_y_m": ("m", "root mean square of Y_p − Y_d for t ≥ band_start"),
+    "payload_rms_z_m": ("m", "root mean square of Z_p − Z_d for t ≥ band_start"),
+    "payload_rms_radius_m": ("m", "root mean square of the horizontal payload error for "
+                                  "t ≥ band_start"),
+    "delta_band_rad": ("rad", "max |δ| for t ≥ band_start (the out-of-plane sway)"),
+    "peak_delta_rad": ("rad", "max |δ| over the whole run"),
+    "peak_tension_N": ("N", "max rope tension T over the whole run, from the payload's "
+                            "equation of motion"),
+    "tension_daf": ("1", "dynamic amplification factor: peak tension / static tension m_p g"),
 }
 """Name → (unit, definition) of every reported metric, in the accumulator's order."""
 
@@ -75,6 +91,12 @@ class MetricParam(enum.IntEnum):
     """Payload settling tolerance [m]."""
     TROLLEY_FRACTION = 4
     """Trolley settling band as a fraction of Y_d [-]."""
+    TARGET_PAYLOAD_X = 5
+    """X_d [m]."""
+    TARGET_PAYLOAD_Z = 6
+    """Z_d [m]."""
+    STATIC_TENSION = 7
+    """m_p g [N]."""
 
 
 METRIC_PARAMS = len(MetricParam)
@@ -95,21 +117,36 @@ class MetricAcc(enum.IntEnum):
     CONTROL_TV = 9
     PREVIOUS_COMMAND = 10
     SAMPLES = 11
+    X_BAND = 12
+    Z_BAND = 13
+    RADIUS_BAND = 14
+    X_SQUARES = 15
+    Y_SQUARES = 16
+    Z_SQUARES = 17
+    DELTA_BAND = 18
+    PEAK_DELTA = 19
+    PEAK_TENSION = 20
 
 
 METRIC_ACC = len(MetricAcc)
 
 
 def metric_parameters(target_payload_y: float, band_start: float, sample_period: float,
-                      settle_tolerance: float = 0.02,
-                      trolley_fraction: float = 0.02) -> np.ndarray:  # fmt: skip
-    """The `MetricParam` vector: Y_d [m], band start [s], T_s [s], tolerance [m], fraction."""
+                      settle_tolerance: float = 0.02, trolley_fraction: float = 0.02, *,
+                      target_payload_x: float = 0.0, target_payload_z: float = math.nan,
+                      static_tension: float = math.nan) -> np.ndarray:  # fmt: skip
+    """The `MetricParam` vector: Y_d [m], band start [s], T_s [s], tolerance [m], fraction
+    [-], X_d [m], Z_d [m] and the static tension m_p g [N] (NaN: the Z and tension metrics
+    are NaN)."""
     out = np.zeros(METRIC_PARAMS)
     out[MetricParam.TARGET_PAYLOAD_Y] = target_payload_y
     out[MetricParam.BAND_START] = band_start
     out[MetricParam.SAMPLE_PERIOD] = sample_period
     out[MetricParam.SETTLE_TOLERANCE] = settle_tolerance
     out[MetricParam.TROLLEY_FRACTION] = trolley_fraction
+    out[MetricParam.TARGET_PAYLOAD_X] = target_payload_x
+    out[MetricParam.TARGET_PAYLOAD_Z] = target_payload_z
+    out[MetricParam.STATIC_TENSION] = static_tension
     return out
 
 
@@ -121,6 +158,12 @@ def initial_metrics(acc: np.ndarray) -> None:
     acc[MetricAcc.SWAY_BAND] = -np.inf
     acc[MetricAcc.PEAK_SWAY] = -np.inf
     acc[MetricAcc.PEAK_FORCE] = -np.inf
+    acc[MetricAcc.X_BAND] = -np.inf
+    acc[MetricAcc.Z_BAND] = -np.inf
+    acc[MetricAcc.RADIUS_BAND] = -np.inf
+    acc[MetricAcc.DELTA_BAND] = -np.inf
+    acc[MetricAcc.PEAK_DELTA] = -np.inf
+    acc[MetricAcc.PEAK_TENSION] = -np.inf
     acc[MetricAcc.PAYLOAD_LAST_OUT] = -1.0
     acc[MetricAcc.TROLLEY_LAST_OUT] = -1.0
     acc[MetricAcc.PREVIOUS_COMMAND] = np.nan
@@ -137,15 +180,27 @@ def _max_abs(acc: np.ndarray, slot: int, value: float) -> None:
 
 @jitable(inline=True)
 def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
-                   payload_y: float, trolley_y: float, ship_roll: float, ship_pitch: float,
-                   ship_heave: float, force: float, force_command: float) -> None:  # fmt: skip
-    """Add control instant ``k`` to the accumulator: θ [rad], payload Y_p [m], trolley y [m],
-    the true ship roll, pitch [rad] and heave [m], the applied force and the command [N]."""
+                   sway_delta: float, payload_x: float, payload_y: float, payload_z: float,
+                   trolley_y: float, ship_roll: float, ship_pitch: float, ship_heave: float,
+                   force: float, force_command: float, tension: float) -> None:  # fmt: skip
+    """Add control instant ``k`` to the accumulator: θ, δ [rad], the payload position
+    X_p, Y_p, Z_p [m], trolley y [m], the true ship roll, pitch [rad] and heave [m], the
+    applied force and the command [N], the rope tension [N]."""
     target = mp[MetricParam.TARGET_PAYLOAD_Y]
     err = payload_y - target
     if k * mp[MetricParam.SAMPLE_PERIOD] >= mp[MetricParam.BAND_START] - 1e-9:
+        err_x = payload_x - mp[MetricParam.TARGET_PAYLOAD_X]
+        err_z = payload_z - mp[MetricParam.TARGET_PAYLOAD_Z]
+        radius_sq = err_x * err_x + err * err
         _max_abs(acc, MetricAcc.PAYLOAD_BAND, err)
         _max_abs(acc, MetricAcc.SWAY_BAND, sway_theta)
+        _max_abs(acc, MetricAcc.X_BAND, err_x)
+        _max_abs(acc, MetricAcc.Z_BAND, err_z)
+        _max_abs(acc, MetricAcc.RADIUS_BAND, math.sqrt(radius_sq))
+        _max_abs(acc, MetricAcc.DELTA_BAND, sway_delta)
+        acc[MetricAcc.X_SQUARES] += err_x * err_x
+        acc[MetricAcc.Y_SQUARES] += err * err
+        acc[MetricAcc.Z_SQUARES] += err_z * err_z
         acc[MetricAcc.BAND_SAMPLES] += 1.0
     if abs(err) > mp[MetricParam.SETTLE_TOLERANCE]:
         acc[MetricAcc.PAYLOAD_LAST_OUT] = k
@@ -154,8 +209,10 @@ def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
     if ship_roll != 0.0 or ship_pitch != 0.0 or ship_heave != 0.0:
         acc[MetricAcc.SHIP_MOVED] = 1.0
     _max_abs(acc, MetricAcc.PEAK_SWAY, sway_theta)
+    _max_abs(acc, MetricAcc.PEAK_DELTA, sway_delta)
     acc[MetricAcc.SWAY_SQUARES] += sway_theta * sway_theta
     _max_abs(acc, MetricAcc.PEAK_FORCE, force)
+    _max_abs(acc, MetricAcc.PEAK_TENSION, tension)
     if k > 0:
         acc[MetricAcc.CONTROL_TV] += abs(force_command - acc[MetricAcc.PREVIOUS_COMMAND])
     acc[MetricAcc.PREVIOUS_COMMAND] = force_command
@@ -176,7 +233,8 @@ def metrics_finish(acc: np.ndarray, mp: np.ndarray, out: np.ndarray) -> None:
     """Write the metrics of `METRICS` (in order) from a finished accumulator into ``out``."""
     count = acc[MetricAcc.SAMPLES]
     ts = mp[MetricParam.SAMPLE_PERIOD]
-    band = acc[MetricAcc.BAND_SAMPLES] > 0.0
+    n_band = acc[MetricAcc.BAND_SAMPLES]
+    band = n_band > 0.0
     out[0] = acc[MetricAcc.PAYLOAD_BAND] if band else np.nan
     out[1] = acc[MetricAcc.SWAY_BAND] if band else np.nan
     out[2] = _settle(acc[MetricAcc.PAYLOAD_LAST_OUT], count, ts)
@@ -188,17 +246,34 @@ def metrics_finish(acc: np.ndarray, mp: np.ndarray, out: np.ndarray) -> None:
     out[5] = math.sqrt(acc[MetricAcc.SWAY_SQUARES] / count)
     out[6] = acc[MetricAcc.PEAK_FORCE]
     out[7] = acc[MetricAcc.CONTROL_TV]
+    if band:
+        out[8] = acc[MetricAcc.X_BAND]
+        out[9] = acc[MetricAcc.Z_BAND]
+        out[10] = acc[MetricAcc.RADIUS_BAND]
+        out[11] = math.sqrt(acc[MetricAcc.X_SQUARES] / n_band)
+        out[12] = math.sqrt(acc[MetricAcc.Y_SQUARES] / n_band)
+        out[13] = math.sqrt(acc[MetricAcc.Z_SQUARES] / n_band)
+        out[14] = math.sqrt((acc[MetricAcc.X_SQUARES] + acc[MetricAcc.Y_SQUARES]) / n_band)
+        out[15] = acc[MetricAcc.DELTA_BAND]
+    else:
+        for i in range(8, 16):
+            out[i] = np.nan
+    out[16] = acc[MetricAcc.PEAK_DELTA]
+    out[17] = acc[MetricAcc.PEAK_TENSION]
+    out[18] = acc[MetricAcc.PEAK_TENSION] / mp[MetricParam.STATIC_TENSION]
 
 
-def _series_metrics(mp: np.ndarray, theta: np.ndarray, payload_y: np.ndarray,
+def _series_metrics(mp: np.ndarray, theta: np.ndarray, delta: np.ndarray,
+                    payload_x: np.ndarray, payload_y: np.ndarray, payload_z: np.ndarray,
                     trolley_y: np.ndarray, roll: np.ndarray, pitch: np.ndarray,
                     heave: np.ndarray, force: np.ndarray, command: np.ndarray,
-                    out: np.ndarray) -> None:  # fmt: skip
+                    tension: np.ndarray, out: np.ndarray) -> None:  # fmt: skip
     acc = np.empty(METRIC_ACC)
     initial_metrics(acc)
     for k in range(theta.shape[0]):
-        metrics_update(acc, mp, k, theta[k], payload_y[k], trolley_y[k], roll[k], pitch[k],
-                       heave[k], force[k], command[k])  # fmt: skip
+        metrics_update(acc, mp, k, theta[k], delta[k], payload_x[k], payload_y[k],
+                       payload_z[k], trolley_y[k], roll[k], pitch[k], heave[k], force[k],
+                       command[k], tension[k])  # fmt: skip
     metrics_finish(acc, mp, out)
 
 
@@ -231,15 +306,25 @@ def compute_all(result: SimulationResult, *, band_start: float | None = None,
         else float(band_start)
     ts = float(result.time[1] - result.time[0]) if n > 1 else 1.0
     ts = float(result.meta.get("control_period_s", ts))
+    meta = result.meta
     mp = metric_parameters(float(result.target_payload_y), start, ts, settle_tolerance,
-                           trolley_fraction)  # fmt: skip
+                           trolley_fraction,
+                           target_payload_x=float(meta.get("target_payload_x_m", 0.0)),
+                           target_payload_z=float(meta.get("target_payload_z_m", math.nan)),
+                           static_tension=float(meta.get("static_tension_N", math.nan)),
+                           )  # fmt: skip
+
     def sig(name: str) -> np.ndarray:
+        if name not in result.signals:  # a result written before the signal existed
+            return np.full(n, math.nan)
         return np.ascontiguousarray(result[name], dtype=float)
+
     out = np.empty(N_METRICS)
     fn = _series_metrics_compiled if (compiled and _series_metrics_compiled) else interpreted(
         _series_metrics)
-    fn(mp, sig("sway_theta"), sig("payload_y"), sig("trolley_y"), sig("ship_roll"),
-       sig("ship_pitch"), sig("ship_heave"), sig("force"), sig("force_command"), out)
+    fn(mp, sig("sway_theta"), sig("sway_delta"), sig("payload_x"), sig("payload_y"),
+       sig("payload_z"), sig("trolley_y"), sig("ship_roll"), sig("ship_pitch"),
+       sig("ship_heave"), sig("force"), sig("force_command"), sig("rope_tension"), out)
     return dict(zip(METRICS, (float(v) for v in out), strict=True))
 
 

@@ -34,6 +34,7 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "payload_x": ("m", "payload position X, reference frame"),
     "payload_y": ("m", "payload position Y, reference frame"),
     "payload_z": ("m", "payload position Z, reference frame"),
+    "rope_tension": ("N", "rope tension T, from the payload's equation of motion"),
     "force_command": ("N", "force commanded by the controller"),
     "force": ("N", "force applied to the trolley at the sample (after limit, delay and drive)"),
     "voltage": ("V", "motor terminal voltage held over the sample (rig drive only)"),

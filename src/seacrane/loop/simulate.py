@@ -239,6 +239,24 @@ class Prepared:
         return int(self.rp[RunParam.SAMPLES])
 
 
+def _metric_targets(scenario: Scenario) -> dict[str, float]:
+    """Reference-frame targets of the 3-D metrics: the payload hanging on a ship at rest
+    (X_d = x [m], Z_d = h − l [m]) and the static tension m_p g [N]."""
+    crane = scenario.crane
+    return {"target_payload_x_m": float(crane.gantry_position),
+            "target_payload_z_m": float(crane.crane_height - scenario.rope_length),
+            "static_tension_N": float(crane.payload_mass * crane.gravity)}  # fmt: skip
+
+
+def _metric_parameters(scenario: Scenario) -> np.ndarray:
+    t = _metric_targets(scenario)
+    return metric_parameters(float(scenario.target_payload_y), scenario.band_start,
+                             scenario.simulation.control_period,
+                             target_payload_x=t["target_payload_x_m"],
+                             target_payload_z=t["target_payload_z_m"],
+                             static_tension=t["static_tension_N"])  # fmt: skip
+
+
 def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
             grid_out: np.ndarray | None = None) -> Prepared:  # fmt: skip
     """Pack a scenario and a controller for the kernels.
@@ -295,7 +313,7 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
         sp=sp, grid=grid, sens=pack_sensors(scenario.sensors, rig, 1.0 / ts),
         draws=sensor_draws(random_streams(scenario.seed)["roll_sensor"], n + 1),
         ap=ap, ast=initial_actuator_state(),
-        mp=metric_parameters(float(scenario.target_payload_y), scenario.band_start, ts),
+        mp=_metric_parameters(scenario),
         traces=traces,
     )  # fmt: skip
 
@@ -415,6 +433,7 @@ def _result(p: Prepared, log: np.ndarray, count: int, status: str, message: str
             "integrator_step_s": float(p.rp[RunParam.INTEGRATOR_STEP]),
             "duration_s": sc.simulation.duration,
             "band_start_s": sc.band_start,
+            **_metric_targets(sc),
             "controller": _controller_name(p.controller),
             "seacrane_version": __version__,
         },

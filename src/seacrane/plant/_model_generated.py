@@ -15,6 +15,8 @@ __all__ = [
     "trolley_position",
     "payload_position",
     "planar_payload_position",
+    "rope_tension",
+    "planar_rope_tension",
     "energy",
     "jacobi_energy",
     "lagrangian_time_partial",
@@ -395,6 +397,173 @@ def planar_payload_position(
     Y = cos_phi*y - h*sin_phi + l*math.sin(theta)
     Z = cos_phi*h - l*math.cos(theta) + sin_phi*y + z
     return (X, Y, Z)
+
+
+def rope_tension(
+    y: float,
+    theta: float,
+    delta: float,
+    y_dot: float,
+    theta_dot: float,
+    delta_dot: float,
+    y_ddot: float,
+    z_ddot: float,
+    phi: float,
+    phi_dot: float,
+    phi_ddot: float,
+    psi: float,
+    psi_dot: float,
+    psi_ddot: float,
+    l: float,
+    l_ddot: float,
+    m_p: float,
+    g: float,
+    h: float,
+    x: float,
+) -> float:
+    """Rope tension from the payload's equation of motion, T = −m_p u·(p̈_p + g e_z).
+
+    Needs the trolley acceleration ÿ only (θ̈, δ̈ and l̇ drop out); static value m_p g.
+
+    Parameters
+    ----------
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    delta : float
+        lateral sway δ, absolute [rad]
+    y_dot : float
+        ẏ [m/s]
+    theta_dot : float
+        θ̇ [rad/s]
+    delta_dot : float
+        δ̇ [rad/s]
+    y_ddot : float
+        ÿ, trolley acceleration along y_s [m/s²]
+    z_ddot : float
+        heave acceleration z̈ [m/s²]
+    phi : float
+        roll φ about x_s [rad]
+    phi_dot : float
+        φ̇ [rad/s]
+    phi_ddot : float
+        φ̈ [rad/s²]
+    psi : float
+        pitch ψ about y [rad]
+    psi_dot : float
+        ψ̇ [rad/s]
+    psi_ddot : float
+        ψ̈ [rad/s²]
+    l : float
+        rope length l [m]
+    l_ddot : float
+        l̈ [m/s²]
+    m_p : float
+        payload mass m_p [kg]
+    g : float
+        gravitational acceleration g [m/s²]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+    x : float
+        gantry position x along x_s [m]
+
+    Returns
+    -------
+    T : float
+        Tension [N] (> 0 while the rope is taut).
+    """
+    t0 = l*m_p
+    t1 = math.cos(theta)
+    t2 = m_p*t1
+    t3 = t2*math.cos(delta)
+    t4 = delta - psi
+    t5 = t1*math.cos(t4)
+    t6 = math.cos(phi)
+    t7 = t2*math.sin(t4)
+    t8 = psi_ddot*t7
+    t9 = math.sin(phi)
+    t10 = psi_dot*psi_dot
+    t11 = 2*y_dot
+    t12 = psi_dot*t7
+    t13 = t12*t9
+    t14 = 2*phi_dot
+    t15 = t5*t6
+    t16 = m_p*t10
+    t17 = t5*t9
+    t18 = math.sin(theta)
+    t19 = t17 - t18*t6
+    t20 = t15 + t18*t9
+    t21 = m_p*phi_ddot
+    t22 = -t19
+    t23 = m_p*phi_dot*phi_dot
+    T = delta_dot*delta_dot*t0*t1*t1 + g*t3 - h*t13*t14 - h*t15*t16 - h*t20*t23 + h*t21*t22 + h*t6*t8 - l_ddot*m_p + m_p*phi_dot*t11*t20 - m_p*psi_ddot*t5*x + m_p*t19*y_ddot + t0*theta_dot*theta_dot - t10*t7*x + t11*t13 + t12*t14*t6*y - t16*t17*y + t20*t21*y + t22*t23*y + t3*z_ddot + t8*t9*y
+    return T
+
+
+def planar_rope_tension(
+    y: float,
+    theta: float,
+    y_dot: float,
+    theta_dot: float,
+    y_ddot: float,
+    z_ddot: float,
+    sin_phi: float,
+    cos_phi: float,
+    phi_dot: float,
+    phi_ddot: float,
+    l: float,
+    m_p: float,
+    g: float,
+    h: float,
+) -> float:
+    """`rope_tension` in the planar case (δ = δ̇ = 0, no pitch, constant rope length).
+
+    Parameters
+    ----------
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    y_dot : float
+        ẏ [m/s]
+    theta_dot : float
+        θ̇ [rad/s]
+    y_ddot : float
+        ÿ, trolley acceleration along y_s [m/s²]
+    z_ddot : float
+        heave acceleration z̈ [m/s²]
+    sin_phi : float
+        sin φ of the roll φ [-]
+    cos_phi : float
+        cos φ of the roll φ [-]
+    phi_dot : float
+        φ̇ [rad/s]
+    phi_ddot : float
+        φ̈ [rad/s²]
+    l : float
+        rope length l [m]
+    m_p : float
+        payload mass m_p [kg]
+    g : float
+        gravitational acceleration g [m/s²]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+
+    Returns
+    -------
+    T : float
+        Tension [N].
+    """
+    t0 = math.cos(theta)
+    t1 = m_p*t0
+    t2 = math.sin(theta)
+    t3 = cos_phi*t2 - sin_phi*t0
+    t4 = cos_phi*t0 + sin_phi*t2
+    t5 = m_p*phi_ddot
+    t6 = m_p*phi_dot*phi_dot
+    T = g*t1 + h*t3*t5 - h*t4*t6 + l*m_p*theta_dot*theta_dot + 2*m_p*phi_dot*t4*y_dot - m_p*t3*y_ddot + t1*z_ddot + t3*t6*y + t4*t5*y
+    return T
 
 
 def energy(

@@ -131,6 +131,19 @@ def payload_position_expr() -> sp.Matrix:
     return trolley_position_expr() + l * rope_direction_expr()
 
 
+def rope_tension_expr() -> sp.Expr:
+    """Rope tension T [N] from the payload's equation of motion.
+
+    The payload is a point mass on the rope: m_p p̈_p = −T·u − m_p g e_z, so
+    T = −m_p u·(p̈_p + g e_z). Because u·∂u/∂θ = u·∂u/∂δ = 0, T does not depend on θ̈, δ̈
+    or l̇: T = m_p [l(θ̇² + cos²θ δ̇²) − l̈ − u·(p̈_t + g e_z)].
+    """
+    u = rope_direction_expr()
+    p_p = payload_position_expr()
+    acc = p_p.applyfunc(lambda e: _ddt(_ddt(e)))
+    return sp.expand(-m_p * (u.dot(acc) + g * u[2]))
+
+
 @dataclass(frozen=True)
 class DerivedModel:
     """Result of the Lagrangian derivation (all sympy expressions).
@@ -749,6 +762,7 @@ _UNITS = {
     "l": "rope length l [m]",
     "l_dot": "l̇ [m/s]",
     "l_ddot": "l̈ [m/s²]",
+    "y_ddot": "ÿ, trolley acceleration along y_s [m/s²]",
     "f_y": "trolley force f_y [N]",
     "m_t": "trolley mass m_t [kg]",
     "m_p": "payload mass m_p [kg]",
@@ -771,6 +785,14 @@ PLANAR_ARGS = (
 TROLLEY_ARGS = ("y", "phi", "psi", "z", "h", "x")
 PAYLOAD_ARGS = ("y", "theta", "delta", "phi", "psi", "z", "l", "h", "x")
 PLANAR_PAYLOAD_ARGS = ("y", "theta", "sin_phi", "cos_phi", "z", "l", "h", "x")
+TENSION_ARGS = (
+    "y", "theta", "delta", "y_dot", "theta_dot", "delta_dot", "y_ddot", "z_ddot", "phi",
+    "phi_dot", "phi_ddot", "psi", "psi_dot", "psi_ddot", "l", "l_ddot", "m_p", "g", "h", "x",
+)  # fmt: skip
+PLANAR_TENSION_ARGS = (
+    "y", "theta", "y_dot", "theta_dot", "y_ddot", "z_ddot", "sin_phi", "cos_phi", "phi_dot",
+    "phi_ddot", "l", "m_p", "g", "h",
+)  # fmt: skip
 ENERGY_ARGS = (
     "y", "theta", "delta", "y_dot", "theta_dot", "delta_dot", "z", "z_dot", "phi", "phi_dot",
     "psi", "psi_dot", "l", "l_dot", "m_t", "m_p", "g", "h", "x",
@@ -857,6 +879,8 @@ __all__ = [
     "trolley_position",
     "payload_position",
     "planar_payload_position",
+    "rope_tension",
+    "planar_rope_tension",
     "energy",
     "jacobi_energy",
     "lagrangian_time_partial",
@@ -900,6 +924,8 @@ def planar_expressions(full: dict[str, sp.Expr]) -> dict[str, sp.Expr]:
     for axis in "XYZ":
         expr = sp.expand(sp.expand_trig(full[f"payload_{axis}"].subs(PLANAR)))
         out[f"P_payload_{axis}"] = sp.factor_terms(expr.subs(trig))
+    expr = sp.expand(sp.expand_trig(full["tension"].subs(PLANAR)))
+    out["P_tension"] = _compact(expr.subs(trig))
     return out
 
 
@@ -931,6 +957,7 @@ def codegen_expressions() -> dict[str, sp.Expr]:
     for axis, k in zip("XYZ", range(3), strict=True):
         out[f"trolley_{axis}"] = p_t[k]
         out[f"payload_{axis}"] = p_p[k]
+    out["tension"] = _compact(rope_tension_expr())
     out.update(planar_expressions(out))
     out["energy"] = kinetic + potential
     out["jacobi"] = jacobi
@@ -994,6 +1021,25 @@ def generate_source() -> str:
             "    Equal to `payload_position` with those arguments (to round-off); the roll enters\n"
             "    through sin φ and cos φ.",
             "(X, Y, Z) : tuple of float\n    Reference-frame coordinates [m].",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "rope_tension",
+            TENSION_ARGS,
+            [("T", e["tension"])],
+            "Rope tension from the payload's equation of motion, T = −m_p u·(p̈_p + g e_z).\n\n"
+            "    Needs the trolley acceleration ÿ only (θ̈, δ̈ and l̇ drop out); static value m_p g.",
+            "T : float\n    Tension [N] (> 0 while the rope is taut).",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "planar_rope_tension",
+            PLANAR_TENSION_ARGS,
+            [("T", e["P_tension"])],
+            "`rope_tension` in the planar case (δ = δ̇ = 0, no pitch, constant rope length).",
+            "T : float\n    Tension [N].",
         )
     )
     blocks.append(

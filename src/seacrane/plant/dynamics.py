@@ -25,6 +25,10 @@ import numpy as np
 from seacrane.jit import jitable, specialise
 from seacrane.plant.model import (
     generated_mass_matrix_and_forcing,
+    generated_payload_position,
+    generated_planar_payload_position,
+    generated_planar_rope_tension,
+    generated_rope_tension,
     planar_accelerations,
     solve_mass_matrix,
 )
@@ -46,6 +50,10 @@ __all__ = [
     "rk4_full_steps",
     "rk4_period",
     "rk4_planar_period",
+    "planar_sample",
+    "full_sample",
+    "sample",
+    "sample_planar_only",
 ]
 
 
@@ -259,3 +267,62 @@ def rk4_planar_period(
     """`rk4_period` of a run known to be planar (a kernel specialised for it compiles only
     the planar model)."""
     rk4_planar_steps(x, sp, grid, i0, n_sub, dt, u, pp, dp, do, has_drive)
+
+
+@jitable(inline=True)
+def planar_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
+                  ) -> tuple[float, float, float, float]:  # fmt: skip
+    """What the plant shows at a sample of a planar run: the payload position (X, Y, Z)
+    [m] in the reference frame and the rope tension T [N] (`planar_rope_tension`, with the
+    trolley acceleration ÿ under the applied force ``f`` [N]), at state ``x`` and ship
+    ``ship`` (`ShipRow` values)."""
+    sin_phi, cos_phi = ship[ShipRow.SIN_ROLL], ship[ShipRow.COS_ROLL]
+    z_ddot = ship[ShipRow.HEAVE_DDOT]
+    phi_dot, phi_ddot = ship[ShipRow.ROLL_DOT], ship[ShipRow.ROLL_DDOT]
+    rope, m_p, g, h = (pp[PlantParam.ROPE_LENGTH], pp[PlantParam.PAYLOAD_MASS],
+                       pp[PlantParam.GRAVITY], pp[PlantParam.CRANE_HEIGHT])
+    ydd, _, _, _ = planar_accelerations(x[0], x[1], x[3], x[4], f, z_ddot, sin_phi, cos_phi,
+                                        phi_dot, phi_ddot, rope, pp[PlantParam.TROLLEY_MASS],
+                                        m_p, g, h)  # fmt: skip
+    px, py, pz = generated_planar_payload_position(x[0], x[1], sin_phi, cos_phi,
+                                                   ship[ShipRow.HEAVE], rope, h,
+                                                   pp[PlantParam.GANTRY_POSITION])  # fmt: skip
+    tension = generated_planar_rope_tension(x[0], x[1], x[3], x[4], ydd, z_ddot, sin_phi,
+                                            cos_phi, phi_dot, phi_ddot, rope, m_p, g,
+                                            h)  # fmt: skip
+    return px, py, pz, tension
+
+
+@jitable(inline=True)
+def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
+                ) -> tuple[float, float, float, float]:  # fmt: skip
+    """`planar_sample` of the full model (`rope_tension`, ÿ from `full_derivative`)."""
+    sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
+          ship[9], ship[10])  # fmt: skip
+    ydd, _, _ = full_derivative(x[0], x[1], x[2], x[3], x[4], x[5], f, sh, pp, pp, 0,
+                                False)  # fmt: skip
+    rope, h, xg = (pp[PlantParam.ROPE_LENGTH], pp[PlantParam.CRANE_HEIGHT],
+                   pp[PlantParam.GANTRY_POSITION])
+    px, py, pz = generated_payload_position(x[0], x[1], x[2], sh[3], sh[6], sh[0], rope, h,
+                                            xg)  # fmt: skip
+    tension = generated_rope_tension(x[0], x[1], x[2], x[3], x[4], x[5], ydd, sh[2], sh[3],
+                                     sh[4], sh[5], sh[6], sh[7], sh[8], rope, 0.0,
+                                     pp[PlantParam.PAYLOAD_MASS], pp[PlantParam.GRAVITY], h,
+                                     xg)  # fmt: skip
+    return px, py, pz, tension
+
+
+@jitable
+def sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray,
+           planar: bool) -> tuple[float, float, float, float]:  # fmt: skip
+    """`planar_sample` when ``planar``, `full_sample` otherwise."""
+    if planar:
+        return planar_sample(x, ship, f, pp)
+    return full_sample(x, ship, f, pp)
+
+
+@jitable
+def sample_planar_only(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray,
+                       planar: bool) -> tuple[float, float, float, float]:  # fmt: skip
+    """`sample` of a run known to be planar (the full model is not compiled in)."""
+    return planar_sample(x, ship, f, pp)

@@ -153,6 +153,8 @@ generated_mass_matrix_and_forcing = jitable(_gen.mass_matrix_and_forcing)
 generated_planar_mass_matrix_and_forcing = jitable(_gen.planar_mass_matrix_and_forcing)
 generated_payload_position = jitable(_gen.payload_position)
 generated_planar_payload_position = jitable(_gen.planar_payload_position)
+generated_rope_tension = jitable(_gen.rope_tension)
+generated_planar_rope_tension = jitable(_gen.planar_rope_tension)
 
 
 @jitable
