@@ -10,6 +10,7 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 from seacrane.errors import SeacraneInputError
+from seacrane.jit import interpreted
 from seacrane.plant import _model_generated as gen
 from seacrane.plant import derivation, model
 from seacrane.plant.model import CraneParameters, RopeKinematics, StateIndex
@@ -446,3 +447,136 @@ def test_planar_rope_tension_equals_the_full_one_and_is_static_at_rest() -> None
     swinging = gen.rope_tension(0.0, 0.2, 0.0, 0, 0.5, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.7, 0, 7.0,
                                 9.81, 1.8, 0.4)  # pendulum on a fixed trolley
     assert swinging == pytest.approx(7.0 * (9.81 * math.cos(0.2) + 0.7 * 0.25), rel=1e-14)
+
+
+# ---------------------------------------------------------------------------------------
+# the gantry model: q = (x, y, θ, δ), hoisting l(t)
+# ---------------------------------------------------------------------------------------
+def _gantry_args(rng: np.random.Generator) -> dict[str, float]:
+    u = rng.uniform
+    return {
+        "x": u(-1, 1), "y": u(-2, 2), "theta": u(-1.0, 1.0), "delta": u(-1.0, 1.0),
+        "x_dot": u(-1, 1), "y_dot": u(-1, 1), "theta_dot": u(-1, 1), "delta_dot": u(-1, 1),
+        "z_ddot": u(-2, 2), "phi": u(-0.4, 0.4), "phi_dot": u(-0.5, 0.5),
+        "phi_ddot": u(-1, 1), "psi": u(-0.4, 0.4), "psi_dot": u(-0.5, 0.5),
+        "psi_ddot": u(-1, 1), "l": u(0.3, 2.0), "l_dot": u(-0.5, 0.5), "l_ddot": u(-1, 1),
+        "f_x": u(-50, 50), "f_y": u(-50, 50), "m_g": u(5, 30), "m_t": u(1, 10),
+        "m_p": u(0.5, 8), "g": 9.81, "h": u(0.5, 3),
+    }  # fmt: skip
+
+
+def _gantry_accelerations(a: dict[str, float]) -> tuple[float, float, float, float]:
+    out = gen.gantry_mass_matrix_and_forcing(*(a[k] for k in derivation.GANTRY_ARGS))
+    return interpreted(model.solve_gantry_mass_matrix)(*out)
+
+
+def test_gantry_model_with_the_gantry_fixed_is_the_paper_model() -> None:
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        a = _gantry_args(rng)
+        a["x_dot"] = 0.0
+        G = gen.gantry_mass_matrix_and_forcing(*(a[k] for k in derivation.GANTRY_ARGS))
+        M = gen.mass_matrix_and_forcing(*(a[k] for k in derivation.MASS_FORCING_ARGS))
+        g = dict(zip((*derivation.GANTRY_MASS_NAMES, "F1", "F2", "F3", "F4"), G, strict=True))
+        want = (g["G22"], g["G23"], g["G24"], g["G33"], g["G34"], g["G44"], g["F2"], g["F3"],
+                g["F4"])  # fmt: skip
+        np.testing.assert_allclose(want, M, rtol=1e-12, atol=1e-12)
+        assert g["G12"] == 0.0 and g["G34"] == 0.0  # x_s ⊥ y_s, ∂u/∂θ ⊥ ∂u/∂δ
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_gantry_accelerations_equal_newton_euler(seed: int) -> None:
+    """Independent of the Lagrangian: Newton's law for the payload (rope tension T along
+    −u), for the trolley along its rail y_s and for gantry + trolley along x_s (rail
+    reactions are normal to the rails), solved for (ẍ, ÿ, θ̈, δ̈, T)."""
+    rng = np.random.default_rng(100 + seed)
+    a = _gantry_args(rng)
+    S = derivation.SYMBOLS
+    chain = derivation._GANTRY_CHAIN
+    dd = derivation._ddt
+    subs = {S[k]: v for k, v in a.items() if k in S}
+    qdd = [S[n] for n in ("x_ddot", "y_ddot", "theta_ddot", "delta_ddot")]
+
+    def acc(p: sp.Matrix) -> tuple[np.ndarray, np.ndarray]:
+        """p̈ = a0 + J q̈ at the state: (a0 (3,), J (3, 4))."""
+        e = p.applyfunc(lambda c: dd(dd(c, chain), chain)).subs(subs)
+        jac = np.array([[float(sp.diff(e[i], s)) for s in qdd] for i in range(3)])
+        a0 = np.array([float(e[i].subs({s: 0 for s in qdd})) for i in range(3)])
+        return a0, jac
+
+    R = np.array(derivation.rotation().subs(subs), dtype=float)
+    xs, ys, ez = R[:, 0], R[:, 1], np.array([0.0, 0.0, 1.0])
+    u = np.array(derivation.rope_direction_expr().subs(subs), dtype=float).ravel()
+    ag0, Jg = acc(derivation.gantry_position_expr())
+    at0, Jt = acc(derivation.trolley_position_expr())
+    ap0, Jp = acc(derivation.payload_position_expr())
+    m_g, m_t, m_p, g = a["m_g"], a["m_t"], a["m_p"], a["g"]
+    A = np.zeros((5, 5))
+    b = np.zeros(5)
+    A[:3, :4] = m_p * Jp  # m_p p̈_p + T u = −m_p g e_z
+    A[:3, 4] = u
+    b[:3] = -m_p * g * ez - m_p * ap0
+    A[3, :4] = m_t * ys @ Jt  # trolley along y_s
+    A[3, 4] = -u @ ys
+    b[3] = a["f_y"] - m_t * g * (ez @ ys) - m_t * ys @ at0
+    A[4, :4] = m_g * xs @ Jg + m_t * xs @ Jt  # gantry + trolley along x_s
+    A[4, 4] = -u @ xs
+    b[4] = a["f_x"] - (m_g + m_t) * g * (ez @ xs) - xs @ (m_g * ag0 + m_t * at0)
+    sol = np.linalg.solve(A, b)
+    np.testing.assert_allclose(_gantry_accelerations(a), sol[:4], rtol=1e-9, atol=1e-9)
+    solved = {**a, "x_ddot": sol[0], "y_ddot": sol[1]}
+    tension = gen.gantry_rope_tension(*(solved[k] for k in derivation.GANTRY_TENSION_ARGS))
+    assert tension == pytest.approx(sol[4], rel=1e-9)
+
+
+def test_gantry_work_energy_balance_with_hoisting_to_the_integrators_order() -> None:
+    """h(t) − h(0) = ∫ (−∂L/∂t + f_x ẋ + f_y ẏ) dt along a solution with a moving gantry,
+    a hoisted rope l(t), a heaving, rolling and pitching ship and both drive forces; the
+    residual of fixed-step RK4 falls by at least ≈ 2⁴ per halving of the step (measured:
+    ×36 and ×45 from 0.08 to 0.02 s, then round-off at ~1e-10)."""
+    m = {"m_g": 20.0, "m_t": 4.5, "m_p": 1.5, "g": 9.81, "h": 1.0}
+
+    def prescribed(t: float) -> dict[str, float]:
+        w = (0.8, 1.25, 0.9, 0.7)
+        return {
+            "z": 0.02 * math.sin(w[0] * t), "z_dot": 0.02 * w[0] * math.cos(w[0] * t),
+            "z_ddot": -0.02 * w[0] ** 2 * math.sin(w[0] * t),
+            "phi": 0.05 * math.sin(w[1] * t), "phi_dot": 0.05 * w[1] * math.cos(w[1] * t),
+            "phi_ddot": -0.05 * w[1] ** 2 * math.sin(w[1] * t),
+            "psi": 0.04 * math.cos(w[2] * t), "psi_dot": -0.04 * w[2] * math.sin(w[2] * t),
+            "psi_ddot": -0.04 * w[2] ** 2 * math.cos(w[2] * t),
+            "l": 0.7 + 0.2 * math.sin(w[3] * t), "l_dot": 0.2 * w[3] * math.cos(w[3] * t),
+            "l_ddot": -0.2 * w[3] ** 2 * math.sin(w[3] * t),
+            "f_x": 3.0 * math.sin(t), "f_y": 2.0 * math.cos(1.3 * t),
+        }  # fmt: skip
+
+    names = ("x", "y", "theta", "delta", "x_dot", "y_dot", "theta_dot", "delta_dot")
+
+    def rhs(t: float, s: np.ndarray) -> np.ndarray:
+        a = {**dict(zip(names, s[:8], strict=True)), **prescribed(t), **m}
+        qdd = _gantry_accelerations(a)
+        power = (-gen.gantry_lagrangian_time_partial(
+            *(a[k] for k in derivation.GANTRY_TIME_PARTIAL_ARGS))
+            + a["f_x"] * a["x_dot"] + a["f_y"] * a["y_dot"])  # fmt: skip
+        return np.array([*s[4:8], *qdd, power])
+
+    def jacobi(t: float, s: np.ndarray) -> float:
+        a = {**dict(zip(names, s[:8], strict=True)), **prescribed(t), **m}
+        return gen.gantry_jacobi_energy(*(a[k] for k in derivation.GANTRY_ENERGY_ARGS))
+
+    def residual(dt: float, t_end: float = 4.0) -> float:
+        s = np.array([0.1, -0.2, 0.15, -0.1, 0.0, 0.1, 0.0, 0.2, 0.0])
+        h0 = jacobi(0.0, s)
+        t = 0.0
+        for _ in range(round(t_end / dt)):
+            k1 = rhs(t, s)
+            k2 = rhs(t + dt / 2, s + dt / 2 * k1)
+            k3 = rhs(t + dt / 2, s + dt / 2 * k2)
+            k4 = rhs(t + dt, s + dt * k3)
+            s = s + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            t += dt
+        return abs(jacobi(t, s) - h0 - s[8])
+
+    coarse, fine = residual(0.04), residual(0.02)
+    assert fine < 1e-6
+    assert coarse / fine > 10.0, (coarse, fine)

@@ -17,6 +17,11 @@ __all__ = [
     "planar_payload_position",
     "rope_tension",
     "planar_rope_tension",
+    "gantry_mass_matrix_and_forcing",
+    "gantry_rope_tension",
+    "gantry_energy",
+    "gantry_jacobi_energy",
+    "gantry_lagrangian_time_partial",
     "energy",
     "jacobi_energy",
     "lagrangian_time_partial",
@@ -564,6 +569,689 @@ def planar_rope_tension(
     t6 = m_p*phi_dot*phi_dot
     T = g*t1 + h*t3*t5 - h*t4*t6 + l*m_p*theta_dot*theta_dot + 2*m_p*phi_dot*t4*y_dot - m_p*t3*y_ddot + t1*z_ddot + t3*t6*y + t4*t5*y
     return T
+
+
+def gantry_mass_matrix_and_forcing(
+    x: float,
+    y: float,
+    theta: float,
+    delta: float,
+    x_dot: float,
+    y_dot: float,
+    theta_dot: float,
+    delta_dot: float,
+    z_ddot: float,
+    phi: float,
+    phi_dot: float,
+    phi_ddot: float,
+    psi: float,
+    psi_dot: float,
+    psi_ddot: float,
+    l: float,
+    l_dot: float,
+    l_ddot: float,
+    f_x: float,
+    f_y: float,
+    m_g: float,
+    m_t: float,
+    m_p: float,
+    g: float,
+    h: float,
+) -> tuple[float, ...]:
+    """M and F of the crane with an actuated gantry, q = (x, y, θ, δ) (`derive_gantry`).
+
+    Row 1 is the x equation [N], row 2 the y equation [N], rows 3 and 4 the θ and δ
+    equations [N·m]. M is symmetric (upper triangle returned); with ẋ = ẍ = 0 rows
+    2–4 are `mass_matrix_and_forcing`.
+
+    Parameters
+    ----------
+    x : float
+        gantry position x along x_s [m]
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    delta : float
+        lateral sway δ, absolute [rad]
+    x_dot : float
+        gantry velocity ẋ along x_s [m/s]
+    y_dot : float
+        ẏ [m/s]
+    theta_dot : float
+        θ̇ [rad/s]
+    delta_dot : float
+        δ̇ [rad/s]
+    z_ddot : float
+        heave acceleration z̈ [m/s²]
+    phi : float
+        roll φ about x_s [rad]
+    phi_dot : float
+        φ̇ [rad/s]
+    phi_ddot : float
+        φ̈ [rad/s²]
+    psi : float
+        pitch ψ about y [rad]
+    psi_dot : float
+        ψ̇ [rad/s]
+    psi_ddot : float
+        ψ̈ [rad/s²]
+    l : float
+        rope length l [m]
+    l_dot : float
+        l̇ [m/s]
+    l_ddot : float
+        l̈ [m/s²]
+    f_x : float
+        gantry force f_x along x_s [N]
+    f_y : float
+        trolley force f_y [N]
+    m_g : float
+        gantry bridge mass m_g (moves with x only) [kg]
+    m_t : float
+        trolley mass m_t [kg]
+    m_p : float
+        payload mass m_p [kg]
+    g : float
+        gravitational acceleration g [m/s²]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+
+    Returns
+    -------
+    (G11, G12, G13, G14, G22, G23, G24, G33, G34, G44, GF1, GF2, GF3, GF4) : tuple
+        M_ij of the upper triangle [kg, kg·m, kg·m²]; F1, F2 [N], F3, F4 [N·m].
+    """
+    t0 = m_p + m_t
+    t1 = m_g + t0
+    t2 = math.sin(theta)
+    t3 = delta - psi
+    t4 = math.sin(t3)
+    t5 = l*m_p
+    t6 = t4*t5
+    t7 = t2*t6
+    t8 = math.cos(t3)
+    t9 = math.cos(theta)
+    t10 = t5*t9
+    t11 = t10*t8
+    t12 = math.cos(phi)
+    t13 = t12*t9
+    t14 = math.sin(phi)
+    t15 = t2*t8
+    t16 = t14*t15
+    t17 = t13 + t16
+    t18 = t17*t5
+    t19 = t14*t9
+    t20 = t19*t6
+    t21 = l*l*m_p
+    t22 = t9*t9
+    t23 = t0*y
+    t24 = psi_ddot*t14
+    t25 = math.sin(psi)
+    t26 = t0*t14
+    t27 = 2*psi_dot
+    t28 = t26*t27
+    t29 = psi_dot*psi_dot
+    t30 = phi_dot*t27
+    t31 = 2*l_dot
+    t32 = t31*theta_dot
+    t33 = m_p*t32
+    t34 = delta_dot*delta_dot
+    t35 = t6*t9
+    t36 = theta_dot*theta_dot
+    t37 = t15*t5
+    t38 = delta_dot*theta_dot
+    t39 = 2*t38
+    t40 = h*t0
+    t41 = phi_dot*phi_dot
+    t42 = t26*math.cos(psi)
+    t43 = delta_dot*t31
+    t44 = t14*t7
+    t45 = t19*t8
+    t46 = t45*t5
+    t47 = t12*t2
+    t48 = t45 - t47
+    t49 = t2*t5*math.cos(delta)
+    t50 = t21*math.sin(2*theta)
+    t51 = psi_ddot*x
+    t52 = t27*x_dot
+    t53 = t29*x
+    t54 = h*t6
+    t55 = t27*y_dot
+    t56 = h*t5
+    t57 = t29*y
+    t58 = t30*y
+    t59 = h*phi_ddot
+    t60 = -t12*t2*t8 + t19
+    t61 = t5*t60
+    t62 = phi_ddot*y
+    t63 = 2*phi_dot*y_dot
+    t64 = t41*y
+    t65 = t10*math.sin(delta)
+    t66 = t13*t8
+    t67 = t13*t6
+    t68 = t13*t54
+    G11 = t1
+    G12 = 0.0
+    G13 = t7
+    G14 = -t11
+    G22 = t0
+    G23 = t18
+    G24 = t20
+    G33 = t21
+    G34 = 0.0
+    G44 = t21*t22
+    GF1 = 2*delta_dot*l_dot*m_p*t8*t9 + f_x + g*t1*t25 + 2*h*phi_dot*psi_dot*t1*t14 - h*psi_ddot*t1*t12 + l_ddot*m_p*t4*t9 + t1*t25*z_ddot + t1*t29*x - t12*t23*t30 - t2*t33*t4 - t23*t24 - t28*y_dot - t34*t35 - t35*t36 - t37*t39
+    GF2 = f_y - g*t42 + l_ddot*m_p*t48 - m_p*t19*t4*t43 + phi_ddot*t40 + t0*t24*x + t14*t14*t23*t29 - t17*t33 + t23*t41 + t28*x_dot + (1/2)*t29*t40*math.sin(2*phi) - t34*t46 - t36*t48*t5 + t39*t44 - t42*z_ddot
+    GF3 = -g*t49 + h*t14*t30*t7 - psi_ddot*t47*t54 + t16*t5*t57 + t18*t59 + t18*t64 - t24*t7*y + t29*t47*t56*t8 - t32*t5 - 1/2*t34*t50 + t37*t51 + t37*t52 - t41*t56*t60 - t44*t55 - t47*t58*t6 - t49*z_ddot + t53*t7 + t61*t62 + t61*t63
+    GF4 = -g*t65 + psi_ddot*t46*y + psi_ddot*t56*t66 - t11*t53 + t20*t57 + t20*t59 + t20*t64 - t22*t43*t5 + t29*t68 - t30*t45*t56 + t35*t51 + t35*t52 + t38*t50 + t41*t68 + t46*t55 + t5*t58*t66 - t62*t67 - t63*t67 - t65*z_ddot
+    return (G11, G12, G13, G14, G22, G23, G24, G33, G34, G44, GF1, GF2, GF3, GF4)
+
+
+def gantry_rope_tension(
+    x: float,
+    y: float,
+    theta: float,
+    delta: float,
+    x_dot: float,
+    y_dot: float,
+    theta_dot: float,
+    delta_dot: float,
+    x_ddot: float,
+    y_ddot: float,
+    z_ddot: float,
+    phi: float,
+    phi_dot: float,
+    phi_ddot: float,
+    psi: float,
+    psi_dot: float,
+    psi_ddot: float,
+    l: float,
+    l_ddot: float,
+    m_p: float,
+    g: float,
+    h: float,
+) -> float:
+    """`rope_tension` with a moving gantry (ẋ, ẍ enter the trolley's acceleration).
+
+    Parameters
+    ----------
+    x : float
+        gantry position x along x_s [m]
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    delta : float
+        lateral sway δ, absolute [rad]
+    x_dot : float
+        gantry velocity ẋ along x_s [m/s]
+    y_dot : float
+        ẏ [m/s]
+    theta_dot : float
+        θ̇ [rad/s]
+    delta_dot : float
+        δ̇ [rad/s]
+    x_ddot : float
+        ẍ, gantry acceleration along x_s [m/s²]
+    y_ddot : float
+        ÿ, trolley acceleration along y_s [m/s²]
+    z_ddot : float
+        heave acceleration z̈ [m/s²]
+    phi : float
+        roll φ about x_s [rad]
+    phi_dot : float
+        φ̇ [rad/s]
+    phi_ddot : float
+        φ̈ [rad/s²]
+    psi : float
+        pitch ψ about y [rad]
+    psi_dot : float
+        ψ̇ [rad/s]
+    psi_ddot : float
+        ψ̈ [rad/s²]
+    l : float
+        rope length l [m]
+    l_ddot : float
+        l̈ [m/s²]
+    m_p : float
+        payload mass m_p [kg]
+    g : float
+        gravitational acceleration g [m/s²]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+
+    Returns
+    -------
+    T : float
+        Tension [N].
+    """
+    t0 = l*m_p
+    t1 = math.cos(theta)
+    t2 = m_p*t1
+    t3 = t2*math.cos(delta)
+    t4 = delta - psi
+    t5 = t2*math.sin(t4)
+    t6 = t1*math.cos(t4)
+    t7 = 2*m_p
+    t8 = math.cos(phi)
+    t9 = psi_ddot*t5
+    t10 = math.sin(phi)
+    t11 = psi_dot*psi_dot
+    t12 = 2*psi_dot*t5
+    t13 = t10*t12
+    t14 = t6*t8
+    t15 = m_p*t11
+    t16 = t10*t6
+    t17 = math.sin(theta)
+    t18 = t16 - t17*t8
+    t19 = t10*t17 + t14
+    t20 = m_p*phi_ddot
+    t21 = -t18
+    t22 = m_p*phi_dot*phi_dot
+    T = delta_dot*delta_dot*t0*t1*t1 + g*t3 - h*phi_dot*t13 - h*t14*t15 - h*t19*t22 + h*t20*t21 + h*t8*t9 - l_ddot*m_p - m_p*psi_ddot*t6*x + m_p*t18*y_ddot + phi_dot*t12*t8*y + phi_dot*t19*t7*y_dot - psi_dot*t6*t7*x_dot + t0*theta_dot*theta_dot + t10*t9*y - t11*t5*x + t13*y_dot - t15*t16*y + t19*t20*y + t21*t22*y + t3*z_ddot + t5*x_ddot
+    return T
+
+
+def gantry_energy(
+    x: float,
+    y: float,
+    theta: float,
+    delta: float,
+    x_dot: float,
+    y_dot: float,
+    theta_dot: float,
+    delta_dot: float,
+    z: float,
+    z_dot: float,
+    phi: float,
+    phi_dot: float,
+    psi: float,
+    psi_dot: float,
+    l: float,
+    l_dot: float,
+    m_g: float,
+    m_t: float,
+    m_p: float,
+    g: float,
+    h: float,
+) -> float:
+    """T + V of gantry bridge, trolley and payload in the reference frame.
+
+    Parameters
+    ----------
+    x : float
+        gantry position x along x_s [m]
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    delta : float
+        lateral sway δ, absolute [rad]
+    x_dot : float
+        gantry velocity ẋ along x_s [m/s]
+    y_dot : float
+        ẏ [m/s]
+    theta_dot : float
+        θ̇ [rad/s]
+    delta_dot : float
+        δ̇ [rad/s]
+    z : float
+        heave z of the MH centre of gravity, up positive [m]
+    z_dot : float
+        heave rate ż [m/s]
+    phi : float
+        roll φ about x_s [rad]
+    phi_dot : float
+        φ̇ [rad/s]
+    psi : float
+        pitch ψ about y [rad]
+    psi_dot : float
+        ψ̇ [rad/s]
+    l : float
+        rope length l [m]
+    l_dot : float
+        l̇ [m/s]
+    m_g : float
+        gantry bridge mass m_g (moves with x only) [kg]
+    m_t : float
+        trolley mass m_t [kg]
+    m_p : float
+        payload mass m_p [kg]
+    g : float
+        gravitational acceleration g [m/s²]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+
+    Returns
+    -------
+    E : float
+        T + V [J] (V = g·(m_g z_g + m_t z_t + m_p z_p)).
+    """
+    t0 = math.sin(psi)
+    t1 = math.cos(psi)
+    t2 = math.cos(phi)
+    t3 = h*t2
+    t4 = -t0*x + t1*t3
+    t5 = t4 + z
+    t6 = math.sin(phi)
+    t7 = t6*y
+    t8 = t1*t7
+    t9 = t5 + t8
+    t10 = math.cos(delta)
+    t11 = math.cos(theta)
+    t12 = l*t11
+    t13 = t10*t12
+    t14 = t1*x_dot
+    t15 = t0*t6
+    t16 = h*t15
+    t17 = t0*x_dot
+    t18 = t1*t6
+    t19 = h*t18
+    t20 = t0*t3 + t1*x
+    t21 = phi_dot*(-t3 - t7) + t2*y_dot
+    t22 = phi_dot*(t0*t2*y - t16) + psi_dot*(t4 + t8) + t14 + t15*y_dot
+    t23 = phi_dot*(t1*t2*y - t19) + psi_dot*(-t0*t7 - t20) - t17 + t18*y_dot + z_dot
+    t24 = math.sin(theta)
+    t25 = math.sin(delta)
+    t26 = l_dot*t11
+    t27 = l*t24*theta_dot
+    E = g*(m_g*t5 + m_p*(-t13 + t9) + m_t*t9) + (1/2)*m_g*(h*h*phi_dot*phi_dot*t2*t2 + (-phi_dot*t16 + psi_dot*t4 + t14)*(-phi_dot*t16 + psi_dot*t4 + t14) + (-phi_dot*t19 - psi_dot*t20 - t17 + z_dot)*(-phi_dot*t19 - psi_dot*t20 - t17 + z_dot)) + (1/2)*m_p*((l_dot*t24 + t12*theta_dot + t21)*(l_dot*t24 + t12*theta_dot + t21) + (-delta_dot*t13 + t22 - t25*t26 + t25*t27)*(-delta_dot*t13 + t22 - t25*t26 + t25*t27) + (delta_dot*t12*t25 - t10*t26 + t10*t27 + t23)*(delta_dot*t12*t25 - t10*t26 + t10*t27 + t23)) + (1/2)*m_t*(t21*t21 + t22*t22 + t23*t23)
+    return E
+
+
+def gantry_jacobi_energy(
+    x: float,
+    y: float,
+    theta: float,
+    delta: float,
+    x_dot: float,
+    y_dot: float,
+    theta_dot: float,
+    delta_dot: float,
+    z: float,
+    z_dot: float,
+    phi: float,
+    phi_dot: float,
+    psi: float,
+    psi_dot: float,
+    l: float,
+    l_dot: float,
+    m_g: float,
+    m_t: float,
+    m_p: float,
+    g: float,
+    h: float,
+) -> float:
+    """Jacobi energy function h = Σ q̇_j ∂L/∂q̇_j − L, q = (x, y, θ, δ).
+
+    Along a solution dh/dt = −∂L/∂t + f_x·ẋ + f_y·ẏ
+    (`gantry_lagrangian_time_partial`).
+
+    Parameters
+    ----------
+    x : float
+        gantry position x along x_s [m]
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    delta : float
+        lateral sway δ, absolute [rad]
+    x_dot : float
+        gantry velocity ẋ along x_s [m/s]
+    y_dot : float
+        ẏ [m/s]
+    theta_dot : float
+        θ̇ [rad/s]
+    delta_dot : float
+        δ̇ [rad/s]
+    z : float
+        heave z of the MH centre of gravity, up positive [m]
+    z_dot : float
+        heave rate ż [m/s]
+    phi : float
+        roll φ about x_s [rad]
+    phi_dot : float
+        φ̇ [rad/s]
+    psi : float
+        pitch ψ about y [rad]
+    psi_dot : float
+        ψ̇ [rad/s]
+    l : float
+        rope length l [m]
+    l_dot : float
+        l̇ [m/s]
+    m_g : float
+        gantry bridge mass m_g (moves with x only) [kg]
+    m_t : float
+        trolley mass m_t [kg]
+    m_p : float
+        payload mass m_p [kg]
+    g : float
+        gravitational acceleration g [m/s²]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+
+    Returns
+    -------
+    H : float
+        h [J].
+    """
+    t0 = math.sin(psi)
+    t1 = math.cos(psi)
+    t2 = math.cos(phi)
+    t3 = h*t2
+    t4 = -t0*x + t1*t3
+    t5 = t4 + z
+    t6 = math.sin(phi)
+    t7 = t6*y
+    t8 = t1*t7
+    t9 = t5 + t8
+    t10 = math.cos(delta)
+    t11 = math.cos(theta)
+    t12 = t10*t11
+    t13 = l*t12
+    t14 = t1*x_dot
+    t15 = t0*t6
+    t16 = h*t15
+    t17 = -phi_dot*t16 + psi_dot*t4 + t14
+    t18 = t0*x_dot
+    t19 = t1*t6
+    t20 = h*t19
+    t21 = t0*t3 + t1*x
+    t22 = -phi_dot*t20 - psi_dot*t21 - t18 + z_dot
+    t23 = (1/2)*m_g
+    t24 = phi_dot*(-t3 - t7) + t2*y_dot
+    t25 = phi_dot*(t0*t2*y - t16) + psi_dot*(t4 + t8) + t14 + t15*y_dot
+    t26 = phi_dot*(t1*t2*y - t20) + psi_dot*(-t0*t7 - t21) - t18 + t19*y_dot + z_dot
+    t27 = (1/2)*m_t
+    t28 = math.sin(delta)
+    t29 = t11*t28
+    t30 = math.sin(theta)
+    t31 = l*theta_dot
+    t32 = t30*t31
+    t33 = -delta_dot*t13 - l_dot*t29 + t25 + t28*t32
+    t34 = delta_dot*l*t29 - l_dot*t12 + t10*t32 + t26
+    t35 = (1/2)*m_p
+    t36 = l_dot*t30 + t11*t31 + t24
+    t37 = 2*l
+    t38 = t30*t37
+    t39 = 2*t2
+    t40 = 2*t0
+    t41 = t40*t6
+    t42 = 2*t1
+    t43 = t42*t6
+    H = delta_dot*t35*(2*l*t11*t28*t34 - 2*t13*t33) + g*(m_g*t5 + m_p*(-t13 + t9) + m_t*t9) - t23*(h*h*phi_dot*phi_dot*t2*t2 + t17*t17 + t22*t22) - t27*(t24*t24 + t25*t25 + t26*t26) + t35*theta_dot*(t10*t34*t38 + t11*t36*t37 + t28*t33*t38) - t35*(t33*t33 + t34*t34 + t36*t36) + x_dot*(t23*(t17*t42 - t22*t40) + t27*(t25*t42 - t26*t40) + t35*(t33*t42 - t34*t40)) + y_dot*(t27*(t24*t39 + t25*t41 + t26*t43) + t35*(t33*t41 + t34*t43 + t36*t39))
+    return H
+
+
+def gantry_lagrangian_time_partial(
+    x: float,
+    y: float,
+    theta: float,
+    delta: float,
+    x_dot: float,
+    y_dot: float,
+    theta_dot: float,
+    delta_dot: float,
+    z: float,
+    z_dot: float,
+    z_ddot: float,
+    phi: float,
+    phi_dot: float,
+    phi_ddot: float,
+    psi: float,
+    psi_dot: float,
+    psi_ddot: float,
+    l: float,
+    l_dot: float,
+    l_ddot: float,
+    m_g: float,
+    m_t: float,
+    m_p: float,
+    g: float,
+    h: float,
+) -> float:
+    """∂L/∂t of the gantry model's Lagrangian (through z, φ, ψ and the hoisted l).
+
+    Parameters
+    ----------
+    x : float
+        gantry position x along x_s [m]
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    delta : float
+        lateral sway δ, absolute [rad]
+    x_dot : float
+        gantry velocity ẋ along x_s [m/s]
+    y_dot : float
+        ẏ [m/s]
+    theta_dot : float
+        θ̇ [rad/s]
+    delta_dot : float
+        δ̇ [rad/s]
+    z : float
+        heave z of the MH centre of gravity, up positive [m]
+    z_dot : float
+        heave rate ż [m/s]
+    z_ddot : float
+        heave acceleration z̈ [m/s²]
+    phi : float
+        roll φ about x_s [rad]
+    phi_dot : float
+        φ̇ [rad/s]
+    phi_ddot : float
+        φ̈ [rad/s²]
+    psi : float
+        pitch ψ about y [rad]
+    psi_dot : float
+        ψ̇ [rad/s]
+    psi_ddot : float
+        ψ̈ [rad/s²]
+    l : float
+        rope length l [m]
+    l_dot : float
+        l̇ [m/s]
+    l_ddot : float
+        l̈ [m/s²]
+    m_g : float
+        gantry bridge mass m_g (moves with x only) [kg]
+    m_t : float
+        trolley mass m_t [kg]
+    m_p : float
+        payload mass m_p [kg]
+    g : float
+        gravitational acceleration g [m/s²]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+
+    Returns
+    -------
+    dLdt : float
+        ∂L/∂t [W].
+    """
+    t0 = math.sin(psi)
+    t1 = t0*x_dot
+    t2 = 2*t1
+    t3 = math.cos(psi)
+    t4 = math.sin(phi)
+    t5 = h*t4
+    t6 = t3*t5
+    t7 = 2*phi_dot
+    t8 = t3*x
+    t9 = math.cos(phi)
+    t10 = h*t9
+    t11 = t0*t10
+    t12 = t11 + t8
+    t13 = -t12
+    t14 = -2*psi_dot*t13 + t2 + t6*t7
+    t15 = (1/2)*m_g
+    t16 = t4*y_dot
+    t17 = t16*t3
+    t18 = t3*t9*y - t6
+    t19 = phi_dot*t18
+    t20 = t4*y
+    t21 = t0*t20
+    t22 = -t12 - t21
+    t23 = psi_dot*t22
+    t24 = 2*t17 + 2*t19 - t2 + 2*t23
+    t25 = t24 + 2*z_dot
+    t26 = (1/2)*m_t
+    t27 = math.cos(delta)
+    t28 = math.cos(theta)
+    t29 = l_dot*t28
+    t30 = t27*t29
+    t31 = math.sin(delta)
+    t32 = delta_dot*t28
+    t33 = t31*t32
+    t34 = 2*t33
+    t35 = l*theta_dot
+    t36 = math.sin(theta)
+    t37 = 2*t36
+    t38 = (1/2)*m_p
+    t39 = t9*y_dot
+    t40 = phi_dot*(-t10 - t20) + t39
+    t41 = l_dot*t36 + t28*t35 + t40
+    t42 = t35*t36
+    t43 = t27*t32
+    t44 = t3*x_dot
+    t45 = t0*t16
+    t46 = t0*t5
+    t47 = -t0*t9*y + t46
+    t48 = t20*t3
+    t49 = t0*x
+    t50 = t10*t3
+    t51 = -t49 + t50
+    t52 = t48 + t51
+    t53 = -phi_dot*t47 + psi_dot*t52 + t44 + t45
+    t54 = -l*t43 - t29*t31 + t31*t42 + t53
+    t55 = 2*t28
+    t56 = -t1 + t17 + t19 + t23 + z_dot
+    t57 = l*t33 + t27*t42 - t30 + t56
+    t58 = -2*t49 + 2*t50
+    t59 = -phi_dot*t46 + psi_dot*t51 + t44
+    t60 = 2*t11 + 2*t8
+    t61 = -phi_dot*t6 + psi_dot*t13 - t1 + z_dot
+    t62 = 2*t48 + t58
+    t63 = -2*t21 - t60
+    t64 = h*h
+    t65 = 2*t46
+    t66 = 2*t6
+    t67 = -2*t10 - 2*t20
+    t68 = 2*t0*t9*y - t65
+    t69 = 2*t3*t9*y - t66
+    t70 = -2*t44
+    t71 = 2*psi_dot
+    t72 = -2*t45 + t47*t7 - t52*t71 + t70
+    t73 = -2*t16 + t7*(t5 - t9*y)
+    t74 = 2*t39
+    t75 = t0*t74 + t18*t71 + t7*(-t11 - t21)
+    t76 = t3*t74 + t47*t71 + t7*(-t48 - t50)
+    dLdt = -g*z_dot*(m_g + m_p + m_t) + l_ddot*t38*(-t27*t55*t57 - t31*t54*t55 + 2*t36*t41) + l_dot*(g*m_p*t27*t28 + t38*(t41*t55*theta_dot + t54*(2*t31*t36*theta_dot - 2*t43) + t57*(t27*t37*theta_dot + t34))) + phi_ddot*(t15*(2*phi_dot*t64*t9*t9 - t59*t65 - t61*t66) + t26*(t40*t67 + t53*t68 + t56*t69) + t38*(t41*t67 + t54*t68 + t57*t69)) + phi_dot*(-g*(-m_g*t6 + m_p*t18 + m_t*t18) + t15*(-2*phi_dot*phi_dot*t4*t64*t9 + t59*(-t11*t7 - t6*t71) + t61*(2*h*psi_dot*t0*t4 - t50*t7)) + t26*(t40*t73 + t53*t75 + t56*t76) + t38*(t41*t73 + t54*t75 + t57*t76)) + psi_ddot*(t15*(t58*t59 - t60*t61) + t26*(t53*t62 + t56*t63) + t38*(t54*t62 + t57*t63)) + psi_dot*(-g*(m_g*t13 + m_p*t22 + m_t*t22) + t15*(-t14*t59 + t61*(t46*t7 - t51*t71 + t70)) + t26*(t24*t53 + t56*t72) + t38*(t24*t54 + t57*t72)) + z_ddot*(t15*(-t14 + 2*z_dot) + t25*t26 + t38*(l*t34 + t25 + t27*t35*t37 - 2*t30))
+    return dLdt
 
 
 def energy(

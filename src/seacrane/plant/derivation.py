@@ -43,6 +43,7 @@ __all__ = [
     "DerivedModel",
     "PrintDifference",
     "derive",
+    "derive_gantry",
     "derived_equations",
     "derived_coefficients",
     "printed_equations",
@@ -72,13 +73,14 @@ phi, phi_dot, phi_ddot = sp.symbols("phi phi_dot phi_ddot", real=True)
 psi, psi_dot, psi_ddot = sp.symbols("psi psi_dot psi_ddot", real=True)
 l, l_dot, l_ddot = sp.symbols("l l_dot l_ddot", real=True)  # noqa: E741
 m_t, m_p, g, h, x, f_y = sp.symbols("m_t m_p g h x f_y", real=True)
+x_dot, x_ddot, m_g, f_x = sp.symbols("x_dot x_ddot m_g f_x", real=True)
 
 SYMBOLS: dict[str, sp.Symbol] = {
     s.name: s
     for s in (
         y, theta, delta, y_dot, theta_dot, delta_dot, y_ddot, theta_ddot, delta_ddot,
         z, z_dot, z_ddot, phi, phi_dot, phi_ddot, psi, psi_dot, psi_ddot,
-        l, l_dot, l_ddot, m_t, m_p, g, h, x, f_y,
+        l, l_dot, l_ddot, m_t, m_p, g, h, x, f_y, x_dot, x_ddot, m_g, f_x,
     )
 }  # fmt: skip
 """Every symbol of the derivation by name (the names are the generated argument names)."""
@@ -95,13 +97,24 @@ for _c, _cd, _cdd in (*zip(Q, Q_DOT, Q_DDOT, strict=True), *PRESCRIBED):
     _CHAIN[_c] = _cd
     _CHAIN[_cd] = _cdd
 
+GANTRY_Q = (x, *Q)
+GANTRY_Q_DOT = (x_dot, *Q_DOT)
+GANTRY_Q_DDOT = (x_ddot, *Q_DDOT)
+_GANTRY_CHAIN = {**_CHAIN, x: x_dot, x_dot: x_ddot}
+
 _ANGLES = (phi, theta, delta, psi)
 _sin, _cos = sp.sin, sp.cos
 
 
-def _ddt(expr: sp.Expr) -> sp.Expr:
-    """Total time derivative by the chain rule over `_CHAIN` (no explicit t in the model)."""
-    return sp.Add(*[sp.diff(expr, s) * rate for s, rate in _CHAIN.items() if expr.has(s)])
+def _ddt(expr: sp.Expr, chain: dict[sp.Symbol, sp.Symbol] | None = None) -> sp.Expr:
+    """Total time derivative by the chain rule over ``chain`` (default `_CHAIN`, the paper's
+    coordinates; `_GANTRY_CHAIN` adds the gantry x); there is no explicit t in the model."""
+    chain = _CHAIN if chain is None else chain
+    return sp.Add(*[sp.diff(expr, s) * rate for s, rate in chain.items() if expr.has(s)])
+
+
+def _gantry_ddt(expr: sp.Expr) -> sp.Expr:
+    return _ddt(expr, _GANTRY_CHAIN)
 
 
 # ---------------------------------------------------------------------------------------
@@ -131,7 +144,13 @@ def payload_position_expr() -> sp.Matrix:
     return trolley_position_expr() + l * rope_direction_expr()
 
 
-def rope_tension_expr() -> sp.Expr:
+def gantry_position_expr() -> sp.Matrix:
+    """p_g = (0, 0, z) + R·(x, 0, h): the gantry bridge, its mass m_g lumped on the rail
+    axis at the trolley's height [m]."""
+    return sp.Matrix([0, 0, z]) + rotation() * sp.Matrix([x, 0, h])
+
+
+def rope_tension_expr(chain: dict[sp.Symbol, sp.Symbol] | None = None) -> sp.Expr:
     """Rope tension T [N] from the payload's equation of motion.
 
     The payload is a point mass on the rope: m_p p̈_p = −T·u − m_p g e_z, so
@@ -140,7 +159,7 @@ def rope_tension_expr() -> sp.Expr:
     """
     u = rope_direction_expr()
     p_p = payload_position_expr()
-    acc = p_p.applyfunc(lambda e: _ddt(_ddt(e)))
+    acc = p_p.applyfunc(lambda e: _ddt(_ddt(e, chain), chain))
     return sp.expand(-m_p * (u.dot(acc) + g * u[2]))
 
 
@@ -225,6 +244,48 @@ def derive() -> DerivedModel:
         lagrangian_time_partial=time_partial,
         seconds=time.perf_counter() - start,
     )
+
+
+@cache
+def derive_gantry() -> DerivedModel:
+    """The crane with an actuated gantry: q = (x, y, θ, δ), generalized forces (f_x, f_y,
+    0, 0), the bridge's mass m_g moving with x (`gantry_position_expr`) and the trolley
+    with x and y; heave, roll, pitch and the rope length l(t) prescribed as in `derive`.
+    With x fixed (ẋ = ẍ = 0) its y, θ, δ rows are `derive`'s (tested). Cached."""
+    start = time.perf_counter()
+    p_g, p_t, p_p = gantry_position_expr(), trolley_position_expr(), payload_position_expr()
+    v_g, v_t, v_p = (p.applyfunc(_gantry_ddt) for p in (p_g, p_t, p_p))
+    kinetic = sp.expand(sp.Rational(1, 2) * (m_g * v_g.dot(v_g) + m_t * v_t.dot(v_t)
+                                             + m_p * v_p.dot(v_p)))  # fmt: skip
+    potential = sp.expand(g * (m_g * p_g[2] + m_t * p_t[2] + m_p * p_p[2]))
+    lag = kinetic - potential
+    momenta = tuple(sp.expand(sp.diff(lag, qd)) for qd in GANTRY_Q_DOT)
+    el = tuple(sp.expand(_gantry_ddt(p) - sp.diff(lag, q))
+               for p, q in zip(momenta, GANTRY_Q, strict=True))  # fmt: skip
+    n = len(GANTRY_Q)
+    mass = sp.Matrix(n, n, lambda i, j: sp.trigsimp(el[i].coeff(GANTRY_Q_DDOT[j])))
+    if any(sp.simplify(mass[i, j] - mass[j, i]) != 0 for i in range(n) for j in range(i)):
+        raise AssertionError("derived gantry mass matrix is not symmetric")
+    generalized_force = (f_x, f_y, sp.S.Zero, sp.S.Zero)
+    forcing = tuple(
+        sp.expand(generalized_force[i]
+                  - (el[i] - sum(el[i].coeff(a) * a for a in GANTRY_Q_DDOT)))
+        for i in range(n)
+    )  # fmt: skip
+    if any(f.has(a) for f in forcing for a in GANTRY_Q_DDOT):
+        raise AssertionError("gantry forcing depends on the generalized accelerations")
+    jacobi = sp.expand(sum(qd * p for qd, p in zip(GANTRY_Q_DOT, momenta, strict=True)) - lag)
+    time_partial = sp.expand(
+        sum(sp.diff(lag, c) * cd + sp.diff(lag, cd) * cdd for c, cd, cdd in PRESCRIBED)
+    )
+    return DerivedModel(
+        kinetic=kinetic, potential=potential, lagrangian=lag,
+        euler_lagrange=el,  # type: ignore[arg-type]
+        mass_matrix=mass, forcing=forcing,  # type: ignore[arg-type]
+        momenta=momenta,  # type: ignore[arg-type]
+        jacobi=jacobi, lagrangian_time_partial=time_partial,
+        seconds=time.perf_counter() - start,
+    )  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------
@@ -770,6 +831,10 @@ _UNITS = {
     "h": "crane height h (MH centre of gravity to trolley, along z_s) [m]",
     "x": "gantry position x along x_s [m]",
     "sin_phi": "sin φ of the roll φ [-]",
+    "x_dot": "gantry velocity ẋ along x_s [m/s]",
+    "x_ddot": "ẍ, gantry acceleration along x_s [m/s²]",
+    "m_g": "gantry bridge mass m_g (moves with x only) [kg]",
+    "f_x": "gantry force f_x along x_s [N]",
     "cos_phi": "cos φ of the roll φ [-]",
 }
 
@@ -792,6 +857,25 @@ TENSION_ARGS = (
 PLANAR_TENSION_ARGS = (
     "y", "theta", "y_dot", "theta_dot", "y_ddot", "z_ddot", "sin_phi", "cos_phi", "phi_dot",
     "phi_ddot", "l", "m_p", "g", "h",
+)  # fmt: skip
+GANTRY_ARGS = (
+    "x", "y", "theta", "delta", "x_dot", "y_dot", "theta_dot", "delta_dot", "z_ddot", "phi",
+    "phi_dot", "phi_ddot", "psi", "psi_dot", "psi_ddot", "l", "l_dot", "l_ddot", "f_x", "f_y",
+    "m_g", "m_t", "m_p", "g", "h",
+)  # fmt: skip
+GANTRY_TENSION_ARGS = (
+    "x", "y", "theta", "delta", "x_dot", "y_dot", "theta_dot", "delta_dot", "x_ddot",
+    "y_ddot", "z_ddot", "phi", "phi_dot", "phi_ddot", "psi", "psi_dot", "psi_ddot", "l",
+    "l_ddot", "m_p", "g", "h",
+)  # fmt: skip
+GANTRY_ENERGY_ARGS = (
+    "x", "y", "theta", "delta", "x_dot", "y_dot", "theta_dot", "delta_dot", "z", "z_dot",
+    "phi", "phi_dot", "psi", "psi_dot", "l", "l_dot", "m_g", "m_t", "m_p", "g", "h",
+)  # fmt: skip
+GANTRY_TIME_PARTIAL_ARGS = (
+    "x", "y", "theta", "delta", "x_dot", "y_dot", "theta_dot", "delta_dot", "z", "z_dot",
+    "z_ddot", "phi", "phi_dot", "phi_ddot", "psi", "psi_dot", "psi_ddot", "l", "l_dot",
+    "l_ddot", "m_g", "m_t", "m_p", "g", "h",
 )  # fmt: skip
 ENERGY_ARGS = (
     "y", "theta", "delta", "y_dot", "theta_dot", "delta_dot", "z", "z_dot", "phi", "phi_dot",
@@ -881,6 +965,11 @@ __all__ = [
     "planar_payload_position",
     "rope_tension",
     "planar_rope_tension",
+    "gantry_mass_matrix_and_forcing",
+    "gantry_rope_tension",
+    "gantry_energy",
+    "gantry_jacobi_energy",
+    "gantry_lagrangian_time_partial",
     "energy",
     "jacobi_energy",
     "lagrangian_time_partial",
@@ -929,6 +1018,33 @@ def planar_expressions(full: dict[str, sp.Expr]) -> dict[str, sp.Expr]:
     return out
 
 
+GANTRY_MASS_NAMES = ("G11", "G12", "G13", "G14", "G22", "G23", "G24", "G33", "G34", "G44")
+"""The upper triangle of the 4×4 gantry mass matrix, row by row."""
+
+
+def gantry_expressions() -> dict[str, sp.Expr]:
+    """M (``G11`` … ``G44``), F (``GF1`` … ``GF4``), tension and energies of
+    `derive_gantry` in the generator's compact form (keys ``G…``)."""
+    model = derive_gantry()
+    out: dict[str, sp.Expr] = {}
+    for name in GANTRY_MASS_NAMES:
+        out[name] = model.mass_matrix[int(name[1]) - 1, int(name[2]) - 1]
+    for i in range(4):
+        out[f"GF{i + 1}"] = _compact(model.forcing[i])
+    out["G_tension"] = _compact(rope_tension_expr(_GANTRY_CHAIN))
+    p_g, p_t, p_p = gantry_position_expr(), trolley_position_expr(), payload_position_expr()
+    v_g, v_t, v_p = (p.applyfunc(_gantry_ddt) for p in (p_g, p_t, p_p))
+    kinetic = sp.Rational(1, 2) * (m_g * v_g.dot(v_g) + m_t * v_t.dot(v_t) + m_p * v_p.dot(v_p))
+    potential = g * (m_g * p_g[2] + m_t * p_t[2] + m_p * p_p[2])
+    lag = kinetic - potential
+    out["G_energy"] = kinetic + potential
+    out["G_jacobi"] = sum(qd * sp.diff(lag, qd) for qd in GANTRY_Q_DOT) - lag
+    out["G_time_partial"] = sum(
+        sp.diff(lag, c) * cd + sp.diff(lag, cd) * cdd for c, cd, cdd in PRESCRIBED
+    )
+    return out
+
+
 @cache
 def codegen_expressions() -> dict[str, sp.Expr]:
     """Expressions in the compact form used by the generator (equal to `derive`'s).
@@ -959,6 +1075,7 @@ def codegen_expressions() -> dict[str, sp.Expr]:
         out[f"payload_{axis}"] = p_p[k]
     out["tension"] = _compact(rope_tension_expr())
     out.update(planar_expressions(out))
+    out.update(gantry_expressions())
     out["energy"] = kinetic + potential
     out["jacobi"] = jacobi
     out["time_partial"] = time_partial
@@ -1040,6 +1157,57 @@ def generate_source() -> str:
             [("T", e["P_tension"])],
             "`rope_tension` in the planar case (δ = δ̇ = 0, no pitch, constant rope length).",
             "T : float\n    Tension [N].",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "gantry_mass_matrix_and_forcing",
+            GANTRY_ARGS,
+            [(n, e[n]) for n in (*GANTRY_MASS_NAMES, "GF1", "GF2", "GF3", "GF4")],
+            "M and F of the crane with an actuated gantry, q = (x, y, θ, δ) (`derive_gantry`).\n\n"
+            "    Row 1 is the x equation [N], row 2 the y equation [N], rows 3 and 4 the θ and δ\n"
+            "    equations [N·m]. M is symmetric (upper triangle returned); with ẋ = ẍ = 0 rows\n"
+            "    2–4 are `mass_matrix_and_forcing`.",
+            "(G11, G12, G13, G14, G22, G23, G24, G33, G34, G44, GF1, GF2, GF3, GF4) : tuple\n"
+            "    M_ij of the upper triangle [kg, kg·m, kg·m²]; F1, F2 [N], F3, F4 [N·m].",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "gantry_rope_tension",
+            GANTRY_TENSION_ARGS,
+            [("T", e["G_tension"])],
+            "`rope_tension` with a moving gantry (ẋ, ẍ enter the trolley's acceleration).",
+            "T : float\n    Tension [N].",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "gantry_energy",
+            GANTRY_ENERGY_ARGS,
+            [("E", e["G_energy"])],
+            "T + V of gantry bridge, trolley and payload in the reference frame.",
+            "E : float\n    T + V [J] (V = g·(m_g z_g + m_t z_t + m_p z_p)).",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "gantry_jacobi_energy",
+            GANTRY_ENERGY_ARGS,
+            [("H", e["G_jacobi"])],
+            "Jacobi energy function h = Σ q̇_j ∂L/∂q̇_j − L, q = (x, y, θ, δ).\n\n"
+            "    Along a solution dh/dt = −∂L/∂t + f_x·ẋ + f_y·ẏ\n"
+            "    (`gantry_lagrangian_time_partial`).",
+            "H : float\n    h [J].",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "gantry_lagrangian_time_partial",
+            GANTRY_TIME_PARTIAL_ARGS,
+            [("dLdt", e["G_time_partial"])],
+            "∂L/∂t of the gantry model's Lagrangian (through z, φ, ψ and the hoisted l).",
+            "dLdt : float\n    ∂L/∂t [W].",
         )
     )
     blocks.append(

@@ -35,6 +35,7 @@ __all__ = [
     "RopeKinematics",
     "accelerations_scalar",
     "solve_mass_matrix",
+    "solve_gantry_mass_matrix",
     "planar_accelerations",
     "planar_trolley_dynamics",
     "generalized_accelerations",
@@ -155,6 +156,40 @@ generated_payload_position = jitable(_gen.payload_position)
 generated_planar_payload_position = jitable(_gen.planar_payload_position)
 generated_rope_tension = jitable(_gen.rope_tension)
 generated_planar_rope_tension = jitable(_gen.planar_rope_tension)
+generated_gantry_mass_matrix_and_forcing = jitable(_gen.gantry_mass_matrix_and_forcing)
+generated_gantry_rope_tension = jitable(_gen.gantry_rope_tension)
+
+
+@jitable
+def solve_gantry_mass_matrix(
+    G11: float, G12: float, G13: float, G14: float, G22: float, G23: float, G24: float,
+    G33: float, G34: float, G44: float, F1: float, F2: float, F3: float, F4: float,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """Solve the symmetric 4×4 system of the gantry model for (ẍ, ÿ, θ̈, δ̈).
+
+    The sway block B = [[G33, G34], [G34, G44]] is eliminated first (as in
+    `solve_mass_matrix`): K = A − C B⁻¹ Cᵀ and r = F_xy − C B⁻¹ F_θδ with the axis block
+    A = [[G11, G12], [G12, G22]] and the coupling C = [[G13, G14], [G23, G24]]; K is the
+    2×2 mass of the two axes with the sway eliminated (positive definite, as M is), solved
+    for (ẍ, ÿ); then (θ̈, δ̈) = B⁻¹(F_θδ − Cᵀ(ẍ, ÿ)).
+    """
+    det_b = G33 * G44 - G34 * G34
+    # B⁻¹ Cᵀ columns: for the x row (G13, G14) and the y row (G23, G24)
+    bx3 = (G44 * G13 - G34 * G14) / det_b
+    bx4 = (G33 * G14 - G34 * G13) / det_b
+    by3 = (G44 * G23 - G34 * G24) / det_b
+    by4 = (G33 * G24 - G34 * G23) / det_b
+    bf3 = (G44 * F3 - G34 * F4) / det_b
+    bf4 = (G33 * F4 - G34 * F3) / det_b
+    k11 = G11 - (G13 * bx3 + G14 * bx4)
+    k12 = G12 - (G13 * by3 + G14 * by4)
+    k22 = G22 - (G23 * by3 + G24 * by4)
+    r1 = F1 - (G13 * bf3 + G14 * bf4)
+    r2 = F2 - (G23 * bf3 + G24 * bf4)
+    det_k = k11 * k22 - k12 * k12
+    x_dd = (k22 * r1 - k12 * r2) / det_k
+    y_dd = (k11 * r2 - k12 * r1) / det_k
+    return x_dd, y_dd, bf3 - bx3 * x_dd - by3 * y_dd, bf4 - bx4 * x_dd - by4 * y_dd
 
 
 @jitable
