@@ -57,8 +57,12 @@ def runs():
 
 
 def test_golden_cases_cover_every_builtin_and_controller():
+    """The golden file holds every scenario and controller of its commit (the paper's);
+    those added since (beyond the paper) are pinned compiled = interpreted only."""
     assert {sid for sid, _ in CASES} >= set(GOLDEN["scenarios"])
-    assert set(GOLDEN["compare"]["fig5"]) == set(CONTROLLERS)
+    assert set(GOLDEN["compare"]["fig5"]) <= set(CONTROLLERS)
+    paper = {"fsmc", "smc", "smc-sign", "bl-smc", "lqr", "pd", "zvd"}
+    assert paper <= set(GOLDEN["compare"]["fig5"])
 
 
 @pytest.mark.parametrize("sid, name", CASES)
@@ -73,6 +77,8 @@ def test_compiled_equals_interpreted(runs, sid, name):
 
 @pytest.mark.parametrize("sid, name", CASES)
 def test_golden_metrics_reproduced(runs, sid, name):
+    if (sid not in GOLDEN["scenarios"] if name is None else name not in GOLDEN["compare"][sid]):
+        pytest.skip("added after the golden commit (beyond the paper)")
     m = compute_all(runs[sid, name][0])
     for metric, ref in _golden(sid, name).items():
         assert _close(m[metric], ref, 1e-9), (metric, m[metric], ref)
@@ -249,14 +255,14 @@ def test_user_controller_from_a_scenario_and_a_campaign_file(tmp_path):
 
 
 def test_layouts_are_consistent_with_the_python_records():
-    from seacrane.control.measurement import EST_SIZE, PROC_STATE, Est, Meas, ProcState
+    from seacrane.control.measurement import EST_SIZE, PROC_STATE, Est, Meas, Measurement, ProcState
     from seacrane.control.protocol import OUT_SIZE, ControlOutput, Out
     from seacrane.loop.kernel import SIGNAL_NAMES
     from seacrane.loop.result import SIGNALS
 
-    assert [m.name.lower() for m in Meas] == ["time", "trolley_y", "rope_angle_rel", "roll"]
+    assert [m.name.lower() for m in Meas] == list(Measurement.__dataclass_fields__)
     assert [o.name.lower() for o in Out] == list(ControlOutput.__dataclass_fields__)
-    assert OUT_SIZE == 9 and EST_SIZE == len(Est)
+    assert OUT_SIZE == len(Out) and EST_SIZE == len(Est)
     assert ProcState.KALMAN + 17 == PROC_STATE
     assert set(SIGNAL_NAMES) <= set(SIGNALS)
 

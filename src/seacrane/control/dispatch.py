@@ -27,6 +27,7 @@ from seacrane.control.baselines import (
 )
 from seacrane.control.protocol import ControllerKind, KernelController
 from seacrane.control.smc import SlidingModeController, Switching, smc_step
+from seacrane.control.smc3d import Fsmc3dController, Smc3dParameters, smc3d_step
 from seacrane.control.user import is_user_spec, split_spec, user_controller
 from seacrane.errors import SeacraneInputError
 from seacrane.jit import jitable
@@ -63,11 +64,19 @@ def zvd_control(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
     zvd_step(cp, cs, meas, out)
 
 
+@jitable
+def smc3d_control(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
+                  out: np.ndarray) -> None:  # fmt: skip
+    """`smc3d_step` with the loop's controller-step signature."""
+    smc3d_step(cp, cs, meas, out)
+
+
 CONTROL_BY_KIND = {
     ControllerKind.SLIDING_MODE: smc_control,
     ControllerKind.LQR: lqr_control,
     ControllerKind.PD: pd_control,
     ControllerKind.ZVD: zvd_control,
+    ControllerKind.SLIDING_MODE_3D: smc3d_control,
 }
 """The controller step of each built-in kind (the whole-run kernel is specialised per kind:
 a run compiles only the law it uses)."""
@@ -77,6 +86,7 @@ _BUILTIN_STEPS = {
     ControllerKind.LQR: lqr_step,
     ControllerKind.PD: pd_step,
     ControllerKind.ZVD: zvd_step,
+    ControllerKind.SLIDING_MODE_3D: smc3d_step,
 }
 
 
@@ -95,6 +105,15 @@ def _smc(**changes: object) -> Callable[[Any], KernelController]:
     return build
 
 
+def _smc3d(fuzzy: bool) -> Callable[[Any], KernelController]:
+    def build(sc: Any) -> KernelController:
+        params_3d = sc.controller_3d if sc.controller_3d is not None else Smc3dParameters()
+        return Fsmc3dController(replace(sc.controller, fuzzy=fuzzy), params_3d, sc.nominal,
+                                sc.target_payload_y, sc.estimator)  # fmt: skip
+
+    return build
+
+
 def _baseline(params_cls: type, ctl_cls: type) -> Callable[[Any], KernelController]:
     def build(sc: Any) -> KernelController:
         params = params_cls(roll_compensation=sc.controller.roll_compensation)
@@ -109,6 +128,7 @@ CONTROLLERS: dict[str, tuple[str, Callable[[Any], KernelController]]] = {
     "smc-sign": ("sliding mode, constant K, sgn(s)", _smc(fuzzy=False, switching=Switching.SIGN)),
     "bl-smc": ("boundary-layer sliding mode, sat(s, λ)",
                _smc(fuzzy=False, switching=Switching.SATURATION)),
+    "fsmc-3d": ("3-D fuzzy sliding mode: trolley, gantry and hoist channels", _smc3d(True)),
     "lqr": ("LQR state feedback", _baseline(LqrParameters, LqrController)),
     "pd": ("PD anti-sway", _baseline(PdParameters, PdAntiSwayController)),
     "zvd": ("ZVD input shaper + PD trolley loop", _baseline(ZvdShaperParameters,

@@ -58,6 +58,7 @@ __all__ = [
     "pack_processing",
     "initial_processing_state",
     "process_measurement",
+    "rope_direction_from_encoder",
     "ProcessedMeasurement",
     "MeasurementProcessor",
 ]
@@ -133,12 +134,27 @@ class Measurement:
         Rope encoder θ*: rope angle relative to the trolley [rad].
     roll : float
         Measured MH roll [rad] (NaN for a dropout: the estimator coasts).
+    gantry_x : float
+        Gantry encoder x [m].
+    rope_angle_lat : float
+        Two-axis rope encoder δ* [rad].
+    pitch : float
+        Measured MH pitch [rad].
+    heave : float
+        Measured MH heave [m].
+    rope_length : float
+        Rope-length encoder l [m] (NaN: not given).
     """
 
     time: float
     trolley_y: float
     rope_angle_rel: float
     roll: float
+    gantry_x: float = 0.0
+    rope_angle_lat: float = 0.0
+    pitch: float = 0.0
+    heave: float = 0.0
+    rope_length: float = math.nan
 
     def vector(self) -> np.ndarray:
         """The `Meas` vector of this sample."""
@@ -147,7 +163,17 @@ class Measurement:
         out[Meas.TROLLEY_Y] = self.trolley_y
         out[Meas.ROPE_ANGLE_REL] = self.rope_angle_rel
         out[Meas.ROLL] = self.roll
+        out[Meas.GANTRY_X] = self.gantry_x
+        out[Meas.ROPE_ANGLE_LAT] = self.rope_angle_lat
+        out[Meas.PITCH] = self.pitch
+        out[Meas.HEAVE] = self.heave
+        out[Meas.ROPE_LENGTH] = self.rope_length
         return out
+
+    @classmethod
+    def from_vector(cls, meas: np.ndarray) -> Measurement:
+        """From a `Meas` vector."""
+        return cls(*(float(meas[i]) for i in range(MEAS_SIZE)))
 
 
 class Meas(enum.IntEnum):
@@ -161,6 +187,17 @@ class Meas(enum.IntEnum):
     """Rope encoder θ* [rad]."""
     ROLL = 3
     """Roll measurement [rad] (NaN: dropout)."""
+    GANTRY_X = 4
+    """Gantry encoder x [m]."""
+    ROPE_ANGLE_LAT = 5
+    """Two-axis rope encoder δ* [rad] (0 in a planar run; see
+    `seacrane.plant.sensors.rope_encoder`)."""
+    PITCH = 6
+    """Pitch measurement [rad] (the IMU's second axis)."""
+    HEAVE = 7
+    """Heave measurement [m] (motion reference unit)."""
+    ROPE_LENGTH = 8
+    """Rope-length (hoist drum) encoder l [m]."""
 
 
 MEAS_SIZE = len(Meas)
@@ -307,6 +344,21 @@ def process_measurement(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> Non
     cs[e + Est.TROLLEY_Y_REF] = yd
     cs[e + Est.TROLLEY_Y_REF_DOT] = yd_dot
     cs[e + Est.TROLLEY_Y_REF_DDOT] = yd_ddot
+
+
+@jitable
+def rope_direction_from_encoder(rel: float, lat: float, roll: float,
+                                pitch: float) -> tuple[float, float]:  # fmt: skip
+    """(θ, δ) [rad], the absolute sway in the reference frame, from the two-axis rope
+    encoder's (θ*, δ*) = (``rel``, ``lat``) [rad] and the MH attitude φ, ψ [rad]: the
+    inverse of `seacrane.plant.sensors.rope_encoder`, u = R_y(ψ)·R_x(φ)·u_s(θ*, δ*)."""
+    ca = math.cos(rel)
+    u0, u1, u2 = -ca * math.sin(lat), math.sin(rel), -ca * math.cos(lat)
+    cph, sph = math.cos(roll), math.sin(roll)
+    v1, v2 = cph * u1 - sph * u2, sph * u1 + cph * u2
+    cps, sps = math.cos(pitch), math.sin(pitch)
+    w0, w2 = cps * u0 + sps * v2, -sps * u0 + cps * v2
+    return math.asin(min(max(v1, -1.0), 1.0)), math.atan2(-w0, -w2)
 
 
 @dataclass(frozen=True)

@@ -61,6 +61,23 @@ class Out(enum.IntEnum):
     """φ̂ [rad]."""
     SWAY_THETA_HAT = 8
     """θ̂ [rad]."""
+    FORCE_X = 9
+    """Commanded gantry force f_x [N] (3-D controllers; used where the gantry is
+    actuated)."""
+    HOIST_OFFSET = 10
+    """Δl added to the hoist profile [m] (heave compensation; NaN: none)."""
+    HOIST_OFFSET_RATE = 11
+    """Δl̇ [m/s]."""
+    GANTRY_X_REF = 12
+    """x_d [m]."""
+    SLIDING_X = 13
+    """s_x of the gantry channel [m/s]."""
+    GAIN_X = 14
+    """κ_x [m/s²]."""
+    PITCH_HAT = 15
+    """ψ̂ [rad]."""
+    SWAY_DELTA_HAT = 16
+    """δ̂ [rad]."""
 
 
 OUT_SIZE = len(Out)
@@ -74,6 +91,7 @@ class ControllerKind(enum.IntEnum):
     LQR = 1
     PD = 2
     ZVD = 3
+    SLIDING_MODE_3D = 4
 
 
 @dataclass(frozen=True)
@@ -95,6 +113,16 @@ class ControlOutput:
         Filtered roll estimate φ̂ [rad].
     sway_theta_hat : float
         Absolute sway estimate θ* + φ̂ [rad].
+    force_x : float
+        Commanded gantry force f_x [N] (3-D controllers).
+    hoist_offset, hoist_offset_rate : float
+        Δl [m] and Δl̇ [m/s] added to the hoist profile (heave compensation).
+    gantry_x_ref : float
+        x_d [m].
+    sliding_x, gain_x : float
+        s_x [m/s] and κ_x [m/s²] of the gantry channel.
+    pitch_hat, sway_delta_hat : float
+        ψ̂ and δ̂ [rad].
     """
 
     force: float
@@ -106,6 +134,14 @@ class ControlOutput:
     trolley_y_ref_ddot: float = math.nan
     roll_hat: float = math.nan
     sway_theta_hat: float = math.nan
+    force_x: float = math.nan
+    hoist_offset: float = math.nan
+    hoist_offset_rate: float = math.nan
+    gantry_x_ref: float = math.nan
+    sliding_x: float = math.nan
+    gain_x: float = math.nan
+    pitch_hat: float = math.nan
+    sway_delta_hat: float = math.nan
 
     @classmethod
     def from_vector(cls, out: np.ndarray) -> ControlOutput:

@@ -58,6 +58,7 @@ __all__ = [
     "SmcParam",
     "SmcState",
     "smc_step",
+    "smc_channel",
     "SlidingModeParameters",
     "ControlOutput",
     "SlidingModeController",
@@ -162,21 +163,26 @@ class SmcState(enum.IntEnum):
 
 
 @jitable
-def smc_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) -> None:
-    """One sample of the SMC/FSMC: measurement processing, s and ṡ (eq. 11), κ (eq. 13),
-    u = m11·(η − κ·σ(s)) + w11 with η = ÿ_d − k1·ė_y + k2·θ̇ (eq. 12)."""
-    process_measurement(cp, cs, meas)
-    e = ProcState.EST
-    p = PROC_PARAMS
-    st = PROC_STATE
+def smc_channel(
+    cp: np.ndarray, p: int, fo: int, cs: np.ndarray, st: int, wo: int, ts: float,
+    nominal: np.ndarray, no: int, y: float, y_dot: float, yd: float, yd_dot: float,
+    yd_ddot: float, theta: float, theta_dot: float, roll: float, roll_dot: float,
+    roll_ddot: float,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """One sliding-mode channel (an axis and its sway): s, ṡ (eq. 11), κ (eq. 13) and
+    u = m11·(η − κ·σ(s)) + w11 (eq. 12). Returns (u [N], s [m/s], ṡ [m/s²], κ [m/s²]).
+
+    ``cp[p:]`` is the law block (`SmcParam`, its table at ``cp[fo:]``), ``cs[st:]`` its
+    state (`SmcState`, the scheduler's scratch at ``cs[wo:]``), ``nominal[no:]`` the
+    nominal model (`seacrane.control.measurement.NominalParam`), ``ts`` the sample period
+    [s]; the estimates and references in the units of `control_force`. The paper's
+    trolley channel is `smc_step`; the 3-D FSMC runs a second channel for the gantry.
+    """
     k1 = cp[p + SmcParam.K1]
     k2 = cp[p + SmcParam.K2]
-    y, y_dot = cs[e + Est.TROLLEY_Y], cs[e + Est.TROLLEY_Y_DOT]
-    yd, yd_dot = cs[e + Est.TROLLEY_Y_REF], cs[e + Est.TROLLEY_Y_REF_DOT]
-    theta = cs[e + Est.SWAY_THETA]
     s = sliding_function(k1, k2, y - yd, y_dot - yd_dot, theta)
     s_prev = cs[st + SmcState.SLIDING_PREV]
-    s_dot_raw = 0.0 if math.isnan(s_prev) else (s - s_prev) / cp[ProcParam.SAMPLE_PERIOD]
+    s_dot_raw = 0.0 if math.isnan(s_prev) else (s - s_prev) / ts
     s_dot = cs[st + SmcState.SLIDING_DOT] + cp[p + SmcParam.SLIDING_RATE_ALPHA] * (
         s_dot_raw - cs[st + SmcState.SLIDING_DOT])
     cs[st + SmcState.SLIDING_DOT] = s_dot
@@ -184,13 +190,33 @@ def smc_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) 
     if cp[p + SmcParam.FUZZY] == 0.0 or abs(s) > cp[p + SmcParam.BOUNDARY_LAYER]:
         kappa = cp[p + SmcParam.SWITCHING_GAIN]
     else:
-        kappa = fuzzy_gain(s, s_dot, cp, p + SmcParam.FUZZY_TABLE, cs, st + SmcState.SCRATCH)
-    out[Out.FORCE] = control_force(
+        kappa = fuzzy_gain(s, s_dot, cp, fo, cs, wo)
+    force = control_force(
         k1, k2, kappa, cp[p + SmcParam.SATURATION] != 0.0, cp[p + SmcParam.SATURATION_WIDTH],
-        cp, p + SmcParam.NOMINAL, yd, yd_dot, cs[e + Est.TROLLEY_Y_REF_DDOT], y, y_dot, theta,
-        cs[e + Est.SWAY_THETA_DOT], cs[e + Est.ROLL], cs[e + Est.ROLL_DOT],
-        cs[e + Est.ROLL_DDOT],
+        nominal, no, yd, yd_dot, yd_ddot, y, y_dot, theta, theta_dot, roll, roll_dot,
+        roll_ddot,
     )  # fmt: skip
+    return force, s, s_dot, kappa
+
+
+@jitable
+def smc_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) -> None:
+    """One sample of the SMC/FSMC: measurement processing, s and ṡ (eq. 11), κ (eq. 13),
+    u = m11·(η − κ·σ(s)) + w11 with η = ÿ_d − k1·ė_y + k2·θ̇ (eq. 12) (`smc_channel`)."""
+    process_measurement(cp, cs, meas)
+    e = ProcState.EST
+    p = PROC_PARAMS
+    st = PROC_STATE
+    y, y_dot = cs[e + Est.TROLLEY_Y], cs[e + Est.TROLLEY_Y_DOT]
+    yd, yd_dot = cs[e + Est.TROLLEY_Y_REF], cs[e + Est.TROLLEY_Y_REF_DOT]
+    theta = cs[e + Est.SWAY_THETA]
+    force, s, s_dot, kappa = smc_channel(
+        cp, p, p + SmcParam.FUZZY_TABLE, cs, st, st + SmcState.SCRATCH,
+        cp[ProcParam.SAMPLE_PERIOD], cp, p + SmcParam.NOMINAL, y, y_dot, yd, yd_dot,
+        cs[e + Est.TROLLEY_Y_REF_DDOT], theta, cs[e + Est.SWAY_THETA_DOT], cs[e + Est.ROLL],
+        cs[e + Est.ROLL_DOT], cs[e + Est.ROLL_DDOT],
+    )  # fmt: skip
+    out[Out.FORCE] = force
     out[Out.SLIDING] = s
     out[Out.SLIDING_DOT] = s_dot
     out[Out.GAIN] = kappa

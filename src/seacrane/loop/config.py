@@ -14,7 +14,9 @@ from typing import Any
 from seacrane.control.estimation import RollKalmanParameters
 from seacrane.control.measurement import NominalModel
 from seacrane.control.smc import SlidingModeParameters
+from seacrane.control.smc3d import Smc3dParameters
 from seacrane.errors import SeacraneInputError
+from seacrane.plant.actuator import HoistParameters
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import RigParameters
 from seacrane.plant.sensors import SensorParameters
@@ -44,6 +46,8 @@ class SimulationSettings:
         y(0) [m].
     initial_sway_theta, initial_sway_delta : float
         θ(0), δ(0) [rad], absolute, in (−π/2, π/2).
+    gantry_force_limit : float or None
+        Symmetric limit on the gantry force [N] where the gantry is actuated; None for none.
     """
 
     duration: float = 20.0
@@ -53,6 +57,7 @@ class SimulationSettings:
     initial_trolley_y: float = 0.0
     initial_sway_theta: float = 0.0
     initial_sway_delta: float = 0.0
+    gantry_force_limit: float | None = None
 
     def __post_init__(self) -> None:
         positive("simulation.duration", self.duration, "s")
@@ -71,6 +76,8 @@ class SimulationSettings:
             )
         if self.force_limit is not None:
             positive("simulation.force_limit", self.force_limit, "N")
+        if self.gantry_force_limit is not None:
+            positive("simulation.gantry_force_limit", self.gantry_force_limit, "N")
         finite("simulation.initial_trolley_y", self.initial_trolley_y, "m")
         for name in ("initial_sway_theta", "initial_sway_delta"):
             v = finite(f"simulation.{name}", getattr(self, name), "rad")
@@ -129,6 +136,11 @@ class Scenario:
     user_controller : str or None
         ``path/to/file.py:name`` of a user controller that runs instead of the SMC/FSMC of
         ``controller`` (`seacrane.control.user`); None for the scenario's own.
+    hoist : HoistParameters or None
+        The hoist and its rope-length profile; None for a constant rope.
+    controller_3d : Smc3dParameters or None
+        The 3-D FSMC's gantry and hoist channels: when given, the scenario's own controller
+        is the 3-D FSMC (`seacrane.control.smc3d`), whose trolley channel is ``controller``.
     """
 
     id: str
@@ -147,6 +159,8 @@ class Scenario:
     rig: RigParameters | None = None
     band_start: float = 5.0
     user_controller: str | None = None
+    hoist: HoistParameters | None = None
+    controller_3d: Smc3dParameters | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.id, str) or not _ID_RE.match(self.id):
@@ -171,6 +185,19 @@ class Scenario:
                 f"ship.file: the record spans [{self.ship.time[0]:g}, {self.ship.time[-1]:g}] s "
                 f"but the run needs [0, {self.simulation.duration:g}] s (record too short)"
             )
+
+        if self.hoist is not None:
+            if abs(self.hoist.initial_length - self.rope_length) > 1e-12:
+                raise SeacraneInputError(
+                    f"hoist.profile[0][1]: the profile must start at crane.rope_length "
+                    f"({self.rope_length:g} m), got {self.hoist.initial_length:g} m")
+            h = self.crane.crane_height
+            for i, (_, length) in enumerate(self.hoist.profile):
+                if length > h:
+                    raise SeacraneInputError(
+                        f"hoist.profile[{i}][1]: rope length must be in "
+                        f"[{self.hoist.min_length:g}, {h:g}] m (hoist.min_length to "
+                        f"crane.crane_height), got {length:g} m")
 
     def with_simulation(self, **changes: Any) -> Scenario:
         """A copy with some `SimulationSettings` fields changed (e.g. ``integrator_step``)."""

@@ -35,19 +35,31 @@ from seacrane.control.measurement import MEAS_SIZE, Meas
 from seacrane.control.protocol import OUT_SIZE, Out
 from seacrane.jit import composition, jitable, prange, source_fingerprint, specialise
 from seacrane.loop.metrics import metrics_finish, metrics_update
-from seacrane.plant.actuator import ActuatorParam, actuate
+from seacrane.plant.actuator import ActuatorParam, actuate, gantry_force, hoist_acceleration
 from seacrane.plant.dynamics import (
     GRID_ROWS,
+    PLANT_STATE_SIZE,
+    Mode,
+    PlantState,
     ShipKind,
     ShipRow,
     ShipSource,
     fill_harmonic_grid,
+    rk4_full_period,
+    rk4_gantry_period,
     rk4_period,
     rk4_planar_period,
     sample,
+    sample_full_only,
+    sample_gantry_only,
     sample_planar_only,
 )
-from seacrane.plant.sensors import encoder_readings, roll_measurement
+from seacrane.plant.sensors import (
+    encoder_position,
+    encoder_readings,
+    roll_measurement,
+    rope_encoder,
+)
 
 __all__ = [
     "Status",
@@ -66,6 +78,8 @@ __all__ = [
 ]
 
 _HALF_PI = 0.5 * math.pi
+_PLANAR_MODE = float(Mode.PLANAR)
+_GANTRY_MODE = int(Mode.GANTRY)
 _HARMONIC = float(ShipKind.HARMONIC)
 
 
@@ -108,8 +122,9 @@ class RunParam(enum.IntEnum):
     """T_s [s]."""
     INTEGRATOR_STEP = 3
     """dt [s]."""
-    PLANAR = 4
-    """1: the run stays planar (δ ≡ 0), the planar model is used."""
+    MODE = 4
+    """The model (`seacrane.plant.dynamics.Mode`): 1 planar (δ ≡ 0), 0 full with the
+    gantry fixed, 2 with the gantry actuated."""
     TRACES = 5
     """1: fill the log rows."""
 
@@ -151,6 +166,14 @@ class LogRow(enum.IntEnum):
     PAYLOAD_Y = 19
     PAYLOAD_Z = 20
     ROPE_TENSION = 21
+    GANTRY_X = 22
+    GANTRY_X_DOT = 23
+    ROPE_LENGTH = 24
+    ROPE_LENGTH_DOT = 25
+    FORCE_X = 26
+    GANTRY_X_REF = 27
+    SHIP_PITCH_HAT = 28
+    SWAY_DELTA_HAT = 29
 
 
 LOG_ROWS = len(LogRow)
@@ -162,30 +185,47 @@ def sense(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarra
           sens: np.ndarray, draws: np.ndarray, meas: np.ndarray,
           ship_now: np.ndarray) -> None:  # fmt: skip
     """Sample the plant at t_k: the measurement ``meas`` (`Meas`) and the true ship
-    kinematics ``ship_now`` (`ShipRow`) at that instant."""
+    kinematics ``ship_now`` (`ShipRow`) at that instant. In a planar run the rope encoder
+    reads θ* = θ − φ (exact there); otherwise the two-axis encoder reads the rope direction
+    in the trolley's frame exactly (`rope_encoder`)."""
     i = 2 * k * int(rp[RunParam.SUBSTEPS]) * int(sp[0] != 0.0)  # a still ship: point 0
     for r in range(GRID_ROWS):
         ship_now[r] = grid[r, i]
     roll = ship_now[ShipRow.ROLL]
-    y_m, rel_m = encoder_readings(x[0], x[1], roll, sens)
+    pitch = ship_now[ShipRow.PITCH]
+    n = int(rp[RunParam.SAMPLES])
     meas[Meas.TIME] = k * rp[RunParam.SAMPLE_PERIOD]
-    meas[Meas.TROLLEY_Y] = y_m
-    meas[Meas.ROPE_ANGLE_REL] = rel_m
     meas[Meas.ROLL] = roll_measurement(roll, draws[k], sens)
+    meas[Meas.HEAVE] = ship_now[ShipRow.HEAVE]
+    meas[Meas.GANTRY_X] = encoder_position(x[PlantState.GANTRY_X], sens)
+    meas[Meas.ROPE_LENGTH] = x[PlantState.ROPE_LENGTH]
+    if rp[RunParam.MODE] == _PLANAR_MODE:
+        y_m, rel_m = encoder_readings(x[0], x[1], roll, sens)
+        meas[Meas.TROLLEY_Y] = y_m
+        meas[Meas.ROPE_ANGLE_REL] = rel_m
+        meas[Meas.ROPE_ANGLE_LAT] = 0.0
+        meas[Meas.PITCH] = pitch
+    else:
+        a, b = rope_encoder(x[1], x[2], roll, pitch, sens)
+        meas[Meas.TROLLEY_Y] = encoder_position(x[0], sens)
+        meas[Meas.ROPE_ANGLE_REL] = a
+        meas[Meas.ROPE_ANGLE_LAT] = b
+        meas[Meas.PITCH] = roll_measurement(pitch, draws[n + 1 + k], sens)
 
 
 @jitable(inline=True)
 def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: np.ndarray,
-            held: float, force: float, pp: np.ndarray, ap: np.ndarray, rp: np.ndarray,
-            mp: np.ndarray, acc: np.ndarray, log: np.ndarray) -> None:  # fmt: skip
+            held: float, force: float, force_x: float, pp: np.ndarray, ap: np.ndarray,
+            rp: np.ndarray, mp: np.ndarray, acc: np.ndarray, log: np.ndarray) -> None:  # fmt: skip
     """Add sample k to the metric accumulator and, with traces, to the log."""
     roll = ship_now[ShipRow.ROLL]
     pitch = ship_now[ShipRow.PITCH]
     heave = ship_now[ShipRow.HEAVE]
-    px, py, pz, tension = sample_plant(x, ship_now, force, pp, rp[RunParam.PLANAR] != 0.0)
+    px, py, pz, tension = sample_plant(x, ship_now, force, force_x, pp,
+                                       int(rp[RunParam.MODE]))  # fmt: skip
     command = out[Out.FORCE]
     metrics_update(acc, mp, k, x[1], x[2], px, py, pz, x[0], roll, pitch, heave, force,
-                   command, tension)  # fmt: skip
+                   command, tension, force_x, x[PlantState.ROPE_LENGTH_DOT])  # fmt: skip
     if rp[RunParam.TRACES] != 0.0:
         for r in range(6):
             log[r, k] = x[r]
@@ -205,6 +245,14 @@ def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: 
         log[LogRow.PAYLOAD_Y, k] = py
         log[LogRow.PAYLOAD_Z, k] = pz
         log[LogRow.ROPE_TENSION, k] = tension
+        log[LogRow.GANTRY_X, k] = x[PlantState.GANTRY_X]
+        log[LogRow.GANTRY_X_DOT, k] = x[PlantState.GANTRY_X_DOT]
+        log[LogRow.ROPE_LENGTH, k] = x[PlantState.ROPE_LENGTH]
+        log[LogRow.ROPE_LENGTH_DOT, k] = x[PlantState.ROPE_LENGTH_DOT]
+        log[LogRow.FORCE_X, k] = force_x
+        log[LogRow.GANTRY_X_REF, k] = out[Out.GANTRY_X_REF]
+        log[LogRow.SHIP_PITCH_HAT, k] = out[Out.PITCH_HAT]
+        log[LogRow.SWAY_DELTA_HAT, k] = out[Out.SWAY_DELTA_HAT]
 
 
 @jitable
@@ -214,17 +262,22 @@ def advance(k: int, out: np.ndarray, x: np.ndarray, meas: np.ndarray, ship_now: 
             mp: np.ndarray, acc: np.ndarray, log: np.ndarray) -> int:  # fmt: skip
     """Period k with the controller output ``out`` (`Out`): actuate, record, integrate,
     check, and sense t_{k+1}. Returns a `Status` (RUNNING while the run goes on)."""
+    mode = int(rp[RunParam.MODE])
     held, force = actuate(out[Out.FORCE], meas[Meas.TROLLEY_Y], x[3], ap, ast)
-    _record(k, x, meas, out, ship_now, held, force, pp, ap, rp, mp, acc, log)
+    force_x = gantry_force(out[Out.FORCE_X], ap) if mode == _GANTRY_MODE else 0.0
+    _record(k, x, meas, out, ship_now, held, force, force_x, pp, ap, rp, mp, acc, log)
     if k == int(rp[RunParam.SAMPLES]):
         return _OK
-    if not math.isfinite(held):
+    if not (math.isfinite(held) and math.isfinite(force_x)):
         return _BAD_FORCE
     n_sub = int(rp[RunParam.SUBSTEPS])
-    rk4_period(x, sp, grid, 2 * k * n_sub, n_sub, rp[RunParam.INTEGRATOR_STEP], held, pp,
-               ap, ActuatorParam.DRIVE, ap[ActuatorParam.HAS_DRIVE] != 0.0,
-               rp[RunParam.PLANAR] != 0.0)  # fmt: skip
-    for r in range(6):
+    hoist = hoist_acceleration(meas[Meas.TIME], x[PlantState.ROPE_LENGTH],
+                               x[PlantState.ROPE_LENGTH_DOT], out[Out.HOIST_OFFSET],
+                               out[Out.HOIST_OFFSET_RATE], ap)  # fmt: skip
+    rk4_period(x, sp, grid, 2 * k * n_sub, n_sub, rp[RunParam.INTEGRATOR_STEP], held, force_x,
+               hoist, pp, ap, ActuatorParam.DRIVE, ap[ActuatorParam.HAS_DRIVE] != 0.0,
+               mode)  # fmt: skip
+    for r in range(PLANT_STATE_SIZE):
         if not math.isfinite(x[r]):
             return _BAD_STATE
     if abs(x[1]) >= _HALF_PI or abs(x[2]) >= _HALF_PI:
@@ -243,11 +296,19 @@ def prepare_ship(sp: np.ndarray, rp: np.ndarray, grid: np.ndarray) -> None:
 
 sample_plant = sample
 """What `_record` samples of the plant (payload position, rope tension): `sample`, or in
-a planar kernel `sample_planar_only`."""
+a kernel of one mode the sample of that mode only."""
 
 _record_planar = specialise(_record, sample_plant=sample_planar_only)
 advance_planar = specialise(advance, rk4_period=rk4_planar_period, _record=_record_planar)
 """`advance` of a run known to be planar."""
+_record_full = specialise(_record, sample_plant=sample_full_only)
+advance_full = specialise(advance, rk4_period=rk4_full_period, _record=_record_full)
+"""`advance` of a run known to keep the gantry fixed."""
+_record_gantry = specialise(_record, sample_plant=sample_gantry_only)
+advance_gantry = specialise(advance, rk4_period=rk4_gantry_period, _record=_record_gantry)
+"""`advance` of a run with the gantry actuated."""
+ADVANCE_BY_MODE = {int(Mode.PLANAR): advance_planar, int(Mode.FULL): advance_full,
+                   int(Mode.GANTRY): advance_gantry}  # fmt: skip
 
 control_step = smc_control
 """The controller step `run` calls: the paper's SMC/FSMC; `run_for` specialises the same
@@ -300,13 +361,15 @@ run = _make_run()
 run_component = composition(run)
 
 
-def run_for(step: Callable[..., None], label: str, planar: bool = False) -> Callable[..., None]:
+def run_for(step: Callable[..., None], label: str, mode: int | None = None
+            ) -> Callable[..., None]:  # fmt: skip
     """`run` with another controller step ``step(kind, cp, cs, meas, out)`` (a component),
-    and for a planar run with the planar plant step only (the full model is then not
-    compiled in); ``label`` names the specialisation in the kernel's cache key."""
-    if planar:
-        return specialise(_make_run(label + ":planar"), control_step=step,
-                          advance=advance_planar)  # fmt: skip
+    and for a run of one ``mode`` (`seacrane.plant.dynamics.Mode`) with that mode's plant
+    step only (the other models are then not compiled in); ``label`` names the
+    specialisation in the kernel's cache key."""
+    if mode is not None:
+        return specialise(_make_run(f"{label}:mode{int(mode)}"), control_step=step,
+                          advance=ADVANCE_BY_MODE[int(mode)])  # fmt: skip
     return specialise(_make_run(label), control_step=step)
 
 

@@ -72,6 +72,10 @@ METRICS: dict[str, tuple[str, str]] = {
     "peak_tension_N": ("N", "max rope tension T over the whole run, from the payload's "
                             "equation of motion"),
     "tension_daf": ("1", "dynamic amplification factor: peak tension / static tension m_p g"),
+    "peak_gantry_force_N": ("N", "max |f_x| of the applied gantry force (0: gantry fixed)"),
+    "gantry_control_tv_N": ("N", "total variation Σ|f_x,k+1 − f_x,k| of the applied gantry "
+                                 "force"),
+    "hoist_travel_m": ("m", "rope paid out and hauled in, Σ|l̇|·T_s (0: constant rope)"),
 }
 """Name → (unit, definition) of every reported metric, in the accumulator's order."""
 
@@ -126,6 +130,10 @@ class MetricAcc(enum.IntEnum):
     DELTA_BAND = 18
     PEAK_DELTA = 19
     PEAK_TENSION = 20
+    PEAK_FORCE_X = 21
+    GANTRY_TV = 22
+    PREVIOUS_FORCE_X = 23
+    HOIST_TRAVEL = 24
 
 
 METRIC_ACC = len(MetricAcc)
@@ -164,6 +172,7 @@ def initial_metrics(acc: np.ndarray) -> None:
     acc[MetricAcc.DELTA_BAND] = -np.inf
     acc[MetricAcc.PEAK_DELTA] = -np.inf
     acc[MetricAcc.PEAK_TENSION] = -np.inf
+    acc[MetricAcc.PEAK_FORCE_X] = -np.inf
     acc[MetricAcc.PAYLOAD_LAST_OUT] = -1.0
     acc[MetricAcc.TROLLEY_LAST_OUT] = -1.0
     acc[MetricAcc.PREVIOUS_COMMAND] = np.nan
@@ -182,10 +191,12 @@ def _max_abs(acc: np.ndarray, slot: int, value: float) -> None:
 def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
                    sway_delta: float, payload_x: float, payload_y: float, payload_z: float,
                    trolley_y: float, ship_roll: float, ship_pitch: float, ship_heave: float,
-                   force: float, force_command: float, tension: float) -> None:  # fmt: skip
+                   force: float, force_command: float, tension: float, force_x: float,
+                   rope_dot: float) -> None:  # fmt: skip
     """Add control instant ``k`` to the accumulator: θ, δ [rad], the payload position
     X_p, Y_p, Z_p [m], trolley y [m], the true ship roll, pitch [rad] and heave [m], the
-    applied force and the command [N], the rope tension [N]."""
+    applied force and the command [N], the rope tension [N], the applied gantry force [N]
+    and the hoisting rate l̇ [m/s]."""
     target = mp[MetricParam.TARGET_PAYLOAD_Y]
     err = payload_y - target
     if k * mp[MetricParam.SAMPLE_PERIOD] >= mp[MetricParam.BAND_START] - 1e-9:
@@ -213,9 +224,13 @@ def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
     acc[MetricAcc.SWAY_SQUARES] += sway_theta * sway_theta
     _max_abs(acc, MetricAcc.PEAK_FORCE, force)
     _max_abs(acc, MetricAcc.PEAK_TENSION, tension)
+    _max_abs(acc, MetricAcc.PEAK_FORCE_X, force_x)
     if k > 0:
         acc[MetricAcc.CONTROL_TV] += abs(force_command - acc[MetricAcc.PREVIOUS_COMMAND])
+        acc[MetricAcc.GANTRY_TV] += abs(force_x - acc[MetricAcc.PREVIOUS_FORCE_X])
     acc[MetricAcc.PREVIOUS_COMMAND] = force_command
+    acc[MetricAcc.PREVIOUS_FORCE_X] = force_x
+    acc[MetricAcc.HOIST_TRAVEL] += abs(rope_dot) * mp[MetricParam.SAMPLE_PERIOD]
     acc[MetricAcc.SAMPLES] += 1.0
 
 
@@ -261,19 +276,23 @@ def metrics_finish(acc: np.ndarray, mp: np.ndarray, out: np.ndarray) -> None:
     out[16] = acc[MetricAcc.PEAK_DELTA]
     out[17] = acc[MetricAcc.PEAK_TENSION]
     out[18] = acc[MetricAcc.PEAK_TENSION] / mp[MetricParam.STATIC_TENSION]
+    out[19] = acc[MetricAcc.PEAK_FORCE_X]
+    out[20] = acc[MetricAcc.GANTRY_TV]
+    out[21] = acc[MetricAcc.HOIST_TRAVEL]
 
 
 def _series_metrics(mp: np.ndarray, theta: np.ndarray, delta: np.ndarray,
                     payload_x: np.ndarray, payload_y: np.ndarray, payload_z: np.ndarray,
                     trolley_y: np.ndarray, roll: np.ndarray, pitch: np.ndarray,
                     heave: np.ndarray, force: np.ndarray, command: np.ndarray,
-                    tension: np.ndarray, out: np.ndarray) -> None:  # fmt: skip
+                    tension: np.ndarray, force_x: np.ndarray, rope_dot: np.ndarray,
+                    out: np.ndarray) -> None:  # fmt: skip
     acc = np.empty(METRIC_ACC)
     initial_metrics(acc)
     for k in range(theta.shape[0]):
         metrics_update(acc, mp, k, theta[k], delta[k], payload_x[k], payload_y[k],
                        payload_z[k], trolley_y[k], roll[k], pitch[k], heave[k], force[k],
-                       command[k], tension[k])  # fmt: skip
+                       command[k], tension[k], force_x[k], rope_dot[k])  # fmt: skip
     metrics_finish(acc, mp, out)
 
 
@@ -314,9 +333,9 @@ def compute_all(result: SimulationResult, *, band_start: float | None = None,
                            static_tension=float(meta.get("static_tension_N", math.nan)),
                            )  # fmt: skip
 
-    def sig(name: str) -> np.ndarray:
+    def sig(name: str, missing: float = math.nan) -> np.ndarray:
         if name not in result.signals:  # a result written before the signal existed
-            return np.full(n, math.nan)
+            return np.full(n, missing)
         return np.ascontiguousarray(result[name], dtype=float)
 
     out = np.empty(N_METRICS)
@@ -324,7 +343,8 @@ def compute_all(result: SimulationResult, *, band_start: float | None = None,
         _series_metrics)
     fn(mp, sig("sway_theta"), sig("sway_delta"), sig("payload_x"), sig("payload_y"),
        sig("payload_z"), sig("trolley_y"), sig("ship_roll"), sig("ship_pitch"),
-       sig("ship_heave"), sig("force"), sig("force_command"), sig("rope_tension"), out)
+       sig("ship_heave"), sig("force"), sig("force_command"), sig("rope_tension"),
+       sig("force_x", 0.0), sig("rope_length_dot", 0.0), out)
     return dict(zip(METRICS, (float(v) for v in out), strict=True))
 
 

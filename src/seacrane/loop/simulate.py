@@ -38,6 +38,7 @@ from seacrane.control.protocol import (
     Out,
 )
 from seacrane.control.smc import SlidingModeController
+from seacrane.control.smc3d import Fsmc3dController
 from seacrane.errors import SeacraneInputError
 from seacrane.jit import (
     NUMBA_AVAILABLE,
@@ -77,9 +78,12 @@ from seacrane.plant.actuator import initial_actuator_state, pack_actuator
 from seacrane.plant.dynamics import (
     GRID_ROWS,
     PLANT_SIZE,
+    PLANT_STATE_SIZE,
     SHIP_ROWS,
     SHIP_SOURCE_SIZE,
+    Mode,
     PlantParam,
+    PlantState,
     ShipKind,
     ShipRow,
     ShipSource,
@@ -116,18 +120,23 @@ def _check_engine(engine: str) -> bool:
 # --------------------------------------------------------------------------------------
 
 
-def scenario_controller(scenario: Scenario) -> SlidingModeController:
-    """The scenario's own controller (its SMC/FSMC), freshly built."""
+def scenario_controller(scenario: Scenario) -> SlidingModeController | Fsmc3dController:
+    """The scenario's own controller (its SMC/FSMC, or the 3-D FSMC where the scenario has
+    a ``controller_3d``), freshly built."""
+    if scenario.controller_3d is not None:
+        return Fsmc3dController(scenario.controller, scenario.controller_3d, scenario.nominal,
+                                scenario.target_payload_y, scenario.estimator)  # fmt: skip
     return SlidingModeController(scenario.controller, scenario.nominal,
                                  scenario.target_payload_y, scenario.estimator)  # fmt: skip
 
 
 @functools.lru_cache(maxsize=512)
-def _packed_controller(params: Any, nominal: Any, target: float, estimator: Any
-                       ) -> tuple[int, np.ndarray, np.ndarray]:  # fmt: skip
+def _packed_controller(params: Any, nominal: Any, target: float, estimator: Any,
+                       params_3d: Any = None) -> tuple[int, np.ndarray, np.ndarray]:  # fmt: skip
     """(kind, parameter vector, initial state) of an SMC/FSMC, built once per tuning (the
     frozen dataclasses are the key; building costs more than a short run)."""
-    ctl = SlidingModeController(params, nominal, target, estimator)
+    ctl = (SlidingModeController(params, nominal, target, estimator) if params_3d is None
+           else Fsmc3dController(params, params_3d, nominal, target, estimator))
     cp = ctl.parameter_vector
     cp.flags.writeable = False
     return int(ctl.kind), cp, ctl.initial_state
@@ -205,7 +214,8 @@ class _OwnController:
     name: str
 
 
-_OWN = {True: _OwnController("fsmc"), False: _OwnController("smc")}
+_OWN = {(True, False): _OwnController("fsmc"), (False, False): _OwnController("smc"),
+        (True, True): _OwnController("fsmc-3d"), (False, True): _OwnController("smc-3d")}
 
 
 def _compiled_builtin(ctl: Any) -> bool:
@@ -257,6 +267,20 @@ def _metric_parameters(scenario: Scenario) -> np.ndarray:
                              static_tension=t["static_tension_N"])  # fmt: skip
 
 
+def _drives_gantry(scenario: Scenario, ctl: Any) -> bool:
+    """Whether the controller commands the gantry force (a 3-D controller): the gantry is
+    then an actuated axis of the plant."""
+    if isinstance(ctl, _OwnController):
+        return scenario.controller_3d is not None
+    return bool(getattr(ctl, "drives_gantry", False))
+
+
+def _draws(seed: int, samples: int, pitch: bool) -> np.ndarray:
+    streams = random_streams(seed)
+    return sensor_draws(streams["roll_sensor"], samples,
+                        streams["pitch_sensor"] if pitch else None)  # fmt: skip
+
+
 def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
             grid_out: np.ndarray | None = None) -> Prepared:  # fmt: skip
     """Pack a scenario and a controller for the kernels.
@@ -275,7 +299,7 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
     sim = scenario.simulation
     ts, n_sub, n = sim.control_period, sim.substeps, sim.samples
     dt = ts / n_sub
-    ctl = (_OWN[bool(scenario.controller.fuzzy)]
+    ctl = (_OWN[(bool(scenario.controller.fuzzy), scenario.controller_3d is not None)]
            if controller is None and scenario.user_controller is None
            else _resolve_controller(scenario, controller))
     sp, grid, pitch_free = _ship_source(scenario.ship, 2 * n * n_sub + 1, dt, grid_out)
@@ -284,7 +308,13 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
     rp[RunParam.SUBSTEPS] = n_sub
     rp[RunParam.SAMPLE_PERIOD] = ts
     rp[RunParam.INTEGRATOR_STEP] = dt
-    rp[RunParam.PLANAR] = 1.0 if (pitch_free and sim.initial_sway_delta == 0.0) else 0.0
+    if _drives_gantry(scenario, ctl):
+        mode = Mode.GANTRY
+    elif pitch_free and sim.initial_sway_delta == 0.0 and scenario.hoist is None:
+        mode = Mode.PLANAR
+    else:
+        mode = Mode.FULL
+    rp[RunParam.MODE] = float(mode)
     rp[RunParam.TRACES] = 1.0 if traces else 0.0
     crane = scenario.crane
     pp = np.zeros(PLANT_SIZE)
@@ -294,15 +324,23 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
     pp[PlantParam.CRANE_HEIGHT] = crane.crane_height
     pp[PlantParam.GANTRY_POSITION] = crane.gantry_position
     pp[PlantParam.ROPE_LENGTH] = scenario.rope_length
+    pp[PlantParam.GANTRY_MASS] = crane.gantry_mass
     rig = scenario.rig
     ap = pack_actuator(sim.force_limit, 0 if rig is None else rig.delay_samples,
-                       None if rig is None else rig.drive, ts)  # fmt: skip
-    x = np.array([sim.initial_trolley_y, sim.initial_sway_theta, sim.initial_sway_delta,
-                  0.0, 0.0, 0.0])  # fmt: skip
+                       None if rig is None else rig.drive, ts,
+                       gantry_force_limit=sim.gantry_force_limit,
+                       hoist=scenario.hoist)  # fmt: skip
+    x = np.zeros(PLANT_STATE_SIZE)
+    x[PlantState.TROLLEY_Y] = sim.initial_trolley_y
+    x[PlantState.SWAY_THETA] = sim.initial_sway_theta
+    x[PlantState.SWAY_DELTA] = sim.initial_sway_delta
+    x[PlantState.GANTRY_X] = crane.gantry_position
+    x[PlantState.ROPE_LENGTH] = scenario.rope_length
     if controller is None and scenario.user_controller is None:
         kind, cp, cs0 = _packed_controller(scenario.controller, scenario.nominal,
                                            float(scenario.target_payload_y),
-                                           scenario.estimator)  # fmt: skip
+                                           scenario.estimator,
+                                           scenario.controller_3d)  # fmt: skip
         cs = cs0.copy()
     elif isinstance(ctl, KernelController):
         kind, cp, cs = int(ctl.kind), ctl.parameter_vector, ctl.initial_state.copy()
@@ -311,7 +349,7 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
     return Prepared(
         scenario=scenario, controller=ctl, kind=kind, cp=cp, cs=cs, x=x, rp=rp, pp=pp,
         sp=sp, grid=grid, sens=pack_sensors(scenario.sensors, rig, 1.0 / ts),
-        draws=sensor_draws(random_streams(scenario.seed)["roll_sensor"], n + 1),
+        draws=_draws(scenario.seed, n + 1, mode != Mode.PLANAR),
         ap=ap, ast=initial_actuator_state(),
         mp=_metric_parameters(scenario),
         traces=traces,
@@ -339,25 +377,25 @@ def _compiled(name: str) -> Callable[..., Any]:
 
 
 @functools.cache
-def _kind_kernels(kind: int, planar: bool) -> tuple[Any, Any]:
-    """(run, batch) compositions specialised to the built-in law of ``kind`` (and to the
-    planar plant step for a planar run)."""
+def _kind_kernels(kind: int, mode: int) -> tuple[Any, Any]:
+    """(run, batch) compositions specialised to the built-in law of ``kind`` and to the
+    plant model of ``mode`` (`seacrane.plant.dynamics.Mode`)."""
     label = f"kind{int(kind)}"
-    run_fn = run_for(CONTROL_BY_KIND[ControllerKind(kind)], label, planar)
-    return run_fn, batch_for(run_fn, label + (":planar" if planar else ""))
+    run_fn = run_for(CONTROL_BY_KIND[ControllerKind(kind)], label, mode)
+    return run_fn, batch_for(run_fn, f"{label}:mode{int(mode)}")
 
 
 @functools.cache
-def _kind_compiled(kind: int, planar: bool, name: str) -> Callable[..., Any]:
+def _kind_compiled(kind: int, mode: int, name: str) -> Callable[..., Any]:
     """The compiled run or batch kernel of the built-in law ``kind`` (cached on disk)."""
-    fn = _kind_kernels(kind, planar)[0 if name == "run" else 1]
+    fn = _kind_kernels(kind, mode)[0 if name == "run" else 1]
     return compile_kernel(fn, parallel=name == "batch")
 
 
 @functools.cache
-def _kind_plain(kind: int, planar: bool, name: str) -> Callable[..., Any]:
+def _kind_plain(kind: int, mode: int, name: str) -> Callable[..., Any]:
     """The interpreted run or batch composition of the built-in law ``kind``."""
-    return interpreted(_kind_kernels(kind, planar)[0 if name == "run" else 1])
+    return interpreted(_kind_kernels(kind, mode)[0 if name == "run" else 1])
 
 
 @functools.cache
@@ -420,7 +458,6 @@ def _result(p: Prepared, log: np.ndarray, count: int, status: str, message: str
         if row == LogRow.VOLTAGE and not drive:
             continue
         signals[name] = log[row, :count].copy()
-    signals["rope_length"] = np.full(count, sc.rope_length)
     return SimulationResult(
         scenario_id=sc.id,
         signals=signals,
@@ -454,9 +491,9 @@ def _run_kernel(p: Prepared, compiled: bool) -> SimulationResult:
     res = np.zeros(2)
     ctl = p.controller
     if _compiled_builtin(ctl):
-        planar = bool(p.rp[RunParam.PLANAR])
-        kernel = (_kind_compiled(p.kind, planar, "run") if compiled
-                  else _kind_plain(p.kind, planar, "run"))  # fmt: skip
+        mode = int(p.rp[RunParam.MODE])
+        kernel = (_kind_compiled(p.kind, mode, "run") if compiled
+                  else _kind_plain(p.kind, mode, "run"))  # fmt: skip
     else:
         plain_run, compiled_run = _user_kernels(ctl)
         kernel = compiled_run if compiled else plain_run
@@ -499,10 +536,8 @@ def _user_failure(p: Prepared, ctl: Any, exc: Exception, log: np.ndarray,
 def _as_output(value: Any, out: np.ndarray) -> str | None:
     """Copy a Python controller's return value into ``out``; an error text if it is no force."""
     if isinstance(value, ControlOutput):
-        for slot, name in zip(Out, ("force", "sliding", "sliding_dot", "gain", "trolley_y_ref",
-                                    "trolley_y_ref_dot", "trolley_y_ref_ddot", "roll_hat",
-                                    "sway_theta_hat"), strict=True):  # fmt: skip
-            out[slot] = float(getattr(value, name))
+        for slot in Out:
+            out[slot] = float(getattr(value, slot.name.lower()))
         return None
     if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
         shape = getattr(value, "shape", None)
@@ -532,9 +567,7 @@ def _run_python_controller(p: Prepared, compiled: bool) -> SimulationResult:
     sns(0, p.x, p.rp, p.sp, p.grid, p.sens, p.draws, meas, ship_now)
     status, last = Status.RUNNING, n
     for k in range(n + 1):
-        m = Measurement(time=float(meas[Meas.TIME]), trolley_y=float(meas[Meas.TROLLEY_Y]),
-                        rope_angle_rel=float(meas[Meas.ROPE_ANGLE_REL]),
-                        roll=float(meas[Meas.ROLL]))  # fmt: skip
+        m = Measurement.from_vector(meas)
         out[:] = math.nan
         try:
             problem = _as_output(ctl.step(m), out)
@@ -604,13 +637,13 @@ class _Chunk:
         self.kind = np.zeros(cap, dtype=np.int64)
         self.cp = np.zeros((cap, widths["cp"]))
         self.cs = np.zeros((cap, widths["cs"]))
-        self.x = np.zeros((cap, 6))
+        self.x = np.zeros((cap, PLANT_STATE_SIZE))
         self.rp = np.zeros((cap, RUN_SIZE))
         self.pp = np.zeros((cap, PLANT_SIZE))
         self.sp = np.zeros((cap, SHIP_SOURCE_SIZE))
         self.grid = np.zeros((cap, GRID_ROWS, grid))
         self.sens = np.zeros((cap, widths["sens"]))
-        self.draws = np.zeros((cap, n))
+        self.draws = np.zeros((cap, 2 * n))  # roll, then pitch where the run has it
         self.ap = np.zeros((cap, widths["ap"]))
         self.ast = np.zeros((cap, widths["ast"]))
         self.mp = np.zeros((cap, widths["mp"]))
@@ -699,12 +732,12 @@ class _BatchState:
         """Run the kernels of a filled buffer (one per control law); releases the GIL."""
         buf, _, rows = job
         set_threads(self.threads)  # numba's thread count is per launching thread
-        groups = sorted({(int(buf.kind[r]), bool(buf.rp[r, RunParam.PLANAR])) for r in rows})
-        for kind, planar in groups:  # one kernel per law and plant model
-            runner = (_kind_compiled(kind, planar, "batch") if self.compiled
-                      else _kind_plain(kind, planar, "batch"))  # fmt: skip
+        groups = sorted({(int(buf.kind[r]), int(buf.rp[r, RunParam.MODE])) for r in rows})
+        for kind, mode in groups:  # one kernel per law and plant model
+            runner = (_kind_compiled(kind, mode, "batch") if self.compiled
+                      else _kind_plain(kind, mode, "batch"))  # fmt: skip
             these = np.array([r for r in rows if buf.kind[r] == kind
-                              and bool(buf.rp[r, RunParam.PLANAR]) == planar],
+                              and int(buf.rp[r, RunParam.MODE]) == mode],
                              dtype=np.int64)  # fmt: skip
             with np.errstate(all="ignore"):
                 runner(these, buf.kind, buf.cp, buf.cs, buf.x, buf.rp, buf.pp, buf.sp,
@@ -798,7 +831,7 @@ def run_batch(
         if type(sc.ship) is not StillShip:
             sim = sc.simulation
             grid_max = max(grid_max, 2 * sim.samples * sim.substeps + 1)
-    per_run = 8 * (GRID_ROWS * grid_max + n_max * (1 + (LOG_ROWS if traces else 0)))
+    per_run = 8 * (GRID_ROWS * grid_max + n_max * (2 + (LOG_ROWS if traces else 0)))
     cap = chunk_size or min(512, max(8, memory_budget // per_run))
     cap = max(1, min(cap, len(items)))
     state = _BatchState(items, controller, traces, engine, compiled, threads, cap, grid_max,

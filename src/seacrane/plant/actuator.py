@@ -1,4 +1,5 @@
-"""From a force command to what the trolley feels: limit, delay line and drive.
+"""From a force command to what the trolley feels: limit, delay line and drive; the gantry
+force and the hoist drive of the 3-D crane.
 
 A component of the compiled loop (`seacrane.jit.jitable`). Each control period the command
 is clipped to the symmetric ``force_limit``, passes the computation delay line (the command
@@ -6,20 +7,34 @@ of ``delay_samples`` periods ago comes out) and is held: as the force itself wit
 actuator of the paper's simulation study, or, on the rig, as the terminal voltage that the
 inverted motor model gives at the velocity estimated from the trolley encoder
 (`seacrane.plant.rig.drive_voltage`).
+
+The gantry axis (3-D operation) takes its force command through a symmetric limit, with
+no delay and no drive model. The hoist is a speed-servoed winch: it follows a rope-length
+profile l_ref(t) (piecewise linear waypoints) with the servo law
+v = l̇_ref + k·(l_ref + Δl − l) + Δl̇, where a controller may add an offset Δl (heave
+compensation), limited to |v| ≤ v_max; the rope accelerates toward v at most at a_max, with
+the acceleration held over the control period (so l(t) is an exact quadratic in each period).
 """
 
 from __future__ import annotations
 
 import enum
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
+from seacrane.errors import SeacraneInputError
 from seacrane.jit import jitable
 from seacrane.plant.rig import DRIVE_SIZE, drive_force, drive_voltage
+from seacrane.validation import finite, positive
 
-__all__ = ["ActuatorParam", "ActuatorState", "MAX_DELAY", "actuate", "pack_actuator",
-           "initial_actuator_state"]  # fmt: skip
+__all__ = ["ActuatorParam", "ActuatorState", "MAX_DELAY", "MAX_HOIST_POINTS",
+           "HoistParameters", "actuate", "gantry_force", "hoist_reference",
+           "hoist_acceleration", "pack_actuator", "initial_actuator_state"]  # fmt: skip
+
+MAX_HOIST_POINTS = 32
+"""Most waypoints of a hoist profile."""
 
 MAX_DELAY = 10
 """Longest delay line [samples]."""
@@ -38,9 +53,89 @@ class ActuatorParam(enum.IntEnum):
     SAMPLE_PERIOD = 3
     """T_s of the encoder velocity estimate [s]."""
     DRIVE = 4
+    """The trolley drive (`seacrane.plant.rig.DriveParam`, ``DRIVE_SIZE`` entries)."""
+    GANTRY_FORCE_LIMIT = 4 + DRIVE_SIZE
+    """Symmetric gantry force limit [N] (inf: none)."""
+    HAS_HOIST = 5 + DRIVE_SIZE
+    """1: the hoist follows its profile, 0: constant rope length."""
+    HOIST_SPEED_MAX = 6 + DRIVE_SIZE
+    """v_max [m/s]."""
+    HOIST_ACCEL_MAX = 7 + DRIVE_SIZE
+    """a_max [m/s²]."""
+    HOIST_GAIN = 8 + DRIVE_SIZE
+    """k, the servo's position gain [1/s]."""
+    HOIST_POINTS = 9 + DRIVE_SIZE
+    """Waypoints of the profile."""
+    HOIST_PROFILE = 10 + DRIVE_SIZE
+    """``MAX_HOIST_POINTS`` times [s], then ``MAX_HOIST_POINTS`` rope lengths [m]."""
 
 
-ACTUATOR_SIZE = ActuatorParam.DRIVE + DRIVE_SIZE
+ACTUATOR_SIZE = ActuatorParam.HOIST_PROFILE + 2 * MAX_HOIST_POINTS
+
+
+@dataclass(frozen=True)
+class HoistParameters:
+    """The hoist: a speed-servoed winch following a rope-length profile.
+
+    Parameters
+    ----------
+    profile : tuple of (float, float)
+        Waypoints (t [s], l [m]) of the planned rope length, times strictly increasing from
+        t >= 0; l_ref is linear between them and held before the first and after the last.
+        At most `MAX_HOIST_POINTS`.
+    speed_max : float
+        v_max [m/s], > 0.
+    accel_max : float
+        a_max [m/s²], > 0.
+    gain : float
+        k [1/s], > 0: position gain of the servo.
+    min_length : float
+        Shortest rope the hoist may be asked for [m], > 0 (the head block under the trolley).
+    """
+
+    profile: tuple[tuple[float, float], ...]
+    speed_max: float = 0.5
+    accel_max: float = 1.0
+    gain: float = 5.0
+    min_length: float = 0.1
+
+    def __post_init__(self) -> None:
+        positive("hoist.speed_max", self.speed_max, "m/s")
+        positive("hoist.accel_max", self.accel_max, "m/s^2")
+        positive("hoist.gain", self.gain, "1/s")
+        positive("hoist.min_length", self.min_length, "m")
+        points = self.profile
+        if not isinstance(points, (list, tuple)) or not 1 <= len(points) <= MAX_HOIST_POINTS:
+            raise SeacraneInputError(
+                f"hoist.profile: must be a list of 1 to {MAX_HOIST_POINTS} [time, length] "
+                f"pairs, got {points!r}"[:300])
+        clean = []
+        for i, pt in enumerate(points):
+            if not isinstance(pt, (list, tuple)) or len(pt) != 2:
+                raise SeacraneInputError(
+                    f"hoist.profile[{i}]: must be a [time, length] pair, got {pt!r}"[:300])
+            t = finite(f"hoist.profile[{i}][0]", pt[0], "s")
+            length = finite(f"hoist.profile[{i}][1]", pt[1], "m")
+            if t < 0.0 or (clean and t <= clean[-1][0]):
+                raise SeacraneInputError(
+                    f"hoist.profile[{i}][0]: times must be >= 0 and strictly increasing, "
+                    f"got {t!r} s" + (f" after {clean[-1][0]!r} s" if clean else ""))
+            if length < self.min_length:
+                raise SeacraneInputError(
+                    f"hoist.profile[{i}][1]: rope length must be >= hoist.min_length "
+                    f"({self.min_length:g} m), got {length!r} m")
+            clean.append((t, length))
+        object.__setattr__(self, "profile", tuple(clean))
+
+    @property
+    def initial_length(self) -> float:
+        """l_ref at t = 0 [m]."""
+        return self.profile[0][1]
+
+    @property
+    def longest(self) -> float:
+        """The longest rope of the profile [m]."""
+        return max(length for _, length in self.profile)
 
 
 class ActuatorState(enum.IntEnum):
@@ -56,15 +151,30 @@ ACTUATOR_STATE_SIZE = ActuatorState.LINE + MAX_DELAY
 
 
 def pack_actuator(force_limit: float | None, delay_samples: int, drive: object | None,
-                  sample_period: float) -> np.ndarray:  # fmt: skip
-    """The `ActuatorParam` vector (``drive``: a `seacrane.plant.rig.DriveParameters`)."""
+                  sample_period: float, *, gantry_force_limit: float | None = None,
+                  hoist: HoistParameters | None = None) -> np.ndarray:  # fmt: skip
+    """The `ActuatorParam` vector (``drive``: a `seacrane.plant.rig.DriveParameters`;
+    ``hoist``: the hoist, None for a constant rope)."""
     out = np.zeros(ACTUATOR_SIZE)
     out[ActuatorParam.FORCE_LIMIT] = math.inf if force_limit is None else force_limit
     out[ActuatorParam.DELAY_SAMPLES] = delay_samples
     out[ActuatorParam.SAMPLE_PERIOD] = sample_period
     if drive is not None:
         out[ActuatorParam.HAS_DRIVE] = 1.0
-        out[ActuatorParam.DRIVE :] = drive.pack()  # type: ignore[attr-defined]
+        out[ActuatorParam.DRIVE : ActuatorParam.DRIVE + DRIVE_SIZE] = drive.pack()  # type: ignore[attr-defined]
+    out[ActuatorParam.GANTRY_FORCE_LIMIT] = (math.inf if gantry_force_limit is None
+                                             else gantry_force_limit)  # fmt: skip
+    if hoist is not None:
+        out[ActuatorParam.HAS_HOIST] = 1.0
+        out[ActuatorParam.HOIST_SPEED_MAX] = hoist.speed_max
+        out[ActuatorParam.HOIST_ACCEL_MAX] = hoist.accel_max
+        out[ActuatorParam.HOIST_GAIN] = hoist.gain
+        n = len(hoist.profile)
+        out[ActuatorParam.HOIST_POINTS] = n
+        t0 = ActuatorParam.HOIST_PROFILE
+        for i, (t, length) in enumerate(hoist.profile):
+            out[t0 + i] = t
+            out[t0 + MAX_HOIST_POINTS + i] = length
     return out
 
 
@@ -105,3 +215,48 @@ def actuate(command: float, trolley_y_measured: float, trolley_y_dot: float,
         force = drive_force(held, trolley_y_dot, ap, ActuatorParam.DRIVE)
     st[ActuatorState.PREVIOUS_TROLLEY_Y] = trolley_y_measured
     return held, force
+
+
+@jitable(inline=True)
+def gantry_force(command: float, ap: np.ndarray) -> float:
+    """The gantry force [N] of the command ``command`` [N]: clipped to its limit."""
+    limit = ap[ActuatorParam.GANTRY_FORCE_LIMIT]
+    return min(max(command, -limit), limit)
+
+
+@jitable
+def hoist_reference(t: float, ap: np.ndarray) -> tuple[float, float]:
+    """(l_ref [m], l̇_ref [m/s]) of the hoist profile at time ``t`` [s]."""
+    n = int(ap[ActuatorParam.HOIST_POINTS])
+    t0 = ActuatorParam.HOIST_PROFILE
+    l0 = t0 + MAX_HOIST_POINTS
+    if t <= ap[t0]:
+        return ap[l0], 0.0
+    for i in range(1, n):
+        ta, tb = ap[t0 + i - 1], ap[t0 + i]
+        if t < tb:
+            slope = (ap[l0 + i] - ap[l0 + i - 1]) / (tb - ta)
+            return ap[l0 + i - 1] + slope * (t - ta), slope
+    return ap[l0 + n - 1], 0.0
+
+
+@jitable
+def hoist_acceleration(t: float, length: float, length_dot: float, offset: float,
+                       offset_rate: float, ap: np.ndarray) -> float:  # fmt: skip
+    """l̈ [m/s²] held over the period starting at ``t`` [s] from the rope ``length`` [m]
+    and ``length_dot`` [m/s]: the servo speed v = l̇_ref + k·(l_ref + Δl − l) + Δl̇
+    (``offset`` Δl [m], ``offset_rate`` Δl̇ [m/s]; NaN: none), |v| ≤ v_max, reached within
+    the period if |l̈| ≤ a_max allows. 0 without a hoist."""
+    if ap[ActuatorParam.HAS_HOIST] == 0.0:
+        return 0.0
+    ref, ref_dot = hoist_reference(t, ap)
+    if offset != offset:
+        offset = 0.0
+    if offset_rate != offset_rate:
+        offset_rate = 0.0
+    vmax = ap[ActuatorParam.HOIST_SPEED_MAX]
+    v = ref_dot + ap[ActuatorParam.HOIST_GAIN] * (ref + offset - length) + offset_rate
+    v = min(max(v, -vmax), vmax)
+    amax = ap[ActuatorParam.HOIST_ACCEL_MAX]
+    a = (v - length_dot) / ap[ActuatorParam.SAMPLE_PERIOD]
+    return min(max(a, -amax), amax)

@@ -24,12 +24,15 @@ import numpy as np
 
 from seacrane.jit import jitable, specialise
 from seacrane.plant.model import (
+    generated_gantry_mass_matrix_and_forcing,
+    generated_gantry_rope_tension,
     generated_mass_matrix_and_forcing,
     generated_payload_position,
     generated_planar_payload_position,
     generated_planar_rope_tension,
     generated_rope_tension,
     planar_accelerations,
+    solve_gantry_mass_matrix,
     solve_mass_matrix,
 )
 from seacrane.plant.rig import drive_force
@@ -40,6 +43,9 @@ __all__ = [
     "ShipSource",
     "ShipRow",
     "PlantParam",
+    "PlantState",
+    "PLANT_STATE_SIZE",
+    "Mode",
     "SHIP_ROWS",
     "ship_point",
     "fill_harmonic_grid",
@@ -50,6 +56,13 @@ __all__ = [
     "rk4_full_steps",
     "rk4_period",
     "rk4_planar_period",
+    "rk4_full_period",
+    "rk4_gantry_period",
+    "rk4_gantry_steps",
+    "gantry_derivative",
+    "gantry_sample",
+    "sample_full_only",
+    "sample_gantry_only",
     "planar_sample",
     "full_sample",
     "sample",
@@ -101,23 +114,59 @@ class ShipRow(enum.IntEnum):
 
 
 GRID_ROWS = len(ShipRow)
+_PLANAR = 1
+_GANTRY = 2
 SHIP_ROWS = tuple(r.name.lower() for r in ShipRow)[:9]
 """Names of the kinematic grid rows, as the fields of `seacrane.plant.ship.ShipKinematics`
 (followed by sin φ and cos φ)."""
 
 
 class PlantParam(enum.IntEnum):
-    """Layout of the plant vector: m_t, m_p [kg], g [m/s²], h, x, l [m]."""
+    """Layout of the plant vector: m_t, m_p [kg], g [m/s²], h, x, l [m], m_g [kg]."""
 
     TROLLEY_MASS = 0
     PAYLOAD_MASS = 1
     GRAVITY = 2
     CRANE_HEIGHT = 3
     GANTRY_POSITION = 4
+    """The gantry position where the gantry is not an actuated axis [m]."""
     ROPE_LENGTH = 5
+    """The rope length where there is no hoist [m]."""
+    GANTRY_MASS = 6
 
 
 PLANT_SIZE = len(PlantParam)
+
+
+class PlantState(enum.IntEnum):
+    """Layout of the plant state vector."""
+
+    TROLLEY_Y = 0
+    SWAY_THETA = 1
+    SWAY_DELTA = 2
+    TROLLEY_Y_DOT = 3
+    SWAY_THETA_DOT = 4
+    SWAY_DELTA_DOT = 5
+    GANTRY_X = 6
+    """The gantry position x [m] (constant unless the gantry is actuated)."""
+    GANTRY_X_DOT = 7
+    ROPE_LENGTH = 8
+    """l [m] (constant without a hoist)."""
+    ROPE_LENGTH_DOT = 9
+
+
+PLANT_STATE_SIZE = len(PlantState)
+
+
+class Mode(enum.IntEnum):
+    """Which model a run integrates."""
+
+    FULL = 0
+    """(y, θ, δ) with the gantry fixed; pitch, heave and hoisting allowed."""
+    PLANAR = 1
+    """δ ≡ 0, no pitch, constant rope: the planar model."""
+    GANTRY = 2
+    """(x, y, θ, δ): the gantry an actuated axis (`derive_gantry`)."""
 
 
 @jitable
@@ -169,74 +218,117 @@ def _force(u: float, velocity: float, dp: np.ndarray, do: int, has_drive: bool) 
 
 @jitable(inline=True)
 def planar_derivative(
-    x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, u: float,
-    sh: tuple, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
-) -> tuple[float, float, float]:  # fmt: skip
-    """(ÿ, θ̈, δ̈ = 0) of the planar case (`planar_accelerations`) for the held input ``u``
-    (force [N], or voltage [V] with the rig drive ``dp[do:]``) at state
-    x = (y, θ, δ, ẏ, θ̇, δ̇) and ship point ``sh`` (`ship_point`)."""
+    x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
+    u: float, u_x: float, sh: tuple, rope: float, rope_dot: float, rope_ddot: float,
+    pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, δ̈ = 0, ẍ = 0) of the planar case (`planar_accelerations`) for the held input
+    ``u`` (force [N], or voltage [V] with the rig drive ``dp[do:]``) at state
+    x = (y, θ, δ, ẏ, θ̇, δ̇, x, ẋ) and ship point ``sh`` (`ship_point`); the rope is
+    the constant ``pp`` one (``u_x`` and the rope arguments are unused)."""
     f = _force(u, x3, dp, do, has_drive)
     ydd, thdd, _, _ = planar_accelerations(
         x0, x1, x3, x4, f, sh[2], sh[9], sh[10], sh[4], sh[5], pp[PlantParam.ROPE_LENGTH],
         pp[PlantParam.TROLLEY_MASS], pp[PlantParam.PAYLOAD_MASS], pp[PlantParam.GRAVITY],
         pp[PlantParam.CRANE_HEIGHT],
     )  # fmt: skip
-    return ydd, thdd, 0.0
+    return ydd, thdd, 0.0, 0.0
 
 
 @jitable(inline=True)
 def full_derivative(
-    x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, u: float,
-    sh: tuple, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
-) -> tuple[float, float, float]:  # fmt: skip
-    """(ÿ, θ̈, δ̈) of the full model (generated M, F solved by `solve_mass_matrix`); the
-    arguments as in `planar_derivative`."""
+    x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
+    u: float, u_x: float, sh: tuple, rope: float, rope_dot: float, rope_ddot: float,
+    pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, δ̈, ẍ = 0) of the full model with the gantry fixed (generated M, F solved by
+    `solve_mass_matrix`) and the rope l, l̇, l̈ given; the arguments as in
+    `planar_derivative`."""
     f = _force(u, x3, dp, do, has_drive)
     c = generated_mass_matrix_and_forcing(
-        x0, x1, x2, x3, x4, x5, sh[2], sh[3], sh[4], sh[5], sh[6], sh[7], sh[8],
-        pp[PlantParam.ROPE_LENGTH], 0.0, 0.0, f, pp[PlantParam.TROLLEY_MASS],
-        pp[PlantParam.PAYLOAD_MASS], pp[PlantParam.GRAVITY], pp[PlantParam.CRANE_HEIGHT],
-        pp[PlantParam.GANTRY_POSITION],
+        x0, x1, x2, x3, x4, x5, sh[2], sh[3], sh[4], sh[5], sh[6], sh[7], sh[8], rope,
+        rope_dot, rope_ddot, f, pp[PlantParam.TROLLEY_MASS], pp[PlantParam.PAYLOAD_MASS],
+        pp[PlantParam.GRAVITY], pp[PlantParam.CRANE_HEIGHT], pp[PlantParam.GANTRY_POSITION],
     )  # fmt: skip
     ydd, thdd, dedd, _, _ = solve_mass_matrix(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7],
                                               c[8])  # fmt: skip
-    return ydd, thdd, dedd
+    return ydd, thdd, dedd, 0.0
+
+
+@jitable(inline=True)
+def gantry_derivative(
+    x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
+    u: float, u_x: float, sh: tuple, rope: float, rope_dot: float, rope_ddot: float,
+    pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, δ̈, ẍ) of the gantry model (`derive_gantry`: generated 4×4 M, F solved by
+    `solve_gantry_mass_matrix`) with the gantry force ``u_x`` [N]; the arguments as in
+    `planar_derivative`."""
+    f = _force(u, x3, dp, do, has_drive)
+    c = generated_gantry_mass_matrix_and_forcing(
+        x6, x0, x1, x2, x7, x3, x4, x5, sh[2], sh[3], sh[4], sh[5], sh[6], sh[7], sh[8], rope,
+        rope_dot, rope_ddot, u_x, f, pp[PlantParam.GANTRY_MASS], pp[PlantParam.TROLLEY_MASS],
+        pp[PlantParam.PAYLOAD_MASS], pp[PlantParam.GRAVITY], pp[PlantParam.CRANE_HEIGHT],
+    )  # fmt: skip
+    xdd, ydd, thdd, dedd = solve_gantry_mass_matrix(c[0], c[1], c[2], c[3], c[4], c[5], c[6],
+                                                    c[7], c[8], c[9], c[10], c[11], c[12],
+                                                    c[13])  # fmt: skip
+    return ydd, thdd, dedd, xdd
 
 
 def _rk4_steps(
     x: np.ndarray, sp: np.ndarray, grid: np.ndarray, i0: int, n_sub: int, dt: float,
-    u: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+    u: float, u_x: float, hoist_accel: float, pp: np.ndarray, dp: np.ndarray, do: int,
+    has_drive: bool,
 ) -> None:  # fmt: skip
-    """``n_sub`` classic RK4 steps of ``dt`` [s] of the plant state ``x`` (6,) in place, from
-    grid point ``i0`` with the input ``u`` held. The right-hand side is the global
-    ``derivative``, fixed per specialisation (`rk4_planar_steps`, `rk4_full_steps`), so
-    that it inlines."""
+    """``n_sub`` classic RK4 steps of ``dt`` [s] of the plant state ``x`` (`PlantState`) in
+    place, from grid point ``i0`` with the inputs ``u`` (trolley) and ``u_x`` (gantry)
+    held. The rope follows l(τ) = l + l̇τ + ½aτ² with the hoist acceleration
+    a = ``hoist_accel`` [m/s²] held (exact: it is integrated in closed form). The
+    right-hand side is the global ``derivative``, fixed per specialisation
+    (`rk4_planar_steps`, `rk4_full_steps`, `rk4_gantry_steps`), so that it inlines."""
     hd = 0.5 * dt
     c6 = dt / 6.0
-    s0, s1, s2, s3, s4, s5 = x[0], x[1], x[2], x[3], x[4], x[5]
+    s0, s1, s2, s3, s4, s5, s6, s7 = x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]
+    l0, ld0, a = x[8], x[9], hoist_accel
     ta = ship_point(sp, grid, i0)
     for j in range(n_sub):
         i = i0 + 2 * j
         tb = ship_point(sp, grid, i + 1)
         tc = ship_point(sp, grid, i + 2)
-        a3, a4, a5 = derivative(s0, s1, s2, s3, s4, s5, u, ta, pp, dp, do, has_drive)
-        b0, b1, b2 = s3 + hd * a3, s4 + hd * a4, s5 + hd * a5
-        b3, b4, b5 = derivative(s0 + hd * s3, s1 + hd * s4, s2 + hd * s5, b0, b1, b2, u, tb,
-                                pp, dp, do, has_drive)  # fmt: skip
-        c0, c1, c2 = s3 + hd * b3, s4 + hd * b4, s5 + hd * b5
-        c3, c4, c5 = derivative(s0 + hd * b0, s1 + hd * b1, s2 + hd * b2, c0, c1, c2, u, tb,
-                                pp, dp, do, has_drive)  # fmt: skip
-        d0, d1, d2 = s3 + dt * c3, s4 + dt * c4, s5 + dt * c5
-        d3, d4, d5 = derivative(s0 + dt * c0, s1 + dt * c1, s2 + dt * c2, d0, d1, d2, u, tc,
-                                pp, dp, do, has_drive)  # fmt: skip
+        tau = j * dt
+        la, lda = l0 + ld0 * tau + 0.5 * a * tau * tau, ld0 + a * tau
+        tau = tau + hd
+        lb, ldb = l0 + ld0 * tau + 0.5 * a * tau * tau, ld0 + a * tau
+        tau = (j + 1) * dt
+        lc, ldc = l0 + ld0 * tau + 0.5 * a * tau * tau, ld0 + a * tau
+        a3, a4, a5, a7 = derivative(s0, s1, s2, s3, s4, s5, s6, s7, u, u_x, ta, la, lda, a, pp,
+                                    dp, do, has_drive)  # fmt: skip
+        b0, b1, b2, b6 = s3 + hd * a3, s4 + hd * a4, s5 + hd * a5, s7 + hd * a7
+        b3, b4, b5, b7 = derivative(s0 + hd * s3, s1 + hd * s4, s2 + hd * s5, b0, b1, b2,
+                                    s6 + hd * s7, b6, u, u_x, tb, lb, ldb, a, pp, dp, do,
+                                    has_drive)  # fmt: skip
+        c0, c1, c2, c6_ = s3 + hd * b3, s4 + hd * b4, s5 + hd * b5, s7 + hd * b7
+        c3, c4, c5, c7 = derivative(s0 + hd * b0, s1 + hd * b1, s2 + hd * b2, c0, c1, c2,
+                                    s6 + hd * b6, c6_, u, u_x, tb, lb, ldb, a, pp, dp, do,
+                                    has_drive)  # fmt: skip
+        d0, d1, d2, d6 = s3 + dt * c3, s4 + dt * c4, s5 + dt * c5, s7 + dt * c7
+        d3, d4, d5, d7 = derivative(s0 + dt * c0, s1 + dt * c1, s2 + dt * c2, d0, d1, d2,
+                                    s6 + dt * c6_, d6, u, u_x, tc, lc, ldc, a, pp, dp, do,
+                                    has_drive)  # fmt: skip
         s0 = s0 + c6 * (s3 + 2.0 * b0 + 2.0 * c0 + d0)
         s1 = s1 + c6 * (s4 + 2.0 * b1 + 2.0 * c1 + d1)
         s2 = s2 + c6 * (s5 + 2.0 * b2 + 2.0 * c2 + d2)
+        s6 = s6 + c6 * (s7 + 2.0 * b6 + 2.0 * c6_ + d6)
         s3 = s3 + c6 * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
         s4 = s4 + c6 * (a4 + 2.0 * b4 + 2.0 * c4 + d4)
         s5 = s5 + c6 * (a5 + 2.0 * b5 + 2.0 * c5 + d5)
+        s7 = s7 + c6 * (a7 + 2.0 * b7 + 2.0 * c7 + d7)
         ta = tc
-    x[0], x[1], x[2], x[3], x[4], x[5] = s0, s1, s2, s3, s4, s5
+    x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7] = s0, s1, s2, s3, s4, s5, s6, s7
+    span = n_sub * dt
+    x[8] = l0 + ld0 * span + 0.5 * a * span * span
+    x[9] = ld0 + a * span
 
 
 derivative = full_derivative
@@ -244,29 +336,58 @@ rk4_planar_steps = jitable(specialise(_rk4_steps, derivative=planar_derivative))
 """`_rk4_steps` with `planar_derivative`."""
 rk4_full_steps = jitable(specialise(_rk4_steps, derivative=full_derivative))
 """`_rk4_steps` with `full_derivative`."""
+rk4_gantry_steps = jitable(specialise(_rk4_steps, derivative=gantry_derivative))
+"""`_rk4_steps` with `gantry_derivative`."""
 
 
 @jitable
 def rk4_period(
     x: np.ndarray, sp: np.ndarray, grid: np.ndarray, i0: int, n_sub: int, dt: float,
-    u: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool, planar: bool,
+    u: float, u_x: float, hoist_accel: float, pp: np.ndarray, dp: np.ndarray, do: int,
+    has_drive: bool, mode: int,
 ) -> None:  # fmt: skip
-    """Advance the plant state ``x`` (6,) in place over one control period (`_rk4_steps`),
-    with the planar model when ``planar`` (δ ≡ 0, no pitch) and the full model otherwise."""
-    if planar:
-        rk4_planar_steps(x, sp, grid, i0, n_sub, dt, u, pp, dp, do, has_drive)
+    """Advance the plant state ``x`` in place over one control period (`_rk4_steps`) with
+    the model of ``mode`` (`Mode`)."""
+    if mode == _PLANAR:
+        rk4_planar_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do,
+                         has_drive)  # fmt: skip
+    elif mode == _GANTRY:
+        rk4_gantry_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do,
+                         has_drive)  # fmt: skip
     else:
-        rk4_full_steps(x, sp, grid, i0, n_sub, dt, u, pp, dp, do, has_drive)
+        rk4_full_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do,
+                       has_drive)  # fmt: skip
 
 
 @jitable
 def rk4_planar_period(
     x: np.ndarray, sp: np.ndarray, grid: np.ndarray, i0: int, n_sub: int, dt: float,
-    u: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool, planar: bool,
+    u: float, u_x: float, hoist_accel: float, pp: np.ndarray, dp: np.ndarray, do: int,
+    has_drive: bool, mode: int,
 ) -> None:  # fmt: skip
     """`rk4_period` of a run known to be planar (a kernel specialised for it compiles only
     the planar model)."""
-    rk4_planar_steps(x, sp, grid, i0, n_sub, dt, u, pp, dp, do, has_drive)
+    rk4_planar_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do, has_drive)
+
+
+@jitable
+def rk4_full_period(
+    x: np.ndarray, sp: np.ndarray, grid: np.ndarray, i0: int, n_sub: int, dt: float,
+    u: float, u_x: float, hoist_accel: float, pp: np.ndarray, dp: np.ndarray, do: int,
+    has_drive: bool, mode: int,
+) -> None:  # fmt: skip
+    """`rk4_period` of a run known to keep the gantry fixed."""
+    rk4_full_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do, has_drive)
+
+
+@jitable
+def rk4_gantry_period(
+    x: np.ndarray, sp: np.ndarray, grid: np.ndarray, i0: int, n_sub: int, dt: float,
+    u: float, u_x: float, hoist_accel: float, pp: np.ndarray, dp: np.ndarray, do: int,
+    has_drive: bool, mode: int,
+) -> None:  # fmt: skip
+    """`rk4_period` of a run with the gantry actuated."""
+    rk4_gantry_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do, has_drive)
 
 
 @jitable(inline=True)
@@ -296,13 +417,16 @@ def planar_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
 @jitable(inline=True)
 def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
                 ) -> tuple[float, float, float, float]:  # fmt: skip
-    """`planar_sample` of the full model (`rope_tension`, ÿ from `full_derivative`)."""
+    """`planar_sample` of the full model with the gantry fixed (`rope_tension`, ÿ from
+    `full_derivative`); the rope length and its rate are the state's (the hoist's
+    acceleration does not enter T)."""
     sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
           ship[9], ship[10])  # fmt: skip
-    ydd, _, _ = full_derivative(x[0], x[1], x[2], x[3], x[4], x[5], f, sh, pp, pp, 0,
-                                False)  # fmt: skip
-    rope, h, xg = (pp[PlantParam.ROPE_LENGTH], pp[PlantParam.CRANE_HEIGHT],
-                   pp[PlantParam.GANTRY_POSITION])
+    rope = x[PlantState.ROPE_LENGTH]
+    ydd, _, _, _ = full_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], f, 0.0, sh,
+                                   rope, x[PlantState.ROPE_LENGTH_DOT], 0.0, pp, pp, 0,
+                                   False)  # fmt: skip
+    h, xg = pp[PlantParam.CRANE_HEIGHT], pp[PlantParam.GANTRY_POSITION]
     px, py, pz = generated_payload_position(x[0], x[1], x[2], sh[3], sh[6], sh[0], rope, h,
                                             xg)  # fmt: skip
     tension = generated_rope_tension(x[0], x[1], x[2], x[3], x[4], x[5], ydd, sh[2], sh[3],
@@ -312,17 +436,54 @@ def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
     return px, py, pz, tension
 
 
+@jitable(inline=True)
+def gantry_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray
+                  ) -> tuple[float, float, float, float]:  # fmt: skip
+    """`planar_sample` of the gantry model (`gantry_rope_tension`, ÿ and ẍ from
+    `gantry_derivative` under the trolley force ``f`` and the gantry force ``f_x`` [N])."""
+    sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
+          ship[9], ship[10])  # fmt: skip
+    rope = x[PlantState.ROPE_LENGTH]
+    ydd, _, _, xdd = gantry_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], f, f_x,
+                                       sh, rope, x[PlantState.ROPE_LENGTH_DOT], 0.0, pp, pp,
+                                       0, False)  # fmt: skip
+    h = pp[PlantParam.CRANE_HEIGHT]
+    px, py, pz = generated_payload_position(x[0], x[1], x[2], sh[3], sh[6], sh[0], rope, h,
+                                            x[6])  # fmt: skip
+    tension = generated_gantry_rope_tension(x[6], x[0], x[1], x[2], x[7], x[3], x[4], x[5],
+                                            xdd, ydd, sh[2], sh[3], sh[4], sh[5], sh[6], sh[7],
+                                            sh[8], rope, 0.0, pp[PlantParam.PAYLOAD_MASS],
+                                            pp[PlantParam.GRAVITY], h)  # fmt: skip
+    return px, py, pz, tension
+
+
 @jitable
-def sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray,
-           planar: bool) -> tuple[float, float, float, float]:  # fmt: skip
-    """`planar_sample` when ``planar``, `full_sample` otherwise."""
-    if planar:
+def sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray,
+           mode: int) -> tuple[float, float, float, float]:  # fmt: skip
+    """`planar_sample`, `full_sample` or `gantry_sample` by ``mode`` (`Mode`)."""
+    if mode == _PLANAR:
         return planar_sample(x, ship, f, pp)
+    if mode == _GANTRY:
+        return gantry_sample(x, ship, f, f_x, pp)
     return full_sample(x, ship, f, pp)
 
 
 @jitable
-def sample_planar_only(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray,
-                       planar: bool) -> tuple[float, float, float, float]:  # fmt: skip
+def sample_planar_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray,
+                       mode: int) -> tuple[float, float, float, float]:  # fmt: skip
     """`sample` of a run known to be planar (the full model is not compiled in)."""
     return planar_sample(x, ship, f, pp)
+
+
+@jitable
+def sample_full_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray,
+                     mode: int) -> tuple[float, float, float, float]:  # fmt: skip
+    """`sample` of a run known to keep the gantry fixed."""
+    return full_sample(x, ship, f, pp)
+
+
+@jitable
+def sample_gantry_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float,
+                       pp: np.ndarray, mode: int) -> tuple[float, float, float, float]:  # fmt: skip
+    """`sample` of a run with the gantry actuated."""
+    return gantry_sample(x, ship, f, f_x, pp)

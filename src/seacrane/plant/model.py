@@ -26,7 +26,7 @@ import numpy as np
 from seacrane.jit import interpreted, jitable
 from seacrane.plant import _model_generated as _gen
 from seacrane.plant.ship import ShipKinematics
-from seacrane.validation import finite, positive
+from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
     "STATE_NAMES",
@@ -87,6 +87,9 @@ class CraneParameters:
         x [m], finite: position of the gantry (trolley rail) along x_s.
     gravity : float
         g [m/s²], > 0.
+    gantry_mass : float
+        m_g [kg], >= 0: the gantry bridge, which moves with the gantry axis x only (the
+        trolley and payload ride on it); used where the gantry is an actuated axis.
 
     Raises
     ------
@@ -99,6 +102,7 @@ class CraneParameters:
     crane_height: float
     gantry_position: float = 0.0
     gravity: float = 9.81
+    gantry_mass: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "trolley_mass", positive("crane.trolley_mass",
@@ -110,6 +114,8 @@ class CraneParameters:
         object.__setattr__(self, "gantry_position", finite("crane.gantry_position",
                                                            self.gantry_position, "m"))
         object.__setattr__(self, "gravity", positive("crane.gravity", self.gravity, "m/s^2"))
+        object.__setattr__(self, "gantry_mass", non_negative("crane.gantry_mass",
+                                                             self.gantry_mass, "kg"))
 
     @property
     def args(self) -> tuple[float, float, float, float, float]:

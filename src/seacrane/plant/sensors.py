@@ -29,6 +29,8 @@ __all__ = [
     "SensorParam",
     "quantise",
     "roll_measurement",
+    "encoder_position",
+    "rope_encoder",
     "encoder_readings",
     "RollSensor",
     "ImuRollSensor",
@@ -95,6 +97,36 @@ def encoder_readings(trolley_y: float, sway_theta: float, roll: float,
             quantise(sway_theta - roll, sp[SensorParam.ROPE_ANGLE_RESOLUTION]))  # fmt: skip
 
 
+@jitable(inline=True)
+def encoder_position(value: float, sp: np.ndarray) -> float:
+    """A linear axis encoder (trolley y, gantry x) [m]: ``value`` quantised to its count."""
+    return quantise(value, sp[SensorParam.TROLLEY_RESOLUTION])
+
+
+@jitable(inline=True)
+def rope_encoder(sway_theta: float, sway_delta: float, roll: float, pitch: float,
+                 sp: np.ndarray) -> tuple[float, float]:  # fmt: skip
+    """The two-axis rope-angle encoder: the rope direction in the trolley's (the MH's)
+    frame, exactly in 3-D.
+
+    With the rope unit vector u(θ, δ) in the reference frame and the MH attitude
+    R = R_y(ψ)·R_x(φ), the encoder sees u_s = Rᵀu and reads the angles (θ*, δ*) of the same
+    parametrisation u_s = (−cos θ* sin δ*, sin θ*, −cos θ* cos δ*): θ* = asin(u_s,y),
+    δ* = atan2(−u_s,x, −u_s,z) [rad], each quantised to its count. Without pitch and δ,
+    θ* = θ − φ and δ* = 0 (`encoder_readings`).
+    """
+    ct, st = math.cos(sway_theta), math.sin(sway_theta)
+    u0, u1, u2 = -ct * math.sin(sway_delta), st, -ct * math.cos(sway_delta)
+    cps, sps = math.cos(pitch), math.sin(pitch)
+    v0, v2 = cps * u0 - sps * u2, sps * u0 + cps * u2
+    cph, sph = math.cos(roll), math.sin(roll)
+    w1 = cph * u1 + sph * v2
+    w2 = -sph * u1 + cph * v2
+    w1 = min(max(w1, -1.0), 1.0)
+    res = sp[SensorParam.ROPE_ANGLE_RESOLUTION]
+    return quantise(math.asin(w1), res), quantise(math.atan2(-v0, -w2), res)
+
+
 def _vector(bias: float, std: float, q: float, res_y: float = 0.0,
             res_rel: float = 0.0) -> np.ndarray:  # fmt: skip
     out = np.zeros(SENSOR_SIZE)
@@ -123,9 +155,15 @@ def pack_sensors(sensors: SensorParameters, rig: object | None,
                    enc.trolley_resolution, enc.rope_angle_resolution)  # fmt: skip
 
 
-def sensor_draws(rng: np.random.Generator, samples: int) -> np.ndarray:
-    """The roll sensor's standard normal draws, one per sample, from its own stream."""
-    return rng.standard_normal(samples)
+def sensor_draws(rng: np.random.Generator, samples: int,
+                 pitch_rng: np.random.Generator | None = None) -> np.ndarray:  # fmt: skip
+    """The IMU's standard normal draws, one per sample, from its own stream: the roll
+    channel's, followed by the pitch channel's (from ``pitch_rng``) where the run has
+    pitch."""
+    roll = rng.standard_normal(samples)
+    if pitch_rng is None:
+        return roll
+    return np.concatenate([roll, pitch_rng.standard_normal(samples)])
 
 
 class RollSensor:

@@ -46,6 +46,7 @@ def scale_crane(crane: CraneParameters, factor: float) -> CraneParameters:
         crane,
         trolley_mass=crane.trolley_mass * lam**3,
         payload_mass=crane.payload_mass * lam**3,
+        gantry_mass=crane.gantry_mass * lam**3,
         crane_height=crane.crane_height * lam,
         gantry_position=crane.gantry_position * lam,
     )

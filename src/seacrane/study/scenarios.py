@@ -93,9 +93,11 @@ from typing import Any
 from seacrane.control.estimation import RollKalmanParameters
 from seacrane.control.measurement import NominalModel
 from seacrane.control.smc import SlidingModeParameters
+from seacrane.control.smc3d import Smc3dParameters
 from seacrane.control.user import split_spec
 from seacrane.errors import SeacraneInputError
 from seacrane.loop.config import Scenario, SimulationSettings
+from seacrane.plant.actuator import HoistParameters
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
 from seacrane.plant.sensors import SensorParameters
@@ -122,7 +124,8 @@ __all__ = [
 # TOML parsing
 
 _TOP_KEYS = {"id", "title", "paper", "seed", "duration", "target_payload_y", "band_start"}
-_SECTIONS = {"crane", "ship", "controller", "estimator", "sensors", "simulation", "rig"}
+_SECTIONS = {"crane", "ship", "controller", "estimator", "sensors", "simulation", "rig",
+             "hoist", "controller_3d"}
 _RIG_PARTS = {"drive": DriveParameters, "encoders": EncoderParameters, "imu": ImuParameters}
 _CRANE_KEYS = {f.name for f in fields(CraneParameters)} | {"rope_length"}
 _SHIP_KEYS = {
@@ -139,6 +142,8 @@ _SHIP_KEYS = {
     },
 }
 _CONTROLLER_KEYS = {f.name for f in fields(SlidingModeParameters)} | {"nominal", "user"}
+_HOIST_KEYS = {f.name for f in fields(HoistParameters)}
+_CONTROLLER_3D_KEYS = {f.name for f in fields(Smc3dParameters)}
 _ESTIMATOR_KEYS = {f.name for f in fields(RollKalmanParameters)} - {"sample_period"}
 _SENSOR_KEYS = {f.name for f in fields(SensorParameters)}
 _SIM_KEYS = {f.name for f in fields(SimulationSettings)} - {"duration"}
@@ -325,6 +330,48 @@ def _build_ship(table: Any, folder: Path | None, seed: int = 0) -> ShipMotion:
     return RecordedMotion.from_csv(path, smoothing=smoothing)
 
 
+def _build_hoist(table: Any) -> HoistParameters:
+    """``[hoist]``: profile = [[t, l], ...] [s, m], speed_max [m/s], accel_max [m/s²],
+    gain [1/s], min_length [m]."""
+    table = _check_keys("hoist", table, _HOIST_KEYS)
+    if "profile" not in table:
+        raise SeacraneInputError("hoist.profile: required (a list of [time, length] pairs)")
+    kwargs: dict[str, Any] = {k: _typed(f"hoist.{k}", v, float)
+                              for k, v in table.items() if k != "profile"}  # fmt: skip
+    return HoistParameters(profile=table["profile"], **kwargs)
+
+
+def _build_controller_3d(table: Any, sample_period: float) -> Smc3dParameters:
+    """``[controller_3d]``: the 3-D FSMC's gantry and hoist channels."""
+    table = _check_keys("controller_3d", table, _CONTROLLER_3D_KEYS)
+    kwargs: dict[str, Any] = {}
+    for key, value in table.items():
+        name = f"controller_3d.{key}"
+        if key in {"pitch_compensation", "heave_compensation"}:
+            kwargs[key] = _typed(name, value, bool)
+        elif key in {"pitch_estimator", "heave_estimator"}:
+            est = _check_keys(name, value, _ESTIMATOR_KEYS)
+            est_kwargs: dict[str, Any] = {"sample_period": sample_period}
+            for k, v in est.items():
+                if k == "prediction_steps":
+                    if isinstance(v, bool) or not isinstance(v, int):
+                        raise SeacraneInputError(f"{name}.{k}: must be an integer >= 0, "
+                                                 f"got {v!r}")
+                    est_kwargs[k] = v
+                elif k in {"process_noise", "initial_covariance"}:
+                    if not isinstance(v, list):
+                        raise SeacraneInputError(f"{name}.{k}: must be a list of 3 variances, "
+                                                 f"got {v!r}")
+                    est_kwargs[k] = tuple(_typed(f"{name}.{k}[{i}]", x, float)
+                                          for i, x in enumerate(v))
+                else:
+                    est_kwargs[k] = _typed(f"{name}.{k}", v, float)
+            kwargs[key] = RollKalmanParameters(**est_kwargs)
+        else:
+            kwargs[key] = _typed(name, value, float)
+    return Smc3dParameters(**kwargs)
+
+
 def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scenario:
     """Build a validated `Scenario` from a parsed TOML document.
 
@@ -400,6 +447,9 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         **_float_table("sensors", _check_keys("sensors", data.get("sensors", {}), _SENSOR_KEYS))
     )
     rig = _build_rig(data["rig"]) if "rig" in data else None
+    hoist = _build_hoist(data["hoist"]) if "hoist" in data else None
+    controller_3d = (_build_controller_3d(data["controller_3d"], simulation.control_period)
+                     if "controller_3d" in data else None)  # fmt: skip
     return Scenario(
         id=_typed("id", data["id"], str),
         title=_typed("title", data.get("title", ""), str),
@@ -417,6 +467,8 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         rig=rig,
         band_start=_typed("band_start", data.get("band_start", 5.0), float),
         user_controller=user,
+        hoist=hoist,
+        controller_3d=controller_3d,
     )
 
 
