@@ -35,11 +35,18 @@ from seacrane.control.measurement import MEAS_SIZE, Meas
 from seacrane.control.protocol import OUT_SIZE, Out
 from seacrane.jit import composition, jitable, prange, source_fingerprint, specialise
 from seacrane.loop.metrics import metrics_finish, metrics_update
-from seacrane.plant.actuator import ActuatorParam, actuate, gantry_force, hoist_acceleration
+from seacrane.plant.actuator import (
+    ActuatorParam,
+    actuate,
+    gantry_force,
+    hoist_acceleration,
+    planned_rope,
+)
 from seacrane.plant.dynamics import (
     GRID_ROWS,
     PLANT_STATE_SIZE,
     Mode,
+    PlantParam,
     PlantState,
     ShipKind,
     ShipRow,
@@ -174,6 +181,7 @@ class LogRow(enum.IntEnum):
     GANTRY_X_REF = 27
     SHIP_PITCH_HAT = 28
     SWAY_DELTA_HAT = 29
+    PAYLOAD_Z_REF = 30
 
 
 LOG_ROWS = len(LogRow)
@@ -224,7 +232,9 @@ def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: 
     px, py, pz, tension = sample_plant(x, ship_now, force, force_x, pp,
                                        int(rp[RunParam.MODE]))  # fmt: skip
     command = out[Out.FORCE]
-    metrics_update(acc, mp, k, x[1], x[2], px, py, pz, x[0], roll, pitch, heave, force,
+    z_ref = pp[PlantParam.CRANE_HEIGHT] - planned_rope(meas[Meas.TIME], ap,
+                                                       pp[PlantParam.ROPE_LENGTH])  # fmt: skip
+    metrics_update(acc, mp, k, x[1], x[2], px, py, pz, z_ref, x[0], roll, pitch, heave, force,
                    command, tension, force_x, x[PlantState.ROPE_LENGTH_DOT])  # fmt: skip
     if rp[RunParam.TRACES] != 0.0:
         for r in range(6):
@@ -253,6 +263,7 @@ def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: 
         log[LogRow.GANTRY_X_REF, k] = out[Out.GANTRY_X_REF]
         log[LogRow.SHIP_PITCH_HAT, k] = out[Out.PITCH_HAT]
         log[LogRow.SWAY_DELTA_HAT, k] = out[Out.SWAY_DELTA_HAT]
+        log[LogRow.PAYLOAD_Z_REF, k] = z_ref
 
 
 @jitable

@@ -58,8 +58,9 @@ METRICS: dict[str, tuple[str, str]] = {
                           "(a chattering measure)"),
     "payload_band_x_m": ("m", "max |X_p − X_d| for t ≥ band_start (X_d: the gantry position "
                               "x, where the payload hangs on a ship at rest)"),
-    "payload_band_z_m": ("m", "max |Z_p − Z_d| for t ≥ band_start (Z_d = h − l: the height "
-                              "of the payload hanging on a ship at rest)"),
+    "payload_band_z_m": ("m", "max |Z_p − Z_d| for t ≥ band_start (Z_d = h − l_ref: the "
+                              "height of the payload hanging on a ship at rest from the "
+                              "planned rope, the hoist profile's or the constant one)"),
     "payload_band_radius_m": ("m", "max √((X_p − X_d)² + (Y_p − Y_d)²) for t ≥ band_start: "
                                    "the horizontal payload error"),
     "payload_rms_x_m": ("m", "root mean square of X_p − X_d for t ≥ band_start"),
@@ -190,18 +191,18 @@ def _max_abs(acc: np.ndarray, slot: int, value: float) -> None:
 @jitable(inline=True)
 def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
                    sway_delta: float, payload_x: float, payload_y: float, payload_z: float,
-                   trolley_y: float, ship_roll: float, ship_pitch: float, ship_heave: float,
-                   force: float, force_command: float, tension: float, force_x: float,
-                   rope_dot: float) -> None:  # fmt: skip
+                   payload_z_ref: float, trolley_y: float, ship_roll: float,
+                   ship_pitch: float, ship_heave: float, force: float, force_command: float,
+                   tension: float, force_x: float, rope_dot: float) -> None:  # fmt: skip
     """Add control instant ``k`` to the accumulator: θ, δ [rad], the payload position
-    X_p, Y_p, Z_p [m], trolley y [m], the true ship roll, pitch [rad] and heave [m], the
-    applied force and the command [N], the rope tension [N], the applied gantry force [N]
-    and the hoisting rate l̇ [m/s]."""
+    X_p, Y_p, Z_p [m] and the planned height Z_d [m], trolley y [m], the true ship roll,
+    pitch [rad] and heave [m], the applied force and the command [N], the rope tension [N],
+    the applied gantry force [N] and the hoisting rate l̇ [m/s]."""
     target = mp[MetricParam.TARGET_PAYLOAD_Y]
     err = payload_y - target
     if k * mp[MetricParam.SAMPLE_PERIOD] >= mp[MetricParam.BAND_START] - 1e-9:
         err_x = payload_x - mp[MetricParam.TARGET_PAYLOAD_X]
-        err_z = payload_z - mp[MetricParam.TARGET_PAYLOAD_Z]
+        err_z = payload_z - payload_z_ref
         radius_sq = err_x * err_x + err * err
         _max_abs(acc, MetricAcc.PAYLOAD_BAND, err)
         _max_abs(acc, MetricAcc.SWAY_BAND, sway_theta)
@@ -283,16 +284,17 @@ def metrics_finish(acc: np.ndarray, mp: np.ndarray, out: np.ndarray) -> None:
 
 def _series_metrics(mp: np.ndarray, theta: np.ndarray, delta: np.ndarray,
                     payload_x: np.ndarray, payload_y: np.ndarray, payload_z: np.ndarray,
-                    trolley_y: np.ndarray, roll: np.ndarray, pitch: np.ndarray,
-                    heave: np.ndarray, force: np.ndarray, command: np.ndarray,
+                    payload_z_ref: np.ndarray, trolley_y: np.ndarray, roll: np.ndarray,
+                    pitch: np.ndarray, heave: np.ndarray, force: np.ndarray, command: np.ndarray,
                     tension: np.ndarray, force_x: np.ndarray, rope_dot: np.ndarray,
                     out: np.ndarray) -> None:  # fmt: skip
     acc = np.empty(METRIC_ACC)
     initial_metrics(acc)
     for k in range(theta.shape[0]):
         metrics_update(acc, mp, k, theta[k], delta[k], payload_x[k], payload_y[k],
-                       payload_z[k], trolley_y[k], roll[k], pitch[k], heave[k], force[k],
-                       command[k], tension[k], force_x[k], rope_dot[k])  # fmt: skip
+                       payload_z[k], payload_z_ref[k], trolley_y[k], roll[k], pitch[k],
+                       heave[k], force[k], command[k], tension[k], force_x[k],
+                       rope_dot[k])  # fmt: skip
     metrics_finish(acc, mp, out)
 
 
@@ -342,7 +344,8 @@ def compute_all(result: SimulationResult, *, band_start: float | None = None,
     fn = _series_metrics_compiled if (compiled and _series_metrics_compiled) else interpreted(
         _series_metrics)
     fn(mp, sig("sway_theta"), sig("sway_delta"), sig("payload_x"), sig("payload_y"),
-       sig("payload_z"), sig("trolley_y"), sig("ship_roll"), sig("ship_pitch"),
+       sig("payload_z"), sig("payload_z_ref", mp[MetricParam.TARGET_PAYLOAD_Z]),
+       sig("trolley_y"), sig("ship_roll"), sig("ship_pitch"),
        sig("ship_heave"), sig("force"), sig("force_command"), sig("rope_tension"),
        sig("force_x", 0.0), sig("rope_length_dot", 0.0), out)
     return dict(zip(METRICS, (float(v) for v in out), strict=True))

@@ -41,6 +41,7 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "payload_x": ("m", "payload position X, reference frame"),
     "payload_y": ("m", "payload position Y, reference frame"),
     "payload_z": ("m", "payload position Z, reference frame"),
+    "payload_z_ref": ("m", "planned payload height Z_d = h − l_ref, reference frame"),
     "rope_tension": ("N", "rope tension T, from the payload's equation of motion"),
     "force_command": ("N", "force commanded by the controller"),
     "force": ("N", "force applied to the trolley at the sample (after limit, delay and drive)"),

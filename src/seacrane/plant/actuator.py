@@ -11,9 +11,11 @@ inverted motor model gives at the velocity estimated from the trolley encoder
 The gantry axis (3-D operation) takes its force command through a symmetric limit, with
 no delay and no drive model. The hoist is a speed-servoed winch: it follows a rope-length
 profile l_ref(t) (piecewise linear waypoints) with the servo law
-v = l̇_ref + k·(l_ref + Δl − l) + Δl̇, where a controller may add an offset Δl (heave
-compensation), limited to |v| ≤ v_max; the rope accelerates toward v at most at a_max, with
-the acceleration held over the control period (so l(t) is an exact quadratic in each period).
+v = l̇_ref + sat_b(k·e) + Δl̇, e = l_ref + Δl − l, where a controller may add an offset Δl
+(heave compensation) and the position loop is capped on the braking curve √(2·a_max·|e|)
+(the rope stops at its target rather than overshooting it); |v| ≤ v_max; the rope
+accelerates toward v at most at a_max, with the acceleration held over the control period
+(so l(t) is an exact quadratic in each period).
 """
 
 from __future__ import annotations
@@ -31,7 +33,8 @@ from seacrane.validation import finite, positive
 
 __all__ = ["ActuatorParam", "ActuatorState", "MAX_DELAY", "MAX_HOIST_POINTS",
            "HoistParameters", "actuate", "gantry_force", "hoist_reference",
-           "hoist_acceleration", "pack_actuator", "initial_actuator_state"]  # fmt: skip
+           "hoist_acceleration", "planned_rope", "pack_actuator",
+           "initial_actuator_state"]  # fmt: skip
 
 MAX_HOIST_POINTS = 32
 """Most waypoints of a hoist profile."""
@@ -225,38 +228,69 @@ def gantry_force(command: float, ap: np.ndarray) -> float:
 
 
 @jitable
-def hoist_reference(t: float, ap: np.ndarray) -> tuple[float, float]:
-    """(l_ref [m], l̇_ref [m/s]) of the hoist profile at time ``t`` [s]."""
+def _hoist_segment(t: float, ap: np.ndarray) -> tuple[float, float, float, float]:
+    """(l_ref [m], l̇_ref [m/s], the length at the end of the current segment [m], the
+    slope of the next segment [m/s]) of the hoist profile at ``t`` [s]."""
     n = int(ap[ActuatorParam.HOIST_POINTS])
     t0 = ActuatorParam.HOIST_PROFILE
     l0 = t0 + MAX_HOIST_POINTS
-    if t <= ap[t0]:
-        return ap[l0], 0.0
+    if t < ap[t0]:
+        nxt = (ap[l0 + 1] - ap[l0]) / (ap[t0 + 1] - ap[t0]) if n > 1 else 0.0
+        return ap[l0], 0.0, ap[l0], nxt
     for i in range(1, n):
         ta, tb = ap[t0 + i - 1], ap[t0 + i]
         if t < tb:
             slope = (ap[l0 + i] - ap[l0 + i - 1]) / (tb - ta)
-            return ap[l0 + i - 1] + slope * (t - ta), slope
-    return ap[l0 + n - 1], 0.0
+            nxt = 0.0
+            if i + 1 < n:
+                nxt = (ap[l0 + i + 1] - ap[l0 + i]) / (ap[t0 + i + 1] - tb)
+            return ap[l0 + i - 1] + slope * (t - ta), slope, ap[l0 + i], nxt
+    return ap[l0 + n - 1], 0.0, ap[l0 + n - 1], 0.0
+
+
+@jitable
+def hoist_reference(t: float, ap: np.ndarray) -> tuple[float, float]:
+    """(l_ref [m], l̇_ref [m/s]) of the hoist profile at time ``t`` [s]."""
+    ref, ref_dot, _, _ = _hoist_segment(t, ap)
+    return ref, ref_dot
 
 
 @jitable
 def hoist_acceleration(t: float, length: float, length_dot: float, offset: float,
                        offset_rate: float, ap: np.ndarray) -> float:  # fmt: skip
     """l̈ [m/s²] held over the period starting at ``t`` [s] from the rope ``length`` [m]
-    and ``length_dot`` [m/s]: the servo speed v = l̇_ref + k·(l_ref + Δl − l) + Δl̇
-    (``offset`` Δl [m], ``offset_rate`` Δl̇ [m/s]; NaN: none), |v| ≤ v_max, reached within
-    the period if |l̈| ≤ a_max allows. 0 without a hoist."""
+    and ``length_dot`` [m/s]: the servo speed v = l̇_ref + k·e + Δl̇, e = l_ref + Δl − l
+    (``offset`` Δl [m], ``offset_rate`` Δl̇ [m/s]; NaN: none), with the position loop
+    capped on the braking curve √(2·a_max·|e|) and the speed capped so that the rope can
+    slow to the next segment's speed by the segment's end (no overshoot at a waypoint);
+    |v| ≤ v_max, reached within the period if |l̈| ≤ a_max allows. 0 without a hoist."""
     if ap[ActuatorParam.HAS_HOIST] == 0.0:
         return 0.0
-    ref, ref_dot = hoist_reference(t, ap)
+    ref, ref_dot, end, nxt = _hoist_segment(t, ap)
     if offset != offset:
         offset = 0.0
     if offset_rate != offset_rate:
         offset_rate = 0.0
     vmax = ap[ActuatorParam.HOIST_SPEED_MAX]
-    v = ref_dot + ap[ActuatorParam.HOIST_GAIN] * (ref + offset - length) + offset_rate
-    v = min(max(v, -vmax), vmax)
     amax = ap[ActuatorParam.HOIST_ACCEL_MAX]
+    err = ref + offset - length
+    fb = min(ap[ActuatorParam.HOIST_GAIN] * abs(err), math.sqrt(2.0 * amax * abs(err)))
+    v = ref_dot + (fb if err >= 0.0 else -fb) + offset_rate
+    if ref_dot != 0.0:  # moving along a segment: brake in time for the next one
+        direction = 1.0 if ref_dot > 0.0 else -1.0
+        remaining = max((end + offset - length) * direction, 0.0)
+        cap = max(nxt * direction, 0.0) + math.sqrt(2.0 * amax * remaining)
+        if v * direction > cap:
+            v = cap * direction
+    v = min(max(v, -vmax), vmax)
     a = (v - length_dot) / ap[ActuatorParam.SAMPLE_PERIOD]
     return min(max(a, -amax), amax)
+
+
+@jitable(inline=True)
+def planned_rope(t: float, ap: np.ndarray, rope: float) -> float:
+    """The planned rope length at ``t`` [s] [m]: the hoist profile's l_ref, or the constant
+    ``rope`` [m] without a hoist."""
+    if ap[ActuatorParam.HAS_HOIST] == 0.0:
+        return rope
+    return hoist_reference(t, ap)[0]
