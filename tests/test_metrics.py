@@ -66,6 +66,7 @@ def test_three_d_metrics_on_known_series():
     tension = 9.81 * (1 + 0.1 * np.sin(t) ** 2)
     base = {name: np.zeros(t.size) for name in SIGNALS}
     base.update(time=t, payload_x=0.3 + ex, payload_y=0.5 + ey, payload_z=0.3 + ez,
+                payload_z_ref=np.full(t.size, 0.3),
                 sway_delta=delta, rope_tension=tension)
     r = SimulationResult("synthetic", base, target_payload_y=0.5,
                          meta={"target_payload_x_m": 0.3, "target_payload_z_m": 0.3,
@@ -87,7 +88,8 @@ def test_three_d_metrics_on_known_series():
 
 def test_three_d_metrics_of_an_old_result_are_nan_not_wrong():
     t = np.arange(0, 6, 0.01)
-    base = {name: np.zeros(t.size) for name in SIGNALS if name != "rope_tension"}
+    old = {"rope_tension", "payload_z_ref"}  # signals that came with the 3-D metrics
+    base = {name: np.zeros(t.size) for name in SIGNALS if name not in old}
     base["time"] = t
     m = metrics.compute_all(SimulationResult("old", base, target_payload_y=0.0))
     assert math.isnan(m["peak_tension_N"]) and math.isnan(m["payload_band_z_m"])

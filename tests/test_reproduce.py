@@ -6,7 +6,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from seacrane.study.reproduce import CLAIMS, claims_markdown, reproduce
+from seacrane.study.reproduce import (
+    CLAIMS,
+    PAPER_CLAIMS,
+    THREE_D_CLAIMS,
+    claims_markdown,
+    reproduce,
+)
 
 
 @pytest.fixture(scope="module")
@@ -17,10 +23,12 @@ def reproduced(tmp_path_factory):
 
 
 def test_files_are_written(reproduced):
-    out, metrics, _ = reproduced
+    out, metrics, results = reproduced
     saved = json.loads((out / "results.json").read_text())
     assert set(saved) == set(metrics)
-    for sid in metrics:
+    assert set(metrics) - set(results) == {"sea-oblique:worst", "sea-oblique:best",
+                                           "sea-oblique-planar:worst", "sea-oblique-planar:best"}
+    for sid in results:
         assert (out / f"{sid}.csv").stat().st_size > 0
         assert (out / f"{sid}.png").stat().st_size > 0
     assert (out / "compensation.png").exists()
@@ -49,8 +57,17 @@ def test_claims_hold_and_are_reported(reproduced):
         if claim.required:
             assert holds, (claim.text, value)
         assert claim.criterion.replace("|", "\\|") in text
-    required = sum(c.required for c in CLAIMS)
-    assert f"{required} of {required} required claims hold." in text
+    paper = sum(c.required for c in PAPER_CLAIMS)
+    three_d = sum(c.required for c in THREE_D_CLAIMS)
+    assert f"{paper} of {paper} required claims of the paper hold." in text
+    assert f"{three_d} of {three_d} required claims of 3-D operation hold." in text
+
+
+def test_claims_not_run_say_so_and_are_not_counted():
+    m = {"fig5": {"payload_band_m": 0.003, "sway_band_rad": 0.003}}
+    text = claims_markdown(m)
+    assert "| not run |" in text and "| no |" not in text
+    assert "2 of 2 required claims of the paper hold (14 not run)." in text
 
 
 def test_experiment_acceptance(reproduced):
@@ -75,5 +92,6 @@ def test_readme_claims_are_the_generated_ones(reproduced):
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     block = readme.split("<!-- claims:start -->\n")[1].split("\n<!-- claims:end -->")[0]
     generated = claims_markdown(m)
-    generated = generated[generated.index("## Sec. 4.1"):].replace("## Sec.", "### Sec.")
+    generated = generated[generated.index("## Sec. 4.1"):].replace("## Sec.", "### Sec.").replace(
+        "## Beyond", "### Beyond")
     assert block.strip() == generated.strip()

@@ -12,7 +12,8 @@ from seacrane.seeding import STREAMS, random_streams
 from seacrane.study.scenarios import load_scenario
 
 
-@pytest.mark.parametrize("sid", ["fig4", "fig5", "fig6", "fig8"])
+@pytest.mark.parametrize("sid", ["fig4", "fig5", "fig6", "fig8", "sea-oblique",
+                                 "sea-oblique-planar", "harmonic-3d", "hoist-transfer"])
 def test_metrics_converged_in_the_integrator_step(sid):
     sc = load_scenario(sid)
     coarse = compute_all(simulate(sc))

@@ -173,3 +173,29 @@ def test_heave_compensation_holds_the_payload_height():
     z_off = compute_all(off_run)["payload_band_z_m"]
     z_on = compute_all(on_run)["payload_band_z_m"]
     assert z_on * 3 <= z_off, (z_on, z_off)
+
+
+@pytest.mark.parametrize(("patch", "field"), [
+    ({"controller_3d": {"k1": -1.0}}, "controller_3d.k1"),
+    ({"controller_3d": {"heave_compensaton": True}}, "controller_3d: unknown key"),
+    ({"controller_3d": {"pitch_estimator": {"measurement_noise": 0.0}}},
+     "estimator.measurement_noise"),
+    ({"crane": {"gantry_mass": -1.0}}, "crane.gantry_mass"),
+    ({"simulation": {"gantry_force_limit": 0.0}}, "simulation.gantry_force_limit"),
+    ({"ship": {"kind": "harmonic", "pitch_amplitude": 0.6}}, "ship.pitch_amplitude"),
+])
+def test_bad_three_d_input_names_the_field(patch, field):
+    data = {"id": "bad", **patch}
+    with pytest.raises(SeacraneInputError, match=field):
+        parse_scenario(data)
+
+
+def test_fsmc_3d_from_compare_names(tmp_path):
+    """`fsmc-3d` is a controller name of `run` and `compare` (the gantry becomes actuated)."""
+    proc = subprocess.run([sys.executable, "-m", "seacrane.cli", "run", "harmonic-3d",
+                           "--controller", "fsmc", "--out", str(tmp_path / "p")],
+                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    sc = _short("harmonic-3d", 6.0)
+    assert np.ptp(simulate(sc, "fsmc-3d")["gantry_x"]) > 0 and np.ptp(
+        simulate(sc, "fsmc")["gantry_x"]) == 0

@@ -46,10 +46,15 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     _progress(f"seacrane {__version__}: reproducing {len(ids) if ids else 'all'} scenarios "
               f"into {args.out}/")
     metrics, results = reproduce(args.out, ids, progress=_progress, engine=args.engine)
-    rows = [(c, h) for c, _, h in evaluate_claims(metrics) if c.required] if not ids else []
-    if rows:
-        held = sum(h for _, h in rows)
-        print(f"{held} of {len(rows)} required claims hold (see {Path(args.out) / 'claims.md'})")
+    from seacrane.study.reproduce import THREE_D_CLAIMS
+
+    for what, group in (("of the paper", False), ("of 3-D operation", True)):
+        rows = [(c, h) for c, _, h in evaluate_claims(metrics)
+                if c.required and c.ran(metrics) and (c in THREE_D_CLAIMS) == group]
+        if rows:
+            held = sum(h for _, h in rows)
+            print(f"{held} of {len(rows)} required claims {what} hold "
+                  f"(see {Path(args.out) / 'claims.md'})")
     print(f"wrote {Path(args.out) / 'results.json'} in {time.perf_counter() - start:.1f} s")
     return EXIT_OK if all(r.ok for r in results.values()) else EXIT_DIVERGED
 

@@ -6,8 +6,9 @@
 - ``claims.md``: each claim of the paper, the criterion it is checked by, the measured value
   and whether it holds;
 - ``<scenario_id>.csv``: the series of each run;
-- ``<scenario_id>.png``: the figure of each run, and ``compensation.png`` comparing the
-  roll-compensated and uncompensated runs.
+- ``<scenario_id>.png``: the figure of each run (the 3-D panels for the scenarios beyond
+  the paper), ``compensation.png`` comparing the roll-compensated and uncompensated runs,
+  and ``oblique.png`` the planar and the 3-D FSMC in the oblique sea.
 """
 
 from __future__ import annotations
@@ -25,10 +26,18 @@ from seacrane.io import atomic_write_text
 from seacrane.loop.metrics import compute_all
 from seacrane.loop.result import SimulationResult
 from seacrane.loop.simulate import simulate
-from seacrane.study.plots import comparison_figure, roll_record_figure, save_figure, scenario_figure
-from seacrane.study.scenarios import builtin_ids, load_scenario
+from seacrane.study.plots import (
+    comparison_figure,
+    roll_record_figure,
+    save_figure,
+    scenario_figure,
+    three_d_comparison_figure,
+    three_d_figure,
+)
+from seacrane.study.scenarios import builtin_data, builtin_ids, load_scenario, parse_scenario
 
-__all__ = ["Claim", "CLAIMS", "evaluate_claims", "claims_markdown", "reproduce"]
+__all__ = ["Claim", "CLAIMS", "PAPER_CLAIMS", "THREE_D_CLAIMS", "evaluate_claims",
+           "claims_markdown", "reproduce"]
 
 Metrics = dict[str, dict[str, float]]
 
@@ -70,8 +79,17 @@ class Claim:
     required: bool = True
     note: str = ""
 
+    def ran(self, metrics: Metrics) -> bool:
+        """Whether the runs this claim needs are in ``metrics`` (``--only`` may skip them)."""
+        try:
+            self.measure(metrics)
+        except KeyError:
+            return False
+        return True
+
     def check(self, metrics: Metrics) -> tuple[float, bool]:
-        """Measured value and whether the claim holds (NaN never holds)."""
+        """Measured value and whether the claim holds (NaN never holds; a claim whose runs
+        are missing gives NaN and does not hold — see `ran`)."""
         try:
             value = float(self.measure(metrics))
         except KeyError:
@@ -180,7 +198,61 @@ EXPERIMENT_CLAIMS: tuple[Claim, ...] = (
 )
 """The claims of the paper's experiments (Sec. 4.2), checked on the simulated rig."""
 
-CLAIMS: tuple[Claim, ...] = SIMULATION_CLAIMS + EXPERIMENT_CLAIMS
+ENSEMBLE_SEEDS = 20
+"""Seeds (0 … 19) of the sea-state ensembles of the 3-D claims: a claim about a random sea
+holds for the worst of them, not for one lucky realisation."""
+
+ENSEMBLES = ("sea-oblique", "sea-oblique-planar")
+"""Built-ins run over `ENSEMBLE_SEEDS` seeds; their metrics are kept as ``<id>:worst`` and
+``<id>:best`` (the max and min of each metric over the seeds)."""
+
+
+def _worst(sid: str, metric: str) -> Callable[[Metrics], float]:
+    return lambda r: r[f"{sid}:worst"][metric]
+
+
+def _best(sid: str, metric: str) -> Callable[[Metrics], float]:
+    return lambda r: r[f"{sid}:best"][metric]
+
+
+THREE_D_CLAIMS: tuple[Claim, ...] = (
+    Claim("3-D (a)", "Oblique sea: the 3-D FSMC holds the out-of-plane sway in a band of "
+          "0.01 rad", f"sea-oblique delta_band_rad, worst of {ENSEMBLE_SEEDS} seas ≤ 0.01 rad",
+          _worst("sea-oblique", "delta_band_rad"), "<=", 0.01, "rad"),
+    Claim("3-D (a)", "Oblique sea: the 3-D FSMC holds the payload within 0.02 m of its "
+          "target in the horizontal plane",
+          f"sea-oblique payload_band_radius_m, worst of {ENSEMBLE_SEEDS} seas ≤ 0.02 m",
+          _worst("sea-oblique", "payload_band_radius_m"), "<=", 0.02, "m"),
+    Claim("3-D (a)", "Oblique sea: the paper's planar FSMC does not hold the out-of-plane "
+          "sway (the reason for the gantry channel)",
+          f"sea-oblique-planar delta_band_rad, best of {ENSEMBLE_SEEDS} seas ≥ 0.1 rad",
+          _best("sea-oblique-planar", "delta_band_rad"), ">=", 0.1, "rad", required=False,
+          note="The payload pendulum (l = 0.7 m: 3.7 rad/s) sits in the 1:25 sea's band "
+          "(peak 3.1 rad/s); pitch and heave excite δ, which no planar channel sees. Its "
+          "trolley channel still reports millimetres (payload_band_m)."),
+    Claim("3-D (b)", "Harmonic roll, pitch and heave: the 3-D FSMC holds δ and the payload",
+          "harmonic-3d max(delta_band_rad / 0.01 rad, payload_band_radius_m / 0.02 m) ≤ 1",
+          lambda r: max(r["harmonic-3d"]["delta_band_rad"] / 0.01,
+                        r["harmonic-3d"]["payload_band_radius_m"] / 0.02),
+          "<=", 1.0, "×", required=False),
+    Claim("3-D (c)", "Hoisting transfer (0.9 → 0.4 → 0.9 m) under roll and pitch: the rope "
+          "change does not destabilise the sway",
+          "hoist-transfer max(sway_band_rad, delta_band_rad) ≤ 0.01 rad (lowering inside "
+          "the window)",
+          lambda r: max(r["hoist-transfer"]["sway_band_rad"],
+                        r["hoist-transfer"]["delta_band_rad"]), "<=", 0.01, "rad",
+          required=False),
+    Claim("3-D (c)", "Hoisting transfer: the payload reaches and holds its horizontal target",
+          "hoist-transfer payload_band_radius_m ≤ 0.02 m",
+          _m("hoist-transfer", "payload_band_radius_m"), "<=", 0.02, "m", required=False),
+)
+"""Beyond the paper: the claims of 3-D operation (gantry and hoist axes, roll, pitch and
+heave)."""
+
+PAPER_CLAIMS: tuple[Claim, ...] = SIMULATION_CLAIMS + EXPERIMENT_CLAIMS
+"""The paper's claims."""
+
+CLAIMS: tuple[Claim, ...] = PAPER_CLAIMS + THREE_D_CLAIMS
 """Every claim checked by `seacrane reproduce`."""
 
 
@@ -211,14 +283,21 @@ def claims_markdown(metrics: Metrics) -> str:
         "",
     ]
     sections = (
-        ("Sec. 4.1 — simulation study", SIMULATION_CLAIMS, ""),
+        ("Sec. 4.1 — simulation study", SIMULATION_CLAIMS, "", "paper"),
         ("Sec. 4.2 — experiments, on the simulated rig", EXPERIMENT_CLAIMS,
          "The rig scenarios (`exp*`) add the DC-motor/belt drive, encoder quantisation, the "
          "IMU and one sample of delay (`seacrane.plant.rig`), and replay the roll of a 1:25 model "
-         "of a mobile harbour in a JONSWAP beam sea (Hs 3 m, Tp 12 s at full scale)."),
+         "of a mobile harbour in a JONSWAP beam sea (Hs 3 m, Tp 12 s at full scale).", "paper"),
+        ("Beyond the paper — 3-D", THREE_D_CLAIMS,
+         "The crane with its gantry as an actuated axis (bridge 10 kg), a hoist, and the ship "
+         "rolling, pitching and heaving (`docs/model.md`, `docs/controllers.md`). The 3-D "
+         "FSMC adds a gantry channel of the paper's form and a roll- and pitch-compensating "
+         "gantry reference. Random seas are run over "
+         f"{ENSEMBLE_SEEDS} seeds and judged on the worst. Not built yet: landing on a "
+         "moving deck (d) and the full-scale versions (e).", "3-D"),
     )
-    held_required = total_required = 0
-    for title, claims, intro in sections:
+    counts = {"paper": [0, 0, 0], "3-D": [0, 0, 0]}  # held, required, not run
+    for title, claims, intro, group in sections:
         lines += [f"## {title}", ""]
         if intro:
             lines += [intro, ""]
@@ -227,23 +306,33 @@ def claims_markdown(metrics: Metrics) -> str:
         notes = []
         for claim in claims:
             value, holds = claim.check(metrics)
+            ran = claim.ran(metrics)
             mark = ""
             if claim.note:
                 notes.append(claim.note)
                 mark = f" [{len(notes)}]"
+            verdict = ("yes" if holds else "no") if ran else "not run"
             lines.append(
                 f"| {claim.section} | {_cell(claim.text)} | {_cell(claim.criterion)} | "
-                f"{_fmt(value)} {claim.unit} | {'yes' if holds else 'no'}{mark} | "
+                f"{_fmt(value) if ran else '—'} {claim.unit} | {verdict}{mark} | "
                 f"{'yes' if claim.required else 'reported'} |"
             )
             if claim.required:
-                total_required += 1
-                held_required += holds
+                c = counts[group]
+                if ran:
+                    c[1] += 1
+                    c[0] += holds
+                else:
+                    c[2] += 1
         if notes:
             lines.append("")
             lines += [f"[{i}] {_cell(n)}  " for i, n in enumerate(notes, start=1)]
         lines.append("")
-    lines += [f"{held_required} of {total_required} required claims hold.", ""]
+    for group, (held, total, skipped) in counts.items():
+        what = "of the paper" if group == "paper" else "of 3-D operation"
+        tail = f" ({skipped} not run)" if skipped else ""
+        lines.append(f"{held} of {total} required claims {what} hold{tail}.  ")
+    lines.append("")
     return "\n".join(lines)
 
 
@@ -252,6 +341,26 @@ def _json_safe(metrics: Metrics) -> dict:
         sid: {k: (v if math.isfinite(v) else None) for k, v in m.items()}
         for sid, m in metrics.items()
     }
+
+
+def _is_three_d(scenario: object) -> bool:
+    """A scenario beyond the paper's planar crane (gantry, hoist, pitch or heave)."""
+    return bool(getattr(scenario, "paper", "").startswith("beyond the paper: 3-D"))
+
+
+def _ensemble(sid: str, engine: str) -> Metrics:
+    """``<sid>:worst`` and ``<sid>:best``: the max and min of every metric over the
+    scenario run with seeds 0 … `ENSEMBLE_SEEDS` − 1 (new seas and sensor noise)."""
+    data = builtin_data(sid)
+    runs = [compute_all(simulate(parse_scenario({**data, "seed": seed}), engine=engine))
+            for seed in range(ENSEMBLE_SEEDS)]  # fmt: skip
+    def over(pick: Callable[..., float]) -> dict[str, float]:
+        # NaN anywhere (a metric a run cannot give) stays NaN: no claim passes on it
+        return {k: (math.nan if any(math.isnan(r[k]) for r in runs) else pick(r[k] for r in runs))
+                for k in runs[0]}  # fmt: skip
+
+    worst, best = over(max), over(min)
+    return {f"{sid}:worst": worst, f"{sid}:best": best}
 
 
 def reproduce(
@@ -286,10 +395,14 @@ def reproduce(
         results[sid] = result
         metrics[sid] = compute_all(result)
         result.to_csv(folder / f"{sid}.csv")
-        save_figure(scenario_figure(result, f"{sid}: {scenario.title}"), folder / f"{sid}.png")
+        figure = three_d_figure if _is_three_d(scenario) else scenario_figure
+        save_figure(figure(result, f"{sid}: {scenario.title}"), folder / f"{sid}.png")
         if progress is not None:
             status = "" if result.ok else f"  DIVERGED: {result.message}"
             progress(f"[{i}/{len(ids)}] {sid:<14} {time.perf_counter() - start:6.2f} s{status}")
+    for sid in ENSEMBLES:
+        if sid in results:
+            metrics.update(_ensemble(sid, engine))
     if "fig5" in results and "fig5-nocomp" in results:
         fig = comparison_figure(
             [results["fig5-nocomp"], results["fig5"]],
@@ -297,6 +410,13 @@ def reproduce(
             "Roll 0.02 sin(1.25 t): payload error with and without eq. (4)",
         )
         save_figure(fig, folder / "compensation.png")
+    if "sea-oblique" in results and "sea-oblique-planar" in results:
+        fig = three_d_comparison_figure(
+            [results["sea-oblique-planar"], results["sea-oblique"]],
+            ["the paper's planar FSMC (gantry held)", "3-D FSMC (trolley and gantry channels)"],
+            "Oblique sea (Hs 4 m, Tp 10 s, heading 135°, 1:25): planar and 3-D FSMC",
+        )
+        save_figure(fig, folder / "oblique.png")
     if "exp3" in results:
         save_figure(roll_record_figure(results["exp3"]), folder / "roll_record.png")
     atomic_write_text(folder / "results.json", json.dumps(_json_safe(metrics), indent=2) + "\n")

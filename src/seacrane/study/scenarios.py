@@ -114,6 +114,7 @@ from seacrane.validation import in_range, non_negative, positive
 
 __all__ = [
     "builtin_ids",
+    "builtin_data",
     "load_scenario",
     "parse_scenario",
 ]
@@ -500,6 +501,14 @@ def _paper_order(sid: str) -> tuple:
     if not m:
         return (2, sid, 0, "")
     return ({"fig": 0, "exp": 1}.get(m.group(1), 2), m.group(1), int(m.group(2)), m.group(3))
+
+
+def builtin_data(sid: str) -> dict[str, Any]:
+    """The parsed TOML document of built-in scenario ``sid`` (e.g. to vary its seed)."""
+    builtins = _builtin_files()
+    if sid not in builtins:
+        raise SeacraneInputError(f"scenario: unknown built-in scenario id {sid!r}")
+    return tomllib.loads(builtins[sid].read_text(encoding="utf-8"))
 
 
 def load_scenario(id_or_path: str | Path) -> Scenario:
