@@ -152,6 +152,8 @@ def specialise(fn: Any, **globals_: Any) -> Any:
     # holding different specialisations under one name would be linked to one of them
     tag = "__".join(f"{k}_{getattr(v, '__name__', type(v).__name__)}"
                     for k, v in sorted(globals_.items()))  # fmt: skip
+    if len(py.__name__) + len(tag) > 60:  # nested specialisations: keep file names short
+        tag = "s" + hashlib.sha256(f"{py.__qualname__}:{tag}".encode()).hexdigest()[:16]
     new = types.FunctionType(py.__code__, globs, f"{py.__name__}__{tag}", py.__defaults__,
                              py.__closure__)  # fmt: skip
     new.__qualname__ = f"{py.__qualname__}__{tag}"

@@ -189,39 +189,69 @@ SIGNAL_NAMES = tuple(r.name.lower() for r in LogRow)
 
 
 @jitable(inline=True)
+def encoders_planar(k: int, x: np.ndarray, rp: np.ndarray, sens: np.ndarray,
+                    draws: np.ndarray, roll: float, pitch: float,
+                    meas: np.ndarray) -> None:  # fmt: skip
+    """The encoders and the pitch channel in a planar run: θ* = θ − φ (exact there),
+    δ* = 0, no pitch."""
+    y_m, rel_m = encoder_readings(x[0], x[1], roll, sens)
+    meas[Meas.TROLLEY_Y] = y_m
+    meas[Meas.ROPE_ANGLE_REL] = rel_m
+    meas[Meas.ROPE_ANGLE_LAT] = 0.0
+    meas[Meas.PITCH] = pitch
+
+
+@jitable(inline=True)
+def encoders_3d(k: int, x: np.ndarray, rp: np.ndarray, sens: np.ndarray, draws: np.ndarray,
+                roll: float, pitch: float, meas: np.ndarray) -> None:  # fmt: skip
+    """The encoders and the pitch channel in a 3-D run: the two-axis rope encoder
+    (`rope_encoder`, exact in 3-D) and the IMU's pitch axis (its own draws)."""
+    a, b = rope_encoder(x[1], x[2], roll, pitch, sens)
+    meas[Meas.TROLLEY_Y] = encoder_position(x[0], sens)
+    meas[Meas.ROPE_ANGLE_REL] = a
+    meas[Meas.ROPE_ANGLE_LAT] = b
+    meas[Meas.PITCH] = roll_measurement(pitch, draws[int(rp[RunParam.SAMPLES]) + 1 + k], sens)
+
+
+@jitable(inline=True)
+def encoders_any(k: int, x: np.ndarray, rp: np.ndarray, sens: np.ndarray, draws: np.ndarray,
+                 roll: float, pitch: float, meas: np.ndarray) -> None:  # fmt: skip
+    """`encoders_planar` or `encoders_3d` by the run's mode."""
+    if rp[RunParam.MODE] == _PLANAR_MODE:
+        encoders_planar(k, x, rp, sens, draws, roll, pitch, meas)
+    else:
+        encoders_3d(k, x, rp, sens, draws, roll, pitch, meas)
+
+
+encoders = encoders_any
+"""The encoders `sense` reads: by mode, or one mode's in a kernel specialised for it."""
+
+
+@jitable
 def sense(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarray,
           sens: np.ndarray, draws: np.ndarray, meas: np.ndarray,
           ship_now: np.ndarray) -> None:  # fmt: skip
     """Sample the plant at t_k: the measurement ``meas`` (`Meas`) and the true ship
     kinematics ``ship_now`` (`ShipRow`) at that instant. In a planar run the rope encoder
     reads θ* = θ − φ (exact there); otherwise the two-axis encoder reads the rope direction
-    in the trolley's frame exactly (`rope_encoder`)."""
+    in the trolley's frame exactly (`encoders`)."""
     i = 2 * k * int(rp[RunParam.SUBSTEPS]) * int(sp[0] != 0.0)  # a still ship: point 0
     for r in range(GRID_ROWS):
         ship_now[r] = grid[r, i]
     roll = ship_now[ShipRow.ROLL]
-    pitch = ship_now[ShipRow.PITCH]
-    n = int(rp[RunParam.SAMPLES])
     meas[Meas.TIME] = k * rp[RunParam.SAMPLE_PERIOD]
     meas[Meas.ROLL] = roll_measurement(roll, draws[k], sens)
     meas[Meas.HEAVE] = ship_now[ShipRow.HEAVE]
     meas[Meas.GANTRY_X] = encoder_position(x[PlantState.GANTRY_X], sens)
     meas[Meas.ROPE_LENGTH] = x[PlantState.ROPE_LENGTH]
-    if rp[RunParam.MODE] == _PLANAR_MODE:
-        y_m, rel_m = encoder_readings(x[0], x[1], roll, sens)
-        meas[Meas.TROLLEY_Y] = y_m
-        meas[Meas.ROPE_ANGLE_REL] = rel_m
-        meas[Meas.ROPE_ANGLE_LAT] = 0.0
-        meas[Meas.PITCH] = pitch
-    else:
-        a, b = rope_encoder(x[1], x[2], roll, pitch, sens)
-        meas[Meas.TROLLEY_Y] = encoder_position(x[0], sens)
-        meas[Meas.ROPE_ANGLE_REL] = a
-        meas[Meas.ROPE_ANGLE_LAT] = b
-        meas[Meas.PITCH] = roll_measurement(pitch, draws[n + 1 + k], sens)
+    encoders(k, x, rp, sens, draws, roll, ship_now[ShipRow.PITCH], meas)
 
 
-@jitable(inline=True)
+sense_planar = specialise(sense, encoders=encoders_planar)
+sense_3d = specialise(sense, encoders=encoders_3d)
+
+
+@jitable
 def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: np.ndarray,
             held: float, force: float, force_x: float, pp: np.ndarray, ap: np.ndarray,
             rp: np.ndarray, mp: np.ndarray, acc: np.ndarray, log: np.ndarray) -> None:  # fmt: skip
@@ -310,16 +340,21 @@ sample_plant = sample
 a kernel of one mode the sample of that mode only."""
 
 _record_planar = specialise(_record, sample_plant=sample_planar_only)
-advance_planar = specialise(advance, rk4_period=rk4_planar_period, _record=_record_planar)
+advance_planar = specialise(advance, rk4_period=rk4_planar_period, _record=_record_planar,
+                            sense=sense_planar)  # fmt: skip
 """`advance` of a run known to be planar."""
 _record_full = specialise(_record, sample_plant=sample_full_only)
-advance_full = specialise(advance, rk4_period=rk4_full_period, _record=_record_full)
+advance_full = specialise(advance, rk4_period=rk4_full_period, _record=_record_full,
+                          sense=sense_3d)  # fmt: skip
 """`advance` of a run known to keep the gantry fixed."""
 _record_gantry = specialise(_record, sample_plant=sample_gantry_only)
-advance_gantry = specialise(advance, rk4_period=rk4_gantry_period, _record=_record_gantry)
+advance_gantry = specialise(advance, rk4_period=rk4_gantry_period, _record=_record_gantry,
+                            sense=sense_3d)  # fmt: skip
 """`advance` of a run with the gantry actuated."""
 ADVANCE_BY_MODE = {int(Mode.PLANAR): advance_planar, int(Mode.FULL): advance_full,
                    int(Mode.GANTRY): advance_gantry}  # fmt: skip
+SENSE_BY_MODE = {int(Mode.PLANAR): sense_planar, int(Mode.FULL): sense_3d,
+                 int(Mode.GANTRY): sense_3d}  # fmt: skip
 
 control_step = smc_control
 """The controller step `run` calls: the paper's SMC/FSMC; `run_for` specialises the same
@@ -380,7 +415,8 @@ def run_for(step: Callable[..., None], label: str, mode: int | None = None
     specialisation in the kernel's cache key."""
     if mode is not None:
         return specialise(_make_run(f"{label}:mode{int(mode)}"), control_step=step,
-                          advance=ADVANCE_BY_MODE[int(mode)])  # fmt: skip
+                          advance=ADVANCE_BY_MODE[int(mode)],
+                          sense=SENSE_BY_MODE[int(mode)])  # fmt: skip
     return specialise(_make_run(label), control_step=step)
 
 

@@ -179,7 +179,7 @@ def initial_metrics(acc: np.ndarray) -> None:
     acc[MetricAcc.PREVIOUS_COMMAND] = np.nan
 
 
-@jitable(inline=True)
+@jitable
 def _max_abs(acc: np.ndarray, slot: int, value: float) -> None:
     """acc[slot] = max(acc[slot], |value|), NaN sticky (as numpy's max)."""
     v = abs(value)
@@ -188,7 +188,7 @@ def _max_abs(acc: np.ndarray, slot: int, value: float) -> None:
         acc[slot] = v
 
 
-@jitable(inline=True)
+@jitable
 def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
                    sway_delta: float, payload_x: float, payload_y: float, payload_z: float,
                    payload_z_ref: float, trolley_y: float, ship_roll: float,

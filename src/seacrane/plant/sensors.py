@@ -71,7 +71,7 @@ class SensorParam(enum.IntEnum):
 SENSOR_SIZE = len(SensorParam)
 
 
-@jitable(inline=True)
+@jitable
 def quantise(value: float, resolution: float) -> float:
     """``value`` rounded to the nearest multiple of ``resolution`` (half to even, as
     Python's ``round``); unchanged when ``resolution`` is 0."""
