@@ -8,6 +8,7 @@ import pytest
 
 from seacrane.study.reproduce import (
     CLAIMS,
+    ENSEMBLES,
     PAPER_CLAIMS,
     THREE_D_CLAIMS,
     claims_markdown,
@@ -26,8 +27,8 @@ def test_files_are_written(reproduced):
     out, metrics, results = reproduced
     saved = json.loads((out / "results.json").read_text())
     assert set(saved) == set(metrics)
-    assert set(metrics) - set(results) == {"sea-oblique:worst", "sea-oblique:best",
-                                           "sea-oblique-planar:worst", "sea-oblique-planar:best"}
+    assert set(metrics) - set(results) == {f"{sid}:{agg}" for sid in ENSEMBLES
+                                           for agg in ("worst", "best", "mean_abs")}
     for sid in results:
         assert (out / f"{sid}.csv").stat().st_size > 0
         assert (out / f"{sid}.png").stat().st_size > 0

@@ -199,3 +199,68 @@ def test_fsmc_3d_from_compare_names(tmp_path):
     sc = _short("harmonic-3d", 6.0)
     assert np.ptp(simulate(sc, "fsmc-3d")["gantry_x"]) > 0 and np.ptp(
         simulate(sc, "fsmc")["gantry_x"]) == 0
+
+
+def _landing(**deck):
+    from seacrane.study.scenarios import builtin_data
+
+    data = builtin_data("landing")
+    return parse_scenario({**data, "landing": {**data["landing"], **deck}})
+
+
+def test_landing_ends_at_touchdown_with_its_metrics():
+    r = simulate(_landing())
+    m = compute_all(r)
+    assert r.ok and r.message.startswith("landed at t=")
+    t = m["touchdown_time_s"]
+    assert r.time[-1] == pytest.approx(t) and r["payload_z"][-1] <= r["deck_z"][-1]
+    assert r["payload_z"][-2] > r["deck_z"][-2]  # the first sample at or below the deck
+    assert m["touchdown_velocity_m_per_s"] == pytest.approx(
+        r["payload_z_dot"][-1] - r["deck_z_dot"][-1])
+    assert m["touchdown_offset_m"] < 0.02
+
+
+def test_landing_compiled_equals_interpreted():
+    sc = _landing(heave_phase_deg=100.0)
+    a, b = compute_all(simulate(sc)), compute_all(simulate(sc, engine="interpreted"))
+    for k, v in a.items():
+        assert (math.isnan(v) and math.isnan(b[k])) or abs(v - b[k]) <= 1e-12 * max(abs(v),
+                                                                                  1e-300), k
+
+
+@pytest.mark.parametrize(("deck", "text"), [
+    ({"height": 0.95}, "overlaps the crane"),
+    ({"height": -0.5}, "never lowers the payload to the deck"),
+    ({"target_y": 0.7}, "landing.target_y"),
+    ({"roll_amplitude": 0.8}, "landing.roll_amplitude"),
+    ({"heave_frequency": -1.0}, "landing.heave_frequency"),
+])
+def test_bad_landing_names_the_field(deck, text):
+    with pytest.raises(SeacraneInputError, match=text):
+        _landing(**deck)
+
+
+def test_landing_without_a_hoist_is_refused():
+    from seacrane.study.scenarios import builtin_data
+
+    data = {k: v for k, v in builtin_data("landing").items() if k != "hoist"}
+    with pytest.raises(SeacraneInputError, match="landing: needs a \\[hoist\\]"):
+        parse_scenario(data)
+
+
+@pytest.mark.parametrize("sid", ["harmonic-3d", "hoist-transfer", "landing"])
+def test_froude_scaled_three_d_scenarios_are_similar(sid):
+    """Gantry, hoist, landing deck, the 3-D FSMC and its filters all scale: the full-scale
+    run is the lab run in scaled units (lengths ×λ, times ×√λ, forces ×λ³)."""
+    from seacrane.loop.metrics import METRICS
+    from seacrane.study.scaling import froude_scale
+
+    lam = 30.0
+    unit = {"m": lam, "rad": 1.0, "s": math.sqrt(lam), "N": lam**3, "1": 1.0,
+            "m/s": math.sqrt(lam)}  # fmt: skip
+    sc = load_scenario(sid).with_simulation(duration=25.0 if sid == "landing" else 10.0)
+    lab, full = compute_all(simulate(sc)), compute_all(simulate(froude_scale(sc, lam)))
+    for k, v in lab.items():
+        if "settle" in k or math.isnan(v) or abs(v) < 1e-6:  # settling: absolute tolerances
+            continue
+        assert full[k] / unit[METRICS[k][0]] == pytest.approx(v, rel=1e-8), k

@@ -144,6 +144,8 @@ class Measurement:
         Measured MH heave [m].
     rope_length : float
         Rope-length encoder l [m] (NaN: not given).
+    deck_z : float
+        Landing deck displacement from rest [m].
     """
 
     time: float
@@ -155,6 +157,7 @@ class Measurement:
     pitch: float = 0.0
     heave: float = 0.0
     rope_length: float = math.nan
+    deck_z: float = 0.0
 
     def vector(self) -> np.ndarray:
         """The `Meas` vector of this sample."""
@@ -168,6 +171,7 @@ class Measurement:
         out[Meas.PITCH] = self.pitch
         out[Meas.HEAVE] = self.heave
         out[Meas.ROPE_LENGTH] = self.rope_length
+        out[Meas.DECK_Z] = self.deck_z
         return out
 
     @classmethod
@@ -198,6 +202,9 @@ class Meas(enum.IntEnum):
     """Heave measurement [m] (motion reference unit)."""
     ROPE_LENGTH = 8
     """Rope-length (hoist drum) encoder l [m]."""
+    DECK_Z = 9
+    """Landing deck's vertical displacement from its rest height [m] (a relative motion
+    sensor; 0 without a deck)."""
 
 
 MEAS_SIZE = len(Meas)

@@ -78,11 +78,15 @@ class Smc3Param(enum.IntEnum):
     """The pitch filter (`seacrane.control.estimation.KalmanParam`)."""
     HEAVE_KALMAN = 3 + KALMAN_SIZE
     """The heave filter."""
+    DECK_COMPENSATION = 3 + 2 * KALMAN_SIZE
+    """1: the hoist also follows the landing deck's measured motion (landing)."""
+    DECK_KALMAN = 4 + 2 * KALMAN_SIZE
+    """The deck-motion filter."""
 
 
 P_3 = P_X + _LAW
 """Offset of the 3-D block."""
-P_TABLE = P_3 + Smc3Param.HEAVE_KALMAN + KALMAN_SIZE
+P_TABLE = P_3 + Smc3Param.DECK_KALMAN + KALMAN_SIZE
 """Offset of the fuzzy scheduler's tables (shared by both channels)."""
 
 
@@ -103,6 +107,7 @@ class Smc3State(enum.IntEnum):
     """The gantry channel's: cart mass m_g + m_t, the measured rope."""
     PITCH_KALMAN = 8 + 2 * NOMINAL_SIZE
     HEAVE_KALMAN = 8 + 2 * NOMINAL_SIZE + KALMAN_STATE_SIZE
+    DECK_KALMAN = 8 + 2 * NOMINAL_SIZE + 2 * KALMAN_STATE_SIZE
 
 
 S_Y = PROC_STATE
@@ -111,7 +116,7 @@ S_X = S_Y + 2
 """Offset of the gantry law's state."""
 S_3 = S_X + 2
 """Offset of the 3-D state block."""
-S_SCRATCH = S_3 + Smc3State.HEAVE_KALMAN + KALMAN_STATE_SIZE
+S_SCRATCH = S_3 + Smc3State.DECK_KALMAN + KALMAN_STATE_SIZE
 """Offset of the fuzzy scheduler's scratch."""
 
 
@@ -186,6 +191,14 @@ def smc3d_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray
         offset, rate = suspension_height_offset(x, x_dot, y, y_dot, h, z0, z1, r0, r1, q0, q1)
         out[Out.HOIST_OFFSET] = offset
         out[Out.HOIST_OFFSET_RATE] = rate
+    if cp[p3 + Smc3Param.DECK_COMPENSATION] != 0.0:  # follow the deck: pay out as it falls
+        d0, d1, _ = kalman_predict(cs, s3 + Smc3State.DECK_KALMAN, cp,
+                                   p3 + Smc3Param.DECK_KALMAN)  # fmt: skip
+        base = out[Out.HOIST_OFFSET] if out[Out.HOIST_OFFSET] == out[Out.HOIST_OFFSET] else 0.0
+        base_rate = (out[Out.HOIST_OFFSET_RATE]
+                     if out[Out.HOIST_OFFSET_RATE] == out[Out.HOIST_OFFSET_RATE] else 0.0)
+        out[Out.HOIST_OFFSET] = base - d0
+        out[Out.HOIST_OFFSET_RATE] = base_rate - d1
 
 
 @jitable
@@ -217,6 +230,8 @@ def process_measurement_3d(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> 
                   meas[Meas.PITCH])  # fmt: skip
     kalman_update(cs, s3 + Smc3State.HEAVE_KALMAN, cp, p3 + Smc3Param.HEAVE_KALMAN,
                   meas[Meas.HEAVE])  # fmt: skip
+    kalman_update(cs, s3 + Smc3State.DECK_KALMAN, cp, p3 + Smc3Param.DECK_KALMAN,
+                  meas[Meas.DECK_Z])  # fmt: skip
     psi = cs[s3 + Smc3State.PITCH_KALMAN + KalmanState.X]
     theta, delta = rope_direction_from_encoder(meas[Meas.ROPE_ANGLE_REL],
                                                meas[Meas.ROPE_ANGLE_LAT], cs[e + Est.ROLL],
@@ -259,8 +274,12 @@ class Smc3dParameters:
         Compensate roll and pitch in the gantry reference (`compensated_gantry_reference`).
     heave_compensation : bool
         Hold the payload's planned height in the reference frame with the hoist.
-    pitch_estimator, heave_estimator : RollKalmanParameters or None
-        Tuning of the pitch [rad] and heave [m] filters; None: the roll filter's.
+    deck_compensation : bool
+        Landing: the hoist also follows the landing deck's measured vertical motion, so that
+        the payload approaches the deck at its planned speed.
+    pitch_estimator, heave_estimator, deck_estimator : RollKalmanParameters or None
+        Tuning of the pitch [rad], heave [m] and deck-motion [m] filters; None: the roll
+        filter's.
     """
 
     k1: float | None = None
@@ -271,8 +290,10 @@ class Smc3dParameters:
     target_payload_x: float | None = None
     pitch_compensation: bool = True
     heave_compensation: bool = False
+    deck_compensation: bool = False
     pitch_estimator: RollKalmanParameters | None = None
     heave_estimator: RollKalmanParameters | None = None
+    deck_estimator: RollKalmanParameters | None = None
 
     def __post_init__(self) -> None:
         if self.k1 is not None:
@@ -333,6 +354,9 @@ class Fsmc3dController(ProcessingController):
         block[k0 : k0 + KALMAN_SIZE] = pack_kalman(pitch_est)
         k1 = Smc3Param.HEAVE_KALMAN
         block[k1 : k1 + KALMAN_SIZE] = pack_kalman(heave_est)
+        block[Smc3Param.DECK_COMPENSATION] = 1.0 if params_3d.deck_compensation else 0.0
+        k2 = Smc3Param.DECK_KALMAN
+        block[k2 : k2 + KALMAN_SIZE] = pack_kalman(params_3d.deck_estimator or estimator)
         cp = np.concatenate([tc[:P_X], gc[P_Y:P_X], block, tc[P_X:]])
         state3 = np.zeros(S_SCRATCH - S_3)
         for slot in (Smc3State.GANTRY_X_PREV, Smc3State.THETA_PREV, Smc3State.DELTA_PREV):
@@ -346,6 +370,8 @@ class Fsmc3dController(ProcessingController):
             initial_kalman_state(block[k0 : k0 + KALMAN_SIZE]))
         state3[Smc3State.HEAVE_KALMAN : Smc3State.HEAVE_KALMAN + KALMAN_STATE_SIZE] = (
             initial_kalman_state(block[k1 : k1 + KALMAN_SIZE]))
+        state3[Smc3State.DECK_KALMAN : Smc3State.DECK_KALMAN + KALMAN_STATE_SIZE] = (
+            initial_kalman_state(block[k2 : k2 + KALMAN_SIZE]))
         ts0 = trolley.initial_state
         cs = np.concatenate([ts0[:S_Y + 2], [math.nan, 0.0], state3, np.zeros(FUZZY_SCRATCH)])
         self.params, self.params_3d, self.nominal = params, params_3d, nominal

@@ -20,7 +20,7 @@ from seacrane.plant.actuator import HoistParameters
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import RigParameters
 from seacrane.plant.sensors import SensorParameters
-from seacrane.plant.ship import RecordedMotion, ShipMotion
+from seacrane.plant.ship import LandingDeck, RecordedMotion, ShipMotion
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = ["SimulationSettings", "Scenario"]
@@ -141,6 +141,9 @@ class Scenario:
     controller_3d : Smc3dParameters or None
         The 3-D FSMC's gantry and hoist channels: when given, the scenario's own controller
         is the 3-D FSMC (`seacrane.control.smc3d`), whose trolley channel is ``controller``.
+    landing : LandingDeck or None
+        A landing spot on a second vessel: the run ends when the payload touches it (the
+        payload's targets are the spot's X and Y; a hoist must lower it there).
     """
 
     id: str
@@ -161,6 +164,7 @@ class Scenario:
     user_controller: str | None = None
     hoist: HoistParameters | None = None
     controller_3d: Smc3dParameters | None = None
+    landing: LandingDeck | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.id, str) or not _ID_RE.match(self.id):
@@ -198,6 +202,30 @@ class Scenario:
                         f"hoist.profile[{i}][1]: rope length must be in "
                         f"[{self.hoist.min_length:g}, {h:g}] m (hoist.min_length to "
                         f"crane.crane_height), got {length:g} m")
+
+        if self.landing is not None:
+            self._check_landing(self.landing)
+
+    def _check_landing(self, deck: LandingDeck) -> None:
+        h = self.crane.crane_height
+        if self.hoist is None:
+            raise SeacraneInputError("landing: needs a [hoist] whose profile lowers the payload "
+                                     "onto the deck")
+        reach = h - self.hoist.min_length
+        if deck.highest >= reach:
+            raise SeacraneInputError(
+                f"landing.height: the deck's highest point ({deck.highest:g} m) overlaps the "
+                f"crane: it must stay below crane_height - hoist.min_length ({reach:g} m)")
+        lowest = h - self.hoist.longest
+        if lowest > deck.lowest:
+            raise SeacraneInputError(
+                f"landing.height: the hoist profile never lowers the payload to the deck "
+                f"(lowest payload height h - l = {lowest:g} m, above the deck's lowest point "
+                f"{deck.lowest:g} m); lengthen the last rope of hoist.profile")
+        if abs(deck.target_y - self.target_payload_y) > 1e-12:
+            raise SeacraneInputError(
+                f"landing.target_y: must equal target_payload_y ({self.target_payload_y:g} m), "
+                f"got {deck.target_y:g} m")
 
     def with_simulation(self, **changes: Any) -> Scenario:
         """A copy with some `SimulationSettings` fields changed (e.g. ``integrator_step``)."""

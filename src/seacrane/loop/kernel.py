@@ -34,7 +34,7 @@ from seacrane.control.dispatch import smc_control
 from seacrane.control.measurement import MEAS_SIZE, Meas
 from seacrane.control.protocol import OUT_SIZE, Out
 from seacrane.jit import composition, jitable, prange, source_fingerprint, specialise
-from seacrane.loop.metrics import metrics_finish, metrics_update
+from seacrane.loop.metrics import MetricAcc, metrics_finish, metrics_update
 from seacrane.plant.actuator import (
     ActuatorParam,
     actuate,
@@ -51,6 +51,7 @@ from seacrane.plant.dynamics import (
     ShipKind,
     ShipRow,
     ShipSource,
+    deck_at,
     fill_harmonic_grid,
     rk4_full_period,
     rk4_gantry_period,
@@ -116,6 +117,8 @@ class Status(enum.IntEnum):
     """A sway angle left (−π/2, π/2)."""
     CONTROLLER_FAILED = 4
     """A Python controller raised or returned something that is not a force."""
+    LANDED = 5
+    """The payload touched the landing deck: the run ends there (a success)."""
 
 
 class RunParam(enum.IntEnum):
@@ -146,6 +149,7 @@ _OK = int(Status.OK)
 _BAD_FORCE = int(Status.BAD_FORCE)
 _BAD_STATE = int(Status.BAD_STATE)
 _BAD_SWAY = int(Status.BAD_SWAY)
+_LANDED = int(Status.LANDED)
 
 
 class LogRow(enum.IntEnum):
@@ -182,6 +186,9 @@ class LogRow(enum.IntEnum):
     SHIP_PITCH_HAT = 28
     SWAY_DELTA_HAT = 29
     PAYLOAD_Z_REF = 30
+    PAYLOAD_Z_DOT = 31
+    DECK_Z = 32
+    DECK_Z_DOT = 33
 
 
 LOG_ROWS = len(LogRow)
@@ -244,6 +251,8 @@ def sense(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarra
     meas[Meas.HEAVE] = ship_now[ShipRow.HEAVE]
     meas[Meas.GANTRY_X] = encoder_position(x[PlantState.GANTRY_X], sens)
     meas[Meas.ROPE_LENGTH] = x[PlantState.ROPE_LENGTH]
+    deck_z, _ = deck_at(meas[Meas.TIME], sp)
+    meas[Meas.DECK_Z] = deck_z - sp[ShipSource.DECK_HEIGHT] if deck_z > -math.inf else 0.0
     encoders(k, x, rp, sens, draws, roll, ship_now[ShipRow.PITCH], meas)
 
 
@@ -253,19 +262,22 @@ sense_3d = specialise(sense, encoders=encoders_3d)
 
 @jitable
 def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: np.ndarray,
-            held: float, force: float, force_x: float, pp: np.ndarray, ap: np.ndarray,
-            rp: np.ndarray, mp: np.ndarray, acc: np.ndarray, log: np.ndarray) -> None:  # fmt: skip
+            held: float, force: float, force_x: float, pp: np.ndarray, sp: np.ndarray,
+            ap: np.ndarray, rp: np.ndarray, mp: np.ndarray, acc: np.ndarray,
+            log: np.ndarray) -> None:  # fmt: skip
     """Add sample k to the metric accumulator and, with traces, to the log."""
     roll = ship_now[ShipRow.ROLL]
     pitch = ship_now[ShipRow.PITCH]
     heave = ship_now[ShipRow.HEAVE]
-    px, py, pz, tension = sample_plant(x, ship_now, force, force_x, pp,
-                                       int(rp[RunParam.MODE]))  # fmt: skip
+    px, py, pz, tension, vz = sample_plant(x, ship_now, force, force_x, pp,
+                                           int(rp[RunParam.MODE]))  # fmt: skip
+    deck_z, deck_z_dot = deck_at(meas[Meas.TIME], sp)
     command = out[Out.FORCE]
     z_ref = pp[PlantParam.CRANE_HEIGHT] - planned_rope(meas[Meas.TIME], ap,
                                                        pp[PlantParam.ROPE_LENGTH])  # fmt: skip
     metrics_update(acc, mp, k, x[1], x[2], px, py, pz, z_ref, x[0], roll, pitch, heave, force,
-                   command, tension, force_x, x[PlantState.ROPE_LENGTH_DOT])  # fmt: skip
+                   command, tension, force_x, x[PlantState.ROPE_LENGTH_DOT], vz, deck_z,
+                   deck_z_dot)  # fmt: skip
     if rp[RunParam.TRACES] != 0.0:
         for r in range(6):
             log[r, k] = x[r]
@@ -294,6 +306,9 @@ def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: 
         log[LogRow.SHIP_PITCH_HAT, k] = out[Out.PITCH_HAT]
         log[LogRow.SWAY_DELTA_HAT, k] = out[Out.SWAY_DELTA_HAT]
         log[LogRow.PAYLOAD_Z_REF, k] = z_ref
+        log[LogRow.PAYLOAD_Z_DOT, k] = vz
+        log[LogRow.DECK_Z, k] = deck_z
+        log[LogRow.DECK_Z_DOT, k] = deck_z_dot
 
 
 @jitable
@@ -306,9 +321,11 @@ def advance(k: int, out: np.ndarray, x: np.ndarray, meas: np.ndarray, ship_now: 
     mode = int(rp[RunParam.MODE])
     held, force = actuate(out[Out.FORCE], meas[Meas.TROLLEY_Y], x[3], ap, ast)
     force_x = gantry_force(out[Out.FORCE_X], ap) if mode == _GANTRY_MODE else 0.0
-    _record(k, x, meas, out, ship_now, held, force, force_x, pp, ap, rp, mp, acc, log)
+    _record(k, x, meas, out, ship_now, held, force, force_x, pp, sp, ap, rp, mp, acc, log)
     if k == int(rp[RunParam.SAMPLES]):
         return _OK
+    if acc[MetricAcc.TOUCHDOWN_TIME] == acc[MetricAcc.TOUCHDOWN_TIME]:
+        return _LANDED
     if not (math.isfinite(held) and math.isfinite(force_x)):
         return _BAD_FORCE
     n_sub = int(rp[RunParam.SUBSTEPS])

@@ -77,6 +77,12 @@ METRICS: dict[str, tuple[str, str]] = {
     "gantry_control_tv_N": ("N", "total variation Σ|f_x,k+1 − f_x,k| of the applied gantry "
                                  "force"),
     "hoist_travel_m": ("m", "rope paid out and hauled in, Σ|l̇|·T_s (0: constant rope)"),
+    "touchdown_time_s": ("s", "landing: the first sample with the payload at or below the "
+                              "deck (the cycle time; NaN: no touchdown)"),
+    "touchdown_velocity_m_per_s": ("m/s", "landing: vertical velocity of the payload "
+                                          "relative to the deck at touchdown (< 0: closing)"),
+    "touchdown_offset_m": ("m", "landing: horizontal distance from the landing spot at "
+                                "touchdown"),
 }
 """Name → (unit, definition) of every reported metric, in the accumulator's order."""
 
@@ -102,6 +108,10 @@ class MetricParam(enum.IntEnum):
     """Z_d [m]."""
     STATIC_TENSION = 7
     """m_p g [N]."""
+    DECK_X = 8
+    """X of the landing spot [m]."""
+    DECK_Y = 9
+    """Y of the landing spot [m]."""
 
 
 METRIC_PARAMS = len(MetricParam)
@@ -135,6 +145,9 @@ class MetricAcc(enum.IntEnum):
     GANTRY_TV = 22
     PREVIOUS_FORCE_X = 23
     HOIST_TRAVEL = 24
+    TOUCHDOWN_TIME = 25
+    TOUCHDOWN_VELOCITY = 26
+    TOUCHDOWN_OFFSET = 27
 
 
 METRIC_ACC = len(MetricAcc)
@@ -143,7 +156,8 @@ METRIC_ACC = len(MetricAcc)
 def metric_parameters(target_payload_y: float, band_start: float, sample_period: float,
                       settle_tolerance: float = 0.02, trolley_fraction: float = 0.02, *,
                       target_payload_x: float = 0.0, target_payload_z: float = math.nan,
-                      static_tension: float = math.nan) -> np.ndarray:  # fmt: skip
+                      static_tension: float = math.nan, deck_x: float = math.nan,
+                      deck_y: float = math.nan) -> np.ndarray:  # fmt: skip
     """The `MetricParam` vector: Y_d [m], band start [s], T_s [s], tolerance [m], fraction
     [-], X_d [m], Z_d [m] and the static tension m_p g [N] (NaN: the Z and tension metrics
     are NaN)."""
@@ -156,6 +170,8 @@ def metric_parameters(target_payload_y: float, band_start: float, sample_period:
     out[MetricParam.TARGET_PAYLOAD_X] = target_payload_x
     out[MetricParam.TARGET_PAYLOAD_Z] = target_payload_z
     out[MetricParam.STATIC_TENSION] = static_tension
+    out[MetricParam.DECK_X] = deck_x
+    out[MetricParam.DECK_Y] = deck_y
     return out
 
 
@@ -174,6 +190,9 @@ def initial_metrics(acc: np.ndarray) -> None:
     acc[MetricAcc.PEAK_DELTA] = -np.inf
     acc[MetricAcc.PEAK_TENSION] = -np.inf
     acc[MetricAcc.PEAK_FORCE_X] = -np.inf
+    acc[MetricAcc.TOUCHDOWN_TIME] = np.nan
+    acc[MetricAcc.TOUCHDOWN_VELOCITY] = np.nan
+    acc[MetricAcc.TOUCHDOWN_OFFSET] = np.nan
     acc[MetricAcc.PAYLOAD_LAST_OUT] = -1.0
     acc[MetricAcc.TROLLEY_LAST_OUT] = -1.0
     acc[MetricAcc.PREVIOUS_COMMAND] = np.nan
@@ -193,11 +212,13 @@ def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
                    sway_delta: float, payload_x: float, payload_y: float, payload_z: float,
                    payload_z_ref: float, trolley_y: float, ship_roll: float,
                    ship_pitch: float, ship_heave: float, force: float, force_command: float,
-                   tension: float, force_x: float, rope_dot: float) -> None:  # fmt: skip
+                   tension: float, force_x: float, rope_dot: float, payload_z_dot: float,
+                   deck_z: float, deck_z_dot: float) -> None:  # fmt: skip
     """Add control instant ``k`` to the accumulator: θ, δ [rad], the payload position
     X_p, Y_p, Z_p [m] and the planned height Z_d [m], trolley y [m], the true ship roll,
     pitch [rad] and heave [m], the applied force and the command [N], the rope tension [N],
-    the applied gantry force [N] and the hoisting rate l̇ [m/s]."""
+    the applied gantry force [N], the hoisting rate l̇ [m/s], the payload's vertical
+    velocity [m/s] and the landing deck's height [m] and velocity [m/s] (−inf, 0: none)."""
     target = mp[MetricParam.TARGET_PAYLOAD_Y]
     err = payload_y - target
     if k * mp[MetricParam.SAMPLE_PERIOD] >= mp[MetricParam.BAND_START] - 1e-9:
@@ -232,6 +253,11 @@ def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
     acc[MetricAcc.PREVIOUS_COMMAND] = force_command
     acc[MetricAcc.PREVIOUS_FORCE_X] = force_x
     acc[MetricAcc.HOIST_TRAVEL] += abs(rope_dot) * mp[MetricParam.SAMPLE_PERIOD]
+    if payload_z <= deck_z and acc[MetricAcc.TOUCHDOWN_TIME] != acc[MetricAcc.TOUCHDOWN_TIME]:
+        acc[MetricAcc.TOUCHDOWN_TIME] = k * mp[MetricParam.SAMPLE_PERIOD]
+        acc[MetricAcc.TOUCHDOWN_VELOCITY] = payload_z_dot - deck_z_dot
+        acc[MetricAcc.TOUCHDOWN_OFFSET] = math.sqrt(
+            (payload_x - mp[MetricParam.DECK_X]) ** 2 + (payload_y - mp[MetricParam.DECK_Y]) ** 2)
     acc[MetricAcc.SAMPLES] += 1.0
 
 
@@ -280,6 +306,9 @@ def metrics_finish(acc: np.ndarray, mp: np.ndarray, out: np.ndarray) -> None:
     out[19] = acc[MetricAcc.PEAK_FORCE_X]
     out[20] = acc[MetricAcc.GANTRY_TV]
     out[21] = acc[MetricAcc.HOIST_TRAVEL]
+    out[22] = acc[MetricAcc.TOUCHDOWN_TIME]
+    out[23] = acc[MetricAcc.TOUCHDOWN_VELOCITY]
+    out[24] = acc[MetricAcc.TOUCHDOWN_OFFSET]
 
 
 def _series_metrics(mp: np.ndarray, theta: np.ndarray, delta: np.ndarray,
@@ -287,6 +316,7 @@ def _series_metrics(mp: np.ndarray, theta: np.ndarray, delta: np.ndarray,
                     payload_z_ref: np.ndarray, trolley_y: np.ndarray, roll: np.ndarray,
                     pitch: np.ndarray, heave: np.ndarray, force: np.ndarray, command: np.ndarray,
                     tension: np.ndarray, force_x: np.ndarray, rope_dot: np.ndarray,
+                    payload_z_dot: np.ndarray, deck_z: np.ndarray, deck_z_dot: np.ndarray,
                     out: np.ndarray) -> None:  # fmt: skip
     acc = np.empty(METRIC_ACC)
     initial_metrics(acc)
@@ -294,7 +324,7 @@ def _series_metrics(mp: np.ndarray, theta: np.ndarray, delta: np.ndarray,
         metrics_update(acc, mp, k, theta[k], delta[k], payload_x[k], payload_y[k],
                        payload_z[k], payload_z_ref[k], trolley_y[k], roll[k], pitch[k],
                        heave[k], force[k], command[k], tension[k], force_x[k],
-                       rope_dot[k])  # fmt: skip
+                       rope_dot[k], payload_z_dot[k], deck_z[k], deck_z_dot[k])  # fmt: skip
     metrics_finish(acc, mp, out)
 
 
@@ -333,7 +363,8 @@ def compute_all(result: SimulationResult, *, band_start: float | None = None,
                            target_payload_x=float(meta.get("target_payload_x_m", 0.0)),
                            target_payload_z=float(meta.get("target_payload_z_m", math.nan)),
                            static_tension=float(meta.get("static_tension_N", math.nan)),
-                           )  # fmt: skip
+                           deck_x=float(meta.get("deck_x_m", math.nan)),
+                           deck_y=float(meta.get("deck_y_m", math.nan)))  # fmt: skip
 
     def sig(name: str, missing: float = math.nan) -> np.ndarray:
         if name not in result.signals:  # a result written before the signal existed
@@ -347,7 +378,8 @@ def compute_all(result: SimulationResult, *, band_start: float | None = None,
        sig("payload_z"), sig("payload_z_ref", mp[MetricParam.TARGET_PAYLOAD_Z]),
        sig("trolley_y"), sig("ship_roll"), sig("ship_pitch"),
        sig("ship_heave"), sig("force"), sig("force_command"), sig("rope_tension"),
-       sig("force_x", 0.0), sig("rope_length_dot", 0.0), out)
+       sig("force_x", 0.0), sig("rope_length_dot", 0.0), sig("payload_z_dot"),
+       sig("deck_z", -math.inf), sig("deck_z_dot", 0.0), out)
     return dict(zip(METRICS, (float(v) for v in out), strict=True))
 
 

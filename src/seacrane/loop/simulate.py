@@ -88,6 +88,7 @@ from seacrane.plant.dynamics import (
     ShipRow,
     ShipSource,
     fill_roll_trig,
+    pack_deck,
 )
 from seacrane.plant.sensors import pack_sensors, sensor_draws
 from seacrane.plant.ship import HarmonicMotion, HarmonicRoll, StillShip
@@ -251,11 +252,17 @@ class Prepared:
 
 def _metric_targets(scenario: Scenario) -> dict[str, float]:
     """Reference-frame targets of the 3-D metrics: the payload hanging on a ship at rest
-    (X_d = x [m], Z_d = h − l [m]) and the static tension m_p g [N]."""
+    (X_d = x, or the landing spot's X [m]; Z_d = h − l [m]), the static tension m_p g [N]
+    and the landing spot (NaN: none)."""
     crane = scenario.crane
-    return {"target_payload_x_m": float(crane.gantry_position),
-            "target_payload_z_m": float(crane.crane_height - scenario.rope_length),
-            "static_tension_N": float(crane.payload_mass * crane.gravity)}  # fmt: skip
+    deck = scenario.landing
+    out = {"target_payload_x_m": float(crane.gantry_position if deck is None
+                                       else deck.target_x),
+           "target_payload_z_m": float(crane.crane_height - scenario.rope_length),
+           "static_tension_N": float(crane.payload_mass * crane.gravity)}  # fmt: skip
+    if deck is not None:
+        out["deck_x_m"], out["deck_y_m"] = float(deck.target_x), float(deck.target_y)
+    return out
 
 
 def _metric_parameters(scenario: Scenario) -> np.ndarray:
@@ -264,7 +271,9 @@ def _metric_parameters(scenario: Scenario) -> np.ndarray:
                              scenario.simulation.control_period,
                              target_payload_x=t["target_payload_x_m"],
                              target_payload_z=t["target_payload_z_m"],
-                             static_tension=t["static_tension_N"])  # fmt: skip
+                             static_tension=t["static_tension_N"],
+                             deck_x=t.get("deck_x_m", math.nan),
+                             deck_y=t.get("deck_y_m", math.nan))  # fmt: skip
 
 
 def _drives_gantry(scenario: Scenario, ctl: Any) -> bool:
@@ -303,6 +312,7 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
            if controller is None and scenario.user_controller is None
            else _resolve_controller(scenario, controller))
     sp, grid, pitch_free = _ship_source(scenario.ship, 2 * n * n_sub + 1, dt, grid_out)
+    pack_deck(scenario.landing, sp)
     rp = np.zeros(RUN_SIZE)
     rp[RunParam.SAMPLES] = n
     rp[RunParam.SUBSTEPS] = n_sub
@@ -434,6 +444,8 @@ _USER_KERNELS: dict[int, tuple[Any, tuple[Callable[..., Any], Callable[..., Any]
 def _message(status: int, last: int, ts: float, x: np.ndarray, name: str) -> tuple[str, str]:
     if status == Status.OK:
         return "ok", ""
+    if status == Status.LANDED:
+        return "ok", f"landed at t={last * ts:.4g} s"
     if status == Status.BAD_FORCE:
         return "diverged", (f"controller {name!r} produced a non-finite force at "
                             f"t={last * ts:.4g} s")  # fmt: skip

@@ -19,6 +19,7 @@ __all__ = [
     "planar_rope_tension",
     "gantry_mass_matrix_and_forcing",
     "gantry_rope_tension",
+    "payload_velocity",
     "gantry_energy",
     "gantry_jacobi_energy",
     "gantry_lagrangian_time_partial",
@@ -851,6 +852,89 @@ def gantry_rope_tension(
     t22 = m_p*phi_dot*phi_dot
     T = delta_dot*delta_dot*t0*t1*t1 + g*t3 - h*phi_dot*t13 - h*t14*t15 - h*t19*t22 + h*t20*t21 + h*t8*t9 - l_ddot*m_p - m_p*psi_ddot*t6*x + m_p*t18*y_ddot + phi_dot*t12*t8*y + phi_dot*t19*t7*y_dot - psi_dot*t6*t7*x_dot + t0*theta_dot*theta_dot + t10*t9*y - t11*t5*x + t13*y_dot - t15*t16*y + t19*t20*y + t21*t22*y + t3*z_ddot + t5*x_ddot
     return T
+
+
+def payload_velocity(
+    x: float,
+    y: float,
+    theta: float,
+    delta: float,
+    x_dot: float,
+    y_dot: float,
+    theta_dot: float,
+    delta_dot: float,
+    z_dot: float,
+    phi: float,
+    phi_dot: float,
+    psi: float,
+    psi_dot: float,
+    l: float,
+    l_dot: float,
+    h: float,
+) -> tuple[float, ...]:
+    """Payload velocity in the reference frame (any model: ẋ = 0 with the gantry held,
+    l̇ = 0 without hoisting).
+
+    Parameters
+    ----------
+    x : float
+        gantry position x along x_s [m]
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    delta : float
+        lateral sway δ, absolute [rad]
+    x_dot : float
+        gantry velocity ẋ along x_s [m/s]
+    y_dot : float
+        ẏ [m/s]
+    theta_dot : float
+        θ̇ [rad/s]
+    delta_dot : float
+        δ̇ [rad/s]
+    z_dot : float
+        heave rate ż [m/s]
+    phi : float
+        roll φ about x_s [rad]
+    phi_dot : float
+        φ̇ [rad/s]
+    psi : float
+        pitch ψ about y [rad]
+    psi_dot : float
+        ψ̇ [rad/s]
+    l : float
+        rope length l [m]
+    l_dot : float
+        l̇ [m/s]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+
+    Returns
+    -------
+    (VX, VY, VZ) : tuple of float
+        Reference-frame velocity [m/s].
+    """
+    t0 = math.cos(psi)
+    t1 = math.sin(psi)
+    t2 = math.sin(phi)
+    t3 = t1*t2
+    t4 = math.sin(delta)
+    t5 = math.cos(theta)
+    t6 = l_dot*t5
+    t7 = math.sin(theta)
+    t8 = l*theta_dot
+    t9 = t7*t8
+    t10 = math.cos(delta)
+    t11 = delta_dot*l*t5
+    t12 = math.cos(phi)
+    t13 = h*t12
+    t14 = t2*y
+    t15 = t0*t2
+    VX = phi_dot*(-h*t3 + t1*t12*y) + psi_dot*(t0*t13 + t0*t14 - t1*x) + t0*x_dot - t10*t11 + t3*y_dot - t4*t6 + t4*t9
+    VY = l_dot*t7 + phi_dot*(-t13 - t14) + t12*y_dot + t5*t8
+    VZ = phi_dot*(-h*t15 + t0*t12*y) + psi_dot*(-t0*x - t1*t13 - t1*t14) - t1*x_dot - t10*t6 + t10*t9 + t11*t4 + t15*y_dot + z_dot
+    return (VX, VY, VZ)
 
 
 def gantry_energy(

@@ -868,6 +868,10 @@ GANTRY_TENSION_ARGS = (
     "y_ddot", "z_ddot", "phi", "phi_dot", "phi_ddot", "psi", "psi_dot", "psi_ddot", "l",
     "l_ddot", "m_p", "g", "h",
 )  # fmt: skip
+PAYLOAD_VELOCITY_ARGS = (
+    "x", "y", "theta", "delta", "x_dot", "y_dot", "theta_dot", "delta_dot", "z_dot", "phi",
+    "phi_dot", "psi", "psi_dot", "l", "l_dot", "h",
+)  # fmt: skip
 GANTRY_ENERGY_ARGS = (
     "x", "y", "theta", "delta", "x_dot", "y_dot", "theta_dot", "delta_dot", "z", "z_dot",
     "phi", "phi_dot", "psi", "psi_dot", "l", "l_dot", "m_g", "m_t", "m_p", "g", "h",
@@ -967,6 +971,7 @@ __all__ = [
     "planar_rope_tension",
     "gantry_mass_matrix_and_forcing",
     "gantry_rope_tension",
+    "payload_velocity",
     "gantry_energy",
     "gantry_jacobi_energy",
     "gantry_lagrangian_time_partial",
@@ -1032,6 +1037,8 @@ def gantry_expressions() -> dict[str, sp.Expr]:
     for i in range(4):
         out[f"GF{i + 1}"] = _compact(model.forcing[i])
     out["G_tension"] = _compact(rope_tension_expr(_GANTRY_CHAIN))
+    for axis, k in zip("XYZ", range(3), strict=True):
+        out[f"payload_velocity_{axis}"] = _gantry_ddt(payload_position_expr()[k])
     p_g, p_t, p_p = gantry_position_expr(), trolley_position_expr(), payload_position_expr()
     v_g, v_t, v_p = (p.applyfunc(_gantry_ddt) for p in (p_g, p_t, p_p))
     kinetic = sp.Rational(1, 2) * (m_g * v_g.dot(v_g) + m_t * v_t.dot(v_t) + m_p * v_p.dot(v_p))
@@ -1179,6 +1186,16 @@ def generate_source() -> str:
             [("T", e["G_tension"])],
             "`rope_tension` with a moving gantry (ẋ, ẍ enter the trolley's acceleration).",
             "T : float\n    Tension [N].",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "payload_velocity",
+            PAYLOAD_VELOCITY_ARGS,
+            [(f"V{a}", e[f"payload_velocity_{a}"]) for a in "XYZ"],
+            "Payload velocity in the reference frame (any model: ẋ = 0 with the gantry held,\n"
+            "    l̇ = 0 without hoisting).",
+            "(VX, VY, VZ) : tuple of float\n    Reference-frame velocity [m/s].",
         )
     )
     blocks.append(

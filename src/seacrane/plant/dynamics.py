@@ -28,6 +28,7 @@ from seacrane.plant.model import (
     generated_gantry_rope_tension,
     generated_mass_matrix_and_forcing,
     generated_payload_position,
+    generated_payload_velocity,
     generated_planar_payload_position,
     generated_planar_rope_tension,
     generated_rope_tension,
@@ -36,7 +37,7 @@ from seacrane.plant.model import (
     solve_mass_matrix,
 )
 from seacrane.plant.rig import drive_force
-from seacrane.plant.ship import harmonic_channel
+from seacrane.plant.ship import deck_height, harmonic_channel
 
 __all__ = [
     "ShipKind",
@@ -48,6 +49,8 @@ __all__ = [
     "Mode",
     "SHIP_ROWS",
     "ship_point",
+    "pack_deck",
+    "deck_at",
     "fill_harmonic_grid",
     "fill_roll_trig",
     "planar_derivative",
@@ -92,9 +95,51 @@ class ShipSource(enum.IntEnum):
     PITCH_AMPLITUDE = 7
     PITCH_FREQUENCY = 8
     PITCH_PHASE = 9
+    HAS_DECK = 10
+    """1: a landing deck (`seacrane.plant.ship.LandingDeck`) follows."""
+    DECK_X = 11
+    DECK_Y = 12
+    DECK_HEIGHT = 13
+    DECK_HEAVE_AMPLITUDE = 14
+    DECK_HEAVE_FREQUENCY = 15
+    DECK_HEAVE_PHASE = 16
+    DECK_ROLL_AMPLITUDE = 17
+    DECK_ROLL_FREQUENCY = 18
+    DECK_ROLL_PHASE = 19
+    DECK_ROLL_LEVER = 20
 
 
 SHIP_SOURCE_SIZE = len(ShipSource)
+
+
+def pack_deck(deck: object | None, sp: np.ndarray) -> None:
+    """Write a `seacrane.plant.ship.LandingDeck` (or none) into a ship-source vector."""
+    if deck is None:
+        sp[ShipSource.HAS_DECK] = 0.0
+        return
+    sp[ShipSource.HAS_DECK] = 1.0
+    for slot, name in ((ShipSource.DECK_X, "target_x"), (ShipSource.DECK_Y, "target_y"),
+                       (ShipSource.DECK_HEIGHT, "height"),
+                       (ShipSource.DECK_HEAVE_AMPLITUDE, "heave_amplitude"),
+                       (ShipSource.DECK_HEAVE_FREQUENCY, "heave_frequency"),
+                       (ShipSource.DECK_HEAVE_PHASE, "heave_phase"),
+                       (ShipSource.DECK_ROLL_AMPLITUDE, "roll_amplitude"),
+                       (ShipSource.DECK_ROLL_FREQUENCY, "roll_frequency"),
+                       (ShipSource.DECK_ROLL_PHASE, "roll_phase"),
+                       (ShipSource.DECK_ROLL_LEVER, "roll_lever")):  # fmt: skip
+        sp[slot] = float(getattr(deck, name))
+
+
+@jitable(inline=True)
+def deck_at(t: float, sp: np.ndarray) -> tuple[float, float]:
+    """(Z_deck [m], Ż_deck [m/s]) of the ship source's landing deck at ``t`` [s]
+    (−inf, 0 without one: nothing to land on)."""
+    if sp[ShipSource.HAS_DECK] == 0.0:
+        return -math.inf, 0.0
+    return deck_height(t, sp[ShipSource.DECK_HEIGHT], sp[ShipSource.DECK_HEAVE_AMPLITUDE],
+                       sp[ShipSource.DECK_HEAVE_FREQUENCY], sp[ShipSource.DECK_HEAVE_PHASE],
+                       sp[ShipSource.DECK_ROLL_AMPLITUDE], sp[ShipSource.DECK_ROLL_FREQUENCY],
+                       sp[ShipSource.DECK_ROLL_PHASE], sp[ShipSource.DECK_ROLL_LEVER])
 
 
 class ShipRow(enum.IntEnum):
@@ -392,10 +437,11 @@ def rk4_gantry_period(
 
 @jitable(inline=True)
 def planar_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
-                  ) -> tuple[float, float, float, float]:  # fmt: skip
+                  ) -> tuple[float, float, float, float, float]:  # fmt: skip
     """What the plant shows at a sample of a planar run: the payload position (X, Y, Z)
-    [m] in the reference frame and the rope tension T [N] (`planar_rope_tension`, with the
-    trolley acceleration ÿ under the applied force ``f`` [N]), at state ``x`` and ship
+    [m] in the reference frame, the rope tension T [N] (`planar_rope_tension`, with the
+    trolley acceleration ÿ under the applied force ``f`` [N]) and the payload's vertical
+    velocity (NaN here: a planar run has no landing deck), at state ``x`` and ship
     ``ship`` (`ShipRow` values)."""
     sin_phi, cos_phi = ship[ShipRow.SIN_ROLL], ship[ShipRow.COS_ROLL]
     z_ddot = ship[ShipRow.HEAVE_DDOT]
@@ -411,12 +457,12 @@ def planar_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
     tension = generated_planar_rope_tension(x[0], x[1], x[3], x[4], ydd, z_ddot, sin_phi,
                                             cos_phi, phi_dot, phi_ddot, rope, m_p, g,
                                             h)  # fmt: skip
-    return px, py, pz, tension
+    return px, py, pz, tension, math.nan
 
 
 @jitable(inline=True)
 def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
-                ) -> tuple[float, float, float, float]:  # fmt: skip
+                ) -> tuple[float, float, float, float, float]:  # fmt: skip
     """`planar_sample` of the full model with the gantry fixed (`rope_tension`, ÿ from
     `full_derivative`); the rope length and its rate are the state's (the hoist's
     acceleration does not enter T)."""
@@ -433,12 +479,15 @@ def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
                                      sh[4], sh[5], sh[6], sh[7], sh[8], rope, 0.0,
                                      pp[PlantParam.PAYLOAD_MASS], pp[PlantParam.GRAVITY], h,
                                      xg)  # fmt: skip
-    return px, py, pz, tension
+    _, _, vz = generated_payload_velocity(xg, x[0], x[1], x[2], 0.0, x[3], x[4], x[5], sh[1],
+                                          sh[3], sh[4], sh[6], sh[7], rope,
+                                          x[PlantState.ROPE_LENGTH_DOT], h)  # fmt: skip
+    return px, py, pz, tension, vz
 
 
 @jitable(inline=True)
 def gantry_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray
-                  ) -> tuple[float, float, float, float]:  # fmt: skip
+                  ) -> tuple[float, float, float, float, float]:  # fmt: skip
     """`planar_sample` of the gantry model (`gantry_rope_tension`, ÿ and ẍ from
     `gantry_derivative` under the trolley force ``f`` and the gantry force ``f_x`` [N])."""
     sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
@@ -454,12 +503,15 @@ def gantry_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.
                                             xdd, ydd, sh[2], sh[3], sh[4], sh[5], sh[6], sh[7],
                                             sh[8], rope, 0.0, pp[PlantParam.PAYLOAD_MASS],
                                             pp[PlantParam.GRAVITY], h)  # fmt: skip
-    return px, py, pz, tension
+    _, _, vz = generated_payload_velocity(x[6], x[0], x[1], x[2], x[7], x[3], x[4], x[5], sh[1],
+                                          sh[3], sh[4], sh[6], sh[7], rope,
+                                          x[PlantState.ROPE_LENGTH_DOT], h)  # fmt: skip
+    return px, py, pz, tension, vz
 
 
 @jitable
 def sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray,
-           mode: int) -> tuple[float, float, float, float]:  # fmt: skip
+           mode: int) -> tuple[float, float, float, float, float]:  # fmt: skip
     """`planar_sample`, `full_sample` or `gantry_sample` by ``mode`` (`Mode`)."""
     if mode == _PLANAR:
         return planar_sample(x, ship, f, pp)
@@ -470,20 +522,20 @@ def sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray
 
 @jitable
 def sample_planar_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray,
-                       mode: int) -> tuple[float, float, float, float]:  # fmt: skip
+                       mode: int) -> tuple[float, float, float, float, float]:  # fmt: skip
     """`sample` of a run known to be planar (the full model is not compiled in)."""
     return planar_sample(x, ship, f, pp)
 
 
 @jitable
 def sample_full_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray,
-                     mode: int) -> tuple[float, float, float, float]:  # fmt: skip
+                     mode: int) -> tuple[float, float, float, float, float]:  # fmt: skip
     """`sample` of a run known to keep the gantry fixed."""
     return full_sample(x, ship, f, pp)
 
 
 @jitable
 def sample_gantry_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float,
-                       pp: np.ndarray, mode: int) -> tuple[float, float, float, float]:  # fmt: skip
+                       pp: np.ndarray, mode: int) -> tuple:  # fmt: skip
     """`sample` of a run with the gantry actuated."""
     return gantry_sample(x, ship, f, f_x, pp)

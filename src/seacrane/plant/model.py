@@ -164,6 +164,7 @@ generated_rope_tension = jitable(_gen.rope_tension)
 generated_planar_rope_tension = jitable(_gen.planar_rope_tension)
 generated_gantry_mass_matrix_and_forcing = jitable(_gen.gantry_mass_matrix_and_forcing)
 generated_gantry_rope_tension = jitable(_gen.gantry_rope_tension)
+generated_payload_velocity = jitable(_gen.payload_velocity)
 
 
 @jitable

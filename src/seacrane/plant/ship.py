@@ -33,11 +33,13 @@ __all__ = [
     "StillShip",
     "HarmonicRoll",
     "HarmonicMotion",
+    "LandingDeck",
     "MAX_ATTITUDE_AMPLITUDE",
     "RecordedMotion",
     "SelectedMotion",
     "ScaledMotion",
     "harmonic_channel",
+    "deck_height",
 ]
 
 
@@ -242,6 +244,86 @@ class HarmonicMotion:
                 values = tuple(float(v) for v in values)
             out[name], out[f"{name}_dot"], out[f"{name}_ddot"] = values
         return ShipKinematics(**out)
+
+
+@jitable
+def deck_height(t: float | np.ndarray, height: float, heave_amplitude: float,
+                heave_frequency: float, heave_phase: float, roll_amplitude: float,
+                roll_frequency: float, roll_phase: float, roll_lever: float) -> tuple:  # fmt: skip
+    """(Z_deck [m], Ż_deck [m/s]) of a `LandingDeck` at ``t`` [s] (float or array)."""
+    z, z_dot, _ = harmonic_channel(t, heave_amplitude, heave_frequency, heave_phase)
+    phi, phi_dot, _ = harmonic_channel(t, roll_amplitude, roll_frequency, roll_phase)
+    return height + z + roll_lever * np.sin(phi), z_dot + roll_lever * np.cos(phi) * phi_dot
+
+
+@dataclass(frozen=True)
+class LandingDeck:
+    """The landing spot on a second vessel lying alongside: its own heave and roll move the
+    spot vertically, Z_deck(t) = height + A_z sin(ω_z t + p_z) + lever·sin(φ₂(t)) with
+    φ₂ = A_φ sin(ω_φ t + p_φ) (reference frame; the spot's horizontal drift is neglected).
+
+    Parameters
+    ----------
+    target_x, target_y : float
+        Where the spot is in the reference frame [m] (the payload's targets X_d, Y_d).
+    height : float
+        Z of the spot with the vessel at rest [m].
+    heave_amplitude : float
+        A_z [m], >= 0.
+    heave_frequency : float
+        ω_z [rad/s], > 0.
+    heave_phase : float
+        p_z [rad].
+    roll_amplitude : float
+        A_φ [rad], in [0, `MAX_ATTITUDE_AMPLITUDE`].
+    roll_frequency : float
+        ω_φ [rad/s], > 0.
+    roll_phase : float
+        p_φ [rad].
+    roll_lever : float
+        Horizontal distance of the spot from the vessel's roll axis [m] (its sign sets the
+        phase of the roll's vertical motion).
+    """
+
+    target_x: float
+    target_y: float
+    height: float
+    heave_amplitude: float = 0.0
+    heave_frequency: float = 1.0
+    heave_phase: float = 0.0
+    roll_amplitude: float = 0.0
+    roll_frequency: float = 1.0
+    roll_phase: float = 0.0
+    roll_lever: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("target_x", "target_y", "height", "heave_phase", "roll_phase",
+                     "roll_lever"):  # fmt: skip
+            finite(f"landing.{name}", getattr(self, name), "rad" if "phase" in name else "m")
+        non_negative("landing.heave_amplitude", self.heave_amplitude, "m")
+        in_range("landing.roll_amplitude", self.roll_amplitude, 0.0, MAX_ATTITUDE_AMPLITUDE,
+                 "rad")  # fmt: skip
+        positive("landing.heave_frequency", self.heave_frequency, "rad/s")
+        positive("landing.roll_frequency", self.roll_frequency, "rad/s")
+
+    @property
+    def highest(self) -> float:
+        """The highest the spot gets [m]."""
+        return self.height + self.heave_amplitude + abs(self.roll_lever) * math.sin(
+            self.roll_amplitude)
+
+    @property
+    def lowest(self) -> float:
+        """The lowest the spot gets [m]."""
+        return self.height - self.heave_amplitude - abs(self.roll_lever) * math.sin(
+            self.roll_amplitude)
+
+    def kinematics(self, t: float | np.ndarray) -> tuple:
+        """(Z_deck [m], Ż_deck [m/s]) at ``t`` [s] (`seacrane.plant.dynamics.deck_height`)."""
+        return interpreted(deck_height)(t, self.height, self.heave_amplitude,
+                                        self.heave_frequency, self.heave_phase,
+                                        self.roll_amplitude, self.roll_frequency,
+                                        self.roll_phase, self.roll_lever)  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -186,13 +186,21 @@ def three_d_figure(result: SimulationResult, title: str = "", band_m: float = 0.
     _zoom(b, t, [result["sway_theta"], result["sway_delta"]], start, band_rad)
     b.set_ylabel("sway [rad]")
     b.set_title(f"(b) sway angles (zoomed to t ≥ {start:g} s)")
-    c.plot(t, result["rope_length"], color=col[0], label="rope l")
-    if "payload_z_ref" in result.signals:
+    deck = result["deck_z"] if "deck_z" in result.signals else None
+    if deck is not None and np.all(np.isfinite(deck)):
+        c.plot(t, result["payload_z"], color=col[0], label="payload $Z_p$")
+        c.plot(t, deck, color=col[1], ls="--", label="deck $Z_{deck}$")
+        c.set_ylabel("height [m]")
+        c.set_title("(c) landing: payload and deck height" + (
+            f" — {result.message}" if result.message else ""))
+    else:
+        c.plot(t, result["rope_length"], color=col[0], label="rope l")
+    if (deck is None or not np.all(np.isfinite(deck))) and "payload_z_ref" in result.signals:
         h = float(result.meta.get("target_payload_z_m", 0.0)) + float(result["rope_length"][0])
         c.plot(t, h - result["payload_z_ref"], color=col[1], ls="--", lw=1,
                label="planned $l_{ref}$")
-    c.set_ylabel("rope length [m]")
-    c.set_title("(c) hoist")
+        c.set_ylabel("rope length [m]")
+        c.set_title("(c) hoist")
     d.plot(t, result["rope_tension"], color=col[0], label="tension T")
     static = float(result.meta.get("static_tension_N", float("nan")))
     if np.isfinite(static):

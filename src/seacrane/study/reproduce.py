@@ -17,7 +17,7 @@ import json
 import math
 import operator
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,6 +34,7 @@ from seacrane.study.plots import (
     three_d_comparison_figure,
     three_d_figure,
 )
+from seacrane.study.scaling import froude_scale
 from seacrane.study.scenarios import builtin_data, builtin_ids, load_scenario, parse_scenario
 
 __all__ = ["Claim", "CLAIMS", "PAPER_CLAIMS", "THREE_D_CLAIMS", "evaluate_claims",
@@ -202,9 +203,19 @@ ENSEMBLE_SEEDS = 20
 """Seeds (0 … 19) of the sea-state ensembles of the 3-D claims: a claim about a random sea
 holds for the worst of them, not for one lucky realisation."""
 
-ENSEMBLES = ("sea-oblique", "sea-oblique-planar")
-"""Built-ins run over `ENSEMBLE_SEEDS` seeds; their metrics are kept as ``<id>:worst`` and
-``<id>:best`` (the max and min of each metric over the seeds)."""
+ENSEMBLES = {"sea-oblique": "seed", "sea-oblique-planar": "seed", "landing": "deck phase",
+             "landing-nocomp": "deck phase"}
+"""Built-ins run over `ENSEMBLE_SEEDS` realisations — seeds (new seas and noise), or phases
+of the landing deck's heave and roll (18°·k and 47°·k: touchdowns all over the deck's
+cycle); their metrics are kept as ``<id>:worst``, ``<id>:best`` and ``<id>:mean_abs`` (the
+max, min and mean magnitude of each metric over the realisations)."""
+
+
+FULL_SCALE = ("sea-oblique", "landing")
+"""3-D scenarios also run at full scale (`FULL_SCALE_FACTOR`, `froude_scale`) as
+``<id>-full-scale``."""
+FULL_SCALE_FACTOR = 25.0
+"""λ of the full-scale versions: the 1:25 model of the mobile harbour."""
 
 
 def _worst(sid: str, metric: str) -> Callable[[Metrics], float]:
@@ -213,6 +224,13 @@ def _worst(sid: str, metric: str) -> Callable[[Metrics], float]:
 
 def _best(sid: str, metric: str) -> Callable[[Metrics], float]:
     return lambda r: r[f"{sid}:best"][metric]
+
+
+def _soft_landing(r: Metrics) -> float:
+    """The worst touchdown of the compensated landing against 0.02 m/s and 0.02 m."""
+    v = r["landing:worst"]["touchdown_velocity_m_per_s"], r["landing:best"][
+        "touchdown_velocity_m_per_s"]
+    return max(max(abs(v[0]), abs(v[1])) / 0.02, r["landing:worst"]["touchdown_offset_m"] / 0.02)
 
 
 THREE_D_CLAIMS: tuple[Claim, ...] = (
@@ -245,6 +263,33 @@ THREE_D_CLAIMS: tuple[Claim, ...] = (
     Claim("3-D (c)", "Hoisting transfer: the payload reaches and holds its horizontal target",
           "hoist-transfer payload_band_radius_m ≤ 0.02 m",
           _m("hoist-transfer", "payload_band_radius_m"), "<=", 0.02, "m", required=False),
+    Claim("3-D (d)", "Landing on a moving deck: heave compensation reduces the touchdown "
+          "relative vertical velocity by at least 3×",
+          f"mean |touchdown_velocity_m_per_s| over {ENSEMBLE_SEEDS} deck phases, "
+          "landing-nocomp / landing ≥ 3",
+          lambda r: r["landing-nocomp:mean_abs"]["touchdown_velocity_m_per_s"]
+          / r["landing:mean_abs"]["touchdown_velocity_m_per_s"], ">=", 3.0, "×",
+          note="With compensation the hoist follows the crane tip's and the deck's measured "
+          "motion, so the payload meets the deck at the profile's approach speed (0.01 m/s); "
+          "without it the relative speed is that of the ship and deck motions at the moment "
+          "of contact."),
+    Claim("3-D (d)", "Landing with compensation: soft and on the spot",
+          f"landing, worst of {ENSEMBLE_SEEDS} deck phases: max(|touchdown_velocity| / "
+          "0.02 m/s, touchdown_offset / 0.02 m) ≤ 1",
+          _soft_landing, "<=", 1.0, "×", required=False),
+    Claim("3-D (e)", "Full scale (×25, a 17.5 m rope, a 15.6 t payload), oblique sea: the "
+          "3-D FSMC holds δ and the payload",
+          "sea-oblique-full-scale max(delta_band_rad / 0.01 rad, payload_band_radius_m / "
+          "0.5 m) ≤ 1",
+          lambda r: max(r["sea-oblique-full-scale"]["delta_band_rad"] / 0.01,
+                        r["sea-oblique-full-scale"]["payload_band_radius_m"] / 0.5),
+          "<=", 1.0, "×", required=False,
+          note="Froude similarity is exact in seacrane (`seacrane.study.scaling`): the "
+          "full-scale run is the lab run in scaled units to ~1e-11 (lengths ×25, times ×5)."),
+    Claim("3-D (e)", "Full scale landing with compensation: soft touchdown",
+          "landing-full-scale |touchdown_velocity_m_per_s| ≤ 0.1 m/s (0.02 m/s ×√25)",
+          lambda r: abs(r["landing-full-scale"]["touchdown_velocity_m_per_s"]), "<=", 0.1,
+          "m/s", required=False),
 )
 """Beyond the paper: the claims of 3-D operation (gantry and hoist axes, roll, pitch and
 heave)."""
@@ -293,8 +338,8 @@ def claims_markdown(metrics: Metrics) -> str:
          "rolling, pitching and heaving (`docs/model.md`, `docs/controllers.md`). The 3-D "
          "FSMC adds a gantry channel of the paper's form and a roll- and pitch-compensating "
          "gantry reference. Random seas are run over "
-         f"{ENSEMBLE_SEEDS} seeds and judged on the worst. Not built yet: landing on a "
-         "moving deck (d) and the full-scale versions (e).", "3-D"),
+         f"{ENSEMBLE_SEEDS} seeds and judged on the worst; landings over {ENSEMBLE_SEEDS} "
+         "phases of the deck's motion; (e) runs (a) and (d) at full scale (Froude ×25).", "3-D"),
     )
     counts = {"paper": [0, 0, 0], "3-D": [0, 0, 0]}  # held, required, not run
     for title, claims, intro, group in sections:
@@ -349,18 +394,32 @@ def _is_three_d(scenario: object) -> bool:
 
 
 def _ensemble(sid: str, engine: str) -> Metrics:
-    """``<sid>:worst`` and ``<sid>:best``: the max and min of every metric over the
-    scenario run with seeds 0 … `ENSEMBLE_SEEDS` − 1 (new seas and sensor noise)."""
+    """``<sid>:worst``, ``<sid>:best`` and ``<sid>:mean_abs`` of every metric over the
+    scenario's `ENSEMBLE_SEEDS` realisations (`ENSEMBLES`)."""
     data = builtin_data(sid)
-    runs = [compute_all(simulate(parse_scenario({**data, "seed": seed}), engine=engine))
-            for seed in range(ENSEMBLE_SEEDS)]  # fmt: skip
+
+    def realisation(k: int) -> dict:
+        if ENSEMBLES[sid] == "seed":
+            return {**data, "seed": k}
+        deck = {key: v for key, v in data["landing"].items()
+                if key not in ("heave_phase", "roll_phase")}  # fmt: skip
+        return {**data, "landing": {**deck, "heave_phase_deg": 18.0 * k,
+                                    "roll_phase_deg": 47.0 * k}}  # fmt: skip
+
+    runs = [compute_all(simulate(parse_scenario(realisation(k)), engine=engine))
+            for k in range(ENSEMBLE_SEEDS)]  # fmt: skip
+
     def over(pick: Callable[..., float]) -> dict[str, float]:
         # NaN anywhere (a metric a run cannot give) stays NaN: no claim passes on it
         return {k: (math.nan if any(math.isnan(r[k]) for r in runs) else pick(r[k] for r in runs))
                 for k in runs[0]}  # fmt: skip
 
-    worst, best = over(max), over(min)
-    return {f"{sid}:worst": worst, f"{sid}:best": best}
+    def mean_abs(values: Iterable[float]) -> float:
+        v = [abs(x) for x in values]
+        return sum(v) / len(v)
+
+    return {f"{sid}:worst": over(max), f"{sid}:best": over(min),
+            f"{sid}:mean_abs": over(mean_abs)}  # fmt: skip
 
 
 def reproduce(
@@ -403,6 +462,16 @@ def reproduce(
     for sid in ENSEMBLES:
         if sid in results:
             metrics.update(_ensemble(sid, engine))
+    for sid in FULL_SCALE:  # (e): the Froude-scaled full-scale versions
+        if sid in results:
+            scaled = froude_scale(load_scenario(sid), FULL_SCALE_FACTOR, f"{sid}-full-scale")
+            result = simulate(scaled, engine=engine)
+            results[scaled.id] = result
+            metrics[scaled.id] = compute_all(result)
+            result.to_csv(folder / f"{scaled.id}.csv")
+            save_figure(three_d_figure(result, f"{scaled.id}: {scaled.title}",
+                                       band_m=0.02 * FULL_SCALE_FACTOR),
+                        folder / f"{scaled.id}.png")  # fmt: skip
     if "fig5" in results and "fig5-nocomp" in results:
         fig = comparison_figure(
             [results["fig5-nocomp"], results["fig5"]],

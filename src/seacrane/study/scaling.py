@@ -30,10 +30,12 @@ from dataclasses import replace
 from seacrane.control.estimation import RollKalmanParameters
 from seacrane.control.measurement import NominalModel
 from seacrane.control.smc import SlidingModeParameters
+from seacrane.control.smc3d import Smc3dParameters
 from seacrane.errors import SeacraneInputError
 from seacrane.loop.config import Scenario, SimulationSettings
+from seacrane.plant.actuator import HoistParameters
 from seacrane.plant.model import CraneParameters
-from seacrane.plant.ship import ScaledMotion
+from seacrane.plant.ship import LandingDeck, ScaledMotion
 from seacrane.validation import positive
 
 __all__ = ["ScaledMotion", "scale_crane", "froude_scale"]
@@ -84,8 +86,61 @@ def _scale_simulation(s: SimulationSettings, lam: float) -> SimulationSettings:
         control_period=s.control_period * c,
         integrator_step=s.integrator_step * c,
         force_limit=None if s.force_limit is None else s.force_limit * lam**3,
+        gantry_force_limit=(None if s.gantry_force_limit is None
+                            else s.gantry_force_limit * lam**3),
         initial_trolley_y=s.initial_trolley_y * lam,
     )
+
+
+def _scale_hoist(h: HoistParameters | None, lam: float) -> HoistParameters | None:
+    if h is None:
+        return None
+    c = math.sqrt(lam)
+    return replace(h, profile=tuple((t * c, length * lam) for t, length in h.profile),
+                   speed_max=h.speed_max * c, gain=h.gain / c,
+                   min_length=h.min_length * lam)  # fmt: skip
+
+
+def _scale_deck(d: LandingDeck | None, lam: float) -> LandingDeck | None:
+    if d is None:
+        return None
+    c = math.sqrt(lam)
+    return replace(d, target_x=d.target_x * lam, target_y=d.target_y * lam,
+                   height=d.height * lam, heave_amplitude=d.heave_amplitude * lam,
+                   heave_frequency=d.heave_frequency / c, roll_frequency=d.roll_frequency / c,
+                   roll_lever=d.roll_lever * lam)  # fmt: skip
+
+
+def _length_filter(p: RollKalmanParameters, lam: float) -> RollKalmanParameters:
+    """A filter of a length [m] (heave, deck motion) at scale λ: variances ×λ²."""
+    s = _scale_estimator(p, lam)
+    sq = lam * lam
+    return replace(s, process_noise=tuple(q * sq for q in s.process_noise),
+                   initial_covariance=tuple(q * sq for q in s.initial_covariance),
+                   measurement_noise=s.measurement_noise * sq)  # fmt: skip
+
+
+def _scale_3d(p: Smc3dParameters | None, lam: float,
+              roll: RollKalmanParameters) -> Smc3dParameters | None:  # fmt: skip
+    """The 3-D channels at scale λ; the heave and deck filters, which default to the roll
+    filter's tuning, become length filters (variances ×λ²) so that the scaled loop is the
+    original one in scaled coordinates."""
+    if p is None:
+        return None
+    c = math.sqrt(lam)
+
+    def times(value: float | None, f: float) -> float | None:
+        return None if value is None else value * f
+
+    return replace(
+        p, k1=times(p.k1, 1 / c), k2=times(p.k2, c), boundary_layer=times(p.boundary_layer, c),
+        saturation_width=times(p.saturation_width, c),
+        target_payload_x=times(p.target_payload_x, lam),
+        pitch_estimator=None if p.pitch_estimator is None else _scale_estimator(
+            p.pitch_estimator, lam),
+        heave_estimator=_length_filter(p.heave_estimator or roll, lam),
+        deck_estimator=_length_filter(p.deck_estimator or roll, lam),
+    )  # fmt: skip
 
 
 def froude_scale(scenario: Scenario, factor: float, new_id: str | None = None) -> Scenario:
@@ -117,4 +172,7 @@ def froude_scale(scenario: Scenario, factor: float, new_id: str | None = None) -
         simulation=_scale_simulation(scenario.simulation, lam),
         title=f"{scenario.title} (Froude scale x{factor:g})",
         band_start=scenario.band_start * math.sqrt(lam),
+        hoist=_scale_hoist(scenario.hoist, lam),
+        controller_3d=_scale_3d(scenario.controller_3d, lam, scenario.estimator),
+        landing=_scale_deck(scenario.landing, lam),
     )

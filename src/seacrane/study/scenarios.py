@@ -85,7 +85,7 @@ import difflib
 import math
 import re
 import tomllib
-from dataclasses import fields
+from dataclasses import fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -105,6 +105,7 @@ from seacrane.plant.ship import (
     MAX_ATTITUDE_AMPLITUDE,
     HarmonicMotion,
     HarmonicRoll,
+    LandingDeck,
     RecordedMotion,
     SelectedMotion,
     ShipMotion,
@@ -126,7 +127,7 @@ __all__ = [
 
 _TOP_KEYS = {"id", "title", "paper", "seed", "duration", "target_payload_y", "band_start"}
 _SECTIONS = {"crane", "ship", "controller", "estimator", "sensors", "simulation", "rig",
-             "hoist", "controller_3d"}
+             "hoist", "controller_3d", "landing"}
 _RIG_PARTS = {"drive": DriveParameters, "encoders": EncoderParameters, "imu": ImuParameters}
 _CRANE_KEYS = {f.name for f in fields(CraneParameters)} | {"rope_length"}
 _SHIP_KEYS = {
@@ -144,6 +145,8 @@ _SHIP_KEYS = {
 }
 _CONTROLLER_KEYS = {f.name for f in fields(SlidingModeParameters)} | {"nominal", "user"}
 _HOIST_KEYS = {f.name for f in fields(HoistParameters)}
+_LANDING_KEYS = ({f.name for f in fields(LandingDeck)}
+                 | {"heave_phase_deg", "roll_phase_deg", "roll_amplitude_deg"})
 _CONTROLLER_3D_KEYS = {f.name for f in fields(Smc3dParameters)}
 _ESTIMATOR_KEYS = {f.name for f in fields(RollKalmanParameters)} - {"sample_period"}
 _SENSOR_KEYS = {f.name for f in fields(SensorParameters)}
@@ -342,15 +345,33 @@ def _build_hoist(table: Any) -> HoistParameters:
     return HoistParameters(profile=table["profile"], **kwargs)
 
 
+def _build_landing(table: Any) -> LandingDeck:
+    """``[landing]``: the landing spot (`LandingDeck`); phases also in degrees."""
+    table = _check_keys("landing", table, _LANDING_KEYS)
+    values: dict[str, float] = {}
+    for key, value in table.items():
+        if key.endswith("_deg"):
+            base = key[: -len("_deg")]
+            if base in table:
+                raise SeacraneInputError(f"landing: give {base} or {key}, not both")
+            values[base] = math.radians(_typed(f"landing.{key}", value, float))
+        else:
+            values[key] = _typed(f"landing.{key}", value, float)
+    for req in ("target_x", "target_y", "height"):
+        if req not in values:
+            raise SeacraneInputError(f"landing.{req}: required [m]")
+    return LandingDeck(**values)
+
+
 def _build_controller_3d(table: Any, sample_period: float) -> Smc3dParameters:
     """``[controller_3d]``: the 3-D FSMC's gantry and hoist channels."""
     table = _check_keys("controller_3d", table, _CONTROLLER_3D_KEYS)
     kwargs: dict[str, Any] = {}
     for key, value in table.items():
         name = f"controller_3d.{key}"
-        if key in {"pitch_compensation", "heave_compensation"}:
+        if key in {"pitch_compensation", "heave_compensation", "deck_compensation"}:
             kwargs[key] = _typed(name, value, bool)
-        elif key in {"pitch_estimator", "heave_estimator"}:
+        elif key in {"pitch_estimator", "heave_estimator", "deck_estimator"}:
             est = _check_keys(name, value, _ESTIMATOR_KEYS)
             est_kwargs: dict[str, Any] = {"sample_period": sample_period}
             for k, v in est.items():
@@ -451,6 +472,10 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     hoist = _build_hoist(data["hoist"]) if "hoist" in data else None
     controller_3d = (_build_controller_3d(data["controller_3d"], simulation.control_period)
                      if "controller_3d" in data else None)  # fmt: skip
+    landing = _build_landing(data["landing"]) if "landing" in data else None
+    if landing is not None and controller_3d is not None and (
+            controller_3d.target_payload_x is None):
+        controller_3d = replace(controller_3d, target_payload_x=landing.target_x)
     return Scenario(
         id=_typed("id", data["id"], str),
         title=_typed("title", data.get("title", ""), str),
@@ -470,6 +495,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         user_controller=user,
         hoist=hoist,
         controller_3d=controller_3d,
+        landing=landing,
     )
 
 
