@@ -424,3 +424,18 @@ def test_compiled_runner_agrees_with_the_interpreted_one():
         assert a["success"] == b["success"]
         for m in ("payload_band_m", "sway_band_rad", "control_tv_N"):
             assert b[m] == pytest.approx(a[m], rel=1e-12)
+
+
+def test_heading_campaign_reports_success_per_heading_and_controller(tmp_path, capsys):
+    """Heading and the 3-D controller are campaign parameters; the summary gives the
+    success per value of a ``choice`` parameter (here the wave heading)."""
+    text = (EXAMPLES / "campaign-heading.toml").read_text()
+    text = text.replace("samples = 30", "samples = 6").replace("duration = 20.0",
+                                                               "duration = 10.0")
+    camp = tmp_path / "heading.toml"
+    camp.write_text(text)
+    assert main(["run", str(camp), "--out", str(tmp_path / "out"), "--workers", "1"]) == 0
+    md = (tmp_path / "out" / "summary.md").read_text()
+    assert "Success by `ship.heading_deg`" in md
+    rows = [line for line in md.splitlines() if re.match(r"^\| (90|135|180) \|", line)]
+    assert len(rows) == 3 and all(line.count("[") == 2 for line in rows)

@@ -83,7 +83,8 @@ def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
             + f"{size} ({campaign.samples} realisations x {len(campaign.controllers)} "
             f"controllers, paired; base scenario {campaign.base}; campaign seed "
             f"{campaign.seed}).\n\n")
-    md = head + summary_markdown(summary, units, campaign.criterion.text)
+    md = head + summary_markdown(summary, units, campaign.criterion.text) + _by_choice(
+        store, campaign)
     written = [atomic_write_text(folder / "summary.json",
                                  json.dumps(_json_clean(summary), indent=1) + "\n"),
                atomic_write_text(folder / "summary.md", md)]
@@ -92,6 +93,38 @@ def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
     if campaign.operability is not None and summary["complete"]:
         written += _write_operability(store, campaign, echo)
     return written
+
+
+def _by_choice(store: Any, campaign: Any) -> str:
+    """Markdown: the success probability per value of each ``choice`` parameter and per
+    controller (e.g. per wave heading), with its Wilson interval."""
+    from seacrane.campaign.stats import wilson_interval
+
+    params = [p for p in campaign.parameters if p.dist.kind == "choice"]
+    if not params:
+        return ""
+    table = store.read_results(columns=["controller", "success", *[p.name for p in params]])
+    cols = {n: table.column(n).to_numpy(zero_copy_only=False) for n in table.column_names}
+    level = campaign.confidence
+    out = []
+    for p in params:
+        out += ["", f"Success by `{p.name}` (P with its {100 * level:g} % Wilson interval; "
+                    "runs):", "",
+                "| " + p.name + " | " + " | ".join(campaign.controllers) + " |",
+                "|---|" + "---|" * len(campaign.controllers)]
+        for value in p.dist.values:
+            cells = []
+            for ctl in campaign.controllers:
+                mask = (cols["controller"] == ctl) & (cols[p.name] == value)
+                n, k = int(mask.sum()), int(cols["success"][mask].sum())
+                if n == 0:
+                    cells.append("—")
+                    continue
+                lo, hi = wilson_interval(k, n, level)
+                cells.append(f"{k / n:.3g} [{lo:.3g}, {hi:.3g}] ({n})")
+            out.append(f"| {value:g} | " + " | ".join(cells) + " |"
+                       if isinstance(value, float) else f"| {value} | " + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
 
 
 def _write_operability(store: Any, campaign: Any, echo: bool) -> list[Path]:
