@@ -264,3 +264,20 @@ def test_froude_scaled_three_d_scenarios_are_similar(sid):
         if "settle" in k or math.isnan(v) or abs(v) < 1e-6:  # settling: absolute tolerances
             continue
         assert full[k] / unit[METRICS[k][0]] == pytest.approx(v, rel=1e-8), k
+
+
+def test_lqr_3d_designs_each_axis_on_its_own_linearisation():
+    from seacrane.control.dispatch import make_controller
+
+    sc = load_scenario("sea-oblique")
+    ctl = make_controller("lqr-3d", sc)
+    assert ctl.drives_gantry and ctl.K.shape == (4,) and ctl.K_x.shape == (4,)
+    assert not np.allclose(ctl.K, ctl.K_x)  # the gantry's cart carries the bridge too
+    short = sc.with_simulation(duration=8.0)
+    a, b = simulate(short, "lqr-3d"), simulate(short, "lqr-3d", engine="interpreted")
+    ma, mb = compute_all(a), compute_all(b)
+    for k, v in ma.items():
+        assert (math.isnan(v) and math.isnan(mb[k])) or abs(v - mb[k]) <= 1e-12 * max(
+            abs(v), 1e-300), k
+    full = compute_all(simulate(sc, "lqr-3d"))
+    assert full["delta_band_rad"] <= 0.01 and full["payload_band_radius_m"] <= 0.02

@@ -136,18 +136,39 @@ def feedforward_force(cp: np.ndarray, no: int, kind: float, cs: np.ndarray, eo: 
     The nominal model is ``cp[no:]`` (`NominalParam`); ``kind`` is 0
     (`Feedforward.REFERENCE`), 1 (`STATE`) or 2 (`NONE`); ``cs[eo:]`` the estimates
     (`seacrane.control.measurement.Est`); (y_d [m], ẏ_d [m/s], ÿ_d [m/s²]) the reference
-    the feedforward is for.
+    the feedforward is for (`channel_feedforward`).
     """
+    return channel_feedforward(cp, no, kind, cs[eo + Est.TROLLEY_Y], cs[eo + Est.TROLLEY_Y_DOT],
+                               cs[eo + Est.SWAY_THETA], cs[eo + Est.SWAY_THETA_DOT],
+                               cs[eo + Est.ROLL], cs[eo + Est.ROLL_DOT], cs[eo + Est.ROLL_DDOT],
+                               yd, yd_dot, yd_ddot)  # fmt: skip
+
+
+@jitable
+def channel_feedforward(nominal: np.ndarray, no: int, kind: float, y: float, y_dot: float,
+                        theta: float, theta_dot: float, roll: float, roll_dot: float,
+                        roll_ddot: float, yd: float, yd_dot: float,
+                        yd_ddot: float) -> float:  # fmt: skip
+    """`feedforward_force` of one axis from explicit estimates: the axis position [m] and
+    rate [m/s], its sway [rad] and rate [rad/s], the tilt in its plane [rad, rad/s,
+    rad/s²] and its reference (the gantry channel of the 3-D LQR passes x, −δ, −ψ)."""
     if kind == 2.0:
         return 0.0
-    if kind == 1.0:
-        y, y_dot = cs[eo + Est.TROLLEY_Y], cs[eo + Est.TROLLEY_Y_DOT]
-        th, th_dot = cs[eo + Est.SWAY_THETA], cs[eo + Est.SWAY_THETA_DOT]
-    else:
-        y, y_dot, th, th_dot = yd, yd_dot, 0.0, 0.0
-    m11, w11 = nominal_trolley_dynamics(cp, no, y, th, y_dot, th_dot, cs[eo + Est.ROLL],
-                                        cs[eo + Est.ROLL_DOT], cs[eo + Est.ROLL_DDOT])
+    if kind != 1.0:
+        y, y_dot, theta, theta_dot = yd, yd_dot, 0.0, 0.0
+    m11, w11 = nominal_trolley_dynamics(nominal, no, y, theta, y_dot, theta_dot, roll,
+                                        roll_dot, roll_ddot)  # fmt: skip
     return m11 * yd_ddot + w11
+
+
+@jitable
+def state_feedback(cp: np.ndarray, k: int, e: float, theta: float, e_dot: float,
+                   theta_dot: float) -> float:  # fmt: skip
+    """K·(e, θ, ė, θ̇) [N] with the gains ``cp[k:k + 4]`` (`LinearParam.K`)."""
+    u = 0.0 + cp[k] * e
+    u = u + cp[k + 1] * theta
+    u = u + cp[k + 2] * e_dot
+    return u + cp[k + 3] * theta_dot
 
 
 def nominal_feedforward(
@@ -228,11 +249,8 @@ def lqr_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) 
     process_measurement(cp, cs, meas)
     e, p = ProcState.EST, PROC_PARAMS
     yd, yd_dot, yd_ddot = _reference(cs)
-    k = p + LinearParam.K
-    u = 0.0 + cp[k] * (cs[e + Est.TROLLEY_Y] - yd)
-    u = u + cp[k + 1] * cs[e + Est.SWAY_THETA]
-    u = u + cp[k + 2] * (cs[e + Est.TROLLEY_Y_DOT] - yd_dot)
-    u = u + cp[k + 3] * cs[e + Est.SWAY_THETA_DOT]
+    u = state_feedback(cp, p + LinearParam.K, cs[e + Est.TROLLEY_Y] - yd, cs[e + Est.SWAY_THETA],
+                       cs[e + Est.TROLLEY_Y_DOT] - yd_dot, cs[e + Est.SWAY_THETA_DOT])
     ff = feedforward_force(cp, p + LinearParam.NOMINAL, cp[p + LinearParam.FEEDFORWARD], cs, e,
                            yd, yd_dot, yd_ddot)  # fmt: skip
     _report(out, -u + ff, yd, yd_dot, yd_ddot, cs)

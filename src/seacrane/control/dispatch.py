@@ -25,6 +25,7 @@ from seacrane.control.baselines import (
     pd_step,
     zvd_step,
 )
+from seacrane.control.lqr3d import Lqr3dController, lqr3d_step
 from seacrane.control.protocol import ControllerKind, KernelController
 from seacrane.control.smc import SlidingModeController, Switching, smc_step
 from seacrane.control.smc3d import Fsmc3dController, Smc3dParameters, smc3d_step
@@ -71,12 +72,20 @@ def smc3d_control(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
     smc3d_step(cp, cs, meas, out)
 
 
+@jitable
+def lqr3d_control(kind: int, cp: np.ndarray, cs: np.ndarray, meas: np.ndarray,
+                  out: np.ndarray) -> None:  # fmt: skip
+    """`lqr3d_step` with the loop's controller-step signature."""
+    lqr3d_step(cp, cs, meas, out)
+
+
 CONTROL_BY_KIND = {
     ControllerKind.SLIDING_MODE: smc_control,
     ControllerKind.LQR: lqr_control,
     ControllerKind.PD: pd_control,
     ControllerKind.ZVD: zvd_control,
     ControllerKind.SLIDING_MODE_3D: smc3d_control,
+    ControllerKind.LQR_3D: lqr3d_control,
 }
 """The controller step of each built-in kind (the whole-run kernel is specialised per kind:
 a run compiles only the law it uses)."""
@@ -87,6 +96,7 @@ _BUILTIN_STEPS = {
     ControllerKind.PD: pd_step,
     ControllerKind.ZVD: zvd_step,
     ControllerKind.SLIDING_MODE_3D: smc3d_step,
+    ControllerKind.LQR_3D: lqr3d_step,
 }
 
 
@@ -114,6 +124,12 @@ def _smc3d(fuzzy: bool) -> Callable[[Any], KernelController]:
     return build
 
 
+def _lqr3d(sc: Any) -> KernelController:
+    params_3d = sc.controller_3d if sc.controller_3d is not None else Smc3dParameters()
+    return Lqr3dController(LqrParameters(roll_compensation=sc.controller.roll_compensation),
+                           params_3d, sc.nominal, sc.target_payload_y, sc.estimator)  # fmt: skip
+
+
 def _baseline(params_cls: type, ctl_cls: type) -> Callable[[Any], KernelController]:
     def build(sc: Any) -> KernelController:
         params = params_cls(roll_compensation=sc.controller.roll_compensation)
@@ -131,6 +147,8 @@ CONTROLLERS: dict[str, tuple[str, Callable[[Any], KernelController]]] = {
     "fsmc-3d": ("3-D fuzzy sliding mode: trolley, gantry and hoist channels", _smc3d(True)),
     "lqr": ("LQR state feedback", _baseline(LqrParameters, LqrController)),
     "pd": ("PD anti-sway", _baseline(PdParameters, PdAntiSwayController)),
+    "lqr-3d": ("LQR on both axes of the 3-D linearisation (trolley and gantry), 3-D "
+               "processing and hoist channel", _lqr3d),
     "zvd": ("ZVD input shaper + PD trolley loop", _baseline(ZvdShaperParameters,
                                                           ZvdShapedController)),
 }

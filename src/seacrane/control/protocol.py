@@ -92,6 +92,7 @@ class ControllerKind(enum.IntEnum):
     PD = 2
     ZVD = 3
     SLIDING_MODE_3D = 4
+    LQR_3D = 5
 
 
 @dataclass(frozen=True)

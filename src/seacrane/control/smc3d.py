@@ -56,7 +56,9 @@ from seacrane.control.trajectory import compensated_gantry_reference
 from seacrane.jit import jitable
 from seacrane.validation import finite, non_negative, positive
 
-__all__ = ["Smc3dParameters", "Smc3Param", "Smc3State", "smc3d_step", "Fsmc3dController"]
+__all__ = ["Smc3dParameters", "Smc3Param", "Smc3State", "smc3d_step", "Fsmc3dController",
+           "process_measurement_3d", "gantry_reference", "hoist_offsets", "pack_3d_block",
+           "initial_3d_state"]
 
 _LAW = int(SmcParam.FUZZY_TABLE)
 P_Y = PROC_PARAMS
@@ -137,7 +139,7 @@ def smc3d_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray
     """One sample of the 3-D FSMC: measurement processing (roll filter, eq. (4), ẏ), the
     pitch and heave filters, the exact 3-D sway, the trolley and gantry channels
     (`smc_channel`) and the hoist offset of heave compensation."""
-    process_measurement_3d(cp, cs, meas)
+    process_measurement_3d(cp, cs, meas, P_3, S_3)
     e, s3, p3 = ProcState.EST, S_3, P_3
     ts = cp[ProcParam.SAMPLE_PERIOD]
     y, y_dot = cs[e + Est.TROLLEY_Y], cs[e + Est.TROLLEY_Y_DOT]
@@ -149,16 +151,7 @@ def smc3d_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray
     theta, delta = cs[s3 + Smc3State.THETA], cs[s3 + Smc3State.DELTA]
     theta_dot, delta_dot = cs[s3 + Smc3State.THETA_DOT], cs[s3 + Smc3State.DELTA_DOT]
     x, x_dot = meas[Meas.GANTRY_X], cs[s3 + Smc3State.GANTRY_X_DOT]
-    target_x = cp[p3 + Smc3Param.TARGET_PAYLOAD_X]
-    h = cp[ProcParam.CRANE_HEIGHT]
-    if cp[p3 + Smc3Param.PITCH_COMPENSATION] != 0.0:
-        r0, r1, r2 = kalman_predict(cs, ProcState.KALMAN, cp, ProcParam.KALMAN)
-        q0, q1, q2 = kalman_predict(cs, s3 + Smc3State.PITCH_KALMAN, cp,
-                                    p3 + Smc3Param.PITCH_KALMAN)  # fmt: skip
-        xd, xd_dot, xd_ddot = compensated_gantry_reference(target_x, h, yd, yd_dot, yd_ddot,
-                                                           r0, r1, r2, q0, q1, q2)  # fmt: skip
-    else:
-        xd, xd_dot, xd_ddot = target_x, 0.0, 0.0
+    xd, xd_dot, xd_ddot = gantry_reference(cp, cs, p3, s3, yd, yd_dot, yd_ddot)
     fy, sy, sdy, ky = smc_channel(
         cp, P_Y, P_TABLE, cs, S_Y, S_SCRATCH, ts, cs, s3 + Smc3State.NOMINAL_Y, y, y_dot, yd,
         yd_dot, yd_ddot, theta, theta_dot, phi, phi_dot, phi_ddot,
@@ -182,6 +175,32 @@ def smc3d_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray
     out[Out.PITCH_HAT] = psi
     out[Out.SWAY_THETA_HAT] = theta
     out[Out.SWAY_DELTA_HAT] = delta
+    hoist_offsets(cp, cs, p3, s3, x, x_dot, y, y_dot, out)
+
+
+@jitable
+def gantry_reference(cp: np.ndarray, cs: np.ndarray, p3: int, s3: int, yd: float,
+                     yd_dot: float, yd_ddot: float) -> tuple[float, float, float]:  # fmt: skip
+    """(x_d [m], ẋ_d [m/s], ẍ_d [m/s²]): `compensated_gantry_reference` with the predicted
+    roll and pitch, or the constant X_d without pitch compensation; the trolley on its
+    reference (y_d, ẏ_d, ÿ_d)."""
+    target_x = cp[p3 + Smc3Param.TARGET_PAYLOAD_X]
+    if cp[p3 + Smc3Param.PITCH_COMPENSATION] == 0.0:
+        return target_x, 0.0, 0.0
+    r0, r1, r2 = kalman_predict(cs, ProcState.KALMAN, cp, ProcParam.KALMAN)
+    q0, q1, q2 = kalman_predict(cs, s3 + Smc3State.PITCH_KALMAN, cp,
+                                p3 + Smc3Param.PITCH_KALMAN)  # fmt: skip
+    return compensated_gantry_reference(target_x, cp[ProcParam.CRANE_HEIGHT], yd, yd_dot,
+                                        yd_ddot, r0, r1, r2, q0, q1, q2)  # fmt: skip
+
+
+@jitable
+def hoist_offsets(cp: np.ndarray, cs: np.ndarray, p3: int, s3: int, x: float, x_dot: float,
+                  y: float, y_dot: float, out: np.ndarray) -> None:  # fmt: skip
+    """The hoist channel: Δl and Δl̇ of heave compensation (the suspension point's height
+    above rest, `suspension_height_offset`) and of deck compensation (minus the deck's
+    predicted displacement), written to ``out`` where enabled."""
+    h = cp[ProcParam.CRANE_HEIGHT]
     if cp[p3 + Smc3Param.HEAVE_COMPENSATION] != 0.0:
         r0, r1, _ = kalman_predict(cs, ProcState.KALMAN, cp, ProcParam.KALMAN)
         q0, q1, _ = kalman_predict(cs, s3 + Smc3State.PITCH_KALMAN, cp,
@@ -219,12 +238,13 @@ def suspension_height_offset(x: float, x_dot: float, y: float, y_dot: float, h: 
 
 
 @jitable
-def process_measurement_3d(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> None:
-    """The 3-D controller's processing: `process_measurement` (roll filter, eq. (4), ẏ),
-    the pitch and heave filters, the sway (θ, δ) from the two-axis encoder and the filtered
-    attitude with their rates, ẋ, and the nominal models' rope from the rope encoder."""
+def process_measurement_3d(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, p3: int,
+                           s3: int) -> None:  # fmt: skip
+    """The 3-D controllers' processing: `process_measurement` (roll filter, eq. (4), ẏ),
+    the pitch, heave and deck filters, the sway (θ, δ) from the two-axis encoder and the
+    filtered attitude with their rates, ẋ, and the nominal models' rope from the rope
+    encoder. ``cp[p3:]`` is the `Smc3Param` block, ``cs[s3:]`` the `Smc3State` block."""
     process_measurement(cp, cs, meas)
-    s3, p3 = S_3, P_3
     e = ProcState.EST
     kalman_update(cs, s3 + Smc3State.PITCH_KALMAN, cp, p3 + Smc3Param.PITCH_KALMAN,
                   meas[Meas.PITCH])  # fmt: skip
@@ -315,6 +335,50 @@ class Smc3dParameters:
         return replace(trolley, **changes)
 
 
+BLOCK_3D = int(Smc3Param.DECK_KALMAN) + KALMAN_SIZE
+"""Length of the `Smc3Param` block."""
+STATE_3D = int(Smc3State.DECK_KALMAN) + KALMAN_STATE_SIZE
+"""Length of the `Smc3State` block."""
+
+
+def pack_3d_block(params_3d: Smc3dParameters, nominal: NominalModel,
+                  estimator: RollKalmanParameters) -> np.ndarray:  # fmt: skip
+    """The `Smc3Param` block of a 3-D controller (its X_d, compensation flags, the pitch,
+    heave and deck filters)."""
+    block = np.zeros(BLOCK_3D)
+    crane = nominal.crane
+    target_x = (crane.gantry_position if params_3d.target_payload_x is None
+                else params_3d.target_payload_x)  # fmt: skip
+    block[Smc3Param.TARGET_PAYLOAD_X] = target_x
+    block[Smc3Param.PITCH_COMPENSATION] = 1.0 if params_3d.pitch_compensation else 0.0
+    block[Smc3Param.HEAVE_COMPENSATION] = 1.0 if params_3d.heave_compensation else 0.0
+    block[Smc3Param.DECK_COMPENSATION] = 1.0 if params_3d.deck_compensation else 0.0
+    for slot, est in ((Smc3Param.PITCH_KALMAN, params_3d.pitch_estimator),
+                      (Smc3Param.HEAVE_KALMAN, params_3d.heave_estimator),
+                      (Smc3Param.DECK_KALMAN, params_3d.deck_estimator)):  # fmt: skip
+        block[slot : slot + KALMAN_SIZE] = pack_kalman(est or estimator)
+    return block
+
+
+def initial_3d_state(block: np.ndarray, nominal_y: np.ndarray,
+                     cart_mass_x: float) -> np.ndarray:  # fmt: skip
+    """A fresh `Smc3State` block: no previous sample, the nominal models (the gantry's with
+    the cart mass m_g + m_t [kg]) and the filters' initial states."""
+    state3 = np.zeros(STATE_3D)
+    for slot in (Smc3State.GANTRY_X_PREV, Smc3State.THETA_PREV, Smc3State.DELTA_PREV):
+        state3[slot] = math.nan
+    ny, nx = Smc3State.NOMINAL_Y, Smc3State.NOMINAL_X
+    state3[ny : ny + NOMINAL_SIZE] = nominal_y
+    state3[nx : nx + NOMINAL_SIZE] = nominal_y
+    state3[nx + NominalParam.TROLLEY_MASS] = cart_mass_x
+    for s_slot, p_slot in ((Smc3State.PITCH_KALMAN, Smc3Param.PITCH_KALMAN),
+                           (Smc3State.HEAVE_KALMAN, Smc3Param.HEAVE_KALMAN),
+                           (Smc3State.DECK_KALMAN, Smc3Param.DECK_KALMAN)):  # fmt: skip
+        state3[s_slot : s_slot + KALMAN_STATE_SIZE] = initial_kalman_state(
+            block[p_slot : p_slot + KALMAN_SIZE])
+    return state3
+
+
 class Fsmc3dController(ProcessingController):
     """The 3-D FSMC as a kernel controller (`smc3d_step`); it drives the gantry.
 
@@ -341,37 +405,13 @@ class Fsmc3dController(ProcessingController):
         gantry = SlidingModeController(params_3d.gantry_law(params), nominal,
                                        target_payload_y, estimator)  # fmt: skip
         tc, gc = trolley.parameter_vector, gantry.parameter_vector
-        block = np.zeros(P_TABLE - P_3)
+        block = pack_3d_block(params_3d, nominal, estimator)
+        target_x = float(block[Smc3Param.TARGET_PAYLOAD_X])
         crane = nominal.crane
-        target_x = (crane.gantry_position if params_3d.target_payload_x is None
-                    else params_3d.target_payload_x)  # fmt: skip
-        block[Smc3Param.TARGET_PAYLOAD_X] = target_x
-        block[Smc3Param.PITCH_COMPENSATION] = 1.0 if params_3d.pitch_compensation else 0.0
-        block[Smc3Param.HEAVE_COMPENSATION] = 1.0 if params_3d.heave_compensation else 0.0
-        pitch_est = params_3d.pitch_estimator or estimator
-        heave_est = params_3d.heave_estimator or estimator
-        k0 = Smc3Param.PITCH_KALMAN
-        block[k0 : k0 + KALMAN_SIZE] = pack_kalman(pitch_est)
-        k1 = Smc3Param.HEAVE_KALMAN
-        block[k1 : k1 + KALMAN_SIZE] = pack_kalman(heave_est)
-        block[Smc3Param.DECK_COMPENSATION] = 1.0 if params_3d.deck_compensation else 0.0
-        k2 = Smc3Param.DECK_KALMAN
-        block[k2 : k2 + KALMAN_SIZE] = pack_kalman(params_3d.deck_estimator or estimator)
         cp = np.concatenate([tc[:P_X], gc[P_Y:P_X], block, tc[P_X:]])
-        state3 = np.zeros(S_SCRATCH - S_3)
-        for slot in (Smc3State.GANTRY_X_PREV, Smc3State.THETA_PREV, Smc3State.DELTA_PREV):
-            state3[slot] = math.nan
-        ny, nx = Smc3State.NOMINAL_Y, Smc3State.NOMINAL_X
-        state3[ny : ny + NOMINAL_SIZE] = tc[P_Y + SmcParam.NOMINAL :
-                                            P_Y + SmcParam.NOMINAL + NOMINAL_SIZE]
-        state3[nx : nx + NOMINAL_SIZE] = state3[ny : ny + NOMINAL_SIZE]
-        state3[nx + NominalParam.TROLLEY_MASS] = crane.trolley_mass + crane.gantry_mass
-        state3[Smc3State.PITCH_KALMAN : Smc3State.PITCH_KALMAN + KALMAN_STATE_SIZE] = (
-            initial_kalman_state(block[k0 : k0 + KALMAN_SIZE]))
-        state3[Smc3State.HEAVE_KALMAN : Smc3State.HEAVE_KALMAN + KALMAN_STATE_SIZE] = (
-            initial_kalman_state(block[k1 : k1 + KALMAN_SIZE]))
-        state3[Smc3State.DECK_KALMAN : Smc3State.DECK_KALMAN + KALMAN_STATE_SIZE] = (
-            initial_kalman_state(block[k2 : k2 + KALMAN_SIZE]))
+        state3 = initial_3d_state(block, tc[P_Y + SmcParam.NOMINAL:
+                                            P_Y + SmcParam.NOMINAL + NOMINAL_SIZE],
+                                  crane.trolley_mass + crane.gantry_mass)  # fmt: skip
         ts0 = trolley.initial_state
         cs = np.concatenate([ts0[:S_Y + 2], [math.nan, 0.0], state3, np.zeros(FUZZY_SCRATCH)])
         self.params, self.params_3d, self.nominal = params, params_3d, nominal
