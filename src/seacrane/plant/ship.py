@@ -35,6 +35,7 @@ __all__ = [
     "HarmonicMotion",
     "LandingDeck",
     "MAX_ATTITUDE_AMPLITUDE",
+    "MAX_FREQUENCY",
     "RecordedMotion",
     "SelectedMotion",
     "ScaledMotion",
@@ -172,6 +173,10 @@ class HarmonicRoll:
         )
 
 
+MAX_FREQUENCY = 100.0
+"""Highest angular frequency of a harmonic channel [rad/s]: far above any sea state, even
+on a 1:100 model (a full-scale 3 s wave is 21 rad/s there)."""
+
 MAX_ATTITUDE_AMPLITUDE = 0.5
 """Largest roll or pitch amplitude of a harmonic motion [rad] (≈ 29°): beyond it the MH has
 capsized or the crane has stopped work long before."""
@@ -221,8 +226,8 @@ class HarmonicMotion:
                      MAX_ATTITUDE_AMPLITUDE, "rad")  # fmt: skip
         units = {"heave": "m", "roll": "rad", "pitch": "rad"}
         for channel in units:
-            positive(f"ship.{channel}_frequency", getattr(self, f"{channel}_frequency"),
-                     "rad/s")  # fmt: skip
+            in_range(f"ship.{channel}_frequency", getattr(self, f"{channel}_frequency"), 0.0,
+                     MAX_FREQUENCY, "rad/s", open_lo=True)  # fmt: skip
             finite(f"ship.{channel}_phase", getattr(self, f"{channel}_phase"), "rad")
 
     def channels(self) -> dict[str, tuple[float, float, float]]:
@@ -303,8 +308,9 @@ class LandingDeck:
         non_negative("landing.heave_amplitude", self.heave_amplitude, "m")
         in_range("landing.roll_amplitude", self.roll_amplitude, 0.0, MAX_ATTITUDE_AMPLITUDE,
                  "rad")  # fmt: skip
-        positive("landing.heave_frequency", self.heave_frequency, "rad/s")
-        positive("landing.roll_frequency", self.roll_frequency, "rad/s")
+        for name in ("heave_frequency", "roll_frequency"):
+            in_range(f"landing.{name}", getattr(self, name), 0.0, MAX_FREQUENCY, "rad/s",
+                     open_lo=True)  # fmt: skip
 
     @property
     def highest(self) -> float:
