@@ -32,7 +32,9 @@ def test_files_are_written(reproduced):
     for sid in results:
         assert (out / f"{sid}.csv").stat().st_size > 0
         assert (out / f"{sid}.png").stat().st_size > 0
-    assert (out / "compensation.png").exists()
+    assert (out / "compensation.png").exists() and (out / "oblique.png").exists()
+    for sid in ("harmonic-3d", "hoist-transfer", "landing"):
+        assert (out / f"{sid}-planar-vs-3d.png").stat().st_size > 0
     assert "| paper | claim |" in (out / "claims.md").read_text()
 
 

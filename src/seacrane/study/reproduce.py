@@ -8,7 +8,8 @@
 - ``<scenario_id>.csv``: the series of each run;
 - ``<scenario_id>.png``: the figure of each run (the 3-D panels for the scenarios beyond
   the paper), ``compensation.png`` comparing the roll-compensated and uncompensated runs,
-  and ``oblique.png`` the planar and the 3-D FSMC in the oblique sea.
+  ``oblique.png`` the planar and the 3-D FSMC in the oblique sea, and
+  ``<id>-planar-vs-3d.png`` the same side by side for the other 3-D scenarios.
 """
 
 from __future__ import annotations
@@ -210,6 +211,10 @@ of the landing deck's heave and roll (18°·k and 47°·k: touchdowns all over t
 cycle); their metrics are kept as ``<id>:worst``, ``<id>:best`` and ``<id>:mean_abs`` (the
 max, min and mean magnitude of each metric over the realisations)."""
 
+
+SIDE_BY_SIDE = ("harmonic-3d", "hoist-transfer", "landing")
+"""3-D scenarios whose figure ``<id>-planar-vs-3d.png`` puts the paper's planar FSMC beside
+the 3-D FSMC (the oblique sea has its own planar scenario and ``oblique.png``)."""
 
 FULL_SCALE = ("sea-oblique", "landing")
 """3-D scenarios also run at full scale (`FULL_SCALE_FACTOR`, `froude_scale`) as
@@ -479,6 +484,14 @@ def reproduce(
             "Roll 0.02 sin(1.25 t): payload error with and without eq. (4)",
         )
         save_figure(fig, folder / "compensation.png")
+    for sid in SIDE_BY_SIDE:  # the 3-D scenarios with the paper's planar FSMC beside them
+        if sid in results:
+            planar = simulate(load_scenario(sid), "fsmc", engine=engine)
+            fig = three_d_comparison_figure(
+                [planar, results[sid]],
+                ["the paper's planar FSMC (gantry held)", "3-D FSMC"],
+                f"{sid}: planar and 3-D FSMC side by side")  # fmt: skip
+            save_figure(fig, folder / f"{sid}-planar-vs-3d.png")
     if "sea-oblique" in results and "sea-oblique-planar" in results:
         fig = three_d_comparison_figure(
             [results["sea-oblique-planar"], results["sea-oblique"]],
