@@ -199,3 +199,26 @@ def test_operability_campaign_end_to_end(tmp_path, capsys):
     assert result["provenance"]["campaign_sha256"] == camp.sha256
     # analysis only, from the folder
     assert main(["operability", str(out)]) == 0
+
+
+def test_operability_per_heading_for_the_planar_and_the_3d_controller(tmp_path):
+    """Heading as a `choice` parameter: the operability report adds a table per heading and
+    controller (the planar FSMC and the 3-D FSMC, `campaign-operability-heading.toml`)."""
+    pytest.importorskip("pyarrow")
+    from seacrane.campaign.cli import main
+
+    text = (ROOT / "examples/campaign-operability-heading.toml").read_text()
+    text = (text.replace("coarsen = [2, 2]", "coarsen = [4, 4]")
+            .replace("hs_max = 6.0", "hs_max = 4.0")
+            .replace("runs_per_cell = 6", "runs_per_cell = 3")
+            .replace("duration = 90.0", "duration = 40.0")
+            .replace('base = "full-scale-mh-gantry.toml"',
+                     f'base = "{ROOT / "examples/full-scale-mh-gantry.toml"}"'))
+    path = tmp_path / "heading.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    assert main(["operability", str(path), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    md = (out / "operability.md").read_text()
+    assert "Operability by `ship.heading_deg`" in md
+    rows = [line for line in md.splitlines() if line.startswith(("| 90 |", "| 135 |", "| 180 |"))]
+    assert len(rows) == 3 and all(line.count("%") == 2 for line in rows)

@@ -144,7 +144,8 @@ def _write_operability(store: Any, campaign: Any, echo: bool) -> list[Path]:
                                  plan.workable_probability, campaign.criterion.text,
                                  campaign.confidence)
     folder = store.folder
-    md = f"# Operability: {campaign.id}\n\n" + operability_markdown(result)
+    md = (f"# Operability: {campaign.id}\n\n" + operability_markdown(result)
+          + _operability_by_choice(store, campaign))
     record = {**result.to_dict(), "provenance": store.manifest["provenance"]}
     written = [atomic_write_text(folder / "operability.json",
                                  json.dumps(_json_clean(record), indent=1) + "\n"),
@@ -156,6 +157,36 @@ def _write_operability(store: Any, campaign: Any, echo: bool) -> list[Path]:
     if echo:
         print("\n" + md, end="")
     return written
+
+
+def _operability_by_choice(store: Any, campaign: Any) -> str:
+    """Markdown: the operability of every controller for each value of each ``choice``
+    parameter (e.g. per wave heading), from the runs with that value."""
+    from seacrane.campaign.operability import compute_operability
+
+    params = [p for p in campaign.parameters if p.dist.kind == "choice"]
+    if not params:
+        return ""
+    plan = campaign.operability
+    table = store.read_results(columns=["cell", "controller", "success",
+                                        *[p.name for p in params]])  # fmt: skip
+    cols = {n: table.column(n).to_numpy(zero_copy_only=False) for n in table.column_names}
+    out = []
+    for p in params:
+        out += ["", f"Operability by `{p.name}` (occurrence-weighted share of workable sea "
+                    "states, from the runs with that value):", "",
+                "| " + p.name + " | " + " | ".join(campaign.controllers) + " |",
+                "|---|" + "---|" * len(campaign.controllers)]
+        for value in p.dist.values:
+            mask = cols[p.name] == value
+            rows = {k: v[mask] for k, v in cols.items() if k in ("cell", "controller", "success")}
+            res = compute_operability(plan.diagram, plan.cells, rows, list(campaign.controllers),
+                                      plan.workable_probability, campaign.criterion.text,
+                                      campaign.confidence)  # fmt: skip
+            cells = [f"{100 * res.controllers[c].operability:.1f} %" for c in campaign.controllers]
+            label = f"{value:g}" if isinstance(value, float) else str(value)
+            out.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
 
 
 def _finish(run: Any, store: Any, campaign: Any) -> int:
