@@ -281,3 +281,27 @@ def test_lqr_3d_designs_each_axis_on_its_own_linearisation():
             abs(v), 1e-300), k
     full = compute_all(simulate(sc, "lqr-3d"))
     assert full["delta_band_rad"] <= 0.01 and full["payload_band_radius_m"] <= 0.02
+
+
+def test_hoist_motor_lag_slows_the_rope_and_keeps_its_limits():
+    """The winch motor's first-order speed loop (``time_constant``): the rope reaches its
+    commanded speed with the lag τ, not within one period."""
+    ts, tau = 0.01, 0.2
+    acc = interpreted(hoist_acceleration)
+    for time_constant, expect_fast in ((0.0, True), (tau, False)):
+        hoist = HoistParameters(profile=((0.0, 0.9), (0.01, 0.9), (2.0, 0.5)), speed_max=0.3,
+                                accel_max=50.0, gain=5.0, time_constant=time_constant)
+        ap = pack_actuator(None, 0, None, ts, hoist=hoist)
+        length, rate = 0.9, 0.0
+        rates = []
+        for k in range(30):
+            a = acc(k * ts, length, rate, math.nan, math.nan, ap)
+            length, rate = length + rate * ts + 0.5 * a * ts * ts, rate + a * ts
+            rates.append(rate)
+        target = -0.4 / 1.99
+        if expect_fast:
+            assert rates[2] == pytest.approx(target, rel=0.05)
+        else:  # first order: 1 − e^{−t/τ}-like approach, well short after 0.1 s
+            assert abs(rates[10]) < 0.6 * abs(target) and abs(rates[-1]) > 0.6 * abs(target)
+    with pytest.raises(SeacraneInputError, match="hoist.time_constant"):
+        HoistParameters(profile=((0.0, 0.9),), time_constant=-1.0)

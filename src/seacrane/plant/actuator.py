@@ -29,7 +29,7 @@ import numpy as np
 from seacrane.errors import SeacraneInputError
 from seacrane.jit import jitable
 from seacrane.plant.rig import DRIVE_SIZE, drive_force, drive_voltage
-from seacrane.validation import finite, positive
+from seacrane.validation import finite, in_range, positive
 
 __all__ = ["ActuatorParam", "ActuatorState", "MAX_DELAY", "MAX_HOIST_POINTS",
            "HoistParameters", "actuate", "gantry_force", "hoist_reference",
@@ -69,7 +69,9 @@ class ActuatorParam(enum.IntEnum):
     """k, the servo's position gain [1/s]."""
     HOIST_POINTS = 9 + DRIVE_SIZE
     """Waypoints of the profile."""
-    HOIST_PROFILE = 10 + DRIVE_SIZE
+    HOIST_TIME_CONSTANT = 10 + DRIVE_SIZE
+    """τ of the winch motor's speed loop [s] (0: ideal)."""
+    HOIST_PROFILE = 11 + DRIVE_SIZE
     """``MAX_HOIST_POINTS`` times [s], then ``MAX_HOIST_POINTS`` rope lengths [m]."""
 
 
@@ -94,6 +96,11 @@ class HoistParameters:
         k [1/s], > 0: position gain of the servo.
     min_length : float
         Shortest rope the hoist may be asked for [m], > 0 (the head block under the trolley).
+    time_constant : float
+        τ [s], >= 0: the winch motor's speed loop as a first-order lag, l̈ = (v − l̇)/τ
+        (within ±a_max); 0 (or anything below the control period) reaches v within one
+        period. A DC hoist motor of inertia J, resistance R and torque/EMF constants k_t, k_e
+        has τ ≈ J R/(k_t k_e) (its speed loop closed by the drive).
     """
 
     profile: tuple[tuple[float, float], ...]
@@ -101,12 +108,14 @@ class HoistParameters:
     accel_max: float = 1.0
     gain: float = 5.0
     min_length: float = 0.1
+    time_constant: float = 0.0
 
     def __post_init__(self) -> None:
         positive("hoist.speed_max", self.speed_max, "m/s")
         positive("hoist.accel_max", self.accel_max, "m/s^2")
         positive("hoist.gain", self.gain, "1/s")
         positive("hoist.min_length", self.min_length, "m")
+        in_range("hoist.time_constant", self.time_constant, 0.0, 10.0, "s")
         points = self.profile
         if not isinstance(points, (list, tuple)) or not 1 <= len(points) <= MAX_HOIST_POINTS:
             raise SeacraneInputError(
@@ -172,6 +181,7 @@ def pack_actuator(force_limit: float | None, delay_samples: int, drive: object |
         out[ActuatorParam.HOIST_SPEED_MAX] = hoist.speed_max
         out[ActuatorParam.HOIST_ACCEL_MAX] = hoist.accel_max
         out[ActuatorParam.HOIST_GAIN] = hoist.gain
+        out[ActuatorParam.HOIST_TIME_CONSTANT] = hoist.time_constant
         n = len(hoist.profile)
         out[ActuatorParam.HOIST_POINTS] = n
         t0 = ActuatorParam.HOIST_PROFILE
@@ -263,7 +273,8 @@ def hoist_acceleration(t: float, length: float, length_dot: float, offset: float
     (``offset`` Δl [m], ``offset_rate`` Δl̇ [m/s]; NaN: none), with the position loop
     capped on the braking curve √(2·a_max·|e|) and the speed capped so that the rope can
     slow to the next segment's speed by the segment's end (no overshoot at a waypoint);
-    |v| ≤ v_max, reached within the period if |l̈| ≤ a_max allows. 0 without a hoist."""
+    |v| ≤ v_max, approached with the motor's lag τ (reached within the period when τ is
+    below it) if |l̈| ≤ a_max allows. 0 without a hoist."""
     if ap[ActuatorParam.HAS_HOIST] == 0.0:
         return 0.0
     ref, ref_dot, end, nxt = _hoist_segment(t, ap)
@@ -283,7 +294,8 @@ def hoist_acceleration(t: float, length: float, length_dot: float, offset: float
         if v * direction > cap:
             v = cap * direction
     v = min(max(v, -vmax), vmax)
-    a = (v - length_dot) / ap[ActuatorParam.SAMPLE_PERIOD]
+    lag = max(ap[ActuatorParam.HOIST_TIME_CONSTANT], ap[ActuatorParam.SAMPLE_PERIOD])
+    a = (v - length_dot) / lag
     return min(max(a, -amax), amax)
 
 

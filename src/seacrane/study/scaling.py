@@ -98,7 +98,7 @@ def _scale_hoist(h: HoistParameters | None, lam: float) -> HoistParameters | Non
     c = math.sqrt(lam)
     return replace(h, profile=tuple((t * c, length * lam) for t, length in h.profile),
                    speed_max=h.speed_max * c, gain=h.gain / c,
-                   min_length=h.min_length * lam)  # fmt: skip
+                   min_length=h.min_length * lam, time_constant=h.time_constant * c)  # fmt: skip
 
 
 def _scale_deck(d: LandingDeck | None, lam: float) -> LandingDeck | None:
