@@ -11,8 +11,10 @@ measurement runs in a fresh subprocess of the same interpreter for both trees (t
 packages are both called ``seacrane``), with its own empty numba cache. Measured:
 
 * ``first run``: wall time of a fresh process that imports seacrane and runs ``fig5`` with
-  an empty numba cache (``seacrane run fig5`` minus writing the files);
-* ``single``: one fig5 run after warm-up (best of 50), wall and CPU;
+  an empty numba cache (``seacrane run fig5`` minus writing the files), with the default
+  engine (``auto`` here: interpreted while compiling does not pay; the baseline always
+  compiles) and with ``engine="compiled"`` (the JIT cost itself);
+* ``single``: one compiled fig5 run after warm-up (best of 50), wall and CPU;
 * ``batch``: 1 000 (or 200) fig5 runs randomised in rope length, payload mass and roll,
   metrics only, all cores: wall and CPU seconds per run (CPU of all threads);
 * ``lqr``, ``pd``, ``zvd``: one fig5 run of each baseline — compiled now, interpreted (the
@@ -39,8 +41,8 @@ import json, sys, time
 import numpy as np
 from seacrane.study.scenarios import load_scenario
 from seacrane.loop.simulate import simulate, simulate_batch
-def make(sc):
-    return lambda name=None: simulate(sc, name)
+def make(sc, engine="compiled"):
+    return lambda name=None: simulate(sc, name, engine=engine)
 def batch(scs):
     return simulate_batch(scs)
 """
@@ -51,7 +53,7 @@ import numpy as np
 from seacrane.scenarios import load_scenario
 from seacrane.engine import simulate_fast, simulate_batch
 from seacrane.compare import make_controller
-def make(sc):
+def make(sc, engine=None):  # one engine: the numba port
     return lambda name=None: simulate_fast(sc, None if name is None else make_controller(name, sc))
 def batch(scs):
     return simulate_batch(scs)
@@ -62,11 +64,11 @@ import dataclasses
 mode = sys.argv[1]
 n_batch = int(sys.argv[2])
 out = {}
-if mode == "first":
+if mode in ("first", "first_jit"):
     t = time.perf_counter()
     sc = load_scenario("fig5")
-    make(sc)()
-    out["first_run_s"] = time.perf_counter() - t
+    make(sc, "auto" if mode == "first" else "compiled")()
+    out[mode + "_run_s"] = time.perf_counter() - t
 else:
     sc = load_scenario("fig5")
     run = make(sc)
@@ -108,7 +110,7 @@ def _measure(src: Path, code: str, mode: str, n_batch: int) -> dict:
                               capture_output=True, text=True, env=env, cwd=src, check=False)
         if proc.returncode != 0:
             raise RuntimeError(proc.stderr[-3000:])
-        if mode == "first":
+        if mode.startswith("first"):
             return json.loads(proc.stdout.strip().splitlines()[-1])
         # the timings need the cache warm: run again in the same cache
         proc = subprocess.run([sys.executable, "-c", code + BODY, mode, str(n_batch)],
@@ -141,10 +143,12 @@ def main(argv: list[str] | None = None) -> int:
         for label, (src, code) in trees.items():
             print(f"measuring {label} ...", flush=True)
             res[label] = {**_measure(src, code, "first", n_batch),
+                          **_measure(src, code, "first_jit", n_batch),
                           **_measure(src, code, "timings", n_batch)}
     old, new = res["baseline"], res["this tree"]
     rows = [
-        ("first `run fig5`, empty cache (wall)", "first_run_s", "s"),
+        ("first fig5 run, empty cache, default engine (wall)", "first_run_s", "s"),
+        ("first fig5 run, empty cache, compiled: JIT included (wall)", "first_jit_run_s", "s"),
         ("fig5 single run, wall", "single_wall_s", "ms"),
         ("fig5 single run, CPU", "single_cpu_s", "ms"),
         (f"fig5 batch of {n_batch}, wall per run", "batch_wall_s", "ms"),

@@ -52,7 +52,8 @@ def runs():
     out = {}
     for sid, name in CASES:
         sc = load_scenario(sid)
-        out[sid, name] = (simulate(sc, name), simulate(sc, name, engine="interpreted"))
+        out[sid, name] = (simulate(sc, name, engine="compiled"),
+                          simulate(sc, name, engine="interpreted"))
     return out
 
 
@@ -73,6 +74,15 @@ def test_compiled_equals_interpreted(runs, sid, name):
     for metric, v in mc.items():
         assert _close(v, mi[metric], 1e-12), (metric, v, mi[metric])
     np.testing.assert_allclose(compiled["payload_y"], plain["payload_y"], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("sid, name", CASES)
+def test_compiled_and_interpreted_are_bit_identical(runs, sid, name):
+    # what lets ``engine="auto"`` choose by speed alone: both give the same bits
+    compiled, plain = runs[sid, name]
+    assert compiled.signals.keys() == plain.signals.keys()
+    for signal, values in compiled.signals.items():
+        assert np.array_equal(values, plain.signals[signal], equal_nan=True), signal
 
 
 @pytest.mark.parametrize("sid, name", CASES)
@@ -156,7 +166,7 @@ def test_python_controller_has_the_semantics_of_the_builtins():
 def test_user_kernel_controller_compiled_interpreted_python_and_batch():
     sc = load_scenario("fig5").with_simulation(duration=8.0)
     spec = f"{USER}:make_kernel_pd"
-    compiled = simulate(sc, spec)
+    compiled = simulate(sc, spec, engine="compiled")
     plain = simulate(sc, spec, engine="interpreted")
     python = simulate(sc, f"{USER}:make_python_pd")
     assert compiled.status == plain.status == python.status == "ok"
@@ -407,7 +417,7 @@ def _varied():
 @pytest.mark.parametrize("case", list(_varied()))
 def test_compiled_equals_interpreted_off_the_planar_path(case):
     sc, name = _varied()[case]
-    a, b = simulate(sc, name), simulate(sc, name, engine="interpreted")
+    a, b = simulate(sc, name, engine="compiled"), simulate(sc, name, engine="interpreted")
     assert a.status == b.status == "ok", (a.message, b.message)
     if case.startswith(("lateral", "sea", "harmonic")):
         assert np.max(np.abs(a["sway_delta"])) > 1e-6  # the full model was in play
@@ -415,3 +425,69 @@ def test_compiled_equals_interpreted_off_the_planar_path(case):
         assert _close(v, compute_all(b)[metric], 1e-12), (metric, v)
     for signal in ("trolley_y", "sway_theta", "sway_delta", "payload_x", "payload_z"):
         np.testing.assert_allclose(a[signal], b[signal], rtol=0, atol=1e-12, err_msg=signal)
+
+
+def test_auto_engine_interprets_until_compiling_pays(monkeypatch):
+    # engine="auto": a kernel that is not ready (not compiled here, not in the disk cache)
+    # is interpreted while the interpreted time booked on it stays within the compile
+    # budget; past it, or once the kernel is ready, the run is compiled. Same bits either way.
+    import seacrane.loop.simulate as sim
+
+    sc = load_scenario("fig5").with_simulation(duration=2.0)
+    used: list[str] = []
+    real_plain, real_compiled = sim._kind_plain, sim._kind_compiled
+
+    def plain(kind, mode, name):
+        used.append("interpreted")
+        return real_plain(kind, mode, name)
+
+    monkeypatch.setattr(sim, "_kind_plain", plain)
+    monkeypatch.setattr(sim, "_INTERPRETED_SPENT", {})
+    monkeypatch.setattr(sim, "compiled_ready", lambda kernel, args: False)
+    estimate = sim.interpreted_estimate_s(200, 1, 1)
+    monkeypatch.setattr(sim, "COMPILE_BUDGET_S", 2.5 * estimate)
+    first = simulate(sc)
+    assert used == ["interpreted"]
+    spent = dict(sim._INTERPRETED_SPENT)
+    assert list(spent) == [(0, 1)] and spent[0, 1] > 0.0
+    # the budget left is below one more estimate: compiled, nothing booked
+    sim._INTERPRETED_SPENT[0, 1] = 2.0 * estimate
+    second = simulate(sc)
+    assert used == ["interpreted"] and sim._INTERPRETED_SPENT[0, 1] == 2.0 * estimate
+    monkeypatch.setattr(sim, "compiled_ready", lambda kernel, args: True)
+    sim._INTERPRETED_SPENT.clear()
+    third = simulate(sc)
+    assert used == ["interpreted"] and not sim._INTERPRETED_SPENT
+    for name, values in first.signals.items():
+        assert np.array_equal(values, second[name], equal_nan=True), name
+        assert np.array_equal(values, third[name], equal_nan=True), name
+    assert real_compiled is sim._kind_compiled
+
+
+@pytest.mark.skipif(not NUMBA_AVAILABLE, reason="numba is not importable")
+def test_compiled_ready_sees_this_process_and_the_disk_cache(tmp_path):
+    (tmp_path / "tiny_kernel.py").write_text(textwrap.dedent("""
+        from seacrane.jit import compile_kernel, compiled_ready
+
+        def twice(x):
+            return 2.0 * x
+
+        kernel = compile_kernel(twice)
+    """))
+    code = textwrap.dedent("""
+        from tiny_kernel import kernel, compiled_ready
+        before = compiled_ready(kernel, (1.5,))
+        kernel(1.5)
+        print(before, compiled_ready(kernel, (1.5,)), compiled_ready(kernel, (1,)))
+    """)
+    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"),
+           "PYTHONPATH": str(tmp_path)}  # fmt: skip
+    outs = []
+    for _ in range(2):
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                              timeout=300, env=env, cwd=tmp_path)  # fmt: skip
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        outs.append(proc.stdout.split())
+    # first process: not ready, then compiled here (an int argument is another signature);
+    # second: in the disk cache before any call
+    assert outs == [["False", "True", "False"], ["True", "True", "False"]], outs

@@ -123,7 +123,7 @@ def _short(sid: str, duration: float = 8.0):
 @pytest.mark.parametrize("sid", ["sea-oblique", "hoist-transfer", "harmonic-3d"])
 def test_three_d_runs_compiled_equal_interpreted(sid):
     sc = _short(sid)
-    a, b = simulate(sc), simulate(sc, engine="interpreted")
+    a, b = simulate(sc, engine="compiled"), simulate(sc, engine="interpreted")
     assert a.status == b.status == "ok"
     ma, mb = compute_all(a), compute_all(b)
     for k, v in ma.items():
@@ -222,7 +222,8 @@ def test_landing_ends_at_touchdown_with_its_metrics():
 
 def test_landing_compiled_equals_interpreted():
     sc = _landing(heave_phase_deg=100.0)
-    a, b = compute_all(simulate(sc)), compute_all(simulate(sc, engine="interpreted"))
+    a = compute_all(simulate(sc, engine="compiled"))
+    b = compute_all(simulate(sc, engine="interpreted"))
     for k, v in a.items():
         assert (math.isnan(v) and math.isnan(b[k])) or abs(v - b[k]) <= 1e-12 * max(abs(v),
                                                                                   1e-300), k
@@ -274,7 +275,8 @@ def test_lqr_3d_designs_each_axis_on_its_own_linearisation():
     assert ctl.drives_gantry and ctl.K.shape == (4,) and ctl.K_x.shape == (4,)
     assert not np.allclose(ctl.K, ctl.K_x)  # the gantry's cart carries the bridge too
     short = sc.with_simulation(duration=8.0)
-    a, b = simulate(short, "lqr-3d"), simulate(short, "lqr-3d", engine="interpreted")
+    a = simulate(short, "lqr-3d", engine="compiled")
+    b = simulate(short, "lqr-3d", engine="interpreted")
     ma, mb = compute_all(a), compute_all(b)
     for k, v in ma.items():
         assert (math.isnan(v) and math.isnan(mb[k])) or abs(v - mb[k]) <= 1e-12 * max(

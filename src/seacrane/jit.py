@@ -35,6 +35,7 @@ __all__ = [
     "composition",
     "prange",
     "compile_kernel",
+    "compiled_ready",
     "source_fingerprint",
     "set_threads",
     "thread_count",
@@ -200,6 +201,24 @@ def compile_kernel(fn: F, *, parallel: bool = False, cache: bool = True) -> F:
         except RuntimeError as exc:  # "cannot cache function ...: no locator available"
             _warn_no_cache(getattr(fn, "__qualname__", "kernel"), exc)
     return numba.njit(cache=False, **options)(fn)  # type: ignore[no-any-return]
+
+
+def compiled_ready(kernel: Any, args: tuple) -> bool:
+    """True when calling the compiled ``kernel`` with ``args`` needs no compilation: its
+    machine code for these argument types is loaded in this process or stored in numba's
+    on-disk cache (probed through the cache index; any doubt answers False). Without
+    numba, True (nothing to compile)."""
+    if not NUMBA_AVAILABLE:
+        return True
+    try:
+        sig = tuple(kernel.typeof_pyval(a) for a in args)
+        if sig in kernel.overloads:
+            return True
+        cache = kernel._cache
+        key = cache._index_key(sig, kernel.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:  # noqa: BLE001 - numba internals moved, no cache: not known ready
+        return False
 
 
 def source_fingerprint(files: Iterable[str | Path]) -> str:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import functools
 import math
 import threading
+import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -43,6 +44,7 @@ from seacrane.errors import SeacraneInputError
 from seacrane.jit import (
     NUMBA_AVAILABLE,
     compile_kernel,
+    compiled_ready,
     interpreted,
     jitable,
     set_threads,
@@ -104,16 +106,40 @@ __all__ = [
     "RunSummary",
     "scenario_controller",
     "warm_up",
+    "COMPILE_BUDGET_S",
+    "interpreted_estimate_s",
 ]
 
-ENGINES = ("compiled", "interpreted")
-"""``compiled``: numba; ``interpreted``: the same functions in CPython."""
+ENGINES = ("auto", "compiled", "interpreted")
+"""``compiled``: numba; ``interpreted``: the same functions in CPython (bit-identical
+results: tested on every built-in scenario and controller); ``auto``: a single run of a
+built-in law runs compiled when its kernel is ready (compiled in this process or in numba's
+disk cache) and otherwise interpreted until the interpreted time spent on that kernel in
+this process would exceed `COMPILE_BUDGET_S` (then it is compiled); batches run compiled."""
+
+COMPILE_BUDGET_S = 8.0
+"""What compiling one run kernel costs, about [s] (7–12 s measured on a 2-core VM): ``auto``
+interprets single runs of a kernel that is not ready while their total stays below it, so a
+process never spends more than about twice the better of the two choices."""
+
+_INTERPRETED_SPENT: dict[tuple[int, int], float] = {}
+"""Seconds spent interpreting single runs of each (law, mode) kernel under ``auto``."""
 
 
 def _check_engine(engine: str) -> bool:
+    """Validate ``engine``; True to run compiled (``auto`` counts as compiled here: the
+    per-run choice is `_auto_compiled`)."""
     if engine not in ENGINES:
         raise SeacraneInputError(f"engine: must be one of {', '.join(ENGINES)}, got {engine!r}")
-    return engine == "compiled" and NUMBA_AVAILABLE
+    return engine != "interpreted" and NUMBA_AVAILABLE
+
+
+def interpreted_estimate_s(samples: int, substeps: int, mode: int) -> float:
+    """Expected CPU time of one interpreted run [s] of ``samples`` control periods with
+    ``substeps`` RK4 steps each (measured: 65–80 µs per period and step for the planar
+    model, 100–145 µs for the 3-D ones, on a 2-core VM; taken at the upper end)."""
+    per = 85e-6 if mode == int(Mode.PLANAR) else 150e-6
+    return samples * (1 + substeps) * per
 
 
 # --------------------------------------------------------------------------------------
@@ -494,7 +520,20 @@ def _result(p: Prepared, log: np.ndarray, count: int, status: str, message: str
 # --------------------------------------------------------------------------------------
 
 
-def _run_kernel(p: Prepared, compiled: bool) -> SimulationResult:
+def _auto_compiled(p: Prepared, mode: int, args: tuple) -> tuple[bool, tuple[int, int] | None]:
+    """``auto``'s choice for one run of a built-in law: (compiled?, the key under which to
+    book the interpreted time, or None). Compiled when the kernel is ready; else
+    interpreted while the time spent interpreting it stays within `COMPILE_BUDGET_S`."""
+    key = (int(p.kind), mode)
+    if compiled_ready(_kind_compiled(p.kind, mode, "run"), args):
+        return True, None
+    estimate = interpreted_estimate_s(p.samples, int(p.rp[RunParam.SUBSTEPS]), mode)
+    if _INTERPRETED_SPENT.get(key, 0.0) + estimate > COMPILE_BUDGET_S:
+        return True, None
+    return False, key
+
+
+def _run_kernel(p: Prepared, compiled: bool, auto: bool = False) -> SimulationResult:
     n = p.samples
     log = np.full((LOG_ROWS, n + 1) if p.traces else (LOG_ROWS, 1), math.nan)
     acc = np.empty(METRIC_ACC)
@@ -502,21 +541,30 @@ def _run_kernel(p: Prepared, compiled: bool) -> SimulationResult:
     metrics = np.empty(N_METRICS)
     res = np.zeros(2)
     ctl = p.controller
+    scratch = np.empty(SCRATCH)
+    args = (p.kind, p.cp, p.cs, p.x, p.rp, p.pp, p.sp, p.grid, p.sens, p.draws, p.ap, p.ast,
+            p.mp, acc, metrics, log, res, scratch)  # fmt: skip
+    spent_key = None
     if _compiled_builtin(ctl):
         mode = int(p.rp[RunParam.MODE])
+        if compiled and auto:
+            compiled, spent_key = _auto_compiled(p, mode, args)
         kernel = (_kind_compiled(p.kind, mode, "run") if compiled
                   else _kind_plain(p.kind, mode, "run"))  # fmt: skip
     else:
         plain_run, compiled_run = _user_kernels(ctl)
         kernel = compiled_run if compiled else plain_run
+    start = time.process_time()
     try:
         with np.errstate(all="ignore"):
-            kernel(p.kind, p.cp, p.cs, p.x, p.rp, p.pp, p.sp, p.grid, p.sens, p.draws, p.ap,
-                   p.ast, p.mp, acc, metrics, log, res, np.empty(SCRATCH))  # fmt: skip
+            kernel(*args)
     except Exception as exc:
         if _compiled_builtin(ctl):
             raise  # a built-in law does not raise: a bug, not a bad input
         return _user_failure(p, ctl, exc, log, int(res[1]))
+    if spent_key is not None:
+        _INTERPRETED_SPENT[spent_key] = (_INTERPRETED_SPENT.get(spent_key, 0.0)
+                                         + time.process_time() - start)  # fmt: skip
     status, last = int(res[0]), int(res[1])
     text, message = _message(status, last, float(p.rp[RunParam.SAMPLE_PERIOD]), p.x,
                              _controller_name(ctl))  # fmt: skip
@@ -599,7 +647,7 @@ def _run_python_controller(p: Prepared, compiled: bool) -> SimulationResult:
 
 
 def simulate(scenario: Scenario, controller: Any = None, *,
-             engine: str = "compiled") -> SimulationResult:  # fmt: skip
+             engine: str = "auto") -> SimulationResult:  # fmt: skip
     """Run one scenario through the closed loop.
 
     Parameters
@@ -611,7 +659,9 @@ def simulate(scenario: Scenario, controller: Any = None, *,
         name, a built-in controller object, a user `KernelController`, or any object with
         ``reset()`` and ``step(Measurement)`` (run interpreted). It is reset before the run.
     engine : str
-        ``"compiled"`` (default) or ``"interpreted"`` (the same functions in CPython).
+        ``"auto"`` (default: compiled when the kernel is ready, else interpreted while that
+        is cheaper than compiling; see `ENGINES`), ``"compiled"`` or ``"interpreted"``
+        (the same functions in CPython). The result is the same, bit for bit.
 
     Returns
     -------
@@ -625,7 +675,7 @@ def simulate(scenario: Scenario, controller: Any = None, *,
     p = prepare(scenario, controller,
                 grid_out=_thread_grid(2 * sim.samples * sim.substeps + 1))  # fmt: skip
     if isinstance(p.controller, KernelController | _OwnController):
-        return _run_kernel(p, compiled)
+        return _run_kernel(p, compiled, auto=engine == "auto")
     if not (callable(getattr(p.controller, "step", None))
             and callable(getattr(p.controller, "reset", None))):  # fmt: skip
         raise SeacraneInputError(

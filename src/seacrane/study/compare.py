@@ -57,12 +57,13 @@ def compare(
     names: list[str],
     out: str | Path,
     progress: Callable[[str], None] | None = None,
-    engine: str = "compiled",
+    engine: str = "auto",
 ) -> tuple[dict[str, dict[str, float]], dict[str, SimulationResult]]:
     """Run ``names`` on ``scenario`` (paired) and write the table and the overlay figure.
 
     Writes ``<id>.compare.csv``, ``<id>.compare.md`` and ``<id>.compare.png`` into ``out``.
-    ``engine`` is ``"compiled"`` (default) or ``"interpreted"`` (`seacrane.loop.simulate`).
+    ``engine`` is ``"auto"`` (default), ``"compiled"`` or ``"interpreted"``
+    (`seacrane.loop.simulate.ENGINES`).
     """
     folder = Path(out)
     metrics: dict[str, dict[str, float]] = {}

@@ -444,8 +444,9 @@ def reproduce(
     progress : callable, optional
         Receives one line per finished run.
     engine : str
-        ``"compiled"`` (default) or ``"interpreted"``: the same loop run by CPython
-        (`seacrane.loop.simulate`).
+        ``"compiled"`` (default: reproduce makes about 100 runs on a few kernels, so
+        compiling pays at once), ``"auto"`` or ``"interpreted"``: the same loop run by
+        CPython (`seacrane.loop.simulate.ENGINES`; the results are the same bit for bit).
     """
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
