@@ -1,7 +1,8 @@
 """Command line: ``seacrane reproduce | run | compare | scenarios | campaign``.
 
 Exit status: 0 success, 1 a run diverged (its partial results are still written),
-2 bad input (one line on stderr naming the field and what is allowed).
+2 bad input (one line on stderr naming the field and what is allowed), 3 an internal error
+(a bug: one line; ``--debug`` shows the traceback), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -15,8 +16,9 @@ from pathlib import Path
 
 from seacrane import __version__
 from seacrane.errors import SeacraneInputError
+from seacrane.io import check_output_folder
 
-EXIT_OK, EXIT_DIVERGED, EXIT_INPUT = 0, 1, 2
+EXIT_OK, EXIT_DIVERGED, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
 
 class _Parser(argparse.ArgumentParser):
@@ -43,6 +45,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             raise SeacraneInputError(
                 f"--only: unknown scenario id {unknown[0]!r}; built-ins: {', '.join(builtin_ids())}"
             )
+    check_output_folder(args.out)
     _progress(f"seacrane {__version__}: reproducing {len(ids) if ids else 'all'} scenarios "
               f"into {args.out}/")
     metrics, results = reproduce(args.out, ids, progress=_progress, engine=args.engine)
@@ -66,6 +69,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from seacrane.study.scenarios import load_scenario
 
     scenario = load_scenario(args.scenario)
+    out = check_output_folder(args.out)
     if args.integrator_step is not None:
         scenario = scenario.with_simulation(integrator_step=args.integrator_step)
     if args.seed is not None:
@@ -81,7 +85,6 @@ def _cmd_run(args: argparse.Namespace) -> int:
         controller = make_controller(args.controller, scenario)
     result = simulate(scenario, controller, engine=args.engine)
     wall = time.perf_counter() - start
-    out = Path(args.out)
     metrics = compute_all(result)
     result.to_csv(out / f"{scenario.id}.csv")
     result.to_npz(out / f"{scenario.id}.npz")
@@ -111,6 +114,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
     names = parse_controller_list(args.controllers)
     scenario = load_scenario(args.scenario)
+    check_output_folder(args.out)
     _progress(f"comparing {', '.join(names)} on {scenario.id} (paired, seed {scenario.seed})")
     _, results = compare(scenario, names, args.out, progress=_progress, engine=args.engine)
     out = Path(args.out) / f"{scenario.id}.compare"
@@ -128,10 +132,12 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _engine_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--engine", choices=("compiled", "interpreted"), default="compiled",
-                   help="the closed loop compiled by numba (default) or the same code run "
-                   "by CPython (readable, for debugging)")
+def _engine_option(p: argparse.ArgumentParser, default: str = "auto") -> None:
+    p.add_argument("--engine", choices=("auto", "compiled", "interpreted"), default=default,
+                   help="auto: compiled by numba once that pays (the kernel is cached, or "
+                   "the runs add up to more than its compile time), else the same code run "
+                   "by CPython; compiled; or interpreted (readable, for debugging). The "
+                   f"results are the same bit for bit (default: {default})")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -141,9 +147,12 @@ def build_parser() -> argparse.ArgumentParser:
         description="Anti-sway control of container cranes on ships at sea: reproduce the "
         "paper 'Fuzzy sliding mode control of an offshore container crane' and run scenarios.",
         epilog="Exit status: 0 ok, 1 a run diverged or a user controller failed (partial "
-        "results kept), 2 bad input.",
+        "results kept), 2 bad input, 3 an internal error (a bug; --debug shows the "
+        "traceback), 130 interrupted.",
     )
     parser.add_argument("--version", action="version", version=f"seacrane {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="on an internal error, print the Python traceback")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     p = sub.add_parser("reproduce", help="run every built-in scenario and check the claims",
@@ -151,7 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "claims.md, one CSV and one PNG per scenario into --out.")
     p.add_argument("--out", default="out", help="output folder (default: out)")
     p.add_argument("--only", metavar="IDS", help="comma-separated subset of scenario ids")
-    _engine_option(p)
+    _engine_option(p, "compiled")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("run", help="run one scenario (built-in id or TOML file)",
@@ -199,11 +208,28 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except SeacraneInputError as exc:
-        print(f"seacrane: error: {exc}", file=sys.stderr)
+        print(f"seacrane: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
-        print("seacrane: interrupted", file=sys.stderr)
+        hint = getattr(args, "resume_hint", None)
+        print("seacrane: interrupted" + (f"; {hint}" if hint else ""), file=sys.stderr)
         return 130
+    except RecursionError:
+        print("seacrane: error: input nested too deeply", file=sys.stderr)
+        return EXIT_INPUT
+    except MemoryError:
+        print("seacrane: error: out of memory; make the run shorter or the step longer",
+              file=sys.stderr)
+        return EXIT_INPUT
+    except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback on request
+        if getattr(args, "debug", False):
+            import traceback
+
+            traceback.print_exc()
+        text = " ".join(str(exc).split())[:300]
+        print(f"seacrane: internal error: {type(exc).__name__}: {text} (a bug; run with "
+              f"--debug for the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":
