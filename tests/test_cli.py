@@ -19,8 +19,8 @@ def run_cli(*args, cwd=None):
     "toml, message",
     [
         ('id = "x"\n[crane\n', "malformed TOML"),
-        ('id = "x"\n[crane]\npayload_mass = -1.0\n', "crane.payload_mass: must be > 0 kg"),
-        ('id = "x"\n[crane]\nrope_length = 0\n', "crane.rope_length: must be > 0 m"),
+        ('id = "x"\n[crane]\npayload_mass = -1.0\n', "crane.payload_mass: must be in"),
+        ('id = "x"\n[crane]\nrope_length = 0\n', "crane.rope_length: must be in"),
         ('id = "x"\n[crane]\nropelength = 0.7\n', "unknown key 'ropelength'"),
     ],
 )

@@ -15,7 +15,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "seacrane"
 LAYERS = ("core", "plant", "control", "loop", "study", "campaign", "cli")
-CORE = {"errors", "validation", "seeding", "io", "jit", "__init__", "__main__"}
+CORE = {"errors", "validation", "seeding", "io", "jit", "__init__"}
 
 
 def _module(path: Path) -> str:
@@ -33,7 +33,7 @@ def _layer(module: str) -> str:
     head = parts[1]
     if head in LAYERS:
         return head
-    if head == "cli":
+    if head in ("cli", "__main__"):  # python -m seacrane is the command line
         return "cli"
     if head in CORE:
         return "core"

@@ -52,8 +52,8 @@ def test_platform_replays_roll_only_at_model_scale(tmp_path):
 @pytest.mark.parametrize(
     "ship, message",
     [
-        ("hs = 0.0\ntp = 10.0\n", "hs: must be > 0"),
-        ("hs = 2.0\ntp = -1.0\n", "tp: must be > 0"),
+        ("hs = 0.0\ntp = 10.0\n", "ship.hs: must be in"),
+        ("hs = 2.0\ntp = -1.0\n", "ship.tp: must be in"),
         ("hs = 2.0\ntp = 10.0\ngamma = 0.5\n", "gamma"),
         ('hs = 2.0\ntp = 10.0\nspectrum = "bretsch"\n', "ship.spectrum"),
         ("hs = 2.0\ntp = 10.0\nn_components = 3\n", "ship.n_components"),

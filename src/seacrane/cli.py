@@ -132,6 +132,32 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_check(args: argparse.Namespace) -> int:
+    """Validate scenario and campaign files (and pack each scenario for the loop) without
+    running them."""
+    from seacrane.io import read_input_text
+    from seacrane.loop.simulate import prepare
+    from seacrane.study.scenarios import builtin_ids, load_scenario
+
+    for name in args.files:
+        if name not in builtin_ids() and Path(name).suffix == ".toml" and "[campaign]" in (
+                read_input_text(name, "scenario")):
+            from seacrane.campaign.spec import load_campaign
+
+            campaign = load_campaign(name)
+            for i in range(min(campaign.samples, 3)):
+                campaign.sample(i)
+            print(f"{name}: ok (campaign {campaign.id}: {campaign.n_runs} runs in "
+                  f"{campaign.n_chunks} chunks)")
+            continue
+        scenario = load_scenario(name)
+        prepare(scenario, traces=False)
+        sim = scenario.simulation
+        print(f"{name}: ok (scenario {scenario.id}: {sim.samples} control periods of "
+              f"{sim.substeps} RK4 steps, about {sim.memory_bytes / 2**20:.3g} MiB)")
+    return EXIT_OK
+
+
 def _engine_option(p: argparse.ArgumentParser, default: str = "auto") -> None:
     p.add_argument("--engine", choices=("auto", "compiled", "interpreted"), default=default,
                    help="auto: compiled by numba once that pays (the kernel is cached, or "
@@ -188,6 +214,15 @@ def build_parser() -> argparse.ArgumentParser:
     _engine_option(p)
     p.set_defaults(func=_cmd_compare)
 
+    p = sub.add_parser("check", help="validate scenario or campaign files without running",
+                       description="Validate scenario and campaign TOML files (every field, "
+                       "the files they read, the memory a run needs) without running them; "
+                       "exit 0 when all are valid, 2 with one line naming the first bad "
+                       "field otherwise.")
+    p.add_argument("files", metavar="FILE", nargs="+",
+                   help="scenario TOML, built-in scenario id, or campaign TOML")
+    p.set_defaults(func=_cmd_check)
+
     p = sub.add_parser("scenarios", help="list the built-in scenarios",
                        description="List the built-in scenarios with the figure they reproduce.")
     p.set_defaults(func=_cmd_scenarios)
@@ -198,10 +233,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _terminate(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt  # SIGTERM ends a command as Ctrl-C does: kept work, a hint
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if argv is None:  # the command line, in the main thread
+        import signal
+
+        signal.signal(signal.SIGTERM, _terminate)
     if args.command is None:
         parser.print_help()
         return EXIT_INPUT
@@ -216,6 +259,11 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except RecursionError:
         print("seacrane: error: input nested too deeply", file=sys.stderr)
+        return EXIT_INPUT
+    except OSError as exc:  # the environment (disk full, permissions), not a bug
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"seacrane: error: {where}{exc.strerror or exc} (check the output folder and "
+              f"the disk)", file=sys.stderr)
         return EXIT_INPUT
     except MemoryError:
         print("seacrane: error: out of memory; make the run shorter or the step longer",

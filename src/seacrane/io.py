@@ -3,11 +3,91 @@ the output-folder check every command makes before it starts work."""
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import os
+import stat
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "check_output_folder"]
+__all__ = [
+    "MAX_INPUT_BYTES",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "check_output_folder",
+    "file_sha256",
+    "read_input_text",
+    "recorded_inputs",
+]
+
+MAX_INPUT_BYTES = 64 * 2**20
+"""The largest input file seacrane reads (scenario, campaign, roll record, RAO and scatter
+tables) [bytes]: 64 MiB, far above any real one (a 10 Hz roll record of a day is ~20 MiB)."""
+
+_RECORDERS: list[dict[str, str]] = []
+
+
+def read_input_text(path: str | Path, field: str, limit: int = MAX_INPUT_BYTES) -> str:
+    """The text of an input file, read defensively.
+
+    Only a regular file is read (not a folder, FIFO, socket or device such as
+    ``/dev/zero``), of at most ``limit`` bytes; it must be UTF-8 text (a byte-order mark is
+    dropped) without NUL bytes. Every file read while `recorded_inputs` is active is
+    recorded with its SHA-256. Raises `SeacraneInputError` naming ``field`` otherwise.
+    """
+    from seacrane.errors import SeacraneInputError
+
+    p = Path(path)
+    try:
+        info = os.stat(p)
+    except OSError as exc:
+        raise SeacraneInputError(f"{field}: cannot read {str(p)!r}: "
+                                 f"{exc.strerror or exc}") from None  # fmt: skip
+    if not stat.S_ISREG(info.st_mode):
+        what = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+        raise SeacraneInputError(f"{field}: {str(p)!r} is {what}; give a text file")
+    if info.st_size > limit:
+        raise SeacraneInputError(f"{field}: {str(p)!r} has {info.st_size} bytes, more than "
+                                 f"the {limit} allowed")  # fmt: skip
+    try:
+        with open(p, "rb") as fh:
+            data = fh.read(limit + 1)
+    except OSError as exc:
+        raise SeacraneInputError(f"{field}: cannot read {str(p)!r}: "
+                                 f"{exc.strerror or exc}") from None  # fmt: skip
+    if len(data) > limit:
+        raise SeacraneInputError(f"{field}: {str(p)!r} is longer than the {limit} bytes allowed")
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise SeacraneInputError(f"{field}: {str(p)!r} is not UTF-8 text (byte {exc.start})"
+                                 ) from None  # fmt: skip
+    if "\x00" in text:
+        raise SeacraneInputError(f"{field}: {str(p)!r} is binary (a NUL byte), not text")
+    for recorder in _RECORDERS:
+        recorder[str(p.resolve())] = hashlib.sha256(data).hexdigest()
+    return text
+
+
+@contextlib.contextmanager
+def recorded_inputs() -> Iterator[dict[str, str]]:
+    """Record every file `read_input_text` reads inside the block: {absolute path: SHA-256}
+    (a campaign snapshots the files behind its base scenario with it)."""
+    reads: dict[str, str] = {}
+    _RECORDERS.append(reads)
+    try:
+        yield reads
+    finally:
+        _RECORDERS.remove(reads)
+
+
+def file_sha256(path: str | Path) -> str | None:
+    """SHA-256 of a file's bytes, None when it cannot be read."""
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return None
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
@@ -22,6 +102,9 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, target)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise OSError(exc.errno, exc.strerror, str(target)) from None  # name the file
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

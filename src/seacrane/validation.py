@@ -7,6 +7,12 @@ import math
 from seacrane.errors import SeacraneInputError
 
 
+def shown(value: object, limit: int = 60) -> str:
+    """``repr(value)`` cut to ``limit`` characters (a message stays one short line)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
 def finite(name: str, value: float, unit: str = "") -> float:
     """Return ``value`` as a float, or raise if it is not a finite real number.
 
@@ -23,10 +29,10 @@ def finite(name: str, value: float, unit: str = "") -> float:
         v = float(value)
     except (TypeError, ValueError):
         raise SeacraneInputError(
-            f"{name}: must be a finite number{_u(unit)}, got {value!r}"
+            f"{name}: must be a finite number{_u(unit)}, got {shown(value)}"
         ) from None
     if isinstance(value, bool) or not math.isfinite(v):
-        raise SeacraneInputError(f"{name}: must be a finite number{_u(unit)}, got {value!r}")
+        raise SeacraneInputError(f"{name}: must be a finite number{_u(unit)}, got {shown(value)}")
     return v
 
 
@@ -34,7 +40,7 @@ def positive(name: str, value: float, unit: str = "") -> float:
     """Return ``value`` if it is finite and > 0, else raise `SeacraneInputError`."""
     v = finite(name, value, unit)
     if v <= 0.0:
-        raise SeacraneInputError(f"{name}: must be > 0{_u(unit)}, got {value!r}")
+        raise SeacraneInputError(f"{name}: must be > 0{_u(unit)}, got {shown(value)}")
     return v
 
 
@@ -42,7 +48,7 @@ def non_negative(name: str, value: float, unit: str = "") -> float:
     """Return ``value`` if it is finite and >= 0, else raise `SeacraneInputError`."""
     v = finite(name, value, unit)
     if v < 0.0:
-        raise SeacraneInputError(f"{name}: must be >= 0{_u(unit)}, got {value!r}")
+        raise SeacraneInputError(f"{name}: must be >= 0{_u(unit)}, got {shown(value)}")
     return v
 
 
@@ -55,7 +61,7 @@ def in_range(
     if bad:
         left = "(" if open_lo else "["
         raise SeacraneInputError(
-            f"{name}: must be in {left}{lo:g}, {hi:g}]{_u(unit)}, got {value!r}"
+            f"{name}: must be in {left}{lo:g}, {hi:g}]{_u(unit)}, got {shown(value)}"
         )
     return v
 

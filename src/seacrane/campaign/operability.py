@@ -51,6 +51,7 @@ from typing import Any
 import numpy as np
 
 from seacrane.errors import SeacraneInputError
+from seacrane.io import read_input_text
 
 __all__ = [
     "BUILTIN_SCATTERS",
@@ -179,13 +180,12 @@ def scatter_text(name_or_path: str | Path, folder: Path | None = None) -> tuple[
     path = Path(key)
     if not path.is_absolute() and folder is not None:
         path = folder / path
-    try:
-        return path.read_text(encoding="utf-8"), path.name
-    except OSError as exc:
+    if not path.exists():
         raise SeacraneInputError(
-            f"operability.scatter: cannot read {key!r}: {exc.strerror or exc}; give a CSV path "
+            f"operability.scatter: cannot read {key!r}: no such file; give a CSV path "
             f"or a built-in table ({', '.join(BUILTIN_SCATTERS)})"
-        ) from None
+        )
+    return read_input_text(path, "operability.scatter"), path.name
 
 
 def read_scatter(

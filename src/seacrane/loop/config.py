@@ -21,11 +21,21 @@ from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import RigParameters
 from seacrane.plant.sensors import SensorParameters
 from seacrane.plant.ship import LandingDeck, RecordedMotion, ShipMotion
-from seacrane.validation import finite, non_negative, positive
+from seacrane.validation import finite, non_negative, positive, shown
 
-__all__ = ["SimulationSettings", "Scenario"]
+__all__ = ["SimulationSettings", "Scenario", "MAX_ID_LENGTH", "MEMORY_BUDGET_BYTES"]
 
 _ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
+
+
+MAX_ID_LENGTH = 64
+"""Longest scenario id [characters]."""
+MEMORY_BUDGET_BYTES = 2 * 2**30
+"""The most one run may allocate [bytes] (2 GiB): checked before anything is allocated."""
+GRID_ROWS_BOUND = 11
+"""Rows of the ship grid (`seacrane.plant.dynamics.GRID_ROWS`; a test keeps them equal)."""
+SAMPLE_ROWS_BOUND = 40
+"""Floats stored per sample (log rows, sensor draws), an upper bound."""
 
 
 @dataclass(frozen=True)
@@ -60,7 +70,7 @@ class SimulationSettings:
     gantry_force_limit: float | None = None
 
     def __post_init__(self) -> None:
-        positive("simulation.duration", self.duration, "s")
+        positive("duration", self.duration, "s")
         positive("simulation.control_period", self.control_period, "s")
         positive("simulation.integrator_step", self.integrator_step, "s")
         if self.integrator_step > self.control_period * (1 + 1e-12):
@@ -78,6 +88,19 @@ class SimulationSettings:
             positive("simulation.force_limit", self.force_limit, "N")
         if self.gantry_force_limit is not None:
             positive("simulation.gantry_force_limit", self.gantry_force_limit, "N")
+        if self.samples < 1:
+            raise SeacraneInputError(
+                f"duration: must cover at least one control period "
+                f"({self.control_period:g} s), got {self.duration:g} s"
+            )
+        need = self.memory_bytes
+        if need > MEMORY_BUDGET_BYTES:
+            raise SeacraneInputError(
+                f"duration, simulation.integrator_step: {self.samples} control periods of "
+                f"{self.substeps} steps need about {need / 2**30:.3g} GiB, more than the "
+                f"{MEMORY_BUDGET_BYTES / 2**30:g} GiB allowed; make the run shorter or the "
+                f"step longer"
+            )
         finite("simulation.initial_trolley_y", self.initial_trolley_y, "m")
         for name in ("initial_sway_theta", "initial_sway_delta"):
             v = finite(f"simulation.{name}", getattr(self, name), "rad")
@@ -95,6 +118,13 @@ class SimulationSettings:
     def samples(self) -> int:
         """Control periods in the run."""
         return round(self.duration / self.control_period)
+
+    @property
+    def memory_bytes(self) -> int:
+        """What one run with full traces allocates, about [bytes]: the ship grid (11 rows
+        at every half step) and the log and noise rows at every sample."""
+        points = 2 * self.samples * self.substeps + 1
+        return 8 * (GRID_ROWS_BOUND * points + SAMPLE_ROWS_BOUND * (self.samples + 1))
 
 
 @dataclass(frozen=True)
@@ -167,10 +197,11 @@ class Scenario:
     landing: LandingDeck | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.id, str) or not _ID_RE.match(self.id):
+        if not isinstance(self.id, str) or not _ID_RE.match(self.id) or len(
+                self.id) > MAX_ID_LENGTH:
             raise SeacraneInputError(
-                f"id: must be letters, digits, '-' or '_' (starting with a letter or digit), "
-                f"got {self.id!r}"
+                f"id: must be 1 to {MAX_ID_LENGTH} letters, digits, '-' or '_' (starting with "
+                f"a letter or digit; it names the output files), got {shown(self.id)}"
             )
         positive("crane.rope_length", self.rope_length, "m")
         finite("target_payload_y", self.target_payload_y, "m")

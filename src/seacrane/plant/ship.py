@@ -15,6 +15,7 @@ positive.
 from __future__ import annotations
 
 import csv
+import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,6 +25,7 @@ import numpy as np
 from scipy.interpolate import make_smoothing_spline
 
 from seacrane.errors import SeacraneInputError
+from seacrane.io import read_input_text
 from seacrane.jit import interpreted, jitable
 from seacrane.validation import finite, in_range, non_negative, positive
 
@@ -332,6 +334,16 @@ class LandingDeck:
                                         self.roll_phase, self.roll_lever)  # fmt: skip
 
 
+MAX_RECORD_SAMPLES = 100_000
+"""Most samples of a recorded motion (1 kHz for 100 s, 10 Hz for 2.8 h)."""
+MIN_RECORD_INTERVAL = 1e-3
+"""Smallest time step of a recorded motion [s] (1 kHz)."""
+MAX_RECORD_ATTITUDE = 0.5
+"""Largest recorded roll or pitch magnitude [rad] (28.6°)."""
+MAX_RECORD_HEAVE = 30.0
+"""Largest recorded heave magnitude [m]."""
+
+
 @dataclass(frozen=True)
 class RecordedMotion:
     """Ship motion from a recorded time series, smoothed and differentiated by a spline.
@@ -379,6 +391,17 @@ class RecordedMotion:
                 f"ship.time: must be strictly increasing, row {bad} has t={t[bad]!r} "
                 f"after t={t[bad - 1]!r}"
             )
+        if t.size > MAX_RECORD_SAMPLES:
+            raise SeacraneInputError(
+                f"ship.file: at most {MAX_RECORD_SAMPLES} samples, got {t.size}; resample "
+                f"the record (MRU records are 1-100 Hz)"
+            )
+        if float(dt.min()) < MIN_RECORD_INTERVAL:
+            raise SeacraneInputError(
+                f"ship.file: samples at least {MIN_RECORD_INTERVAL:g} s apart (at most "
+                f"{1 / MIN_RECORD_INTERVAL:g} Hz), got {float(dt.min()):.3g} s; resample the "
+                f"record"
+            )
         if self.smoothing is not None:
             non_negative("ship.smoothing", self.smoothing)
         object.__setattr__(self, "time", t)
@@ -397,8 +420,22 @@ class RecordedMotion:
                 raise SeacraneInputError(
                     f"ship.{name}: must be finite, got {v[bad]!r} at row {bad} (t={t[bad]:g} s)"
                 )
+            limit = MAX_RECORD_HEAVE if name == "heave" else MAX_RECORD_ATTITUDE
+            if float(np.max(np.abs(v))) > limit:
+                bad = int(np.argmax(np.abs(v)))
+                raise SeacraneInputError(
+                    f"ship.file: {name} must stay within ±{limit:g} "
+                    f"{'m' if name == 'heave' else 'rad'}, got {v[bad]:.4g} at row {bad} "
+                    f"(t={t[bad]:g} s)"
+                )
             object.__setattr__(self, name, v)
-            spline = make_smoothing_spline(t, v, lam=self.smoothing)
+            try:
+                spline = make_smoothing_spline(t, v, lam=self.smoothing)
+            except ValueError as exc:  # e.g. GCV finds no smoothing for this record
+                raise SeacraneInputError(
+                    f"ship.smoothing: the {name} record cannot be fitted by a smoothing "
+                    f"spline ({exc}); give ship.smoothing explicitly (0 interpolates)"
+                ) from None
             splines[name] = (spline, spline.derivative(1), spline.derivative(2))
         object.__setattr__(self, "_splines", splines)
 
@@ -439,11 +476,7 @@ class RecordedMotion:
             Missing file or columns, non-numeric or NaN cells, non-monotonic time.
         """
         p = Path(path)
-        try:
-            with p.open(newline="") as fh:
-                rows = list(csv.reader(fh))
-        except OSError as exc:
-            raise SeacraneInputError(f"ship.file: cannot read {str(p)!r}: {exc.strerror}") from None
+        rows = list(csv.reader(io.StringIO(read_input_text(p, "ship.file"), newline="")))
         rows = [r for r in rows if r and not r[0].lstrip().startswith("#")]
         if not rows:
             raise SeacraneInputError(f"ship.file: {str(p)!r} is empty")

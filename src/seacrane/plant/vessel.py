@@ -40,6 +40,7 @@ import numpy as np
 from scipy.integrate import trapezoid
 
 from seacrane.errors import SeacraneInputError
+from seacrane.io import read_input_text
 from seacrane.plant.sea import WaveSpectrum, spectral_moment
 from seacrane.plant.ship import ShipKinematics
 from seacrane.validation import finite, in_range, non_negative, positive
@@ -371,12 +372,7 @@ class RaoTable:
             duplicated frequency / heading, incomplete grid.
         """
         p = Path(path)
-        try:
-            text = p.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise SeacraneInputError(
-                f"rao.file: cannot read {str(p)!r}: {exc.strerror or exc}"
-            ) from None
+        text = read_input_text(p, "rao.file")
         return cls._parse(text, str(p), speed=speed, heading_mode=heading_mode)
 
     @classmethod

@@ -96,6 +96,7 @@ from seacrane.control.smc import SlidingModeParameters
 from seacrane.control.smc3d import Smc3dParameters
 from seacrane.control.user import split_spec
 from seacrane.errors import SeacraneInputError
+from seacrane.io import read_input_text
 from seacrane.loop.config import Scenario, SimulationSettings
 from seacrane.plant.actuator import HoistParameters
 from seacrane.plant.model import CraneParameters
@@ -111,15 +112,137 @@ from seacrane.plant.ship import (
     ShipMotion,
     StillShip,
 )
-from seacrane.validation import in_range, non_negative, positive
+from seacrane.validation import in_range, non_negative, positive, shown
 
 __all__ = [
+    "BOUNDS",
+    "bounds_markdown",
     "builtin_ids",
     "builtin_data",
     "load_scenario",
     "parse_scenario",
 ]
 
+
+
+# ---------------------------------------------------------------------------------------
+# Plausibility bounds of the scenario schema
+
+_MASS = (1e-3, 1e6, "kg")
+_LENGTH = (1e-2, 200.0, "m")
+_POSITION = (-1e3, 1e3, "m")
+_GAIN = (1e-6, 1e4)
+BOUNDS: dict[str, tuple[float, float, str]] = {
+    "duration": (1e-3, 1e6, "s"),
+    "target_payload_y": _POSITION,
+    "band_start": (0.0, 1e6, "s"),
+    "crane.trolley_mass": _MASS,
+    "crane.payload_mass": _MASS,
+    "crane.gantry_mass": (0.0, 1e7, "kg"),
+    "crane.crane_height": _LENGTH,
+    "crane.rope_length": _LENGTH,
+    "crane.gravity": (1.0, 30.0, "m/s^2"),
+    "crane.gantry_position": _POSITION,
+    "controller.nominal.trolley_mass": _MASS,
+    "controller.nominal.payload_mass": _MASS,
+    "controller.nominal.gantry_mass": (0.0, 1e7, "kg"),
+    "controller.nominal.crane_height": _LENGTH,
+    "controller.nominal.rope_length": _LENGTH,
+    "controller.nominal.gravity": (1.0, 30.0, "m/s^2"),
+    "controller.k1": (*_GAIN, "1/s"),
+    "controller.k2": (*_GAIN, "m/(s rad)"),
+    "controller.switching_gain": (1e-6, 1e6, "m/s^2"),
+    "controller.boundary_layer": (1e-9, 1e3, "m/s"),
+    "controller.saturation_width": (1e-9, 1e3, "m/s"),
+    "controller.velocity_filter_tau": (0.0, 1e3, "s"),
+    "controller.sliding_rate_filter_tau": (0.0, 1e3, "s"),
+    "controller_3d.k1": (*_GAIN, "1/s"),
+    "controller_3d.k2": (*_GAIN, "m/(s rad)"),
+    "controller_3d.switching_gain": (1e-6, 1e6, "m/s^2"),
+    "controller_3d.boundary_layer": (1e-9, 1e3, "m/s"),
+    "controller_3d.saturation_width": (1e-9, 1e3, "m/s"),
+    "controller_3d.target_payload_x": _POSITION,
+    "estimator.measurement_noise": (1e-12, 1e12, "rad^2 (as the filter's units)"),
+    "estimator.prediction_steps": (0.0, 1000.0, "samples"),
+    "sensors.roll_noise_std": (0.0, 1.0, "rad"),
+    "simulation.control_period": (1e-5, 10.0, "s"),
+    "simulation.integrator_step": (1e-6, 10.0, "s"),
+    "simulation.force_limit": (1e-6, 1e9, "N"),
+    "simulation.gantry_force_limit": (1e-6, 1e9, "N"),
+    "simulation.initial_trolley_y": _POSITION,
+    "ship.heave_amplitude": (0.0, 30.0, "m"),
+    "ship.roll_amplitude": (0.0, 0.5, "rad"),
+    "ship.roll_amplitude_deg": (0.0, 28.6, "deg"),
+    "ship.pitch_amplitude": (0.0, 0.5, "rad"),
+    "ship.pitch_amplitude_deg": (0.0, 28.6, "deg"),
+    "ship.heave_frequency": (1e-3, 100.0, "rad/s"),
+    "ship.roll_frequency": (1e-3, 100.0, "rad/s"),
+    "ship.pitch_frequency": (1e-3, 100.0, "rad/s"),
+    "ship.hs": (1e-3, 30.0, "m"),
+    "ship.tp": (1.0, 40.0, "s"),
+    "ship.gamma": (1.0, 10.0, "1"),
+    "ship.speed": (0.0, 30.0, "m/s"),
+    "ship.n_components": (10.0, 5000.0, "1"),
+    "ship.omega_min": (1e-3, 100.0, "rad/s"),
+    "ship.omega_max": (1e-3, 100.0, "rad/s"),
+    "ship.model_scale": (1.0, 1000.0, "1"),
+    "ship.smoothing": (0.0, 1e6, "1"),
+    "ship.hull.length": (1.0, 600.0, "m"),
+    "ship.hull.beam": (0.5, 150.0, "m"),
+    "ship.hull.draught": (0.1, 50.0, "m"),
+    "ship.hull.block_coefficient": (0.1, 1.0, "1"),
+    "ship.hull.metacentric_height": (1e-3, 50.0, "m"),
+    "hoist.speed_max": (1e-6, 10.0, "m/s"),
+    "hoist.accel_max": (1e-6, 100.0, "m/s^2"),
+    "hoist.gain": (1e-6, 1e4, "1/s"),
+    "hoist.min_length": (1e-3, 200.0, "m"),
+    "hoist.time_constant": (0.0, 100.0, "s"),
+    "landing.target_x": _POSITION,
+    "landing.target_y": _POSITION,
+    "landing.height": (-200.0, 200.0, "m"),
+    "landing.heave_amplitude": (0.0, 30.0, "m"),
+    "landing.heave_frequency": (0.0, 100.0, "rad/s"),
+    "landing.roll_amplitude": (0.0, 0.5, "rad"),
+    "landing.roll_amplitude_deg": (0.0, 28.6, "deg"),
+    "landing.roll_frequency": (0.0, 100.0, "rad/s"),
+    "landing.roll_lever": (-1e3, 1e3, "m"),
+    "ship.heading_deg": (-720.0, 720.0, "deg"),
+    **{f"{where}.{channel}_phase": (-100.0, 100.0, "rad") for where in ("ship", "landing")
+       for channel in ("heave", "roll", "pitch")},
+    **{f"{where}.{channel}_phase_deg": (-7200.0, 7200.0, "deg")
+       for where in ("ship", "landing") for channel in ("heave", "roll", "pitch")},
+}
+"""Plausibility bounds of the scenario schema: path → (lowest, highest, unit), inclusive.
+They are far wider than any crane (a 1:25 model to an ultra-large STS crane on any ship)
+but exclude numbers that make no physical sense (a 1e300 kg trolley, a 1e6 m rope, a
+1e6 s peak period, a 1:1e-6 model scale); a value outside gives one line naming the path
+and the range. Fields whose own checks are tighter keep them. `docs/inputs.md` lists them
+(`bounds_markdown`, a test keeps the two equal)."""
+
+
+def bounds_markdown() -> str:
+    """The `BOUNDS` table in Markdown (docs/inputs.md)."""
+    lines = ["| field | lowest | highest | unit |", "|---|---|---|---|"]
+    lines += [f"| `{path}` | {lo:g} | {hi:g} | {unit} |"
+              for path, (lo, hi, unit) in BOUNDS.items()]  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+def _check_bounds(data: dict[str, Any]) -> None:
+    """Every number of ``data`` (a scenario TOML dict) within its `BOUNDS` entry."""
+    for path, (lo, hi, unit) in BOUNDS.items():
+        node: Any = data
+        for part in path.split("."):
+            node = node.get(part) if isinstance(node, dict) else None
+            if node is None:
+                break
+        if node is None or isinstance(node, bool) or not isinstance(node, int | float):
+            continue  # absent, or the wrong type: the section's own check names it
+        if not math.isfinite(node):
+            raise SeacraneInputError(f"{path}: must be a finite number [{unit}], got {node!r}")
+        if not lo <= node <= hi:
+            raise SeacraneInputError(f"{path}: must be in [{lo:g}, {hi:g}] {unit} "
+                                     f"(plausibility bound, docs/inputs.md), got {node!r}")
 
 
 # ---------------------------------------------------------------------------------------
@@ -163,13 +286,13 @@ _CRANE_DEFAULTS = {
 def _check_keys(section: str, table: Any, allowed: set[str]) -> dict[str, Any]:
     where = f"{section}: " if section else ""
     if not isinstance(table, dict):
-        raise SeacraneInputError(f"{section or 'scenario'}: must be a table, got {table!r}")
+        raise SeacraneInputError(f"{section or 'scenario'}: must be a table, got {shown(table)}")
     for key in table:
         if key not in allowed:
             close = difflib.get_close_matches(key, sorted(allowed), n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise SeacraneInputError(
-                f"{where}unknown key {key!r}{hint}; allowed: {', '.join(sorted(allowed))}"
+                f"{where}unknown key {shown(key)}{hint}; allowed: {', '.join(sorted(allowed))}"
             )
     return table
 
@@ -177,15 +300,15 @@ def _check_keys(section: str, table: Any, allowed: set[str]) -> dict[str, Any]:
 def _typed(name: str, value: Any, kind: type) -> Any:
     if kind is bool:
         if not isinstance(value, bool):
-            raise SeacraneInputError(f"{name}: must be true or false, got {value!r}")
+            raise SeacraneInputError(f"{name}: must be true or false, got {shown(value)}")
         return value
     if kind is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise SeacraneInputError(f"{name}: must be a number, got {value!r}")
+            raise SeacraneInputError(f"{name}: must be a number, got {shown(value)}")
         return float(value)
     if kind is str:
         if not isinstance(value, str):
-            raise SeacraneInputError(f"{name}: must be a string, got {value!r}")
+            raise SeacraneInputError(f"{name}: must be a string, got {shown(value)}")
         return value
     return value
 
@@ -214,7 +337,7 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
     from seacrane.plant.vessel import ParametricHull, RaoTable, WaveInducedMotion
     from seacrane.seeding import random_streams
 
-    kind = table.get("spectrum", "jonswap")
+    kind = _typed("ship.spectrum", table.get("spectrum", "jonswap"), str)
     hs = _typed("ship.hs", table.get("hs", 2.0), float)
     tp = _typed("ship.tp", table.get("tp", 10.0), float)
     if kind == "jonswap":
@@ -310,11 +433,11 @@ def _build_harmonic(table: dict[str, Any]) -> ShipMotion:
 
 def _build_ship(table: Any, folder: Path | None, seed: int = 0) -> ShipMotion:
     if not isinstance(table, dict):
-        raise SeacraneInputError(f"ship: must be a table, got {table!r}")
+        raise SeacraneInputError(f"ship: must be a table, got {shown(table)}")
     kind = table.get("kind", "still")
-    if kind not in _SHIP_KEYS:
+    if not isinstance(kind, str) or kind not in _SHIP_KEYS:
         raise SeacraneInputError(
-            f"ship.kind: must be one of {', '.join(map(repr, _SHIP_KEYS))}, got {kind!r}"
+            f"ship.kind: must be one of {', '.join(map(repr, _SHIP_KEYS))}, got {shown(kind)}"
         )
     _check_keys("ship", table, _SHIP_KEYS[kind])
     if kind == "still":
@@ -407,6 +530,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     _check_keys("", data, _TOP_KEYS | _SECTIONS)
     if "id" not in data:
         raise SeacraneInputError("id: required (a short name for the scenario)")
+    _check_bounds(data)
     crane, rope, crane_table = _build_crane(
         "crane", data.get("crane", {}), dict(_CRANE_DEFAULTS)
     )
@@ -560,17 +684,14 @@ def load_scenario(id_or_path: str | Path) -> Scenario:
                 f"scenario: unknown scenario id {text_id!r}{hint}; built-ins: "
                 f"{', '.join(builtin_ids())}; or give a path to a .toml file"
             )
-        try:
-            raw = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise SeacraneInputError(
-                f"scenario: cannot read {text_id!r}: {exc.strerror or exc}"
-            ) from None
+        raw = read_input_text(path, "scenario")
         source, folder = path.name, path.parent
     try:
         data = tomllib.loads(raw)
     except tomllib.TOMLDecodeError as exc:
         raise SeacraneInputError(f"{source}: malformed TOML: {exc}") from None
+    except RecursionError:
+        raise SeacraneInputError(f"{source}: malformed TOML: nested too deeply") from None
     try:
         return parse_scenario(data, folder=folder)
     except SeacraneInputError as exc:
