@@ -164,7 +164,7 @@ BAD = [
     ('"crane.rope_length" = { dist = "uniform", low = 0.9, high = 0.5 }',
      "parameters.crane.rope_length: uniform needs low < high, got low=0.9, high=0.5"),
     ('"crane.rope_length" = { dist = "uniform", low = -0.1, high = 0.5 }',
-     "parameters.crane.rope_length = -0.1: crane.rope_length: must be > 0 m"),
+     "parameters.crane.rope_length = -0.1: crane.rope_length: must be in"),
     ('"sensors.roll_noise_std" = { dist = "loguniform", low = 0.0, high = 0.1 }',
      "loguniform needs 0 < low < high"),
     ('"crane.payload_mass" = { dist = "normal", mean = 1.0, std = 0.0 }',

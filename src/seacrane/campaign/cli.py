@@ -29,6 +29,7 @@ from typing import Any
 
 from seacrane import __version__
 from seacrane.errors import SeacraneInputError
+from seacrane.io import check_output_folder
 
 __all__ = ["add_campaign_parser", "write_reports", "main"]
 
@@ -234,10 +235,13 @@ def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
         raise SeacraneInputError(f"{Path(args.file).name}: operability: the campaign has no "
                                  f"[operability] section (a scatter diagram to run over)")
     out = Path(args.out) if args.out else Path("out") / campaign.id
+    check_output_folder(out, "--out")
+    args.resume_hint = f"completed chunks are kept; resume with: seacrane campaign resume {out}"
     with _scheduler(args) as client:
         _announce(campaign, out, args, "running")
         run = run_campaign(campaign, out, workers=workers, scheduler=client,
-                           runner=args.runner, progress=not args.quiet)
+                           runner=args.runner, progress=not args.quiet,
+                           force=getattr(args, "force", False))
     return _finish(run, CampaignStore.open(out), campaign)
 
 
@@ -247,6 +251,8 @@ def _cmd_resume(args: argparse.Namespace) -> int:
     workers = _workers(args.workers)
     store = CampaignStore.open(args.dir)
     campaign = store.campaign()
+    args.resume_hint = (f"completed chunks are kept; resume with: seacrane campaign resume "
+                        f"{args.dir}")
     with _scheduler(args) as client:
         _announce(campaign, Path(args.dir), args, "resuming")
         run = resume_campaign(args.dir, workers=workers, scheduler=client,
@@ -324,9 +330,12 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--chunk-size", type=int, metavar="N",
                    help="samples per result chunk (default: the file's, or ceil(samples/100) "
                    "up to 50)")
-    p.add_argument("--runner", default="compiled",
-                   help="simulator: 'compiled' (default), 'interpreted', "
-                   "or 'module:function'")
+    p.add_argument("--runner", default="compiled", choices=("compiled", "interpreted"),
+                   help="simulator: 'compiled' (default) or 'interpreted' (a custom runner "
+                   "is given from Python, to run_campaign)")
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty folder that is not a campaign store (nothing "
+                   "there is deleted)")
     _execution_options(p)
     p.set_defaults(func=_cmd_run)
 
@@ -353,7 +362,10 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("file", metavar="FILE_OR_DIR", help="campaign TOML or a results folder")
     p.add_argument("--out", metavar="DIR", help="results folder (default: out/<campaign id>)")
     p.add_argument("--chunk-size", type=int, metavar="N", help="samples per result chunk")
-    p.add_argument("--runner", default="compiled", help=argparse.SUPPRESS)
+    p.add_argument("--runner", default="compiled", choices=("compiled", "interpreted"),
+                   help=argparse.SUPPRESS)
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty folder that is not a campaign store")
     _execution_options(p)
     p.set_defaults(func=_cmd_operability)
     return camp
@@ -378,8 +390,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"seacrane: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
-        print("seacrane: interrupted; completed chunks are kept (seacrane campaign resume DIR)",
-              file=sys.stderr)
+        hint = getattr(args, "resume_hint", None) or (
+            "completed chunks are kept (seacrane campaign resume DIR)")
+        print(f"seacrane: interrupted; {hint}", file=sys.stderr)
         return EXIT_INTERRUPTED
 
 

@@ -67,7 +67,6 @@ from __future__ import annotations
 import copy
 import difflib
 import hashlib
-import importlib
 import json
 import math
 import re
@@ -83,9 +82,11 @@ from typing import Any
 import numpy as np
 
 from seacrane.errors import SeacraneInputError
+from seacrane.io import read_input_text
 from seacrane.loop.config import Scenario
 from seacrane.loop.metrics import METRICS
 from seacrane.study.scenarios import parse_scenario
+from seacrane.validation import shown
 
 __all__ = [
     "DISTRIBUTIONS",
@@ -205,18 +206,17 @@ class Distribution:
         if k == "loguniform":
             lo, hi = math.log(self.low), math.log(self.high)
             return float(math.exp(lo + (hi - lo) * rng.random()))
-        if k == "normal":
-            from scipy.special import ndtr, ndtri
+        if k == "normal":  # truncated to [low, high] by inversion: exact in the far tails
+            from scipy.stats import truncnorm
 
-            a = 0.0 if self.low is None else float(ndtr((self.low - self.mean) / self.std))
-            b = 1.0 if self.high is None else float(ndtr((self.high - self.mean) / self.std))
-            u = a + (b - a) * rng.random()
-            x = self.mean + self.std * float(ndtri(u)) if 0.0 < u < 1.0 else self.mean
+            a = -math.inf if self.low is None else (self.low - self.mean) / self.std
+            b = math.inf if self.high is None else (self.high - self.mean) / self.std
+            x = float(truncnorm.ppf(rng.random(), a, b, loc=self.mean, scale=self.std))
             if self.low is not None:
                 x = max(x, self.low)
             if self.high is not None:
                 x = min(x, self.high)
-            return float(x)
+            return x
         if k == "choice":
             i = int(rng.choice(len(self.values), p=self.weights))
             return self.values[i]
@@ -863,16 +863,15 @@ def _base_text(base: str, folder: Path | None) -> tuple[str, str | None, str]:
     path = Path(base)
     if not path.is_absolute() and folder is not None:
         path = folder / path
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
+    if not path.exists():
         from seacrane.study.scenarios import builtin_ids
 
         raise SeacraneInputError(
-            f"campaign.base: cannot read {base!r} ({exc.strerror or exc}); give a built-in "
+            f"campaign.base: cannot read {base!r} (no such file); give a built-in "
             f"scenario id ({', '.join(builtin_ids())}) or a scenario TOML path relative to "
             f"the campaign file"
-        ) from None
+        )
+    text = read_input_text(path, "campaign.base")
     return text, str(path.resolve().parent), path.name
 
 
@@ -924,6 +923,8 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SeacraneInputError(f"malformed TOML: {exc}") from None
+    except RecursionError:
+        raise SeacraneInputError("malformed TOML: nested too deeply") from None
     for key in data:
         if key not in _SECTIONS:
             raise _unknown("", key, _SECTIONS)
@@ -953,6 +954,9 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         base_data = tomllib.loads(base_text)
     except tomllib.TOMLDecodeError as exc:
         raise SeacraneInputError(f"campaign.base: {base_name}: malformed TOML: {exc}") from None
+    except RecursionError:
+        raise SeacraneInputError(f"campaign.base: {base_name}: malformed TOML: nested too "
+                                 f"deeply") from None
     bfolder = None if base_folder is None else Path(base_folder)
     try:
         parse_scenario(base_data, folder=bfolder)
@@ -1086,11 +1090,7 @@ def load_campaign(path: str | Path, chunk_size: int | None = None) -> Campaign:
         Unreadable file or any problem of its content (one line naming the field).
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SeacraneInputError(f"campaign: cannot read {str(path)!r}: "
-                                 f"{exc.strerror or exc}") from None
+    text = read_input_text(p, "campaign")
     return parse_campaign(text, source=p.name, folder=p.resolve().parent, chunk_size=chunk_size)
 
 
@@ -1173,21 +1173,16 @@ RUNNERS: dict[str, Runner] = {"compiled": compiled_runner, "interpreted": interp
 
 
 def resolve_runner(name: str | Runner) -> Runner:
-    """A runner from its name (`RUNNERS` or ``"module:function"``), or the callable itself."""
+    """A runner from its name in the registry (`RUNNERS`), or the callable itself (from
+    Python). No other name is accepted: a campaign or results file never makes seacrane
+    import code."""
     if callable(name):
         return name
-    if name in RUNNERS:
+    if isinstance(name, str) and name in RUNNERS:
         return RUNNERS[name]
-    if isinstance(name, str) and ":" in name:
-        mod, _, attr = name.partition(":")
-        try:
-            fn = getattr(importlib.import_module(mod), attr)
-        except (ImportError, AttributeError) as exc:
-            raise SeacraneInputError(f"runner: cannot load {name!r}: {exc}") from None
-        if callable(fn):
-            return fn
-    raise SeacraneInputError(f"runner: unknown runner {name!r}; allowed: {', '.join(RUNNERS)} "
-                             f"or 'module:function'")
+    raise SeacraneInputError(f"runner: unknown runner {shown(name)}; allowed: "
+                             f"{', '.join(RUNNERS)} (a custom runner is passed as a Python "
+                             f"callable to run_campaign)")
 
 
 def run_chunk(campaign: Campaign, chunk_id: int, runner: str | Runner = "compiled") -> Any:

@@ -10,12 +10,25 @@ Layout of a results folder::
 
 Crash safety. A chunk file is written to a temporary name in ``chunks/`` and renamed
 (``os.replace``, atomic) only when complete, so after a ``kill -9`` the folder holds whole
-chunks and maybe one stale ``.chunk-*.tmp``. `resume_campaign` deletes temporaries, checks
-every chunk file (readable, right campaign hash, right row count; a bad one is deleted and
-redone) and runs only the missing chunk ids. Rows depend only on the campaign and the sample
-ids (`seacrane.campaign.spec`), so the final table of an interrupted and resumed campaign equals
-that of an uninterrupted one: no lost and no duplicated rows (`finalize` checks that the run
-ids are exactly 0 … runs − 1).
+chunks and maybe one stale ``.chunk-*.tmp``. `resume_campaign` deletes seacrane's own
+temporaries (names it writes; nothing else), checks every chunk file once (readable, right
+campaign hash, right row count, and the SHA-256 of its decoded columns equal to the digest
+stored in its metadata when it was written: a flipped byte is caught; a bad chunk is
+reported, deleted and redone) and runs only the missing chunk ids: linear in the number of
+chunks.
+
+Integrity. A lock (``OUT/.seacrane.lock``, ``flock``: released by the kernel when the
+holder dies) keeps a second ``run``/``resume`` out of a folder in use; it names the
+holder's pid. ``run`` refuses a non-empty folder that is not a campaign store unless
+``force``. The manifest records the SHA-256 of every file the base scenario reads (roll
+records, RAO tables) and of the campaign file; ``resume`` refuses when one changed. A
+manifest names its runner; only the registry's runners (`seacrane.campaign.spec.RUNNERS`)
+are accepted from it, so a results folder never makes seacrane import or run code. Worker
+processes die with the parent (``PR_SET_PDEATHSIG`` on Linux).
+
+Rows depend only on the campaign and the sample ids (`seacrane.campaign.spec`), so the
+final table of an interrupted and resumed campaign equals that of an uninterrupted one: no
+lost and no duplicated rows (`finalize` checks that the run ids are exactly 0 … runs − 1).
 
 Provenance (the manifest, the Parquet schema metadata of every chunk and of
 ``results.parquet`` under the key ``seacrane``): package version, git commit (None when
@@ -37,7 +50,9 @@ saying what to install.
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
+import hashlib
 import io
 import json
 import math
@@ -59,6 +74,7 @@ from seacrane.campaign.spec import Campaign, Runner, parse_campaign, run_chunk
 from seacrane.errors import SeacraneInputError
 from seacrane.io import atomic_write_bytes, atomic_write_text
 from seacrane.loop.metrics import METRICS
+from seacrane.validation import shown
 
 __all__ = [
     "MANIFEST",
@@ -66,6 +82,10 @@ __all__ = [
     "FORMAT",
     "CampaignStore",
     "CampaignRun",
+    "FolderLock",
+    "campaign_inputs",
+    "check_inputs",
+    "table_digest",
     "Progress",
     "git_commit",
     "provenance",
@@ -83,6 +103,9 @@ RESULTS = "results.parquet"
 CHUNKS = "chunks"
 _CHUNK_RE = re.compile(r"^chunk-(\d{6,})\.parquet$")
 _META_KEY = b"seacrane"
+LOCK = ".seacrane.lock"
+_OWN_TEMP_RE = re.compile(r"^\.(?:chunk-\d{6,}\.parquet|manifest\.json|results\.parquet|"
+                          r"[\w.-]+\.(?:json|md|csv|png|html|parquet))\.[\w-]+\.tmp$")
 _SINGLE_THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                       "NUMBA_NUM_THREADS")
 
@@ -101,6 +124,126 @@ def _pyarrow() -> tuple[Any, Any]:
 
 def _utc() -> str:
     return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
+
+
+def table_digest(table: Any) -> str:
+    """SHA-256 of a table's decoded content: every column's name, type, validity and
+    values, in order (schema metadata aside). Equal for the table written and the table
+    read back; a damaged chunk decodes to other values or not at all."""
+    pa, _ = _pyarrow()
+    h = hashlib.sha256()
+    for name in table.column_names:
+        col = table.column(name).combine_chunks()
+        h.update(name.encode("utf-8") + b"\0" + str(col.type).encode("utf-8") + b"\0")
+        h.update(np.asarray(col.is_valid().to_numpy(zero_copy_only=False), dtype=bool).tobytes())
+        if pa.types.is_floating(col.type) or pa.types.is_integer(col.type) or \
+                pa.types.is_boolean(col.type):
+            fill = False if pa.types.is_boolean(col.type) else 0
+            values = np.asarray(col.fill_null(fill).to_numpy(zero_copy_only=False))
+            h.update(np.ascontiguousarray(values).tobytes())
+        else:
+            h.update("\x1f".join("" if v is None else str(v)
+                                  for v in col.to_pylist()).encode("utf-8"))
+    return h.hexdigest()
+
+
+def campaign_inputs(campaign: Campaign) -> dict[str, Any]:
+    """What a campaign reads from disk, with SHA-256s: the campaign file and every file its
+    base scenario reads (roll records, RAO tables) for the base and the first sample."""
+    from seacrane.io import recorded_inputs
+
+    reads: dict[str, str] = {}
+    with recorded_inputs() as seen:
+        folder = None if campaign.base_folder is None else Path(campaign.base_folder)
+        from seacrane.study.scenarios import parse_scenario
+
+        with contextlib.suppress(SeacraneInputError):
+            parse_scenario(campaign.base_data, folder=folder)
+        with contextlib.suppress(SeacraneInputError):
+            campaign.scenario(0)
+        reads.update(seen)
+    source = None
+    if campaign.folder is not None:
+        path = Path(campaign.folder) / campaign.source
+        if path.is_file():
+            source = str(path.resolve())
+    return {"campaign_file": source, "files": dict(sorted(reads.items()))}
+
+
+def check_inputs(store: CampaignStore) -> None:
+    """Refuse to resume when a file the campaign read at ``run`` changed or went away, or
+    the campaign file changed (`campaign_inputs`)."""
+    inputs = store.manifest.get("inputs")
+    if inputs is None:
+        return  # a store written before inputs were recorded
+    from seacrane.io import file_sha256, read_input_text
+
+    for path, sha in inputs.get("files", {}).items():
+        now = file_sha256(path)
+        if now != sha:
+            what = "is gone" if now is None else "changed"
+            raise SeacraneInputError(
+                f"resume: {path} (read by the base scenario) {what} since the campaign "
+                f"started (sha256 {sha[:12]}…); restore it, or start a new results folder"
+            )
+    source = inputs.get("campaign_file")
+    if source is not None and Path(source).is_file():
+        text = read_input_text(source, "campaign")
+        now = hashlib.sha256(text.encode("utf-8")).hexdigest()
+        if now != store.manifest["provenance"]["campaign_sha256"]:
+            raise SeacraneInputError(
+                f"resume: the campaign file {source} changed since the campaign started; "
+                f"resume runs the stored campaign only: restore the file, or run the new one "
+                f"into a new results folder"
+            )
+
+
+class FolderLock:
+    """An exclusive lock on a results folder (``OUT/.seacrane.lock``, ``flock``).
+
+    The kernel drops it when the holder exits or is killed, so it never goes stale; the
+    file holds the holder's pid for the message a second process gets.
+    """
+
+    def __init__(self, folder: str | Path) -> None:
+        self.path = Path(folder) / LOCK
+        self.fd: int | None = None
+
+    def acquire(self) -> FolderLock:
+        """Take the lock or raise `SeacraneInputError` naming the holder."""
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - not POSIX: no lock
+            return self
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            try:
+                holder = os.read(fd, 64).decode("ascii", "replace").strip() or "?"
+            finally:
+                os.close(fd)
+            raise SeacraneInputError(
+                f"--out: {self.path.parent} is in use by seacrane process {holder} (a campaign "
+                f"run or resume); wait for it to finish or stop it"
+            ) from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode("ascii"))
+        self.fd = fd
+        return self
+
+    def release(self) -> None:
+        """Drop the lock (the file stays)."""
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
+
+    def __enter__(self) -> FolderLock:
+        return self.acquire()
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
 
 
 def git_commit() -> str | None:
@@ -224,6 +367,37 @@ class Progress:
             print(file=self.stream, flush=True)
 
 
+_MANIFEST_SCHEMA: dict[str, tuple[type, ...]] = {
+    "campaign_text": (str,), "base_text": (str,), "campaign_folder": (str, type(None)),
+    "base_folder": (str, type(None)), "scatter_text": (str, type(None)),
+    "sessions": (list,), "provenance": (dict,), "layout": (dict,), "status": (str,),
+}
+_LAYOUT_SCHEMA = {"samples": int, "chunk_size": int, "n_chunks": int, "runs": int,
+                  "controllers": list}  # fmt: skip
+
+
+def _check_manifest(m: dict[str, Any], path: Path) -> None:
+    """Refuse a manifest whose fields are missing or of the wrong type (one line naming the
+    field), or whose layout does not follow from its own stored campaign."""
+    for key, types in _MANIFEST_SCHEMA.items():
+        if not isinstance(m.get(key), types):
+            raise SeacraneInputError(f"campaign: {path}: {key}: missing or of the wrong type "
+                                     f"({shown(m.get(key))}); the manifest is damaged")
+    for key, kind in _LAYOUT_SCHEMA.items():
+        value = m["layout"].get(key)
+        if isinstance(value, bool) or not isinstance(value, kind):
+            raise SeacraneInputError(f"campaign: {path}: layout.{key}: missing or of the wrong "
+                                     f"type ({shown(value)}); the manifest is damaged")
+    prov = m["provenance"]
+    if not isinstance(prov.get("campaign_sha256"), str) or not isinstance(
+            prov.get("campaign_file"), str):
+        raise SeacraneInputError(f"campaign: {path}: provenance: campaign_sha256 and "
+                                 f"campaign_file missing; the manifest is damaged")
+    if hashlib.sha256(m["campaign_text"].encode("utf-8")).hexdigest() != prov["campaign_sha256"]:
+        raise SeacraneInputError(f"campaign: {path}: campaign_text does not match its "
+                                 f"provenance.campaign_sha256; the manifest is damaged")
+
+
 class CampaignStore:
     """A results folder (see the module docstring).
 
@@ -234,6 +408,9 @@ class CampaignStore:
     def __init__(self, folder: str | Path, manifest: dict[str, Any]) -> None:
         self.folder = Path(folder)
         self.manifest = manifest
+        self._verified: dict[int, tuple[int, int]] = {}
+        self.damaged: list[tuple[int, str]] = []
+        """Chunks found damaged (id, reason) and deleted by `completed_chunks`."""
 
     # -- opening ------------------------------------------------------------------------
     @classmethod
@@ -248,22 +425,34 @@ class CampaignStore:
             ) from None
         except json.JSONDecodeError as exc:
             raise SeacraneInputError(f"campaign: {path}: unreadable manifest: {exc}") from None
-        if manifest.get("format") != FORMAT:
-            raise SeacraneInputError(f"campaign: {path}: format {manifest.get('format')!r}, "
+        if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
+            got = manifest.get("format") if isinstance(manifest, dict) else manifest
+            raise SeacraneInputError(f"campaign: {path}: format {shown(got)}, "
                                      f"expected {FORMAT!r}")
+        _check_manifest(manifest, path)
         return cls(folder, manifest)
 
     @classmethod
-    def create(cls, folder: str | Path, campaign: Campaign, runner: str) -> CampaignStore:
+    def create(cls, folder: str | Path, campaign: Campaign, runner: str,
+               force: bool = False) -> CampaignStore:  # fmt: skip
         """Start a results folder for ``campaign``, or continue the one already there.
 
         Raises
         ------
         SeacraneInputError
-            The folder holds another campaign, or the same one in other chunks.
+            The folder holds another campaign, or the same one in other chunks, or it is
+            a non-empty folder that is not a campaign store (unless ``force``).
         """
         _pyarrow()
         folder = Path(folder)
+        if not force and folder.is_dir() and not (folder / MANIFEST).exists():
+            others = [p.name for p in folder.iterdir() if p.name != LOCK]
+            if others:
+                raise SeacraneInputError(
+                    f"--out: {folder} is not empty and not a campaign results folder (it holds "
+                    f"{others[0]!r}{' and more' if len(others) > 1 else ''}); give a new or "
+                    f"empty folder, or --force to write into it (nothing there is deleted)"
+                )
         if (folder / MANIFEST).exists():
             store = cls.open(folder)
             m = store.manifest
@@ -298,6 +487,7 @@ class CampaignStore:
             "base_folder": campaign.base_folder,
             "scatter_text": None if campaign.operability is None
             else campaign.operability.scatter_text,
+            "inputs": campaign_inputs(campaign),
             "sessions": [],
         }
         store = cls(folder, manifest)
@@ -306,14 +496,29 @@ class CampaignStore:
         return store
 
     def campaign(self) -> Campaign:
-        """The stored campaign, rebuilt from the stored texts (not the files on disk)."""
+        """The stored campaign, rebuilt from the stored texts (not the files on disk); the
+        manifest's layout must be the one it implies (else the manifest is damaged)."""
         m = self.manifest
-        return parse_campaign(
+        lay = m["layout"]
+        if not 1 <= lay["chunk_size"] <= max(1, lay["samples"]):
+            raise SeacraneInputError(f"campaign: {self.folder / MANIFEST}: layout.chunk_size "
+                                     f"{lay['chunk_size']} is impossible; the manifest is "
+                                     f"damaged")  # fmt: skip
+        campaign = parse_campaign(
             m["campaign_text"], source=m["provenance"]["campaign_file"],
             folder=m["campaign_folder"], base_text=m["base_text"],
             base_folder=m["base_folder"], scatter_text=m["scatter_text"],
-            chunk_size=m["layout"]["chunk_size"],
+            chunk_size=lay["chunk_size"],
         )
+        implied = {"samples": campaign.samples, "chunk_size": campaign.chunk_size,
+                   "n_chunks": campaign.n_chunks, "runs": campaign.n_runs,
+                   "controllers": list(campaign.controllers)}  # fmt: skip
+        for key, value in implied.items():
+            if lay.get(key) != value:
+                raise SeacraneInputError(
+                    f"campaign: {self.folder / MANIFEST}: layout.{key} is {shown(lay.get(key))} "
+                    f"but the stored campaign gives {shown(value)}; the manifest is damaged")
+        return campaign
 
     def save_manifest(self) -> None:
         """Write the manifest atomically."""
@@ -334,12 +539,13 @@ class CampaignStore:
         return {_META_KEY: json.dumps(meta).encode("utf-8")}
 
     def clean_temporaries(self) -> list[Path]:
-        """Delete half-written temporaries left by a killed run; return them."""
+        """Delete the half-written temporaries seacrane's own atomic writes leave after a
+        kill (``.NAME.XXXX.tmp`` of the files it writes); return them. Other files stay."""
         removed = []
         for folder in (self.folder, self.chunk_folder):
             if folder.is_dir():
                 for p in folder.iterdir():
-                    if p.name.startswith(".") and p.name.endswith(".tmp"):
+                    if _OWN_TEMP_RE.match(p.name) and p.is_file():
                         p.unlink(missing_ok=True)
                         removed.append(p)
         return removed
@@ -357,28 +563,47 @@ class CampaignStore:
         done: set[int] = set()
         if not self.chunk_folder.is_dir():
             return done
-        sha = self.manifest["provenance"]["campaign_sha256"]
         n_chunks = self.manifest["layout"]["n_chunks"]
         for p in sorted(self.chunk_folder.iterdir()):
             m = _CHUNK_RE.match(p.name)
             if not m:
                 continue
             cid = int(m.group(1))
-            ok = cid < n_chunks
-            if ok:
-                try:
-                    md = pq.read_metadata(p)
-                    meta = json.loads((md.metadata or {}).get(_META_KEY, b"{}"))
-                    ok = (md.num_rows == self.expected_rows(cid)
-                          and meta.get("provenance", {}).get("campaign_sha256") == sha
-                          and meta.get("chunk_id") == cid)
-                except Exception:  # noqa: BLE001 - any unreadable file is redone
-                    ok = False
-            if ok:
+            try:
+                st = p.stat()
+            except OSError:
+                continue
+            stamp = (st.st_size, st.st_mtime_ns)
+            if self._verified.get(cid) == stamp:
+                done.add(cid)
+                continue
+            problem = "beyond the campaign's chunks" if cid >= n_chunks else self._check_chunk(
+                p, cid, pq)
+            if problem is None:
+                self._verified[cid] = stamp
                 done.add(cid)
             elif repair:
+                self.damaged.append((cid, problem))
                 p.unlink(missing_ok=True)
         return done
+
+    def _check_chunk(self, path: Path, cid: int, pq: Any) -> str | None:
+        """Why chunk file ``path`` is not chunk ``cid`` of this campaign, or None."""
+        sha = self.manifest["provenance"]["campaign_sha256"]
+        try:
+            table = pq.read_table(path)
+            meta = json.loads((table.schema.metadata or {}).get(_META_KEY, b"{}"))
+        except Exception as exc:  # noqa: BLE001 - any unreadable file is redone
+            return f"unreadable ({type(exc).__name__})"
+        if meta.get("provenance", {}).get("campaign_sha256") != sha or meta.get(
+                "chunk_id") != cid:
+            return "another campaign's or chunk's file"
+        if table.num_rows != self.expected_rows(cid):
+            return f"{table.num_rows} rows, expected {self.expected_rows(cid)}"
+        digest = meta.get("digest")
+        if digest is None or table_digest(table.replace_schema_metadata(None)) != digest:
+            return "content does not match its checksum"
+        return None
 
     def write_chunk(self, chunk_id: int, table: Any) -> Path:
         """Write one completed chunk atomically (temporary file + rename)."""
@@ -386,10 +611,15 @@ class CampaignStore:
         if table.num_rows != self.expected_rows(chunk_id):
             raise RuntimeError(f"chunk {chunk_id}: {table.num_rows} rows, expected "
                                f"{self.expected_rows(chunk_id)}")
-        table = table.replace_schema_metadata(self._file_metadata({"chunk_id": chunk_id}))
+        digest = table_digest(table.replace_schema_metadata(None))
+        table = table.replace_schema_metadata(self._file_metadata({"chunk_id": chunk_id,
+                                                                   "digest": digest}))
         buf = io.BytesIO()
         pq.write_table(table, buf, compression="zstd")
-        return atomic_write_bytes(self.chunk_path(chunk_id), buf.getvalue())
+        path = atomic_write_bytes(self.chunk_path(chunk_id), buf.getvalue())
+        st = path.stat()
+        self._verified[chunk_id] = (st.st_size, st.st_mtime_ns)
+        return path
 
     def completed_runs(self, chunks: Iterable[int]) -> int:
         """Rows held by the given chunks."""
@@ -519,7 +749,8 @@ def execute(
     int
         Runs executed.
     """
-    todo = [c for c in range(campaign.n_chunks) if c not in store.completed_chunks()]
+    on_disk = store.completed_chunks()
+    todo = [c for c in range(campaign.n_chunks) if c not in on_disk]
     n_workers = workers or os.cpu_count() or 1
     executed = 0
 
@@ -544,6 +775,19 @@ def execute(
     return executed
 
 
+def _worker_init(parent: int) -> None:
+    """A pool worker: die with the parent (Linux ``PR_SET_PDEATHSIG``: the kernel sends
+    SIGKILL when the parent exits or is killed), and exit at once if it is already gone."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+        import signal
+
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)
+    if os.getppid() != parent:
+        os._exit(1)
+
+
 def _execute_pool(campaign: Campaign, todo: list[int], n_workers: int, runner: Any,
                   done: Callable[[int, Any], None]) -> None:
     import multiprocessing
@@ -559,7 +803,8 @@ def _execute_pool(campaign: Campaign, todo: list[int], n_workers: int, runner: A
     for k in _SINGLE_THREAD_ENV:
         os.environ.setdefault(k, "1")
     try:
-        with ProcessPoolExecutor(max_workers=min(n_workers, len(todo)), mp_context=ctx) as pool:
+        with ProcessPoolExecutor(max_workers=min(n_workers, len(todo)), mp_context=ctx,
+                                 initializer=_worker_init, initargs=(os.getpid(),)) as pool:
             try:
                 def submit() -> None:
                     cid = next(queue, None)
@@ -670,6 +915,9 @@ def _session(store: CampaignStore, campaign: Campaign, *, workers: int | None,
     runner_name = runner if isinstance(runner, str) else getattr(runner, "__name__", "custom")
     stale = store.clean_temporaries()
     done_before = store.completed_chunks()
+    for cid, why in store.damaged:
+        print(f"seacrane: warning: chunk {cid} of {store.folder} is damaged ({why}); it is "
+              f"deleted and recomputed", file=sys.stderr)
     first = store.manifest["sessions"][0] if store.manifest["sessions"] else None
     here = {"seacrane_version": __version__, "git_commit": git_commit(), "runner": runner_name}
     if first is not None and any(first.get(k) != v for k, v in here.items()):
@@ -709,15 +957,24 @@ def run_campaign(
     runner: str | Runner = "compiled",
     progress: bool = True,
     on_chunk: Callable[[int], None] | None = None,
+    force: bool = False,
 ) -> CampaignRun:
     """Run ``campaign`` into the folder ``out`` (continuing it if it is already there).
 
-    See `execute` for the arguments. Returns when ``results.parquet`` is written.
+    See `execute` for the arguments; ``force`` writes into a non-empty folder that is not a
+    campaign store (nothing there is deleted). Returns when ``results.parquet`` is written.
     """
-    store = CampaignStore.create(out, campaign,
-                                 runner if isinstance(runner, str) else "custom")
-    return _session(store, campaign, workers=workers, scheduler=scheduler, runner=runner,
-                    progress=progress, kind="run", on_chunk=on_chunk)
+    from seacrane.campaign.spec import resolve_runner
+
+    resolve_runner(runner)  # an unknown name fails before anything is written
+    with FolderLock(out):
+        store = CampaignStore.create(out, campaign,
+                                     runner if isinstance(runner, str) else "custom",
+                                     force=force)  # fmt: skip
+        if store.manifest["sessions"]:
+            check_inputs(store)
+        return _session(store, campaign, workers=workers, scheduler=scheduler, runner=runner,
+                        progress=progress, kind="run", on_chunk=on_chunk)
 
 
 def resume_campaign(
@@ -733,13 +990,23 @@ def resume_campaign(
     The campaign, base scenario and scatter texts come from the manifest, and the runner of
     the first session is used unless ``runner`` is given.
     """
+    from seacrane.campaign.spec import RUNNERS
+
     store = CampaignStore.open(out)
     _pyarrow()
-    campaign = store.campaign()
     if runner is None:
         runner = store.manifest["provenance"].get("runner", "compiled")
-    return _session(store, campaign, workers=workers, scheduler=scheduler, runner=runner,
-                    progress=progress, kind="resume", on_chunk=None)
+        if not isinstance(runner, str) or runner not in RUNNERS:
+            raise SeacraneInputError(
+                f"resume: {store.folder / MANIFEST} names the runner {shown(runner)}; only "
+                f"{', '.join(RUNNERS)} are run from a results folder (pass a custom runner "
+                f"to resume_campaign from Python)"
+            )
+    with FolderLock(out):
+        check_inputs(store)
+        campaign = store.campaign()
+        return _session(store, campaign, workers=workers, scheduler=scheduler, runner=runner,
+                        progress=progress, kind="resume", on_chunk=None)
 
 
 def summarise_store(store: CampaignStore, campaign: Campaign | None = None) -> dict[str, Any]:
