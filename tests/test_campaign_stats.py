@@ -135,3 +135,40 @@ def test_summarise_and_markdown():
     md = summary_markdown(s, {"payload_band_m": "m"}, "payload_band_m <= 0.015")
     assert "| a | 50 | 49 | 1 | 0 | 0 |" in md and "**payload_band_m** [m]" in md
     assert "| a − b | 50 |" in md
+
+
+def test_bca_is_the_default_for_quantiles_and_covers_near_nominal():
+    # synthetic data with a known q0.95: 500 samples of 200 exponential values; the
+    # percentile interval under-covers a tail quantile, BCa (the default) is near nominal
+    rng = np.random.default_rng(12)
+    true = -math.log(0.05)
+    cover = {"BCa": 0, "percentile": 0}
+    reps = 500
+    for _ in range(reps):
+        x = rng.exponential(size=200)
+        seed = int(rng.integers(2**31))
+        for method in cover:
+            iv = bootstrap_ci(x, 0.95, n_boot=1000, seed=seed,
+                              method=None if method == "BCa" else method)
+            cover[method] += iv.low <= true <= iv.high
+    bca, pct = cover["BCa"] / reps, cover["percentile"] / reps
+    assert 0.93 <= bca <= 0.97, cover
+    assert pct < bca, cover
+    assert bootstrap_ci(x, 0.95, n_boot=200).method.startswith("BCa")
+    assert bootstrap_ci(x, "mean", n_boot=200).method.startswith("percentile")
+    big = rng.exponential(size=cs.BCA_MAX_N + 1)
+    assert "too costly" in bootstrap_ci(big, 0.95, n_boot=100).method
+
+
+def test_truncated_normal_is_exact_far_in_the_tail():
+    from scipy.stats import truncnorm
+
+    from seacrane.campaign.spec import Distribution
+
+    d = Distribution("normal", mean=0.0, std=1.0, low=10.0, high=12.0)
+    rng = np.random.default_rng(3)
+    draws = np.array([d.sample(rng) for _ in range(400)])
+    # 10 to 12 sigma: the old inversion through ndtr collapsed every draw onto the bound
+    assert np.all((draws > 10.0) & (draws < 12.0)) and np.unique(draws).size == 400
+    mean = truncnorm.mean(10.0, 12.0)
+    assert abs(draws.mean() - mean) < 4 * truncnorm.std(10.0, 12.0) / math.sqrt(400)

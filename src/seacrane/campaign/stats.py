@@ -1,11 +1,18 @@
 """Statistics of a campaign: bootstrap intervals, paired differences, success probability.
 
-* `bootstrap_ci`: percentile bootstrap interval of a statistic (mean, median, a quantile)
-  of one sample, seeded; NaN values (diverged or invalid runs) are left out and counted.
+* `bootstrap_ci`: bootstrap interval of a statistic (mean, median, a quantile) of one
+  sample, seeded, by `scipy.stats.bootstrap`: BCa (bias-corrected and accelerated) by
+  default for quantiles — the percentile interval of a q0.95 under-covers: 0.908 for a
+  nominal 0.95 over 500 samples of 200 exponential values, against 0.934 for BCa
+  (`tests/test_campaign_stats.py`) — and the percentile interval for the mean and median;
+  NaN values (diverged or invalid runs) are left out and counted. BCa needs a jackknife
+  (n evaluations of the statistic on n − 1 values), so above `BCA_MAX_N` values the
+  percentile interval is used and the method string says so.
 * `paired_difference`: the same for the mean of a − b over pairs (runs of two controllers on
   the same realisation, the campaign's pairing), resampling pairs together.
 * `wilson_interval`, `clopper_pearson_interval`: confidence intervals of a success
-  probability k/n (Wilson score; Clopper–Pearson exact, conservative).
+  probability k/n (Wilson score; Clopper–Pearson exact, conservative), from
+  `scipy.stats.binomtest(k, n).proportion_ci`.
 * `summarise`: all of it for a campaign's runs, per controller and per controller pair.
 
 Conventions: every reported metric is "lower is better" (bands, settling times, peak
@@ -21,6 +28,7 @@ bounded for 10⁵ runs, and the result does not depend on the block size.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
@@ -30,6 +38,7 @@ import numpy as np
 from seacrane.errors import SeacraneInputError
 
 __all__ = [
+    "BCA_MAX_N",
     "BLOCK_ELEMENTS",
     "Interval",
     "bootstrap_ci",
@@ -42,6 +51,8 @@ __all__ = [
 
 BLOCK_ELEMENTS = 4_000_000
 """Largest number of resample indices held at once (32 MB of int64)."""
+BCA_MAX_N = 5000
+"""Largest sample given a BCa interval (its jackknife costs n² values)."""
 
 
 @dataclass(frozen=True)
@@ -98,28 +109,16 @@ def _rng(seed: int | np.random.Generator | None) -> np.random.Generator:
     return seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
 
 
-def _bootstrap(
-    x: np.ndarray, stat: Callable[[np.ndarray, int], np.ndarray], n_boot: int,
-    rng: np.random.Generator,
-) -> np.ndarray:
-    n = x.size
-    out = np.empty(n_boot)
-    block = max(1, BLOCK_ELEMENTS // max(n, 1))
-    for start in range(0, n_boot, block):
-        b = min(block, n_boot - start)
-        idx = rng.integers(0, n, size=(b, n))
-        out[start:start + b] = stat(x[idx], 1)
-    return out
-
-
 def bootstrap_ci(
     values: Sequence[float] | np.ndarray,
     statistic: str | float = "mean",
     n_boot: int = 2000,
     level: float = 0.95,
     seed: int | np.random.Generator | None = 0,
+    method: str | None = None,
 ) -> Interval:
-    """Percentile bootstrap interval of ``statistic`` of ``values`` (NaN values left out).
+    """Bootstrap interval of ``statistic`` of ``values`` (NaN values left out), by
+    `scipy.stats.bootstrap`.
 
     Parameters
     ----------
@@ -133,29 +132,51 @@ def bootstrap_ci(
         Confidence level, in (0, 1).
     seed : int or Generator
         Seed of the resampling (the same seed gives the same interval).
+    method : {"BCa", "percentile"}, optional
+        Default: BCa for a quantile (up to `BCA_MAX_N` values), percentile otherwise.
 
     Returns
     -------
     Interval
         NaN estimate and bounds for an empty sample; the bounds equal the estimate for a
-        single value.
+        single value (or values all equal).
     """
+    from scipy.stats import bootstrap
+
     level = _check_level(level)
     if isinstance(n_boot, bool) or not isinstance(n_boot, int) or n_boot < 100:
         raise SeacraneInputError(f"bootstrap: n_boot must be an integer >= 100, got {n_boot!r}")
+    if method not in (None, "BCa", "percentile"):
+        raise SeacraneInputError(f"bootstrap: method must be 'BCa' or 'percentile', got "
+                                 f"{method!r}")  # fmt: skip
     label, stat = _statistic(statistic)
     x = np.asarray(values, dtype=float)
     x = x[np.isfinite(x)]
-    method = f"percentile bootstrap of the {label}, {n_boot} resamples"
+    if method is None:
+        method = "BCa" if label.startswith("q") else "percentile"
+    note = ""
+    if method == "BCa" and x.size > BCA_MAX_N:
+        method, note = "percentile", f" (BCa above {BCA_MAX_N} values: too costly)"
+    text = f"{method} bootstrap of the {label}, {n_boot} resamples{note}"
     if x.size == 0:
-        return Interval(math.nan, math.nan, math.nan, 0, level, method)
+        return Interval(math.nan, math.nan, math.nan, 0, level, text)
     est = float(stat(x, 0))
-    if x.size == 1:
-        return Interval(est, est, est, 1, level, method)
-    boots = _bootstrap(x, stat, n_boot, _rng(seed))
-    alpha = 1.0 - level
-    lo, hi = np.quantile(boots, [alpha / 2.0, 1.0 - alpha / 2.0])
-    return Interval(est, float(lo), float(hi), int(x.size), level, method)
+    if x.size == 1 or np.all(x == x[0]):
+        return Interval(est, est, est, int(x.size), level, text)
+    rng = _rng(seed)
+    batch = max(1, BLOCK_ELEMENTS // x.size)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # degenerate resamples: handled below
+        res = bootstrap((x,), stat, n_resamples=n_boot, batch=batch, vectorized=True, axis=-1,
+                        confidence_level=level, method=method, rng=rng)
+    lo, hi = float(res.confidence_interval.low), float(res.confidence_interval.high)
+    if method == "BCa" and not (math.isfinite(lo) and math.isfinite(hi)):
+        # BCa undefined (e.g. the bootstrap distribution all on one side): percentile
+        alpha = 1.0 - level
+        lo, hi = (float(v) for v in np.quantile(res.bootstrap_distribution,
+                                                  [alpha / 2.0, 1.0 - alpha / 2.0]))
+        text = f"percentile bootstrap of the {label}, {n_boot} resamples (BCa undefined here)"
+    return Interval(est, lo, hi, int(x.size), level, text)
 
 
 def paired_difference(
@@ -186,51 +207,33 @@ def paired_difference(
     both = np.isfinite(xa) & np.isfinite(xb)
     d = xa[both] - xb[both]
     iv = bootstrap_ci(d, "mean", n_boot, level, seed)
-    iv = Interval(iv.estimate, iv.low, iv.high, iv.n, iv.level,
-                  f"paired percentile bootstrap of the mean difference, {n_boot} resamples")
+    iv = Interval(iv.estimate, iv.low, iv.high, iv.n, iv.level, f"paired {iv.method}")
     share = float(np.mean(d < 0.0)) if d.size else math.nan
     return iv, share
 
 
-def _z(level: float) -> float:
-    from scipy.special import ndtri
+def _proportion_ci(k: int, n: int, level: float, method: str, name: str) -> tuple[float, float]:
+    from scipy.stats import binomtest
 
-    return float(ndtri(1.0 - (1.0 - level) / 2.0))
+    level = _check_level(level)
+    if isinstance(k, bool) or isinstance(n, bool) or n < 0 or k < 0 or k > n:
+        raise SeacraneInputError(f"{name}: need 0 <= k <= n, got k={k}, n={n}")
+    if n == 0:
+        return 0.0, 1.0
+    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=level, method=method)
+    return float(ci.low), float(ci.high)
 
 
 def wilson_interval(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
-    """Wilson score interval of a success probability from ``k`` successes in ``n`` runs.
-
-    Returns (0, 1) for n = 0 (no information).
-    """
-    level = _check_level(level)
-    if n < 0 or k < 0 or k > n:
-        raise SeacraneInputError(f"wilson_interval: need 0 <= k <= n, got k={k}, n={n}")
-    if n == 0:
-        return 0.0, 1.0
-    z = _z(level)
-    p = k / n
-    denom = 1.0 + z * z / n
-    centre = (p + z * z / (2.0 * n)) / denom
-    half = z / denom * math.sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n))
-    lo = 0.0 if k == 0 else max(0.0, centre - half)
-    hi = 1.0 if k == n else min(1.0, centre + half)
-    return lo, hi
+    """Wilson score interval of a success probability from ``k`` successes in ``n`` runs
+    (`scipy.stats.binomtest`); (0, 1) for n = 0 (no information)."""
+    return _proportion_ci(k, n, level, "wilson", "wilson_interval")
 
 
 def clopper_pearson_interval(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
-    """Clopper–Pearson (exact binomial) interval of k/n; (0, 1) for n = 0."""
-    from scipy.stats import beta
-
-    level = _check_level(level)
-    if n < 0 or k < 0 or k > n:
-        raise SeacraneInputError(f"clopper_pearson_interval: need 0 <= k <= n, got k={k}, n={n}")
-    if n == 0:
-        return 0.0, 1.0
-    alpha = 1.0 - level
-    lo = 0.0 if k == 0 else float(beta.ppf(alpha / 2.0, k, n - k + 1))
-    hi = 1.0 if k == n else float(beta.ppf(1.0 - alpha / 2.0, k + 1, n - k))
-    return lo, hi
+    """Clopper–Pearson (exact binomial) interval of k/n (`scipy.stats.binomtest`); (0, 1)
+    for n = 0."""
+    return _proportion_ci(k, n, level, "exact", "clopper_pearson_interval")
 
 
 def _success_interval(k: int, n: int, level: float, method: str) -> Interval:
@@ -348,9 +351,10 @@ def summary_markdown(summary: Mapping[str, Any], units: Mapping[str, str] | None
     ctls = summary["controllers"]
     metrics = list(next(iter(ctls.values()))["metrics"]) if ctls else []
     lines = [f"Success ({criterion or 'criterion'}): probability with its {level:g} % "
-             f"{summary['success_method']} interval; metrics: mean and {100 * q:g}th "
-             f"percentile with {level:g} % percentile-bootstrap intervals "
-             f"({summary['n_boot']} resamples, seed {summary['seed']}).", "",
+             f"{summary['success_method']} interval; metrics: mean (percentile bootstrap) "
+             f"and {100 * q:g}th percentile (BCa bootstrap up to {BCA_MAX_N} runs) with "
+             f"{level:g} % intervals ({summary['n_boot']} resamples, seed {summary['seed']}).",
+             "",
              "| controller | runs | ok | diverged | invalid | error | P(success) |",
              "|---|---|---|---|---|---|---|"]
     for name, e in ctls.items():
