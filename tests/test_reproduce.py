@@ -10,6 +10,7 @@ from seacrane.study.reproduce import (
     CLAIMS,
     ENSEMBLES,
     PAPER_CLAIMS,
+    SEED_ENSEMBLES,
     THREE_D_CLAIMS,
     claims_markdown,
     reproduce,
@@ -28,7 +29,8 @@ def test_files_are_written(reproduced):
     saved = json.loads((out / "results.json").read_text())
     assert set(saved) == set(metrics)
     assert set(metrics) - set(results) == {f"{sid}:{agg}" for sid in ENSEMBLES
-                                           for agg in ("worst", "best", "mean_abs")}
+                                           for agg in ("worst", "best", "mean_abs")} | {
+        f"{sid}@{k}" for sid in SEED_ENSEMBLES for k in range(20)}
     for sid in results:
         assert (out / f"{sid}.csv").stat().st_size > 0
         assert (out / f"{sid}.png").stat().st_size > 0
@@ -81,6 +83,27 @@ def test_experiment_acceptance(reproduced):
     for sid in ("exp4-short", "exp4-long"):
         assert m[sid]["payload_band_m"] <= 0.02
     assert np.all(np.isfinite(results["exp3"]["voltage"]))
+
+
+def test_random_claims_are_reported_over_twenty_seeds(reproduced):
+    from seacrane.study.reproduce import over_seeds
+
+    _, m, _ = reproduced
+    md = claims_markdown(m)
+    assert "over seeds 0–19" in md
+    fig6 = next(c for c in CLAIMS if c.criterion.startswith("fig6 payload_band_m"))
+    values, holds = over_seeds(fig6, m)
+    assert len(values) == 20 and len(set(values)) == 20  # each seed its own noise
+    assert values == [m[f"fig6@{k}"]["payload_band_m"] for k in range(20)]
+    assert f"holds in {sum(holds)}/20" in md
+    # a deterministic claim has no spread; a claim over several random runs pairs the seeds
+    fig5 = next(c for c in CLAIMS if c.criterion.startswith("fig5 payload_band_m"))
+    assert over_seeds(fig5, m) is None
+    ratio = next(c for c in CLAIMS if c.criterion.startswith("min(exp2-smc"))
+    v, _ = over_seeds(ratio, m)
+    assert v[3] == pytest.approx(min(m["exp2-smc@3"]["payload_band_m"],
+                                     m["exp2-fsmc@3"]["payload_band_m"])
+                                 / m["exp3@3"]["payload_band_m"])
 
 
 def test_a_failing_claim_says_no(reproduced):

@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import math
 import operator
+import statistics
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -38,8 +39,8 @@ from seacrane.study.plots import (
 from seacrane.study.scaling import froude_scale
 from seacrane.study.scenarios import builtin_data, builtin_ids, load_scenario, parse_scenario
 
-__all__ = ["Claim", "CLAIMS", "PAPER_CLAIMS", "THREE_D_CLAIMS", "evaluate_claims",
-           "claims_markdown", "reproduce"]
+__all__ = ["Claim", "CLAIMS", "PAPER_CLAIMS", "THREE_D_CLAIMS", "SEED_ENSEMBLES",
+           "evaluate_claims", "claims_markdown", "over_seeds", "reproduce"]
 
 Metrics = dict[str, dict[str, float]]
 
@@ -212,6 +213,50 @@ cycle); their metrics are kept as ``<id>:worst``, ``<id>:best`` and ``<id>:mean_
 max, min and mean magnitude of each metric over the realisations)."""
 
 
+SEED_ENSEMBLES = ("fig6", "exp1", "exp1-smc", "exp2-fsmc", "exp2-smc", "exp3", "exp4-long",
+                  "exp4-short")
+"""The paper's scenarios with random inputs (the roll-sensor noise of Fig. 6; the rig's
+irregular sea, IMU noise and quantisation): each is also run with seeds 0 … 19, kept as
+``<id>@<seed>``, and every claim on them is reported over those seeds — median, range, and
+in how many the claim holds — beside the value for the figure's own seed."""
+
+
+def _seed_key(sid: str, seed: int) -> str:
+    return f"{sid}@{seed}"
+
+
+class _Reads(dict):
+    """Metrics that record which scenarios a claim reads."""
+
+    def __init__(self, metrics: Metrics) -> None:
+        super().__init__(metrics)
+        self.read: set[str] = set()
+
+    def __getitem__(self, key: str) -> dict[str, float]:
+        self.read.add(key)
+        return super().__getitem__(key)
+
+
+def over_seeds(claim: Claim, metrics: Metrics) -> tuple[list[float], list[bool]] | None:
+    """The claim's value and verdict for each seed of `SEED_ENSEMBLES` (the other
+    scenarios as they are), or None when it reads none of them or their seeds were not run."""
+    probe = _Reads(metrics)
+    try:
+        claim.measure(probe)
+    except KeyError:
+        return None
+    random = sorted(probe.read & set(SEED_ENSEMBLES))
+    if not random or any(_seed_key(sid, 0) not in metrics for sid in random):
+        return None
+    values, holds = [], []
+    for k in range(ENSEMBLE_SEEDS):
+        value, ok = claim.check({**metrics, **{sid: metrics[_seed_key(sid, k)]
+                                               for sid in random}})  # fmt: skip
+        values.append(value)
+        holds.append(ok)
+    return values, holds
+
+
 SIDE_BY_SIDE = ("harmonic-3d", "hoist-transfer", "landing")
 """3-D scenarios whose figure ``<id>-planar-vs-3d.png`` puts the paper's planar FSMC beside
 the 3-D FSMC (the oblique sea has its own planar scenario and ``oblique.png``)."""
@@ -329,7 +374,10 @@ def claims_markdown(metrics: Metrics) -> str:
         "",
         f"seacrane {__version__}; metrics defined in `seacrane.loop.metrics`. A claim holds when "
         "its criterion holds. *Required* claims must hold; the others are reported as "
-        "measured, with what the simulation shows.",
+        "measured, with what the simulation shows. *Measured* is the figure's own run (its "
+        "seed). Where a claim rests on random inputs (Fig. 6's sensor noise, the rig's sea "
+        f"and IMU), the last column gives it over seeds 0–{ENSEMBLE_SEEDS - 1}: the median "
+        "[range] and in how many seeds the claim holds; the verdict is the figure's.",
         "",
     ]
     sections = (
@@ -351,8 +399,8 @@ def claims_markdown(metrics: Metrics) -> str:
         lines += [f"## {title}", ""]
         if intro:
             lines += [intro, ""]
-        lines += ["| paper | claim | criterion | measured | holds | required |",
-                  "|---|---|---|---|---|---|"]
+        lines += ["| paper | claim | criterion | measured | holds | required | over seeds |",
+                  "|---|---|---|---|---|---|---|"]
         notes = []
         for claim in claims:
             value, holds = claim.check(metrics)
@@ -362,10 +410,18 @@ def claims_markdown(metrics: Metrics) -> str:
                 notes.append(claim.note)
                 mark = f" [{len(notes)}]"
             verdict = ("yes" if holds else "no") if ran else "not run"
+            seeds = over_seeds(claim, metrics) if ran else None
+            spread = "—"
+            if seeds is not None:
+                vals = [v for v in seeds[0] if math.isfinite(v)]
+                med = statistics.median(vals) if vals else math.nan
+                low, high = (min(vals), max(vals)) if vals else (math.nan, math.nan)
+                spread = (f"{_fmt(med)} [{_fmt(low)}, {_fmt(high)}] {claim.unit}; holds in "
+                          f"{sum(seeds[1])}/{len(seeds[1])}")
             lines.append(
                 f"| {claim.section} | {_cell(claim.text)} | {_cell(claim.criterion)} | "
                 f"{_fmt(value) if ran else '—'} {claim.unit} | {verdict}{mark} | "
-                f"{'yes' if claim.required else 'reported'} |"
+                f"{'yes' if claim.required else 'reported'} | {spread} |"
             )
             if claim.required:
                 c = counts[group]
@@ -468,6 +524,12 @@ def reproduce(
     for sid in ENSEMBLES:
         if sid in results:
             metrics.update(_ensemble(sid, engine))
+    for sid in SEED_ENSEMBLES:  # the paper's random scenarios over seeds 0 … 19
+        if sid in results:
+            data = builtin_data(sid)
+            for k in range(ENSEMBLE_SEEDS):
+                run = simulate(parse_scenario({**data, "seed": k}), engine=engine)
+                metrics[_seed_key(sid, k)] = compute_all(run)
     for sid in FULL_SCALE:  # (e): the Froude-scaled full-scale versions
         if sid in results:
             scaled = froude_scale(load_scenario(sid), FULL_SCALE_FACTOR, f"{sid}-full-scale")
