@@ -308,6 +308,35 @@ def test_local_dask_cluster_gives_identical_rows(tmp_path, small_reference):
     assert tables_identical(pq.read_table(run.results), ref)
 
 
+def test_dask_scheduler_file_plugin_and_one_numba_thread_per_worker(tmp_path, small_reference,
+                                                                    capsys):  # fmt: skip
+    distributed = pytest.importorskip("distributed")
+    from seacrane.campaign.store import DASK_WORKER_ENV, dask_client
+
+    path, ref = small_reference
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, env=DASK_WORKER_ENV) as cluster:
+        sched = tmp_path / "scheduler.json"
+        sched.write_text(json.dumps({"type": "Scheduler", "address": cluster.scheduler_address,
+                                     "id": "test", "services": {}, "started": 0,
+                                     "workers": {}}))  # fmt: skip
+        assert main(["run", str(path), "--out", str(tmp_path / "sf"), "--scheduler-file",
+                     str(sched), "--quiet"]) == 0  # fmt: skip
+        assert tables_identical(pq.read_table(tmp_path / "sf" / "results.parquet"), ref)
+        client, _ = dask_client(None, 2, scheduler_file=str(sched))
+        try:
+            plugins = client.run(lambda dask_worker: sorted(dask_worker.plugins))
+            threads = client.run(lambda: os.environ.get("NUMBA_NUM_THREADS"))
+        finally:
+            client.close()
+    assert all("seacrane" in names for names in plugins.values()), plugins
+    assert set(threads.values()) == {"1"}
+    capsys.readouterr()
+    assert main(["run", str(path), "--out", str(tmp_path / "x"), "--scheduler-file",
+                 str(tmp_path / "nope.json")]) == 2  # fmt: skip
+    assert "--scheduler-file" in capsys.readouterr().err
+
+
 # --- crash safety ------------------------------------------------------------------------
 
 

@@ -200,8 +200,12 @@ def _finish(run: Any, store: Any, campaign: Any) -> int:
 
 
 def _announce(campaign: Any, out: Path, args: argparse.Namespace, verb: str) -> None:
-    where = (f"Dask scheduler {args.scheduler}" if getattr(args, "scheduler", None)
-             else f"{args.workers or os.cpu_count()} local processes")
+    if getattr(args, "scheduler_file", None):
+        where = f"the Dask scheduler of {args.scheduler_file}"
+    elif getattr(args, "scheduler", None):
+        where = f"Dask scheduler {args.scheduler}"
+    else:
+        where = f"{args.workers or os.cpu_count()} local processes"
     print(f"seacrane {__version__}: {verb} campaign {campaign.id}: {campaign.samples} "
           f"realisations x {len(campaign.controllers)} controllers = {campaign.n_runs} runs "
           f"in {campaign.n_chunks} chunks of {campaign.chunk_size} on {where} -> {out}/",
@@ -211,12 +215,16 @@ def _announce(campaign: Any, out: Path, args: argparse.Namespace, verb: str) -> 
 @contextlib.contextmanager
 def _scheduler(args: argparse.Namespace) -> Iterator[Any]:
     """Connect to the Dask scheduler first (a bad address fails before anything is written)."""
-    if not args.scheduler:
+    if not (args.scheduler or args.scheduler_file):
         yield None
         return
+    if args.scheduler and args.scheduler_file:
+        raise SeacraneInputError("--scheduler-file: give --scheduler or --scheduler-file, "
+                                 "not both")
     from seacrane.campaign.store import dask_client
 
-    client, cluster = dask_client(args.scheduler, args.workers or os.cpu_count() or 1)
+    client, cluster = dask_client(args.scheduler, args.workers or os.cpu_count() or 1,
+                                  scheduler_file=args.scheduler_file)
     try:
         yield client
     finally:
@@ -292,6 +300,9 @@ def _execution_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a Dask distributed cluster (e.g. tcp://host:8786), or 'local' "
                    "for a local Dask cluster of --workers processes")
+    p.add_argument("--scheduler-file", metavar="FILE",
+                   help="run on the Dask cluster whose scheduler wrote FILE "
+                   "(dask scheduler --scheduler-file FILE)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
 
 

@@ -690,28 +690,77 @@ class CampaignStore:
 # Execution
 
 
-def dask_client(scheduler: str, workers: int) -> tuple[Any, Any]:
-    """(Client, LocalCluster or None) for a scheduler address or ``"local"``.
+DASK_WORKER_ENV = {k: "1" for k in _SINGLE_THREAD_ENV}
+"""Environment of the workers of a local Dask cluster: one BLAS/OpenMP/numba thread each
+(Dask gives the parallelism; numba's pool would otherwise take every core per worker)."""
+
+
+def dask_client(scheduler: str | None, workers: int, scheduler_file: str | None = None
+                ) -> tuple[Any, Any]:  # fmt: skip
+    """(Client, LocalCluster or None) for a scheduler address, ``"local"``, or a Dask
+    scheduler file (``scheduler_file``, as written by ``dask scheduler --scheduler-file``);
+    the `SeacraneWorker` plugin is registered on every worker.
 
     Raises
     ------
     SeacraneInputError
         dask.distributed is not installed, or the scheduler cannot be reached.
     """
+    field = "--scheduler-file" if scheduler_file is not None else "--scheduler"
     try:
         from distributed import Client, LocalCluster
     except ImportError:
         raise SeacraneInputError(
-            "--scheduler: needs dask.distributed; install it with pip install 'seacrane[dask]'"
+            f"{field}: needs dask.distributed; install it with pip install 'seacrane[dask]'"
         ) from None
-    if scheduler == "local":
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-        return Client(cluster), cluster
+    cluster = None
     try:
-        return Client(scheduler, timeout="20s"), None
-    except (OSError, TimeoutError) as exc:
-        raise SeacraneInputError(f"--scheduler: cannot connect to {scheduler!r}: {exc}") from None
+        if scheduler_file is not None:
+            from seacrane.io import read_input_text
+
+            read_input_text(scheduler_file, field)  # a readable text file
+            client = Client(scheduler_file=str(scheduler_file), timeout="20s")
+        elif scheduler == "local":
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, env=DASK_WORKER_ENV)
+            client = Client(cluster)
+        else:
+            client = Client(scheduler, timeout="20s")
+    except (OSError, TimeoutError, ValueError, KeyError) as exc:
+        if cluster is not None:
+            cluster.close()
+        where = scheduler_file if scheduler_file is not None else scheduler
+        raise SeacraneInputError(f"{field}: cannot connect to {where!r}: "
+                                 f"{' '.join(str(exc).split())[:200]}") from None
+    client.register_plugin(SeacraneWorker(), name="seacrane")
+    return client, cluster
+
+
+try:  # the plugin class exists only where distributed does
+    from distributed.diagnostics.plugin import WorkerPlugin as _WorkerPlugin
+except ImportError:  # pragma: no cover - without the dask extra
+    _WorkerPlugin = object
+
+
+class SeacraneWorker(_WorkerPlugin):  # type: ignore[misc,valid-type]
+    """Dask worker plugin: warm up seacrane's kernels once per worker (compiled, or loaded
+    from the worker's numba cache) so that the first chunk does not pay for it. Chunks run
+    with one numba thread per Dask thread (`_dask_chunk`)."""
+
+    name = "seacrane"
+
+    def setup(self, worker: Any) -> None:  # noqa: D102 - the plugin hook
+        from seacrane.loop.simulate import warm_up
+
+        warm_up()
+
+
+def _dask_chunk(campaign: Campaign, chunk_id: int, runner: Any) -> Any:
+    """`run_chunk` on a Dask worker thread, with numba pinned to that one thread."""
+    from seacrane.jit import set_threads
+
+    set_threads(1)
+    return run_chunk(campaign, chunk_id, runner)
 
 
 def execute(
@@ -852,7 +901,7 @@ def _execute_dask(campaign: Campaign, todo: list[int], scheduler: Any, n_workers
                 return None
             key = f"{prefix}-{cid}"
             keys[key] = cid
-            return client.submit(run_chunk, remote, cid, runner, key=key, pure=False)
+            return client.submit(_dask_chunk, remote, cid, runner, key=key, pure=False)
 
         first = [f for f in (submit() for _ in range(2 * n_threads)) if f is not None]
         ac = as_completed(first)

@@ -924,7 +924,7 @@ def warm_up() -> float:
     start = time.perf_counter()
     if NUMBA_AVAILABLE:
         sc = _warm_up_scenario()
-        simulate(sc)
+        simulate(sc, engine="compiled")
         simulate_batch([sc], workers=1)
         simulate_batch([sc], traces=True, workers=1)
     return time.perf_counter() - start
