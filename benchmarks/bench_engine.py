@@ -11,15 +11,23 @@ Sections (see docs/performance.md):
   a fresh subprocess; ``seacrane reproduce`` on the fast path with a cold cache.
 * (a) the loop interpreted (`simulate(..., engine="interpreted")`: the same source in
   CPython) vs compiled on ``fig5``;
-* (b) the same plant and controller with scipy ``solve_ivp`` and with python-control
-  ``nlsys`` / ``input_output_response`` (the controller is sampled with a zero-order hold,
-  so each control period is one integration), at the loosest tolerance that is as accurate
-  as the reference's RK4 against a step-converged solution;
+* (b) the same plant and controller (sampled with a zero-order hold: each control period
+  is one integration) with a plain Python fixed-step RK4 (the engine's method and step),
+  scipy ``solve_ivp`` and python-control ``nlsys`` / ``input_output_response``, at matched
+  accuracy: every contender's metric error against a 1e-12 reference (``solve_ivp``
+  DOP853, rtol 1e-12) is within 2x of the compiled engine's (the loosest tolerance that
+  gets there), and both errors are printed;
 * (c) `simulate_batch` over 1 000 and 10 000 fig5 runs with random rope length, payload
   mass and roll amplitude/frequency (metrics only);
-* (d) the fuzzy engine (numba kernel, `FuzzyGainScheduler`, `MamdaniSystem.evaluate`) vs
-  scikit-fuzzy ``ControlSystemSimulation.compute()``;
-* (e) cranebench's batched campaign (``run_campaign_batch``), when installed.
+* (d) the fuzzy gain like for like: a Python call against a Python call (`FuzzyGainScheduler`,
+  i.e. ``fuzzy_gain`` interpreted, against scikit-fuzzy ``ControlSystemSimulation.compute()``),
+  and the compiled kernel's figure on its own row;
+* (e) cranebench's batched campaign (``run_campaign_batch``) at the same control step
+  (10 ms) and integrator step as fig5 (10 ms), beside a compiled seacrane batch, when
+  installed.
+
+Every row gives wall and CPU time (CPU of all threads); every ratio is computed from this
+one run.
 
 python-control, scikit-fuzzy and cranebench are benchmark dependencies only; a missing one
 is reported and skipped. Units: wall time in seconds or milliseconds, throughput in
@@ -55,8 +63,8 @@ from seacrane.plant.ship import HarmonicRoll
 from seacrane.seeding import random_streams
 from seacrane.study.scenarios import load_scenario
 
-ROWS: list[tuple[str, str, str, str, str]] = []
-"""(section, contender, wall, sim-s/s, note) rows of the final table."""
+ROWS: list[tuple[str, str, str, str, str, str]] = []
+"""(section, contender, wall, CPU, sim-s/s, note) rows of the final table."""
 
 
 def peak_rss_mib() -> float:
@@ -64,38 +72,55 @@ def peak_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def row(section: str, name: str, wall_s: float, sim_s: float | None, note: str = "") -> None:
-    """Record one table row; ``wall_s`` [s], ``sim_s`` simulated seconds (None: n/a)."""
-    if not math.isfinite(wall_s):
-        wall = "-"
-    elif wall_s < 1e-6:
-        wall = f"{wall_s * 1e9:.0f} ns"
-    elif wall_s < 1e-3:
-        wall = f"{wall_s * 1e6:.2f} µs"
-    elif wall_s < 1.0:
-        wall = f"{wall_s * 1e3:.2f} ms"
-    else:
-        wall = f"{wall_s:.2f} s"
+def _duration(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "-"
+    if seconds < 1e-6:
+        return f"{seconds * 1e9:.0f} ns"
+    if seconds < 1e-3:
+        return f"{seconds * 1e6:.2f} µs"
+    if seconds < 1.0:
+        return f"{seconds * 1e3:.2f} ms"
+    return f"{seconds:.2f} s"
+
+
+def row(section: str, name: str, wall_s: float, sim_s: float | None, note: str = "",
+        cpu_s: float = math.nan) -> None:  # fmt: skip
+    """Record one table row; ``wall_s``, ``cpu_s`` [s], ``sim_s`` simulated seconds."""
     rate = f"{sim_s / wall_s:,.0f}" if sim_s is not None and wall_s > 0 else "-"
-    ROWS.append((section, name, wall, rate, note))
-    print(f"  {name}: {wall}  ({rate} sim-s/s) {note}", flush=True)
+    ROWS.append((section, name, _duration(wall_s), _duration(cpu_s), rate, note))
+    print(f"  {name}: {_duration(wall_s)} wall, {_duration(cpu_s)} CPU ({rate} sim-s/s) "
+          f"{note}", flush=True)
 
 
 def best_of(fn: Callable[[], object], repeat: int) -> float:
     """Smallest wall time of ``repeat`` calls [s]."""
-    best = math.inf
+    return timed(fn, repeat)[0]
+
+
+def timed(fn: Callable[[], object], repeat: int) -> tuple[float, float]:
+    """(wall, CPU) of the fastest of ``repeat`` calls [s] (CPU of all threads)."""
+    best = (math.inf, math.inf)
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         fn()
-        best = min(best, time.perf_counter() - t)
+        w = time.perf_counter() - t
+        if w < best[0]:
+            best = (w, time.process_time() - c)
     return best
 
 
+COMPARED = ("payload_band_m", "sway_band_rad", "settle_time_s", "peak_sway_rad",
+            "rms_sway_rad", "peak_force_N", "control_tv_N")
+"""The planar metrics every contender's sampled loop gives (it records no tension, gantry
+or hoist signals)."""
+
+
 def max_rel(a: dict[str, float], b: dict[str, float]) -> float:
-    """Largest relative difference of the finite metrics of ``a`` and ``b``."""
+    """Largest relative difference of the `COMPARED` metrics of ``a`` and ``b``."""
     worst = 0.0
-    for k, x in a.items():
-        y = b[k]
+    for k in COMPARED:
+        x, y = a[k], b[k]
         if math.isfinite(x) and math.isfinite(y) and x != 0.0:
             worst = max(worst, abs(x - y) / abs(x))
         elif math.isfinite(x) != math.isfinite(y):
@@ -152,12 +177,13 @@ def bench_single(sc: Scenario, quick: bool) -> tuple[float, float]:
     print(f"(a) one run of {sc.id} ({sc.simulation.duration:g} s simulated)", flush=True)
     dur = sc.simulation.duration
     warm_up()
-    t_ref = best_of(lambda: simulate(sc, engine="interpreted"), 1 if quick else 3)
-    t_fast = best_of(lambda: simulate(sc), 20 if quick else 100)
-    dev = max_rel(compute_all(simulate(sc, engine="interpreted")), compute_all(simulate(sc)))
-    row("(a)", "simulate, interpreted (same source, CPython)", t_ref, dur)
+    t_ref, c_ref = timed(lambda: simulate(sc, engine="interpreted"), 1 if quick else 3)
+    t_fast, c_fast = timed(lambda: simulate(sc, engine="compiled"), 20 if quick else 100)
+    dev = max_rel(compute_all(simulate(sc, engine="interpreted")),
+                  compute_all(simulate(sc, engine="compiled")))
+    row("(a)", "simulate, interpreted (same source, CPython)", t_ref, dur, cpu_s=c_ref)
     row("(a)", "simulate, compiled", t_fast, dur,
-        f"{t_ref / t_fast:.0f}x faster; metrics agree to {dev:.1e}")
+        f"{t_ref / t_fast:.0f}x faster; metrics agree to {dev:.1e}", cpu_s=c_fast)
     return t_ref, t_fast
 
 
@@ -223,13 +249,18 @@ def sampled_loop(sc: Scenario, integrate: Callable[[float, float, np.ndarray, fl
                             meta={"band_start_s": sc.band_start})
 
 
-def solve_ivp_integrator(sc: Scenario, rtol: float, atol: float):
+def solve_ivp_integrator(sc: Scenario, rtol: float, atol: float, one_step: bool = False):
+    """``solve_ivp`` RK45 over each control period; ``one_step``: a single step per period
+    (``first_step`` = T_s with tolerances that accept it: the engine's step count, for
+    matched accuracy where tolerances alone cannot loosen it that far)."""
     from scipy.integrate import solve_ivp
 
     rhs = _plant_rhs(sc)
 
     def integrate(t0: float, t1: float, x0: np.ndarray, force: float) -> np.ndarray:
-        sol = solve_ivp(rhs, (t0, t1), x0, method="RK45", rtol=rtol, atol=atol, args=(force,))
+        extra = {"first_step": t1 - t0} if one_step else {}
+        sol = solve_ivp(rhs, (t0, t1), x0, method="RK45", rtol=rtol, atol=atol, args=(force,),
+                        **extra)
         return sol.y[:, -1]
 
     return integrate
@@ -252,41 +283,114 @@ def control_integrator(sc: Scenario, rtol: float, atol: float):
     return integrate
 
 
+def rk4_integrator(sc: Scenario, steps: int):
+    """A plain Python fixed-step RK4 (``steps`` steps per control period): the engine's
+    method and step, written the obvious way."""
+    rhs = _plant_rhs(sc)
+
+    def integrate(t0: float, t1: float, x0: np.ndarray, force: float) -> np.ndarray:
+        h = (t1 - t0) / steps
+        x, t = np.asarray(x0, dtype=float), t0
+        for _ in range(steps):
+            k1 = np.asarray(rhs(t, x, force))
+            k2 = np.asarray(rhs(t + h / 2, x + h / 2 * k1, force))
+            k3 = np.asarray(rhs(t + h / 2, x + h / 2 * k2, force))
+            k4 = np.asarray(rhs(t + h, x + h * k3, force))
+            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            t += h
+        return x
+
+    return integrate
+
+
+def _reference(sc: Scenario) -> dict[str, float]:
+    """Metrics of the sampled loop integrated by DOP853 at rtol 1e-12 (the 1e-12 reference)."""
+    from scipy.integrate import solve_ivp
+
+    rhs = _plant_rhs(sc)
+
+    def integrate(t0: float, t1: float, x0: np.ndarray, force: float) -> np.ndarray:
+        return solve_ivp(rhs, (t0, t1), x0, method="DOP853", rtol=1e-12, atol=1e-15,
+                         args=(force,)).y[:, -1]
+
+    return compute_all(sampled_loop(sc, integrate))
+
+
 def bench_integrators(sc: Scenario, t_fast: float, quick: bool) -> None:
-    print(f"(b) solve_ivp and python-control on {sc.id} "
-          f"({sc.simulation.duration:g} s simulated)", flush=True)
+    print(f"(b) matched accuracy on {sc.id} ({sc.simulation.duration:g} s simulated)",
+          flush=True)
     dur = sc.simulation.duration
-    fine = compute_all(simulate(sc.with_simulation(
-        integrator_step=sc.simulation.integrator_step / 8)))
-    ref = compute_all(simulate(sc))
-    fast = compute_all(simulate(sc))
-    err_ref = max(max_rel(fine, ref), 1e-12)
-    print(f"  RK4 (2 ms) vs step-converged (0.25 ms): {err_ref:.2e} (metrics, max rel.)")
-    chosen, err_ivp, t_ivp = None, math.inf, math.nan
-    for rtol in ((1e-6,) if quick else (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)):
-        t = time.perf_counter()
+    exact = _reference(sc)
+    (t_eng, c_eng) = timed(lambda: simulate(sc, engine="compiled"), 20)
+    err_eng = max(max_rel(exact, compute_all(simulate(sc, engine="compiled"))), 1e-15)
+    print(f"  compiled engine (RK4, {sc.simulation.integrator_step * 1e3:g} ms) against the "
+          f"1e-12 reference: {err_eng:.2e} (metrics, max rel.)")
+    row("(b)", f"seacrane compiled (RK4, {sc.simulation.integrator_step * 1e3:g} ms step)",
+        t_eng, dur, f"error {err_eng:.1e}", cpu_s=c_eng)
+    steps = sc.simulation.substeps
+    t, c = time.perf_counter(), time.process_time()
+    res = sampled_loop(sc, rk4_integrator(sc, steps))
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
+    err = max_rel(exact, compute_all(res))
+    row("(b)", "plain Python fixed-step RK4 (same step)", wall, dur,
+        f"error {err:.1e} vs engine {err_eng:.1e}; engine {wall / t_eng:.0f}x faster",
+        cpu_s=cpu)
+    chosen, err_ivp, t_ivp, c_ivp = None, math.inf, math.nan, math.nan
+    for rtol in ((1e-3, 1e-4) if quick else (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6,
+                                               1e-6, 1e-7, 1e-8)):
+        t, c = time.perf_counter(), time.process_time()
         res = sampled_loop(sc, solve_ivp_integrator(sc, rtol, rtol * 1e-3))
-        wall = time.perf_counter() - t
-        err = max_rel(fine, compute_all(res))
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
+        err = max_rel(exact, compute_all(res))
         print(f"  solve_ivp RK45 rtol={rtol:g}: {wall:.2f} s, error {err:.2e}", flush=True)
-        chosen, err_ivp, t_ivp = rtol, err, wall
-        if err <= err_ref:
+        chosen, err_ivp, t_ivp, c_ivp = rtol, err, wall, cpu
+        if err <= 2.0 * err_eng:
             break
+    ratio = err_ivp / err_eng
+    if 0.5 <= ratio <= 2.0:
+        matched = f"matched: {ratio:.2g}x the engine's error"
+    elif ratio < 0.5:
+        matched = (f"the loosest tolerance tried is already {1 / ratio:.0f}x more accurate "
+                   f"than the engine")
+    else:
+        matched = f"NOT matched: {ratio:.0f}x the engine's error at the tightest tried"
     row("(b)", f"scipy solve_ivp RK45 (rtol={chosen:g}, per ZOH period)", t_ivp, dur,
-        f"error {err_ivp:.1e} vs RK4 {err_ref:.1e}; fast path {t_ivp / t_fast:.0f}x faster")
+        f"error {err_ivp:.1e} vs engine {err_eng:.1e} ({matched}); engine "
+        f"{t_ivp / t_eng:.0f}x faster", cpu_s=c_ivp)
+    if ratio < 0.5:  # the other way round: the engine refined to solve_ivp's accuracy
+        for n_sub in (2, 4, 8, 16, 32, 64):
+            fine_sc = sc.with_simulation(
+                integrator_step=sc.simulation.control_period / n_sub)
+            simulate(fine_sc, engine="compiled")
+            e_fine = max_rel(exact, compute_all(simulate(fine_sc, engine="compiled")))
+            if e_fine <= 2.0 * err_ivp or n_sub == 64:
+                w_fine, c_fine = timed(lambda s=fine_sc: simulate(s, engine="compiled"), 10)
+                row("(b)", f"seacrane compiled at solve_ivp's accuracy ({n_sub} RK4 steps per "
+                    f"period)", w_fine, dur, f"error {e_fine:.1e} vs solve_ivp {err_ivp:.1e} "
+                    f"({e_fine / err_ivp:.2g}x); {t_ivp / w_fine:.0f}x faster than it",
+                    cpu_s=c_fine)
+                break
+    if ratio < 0.5:  # tolerances cannot make it as loose as the engine: fix its steps
+        t, c = time.perf_counter(), time.process_time()
+        res = sampled_loop(sc, solve_ivp_integrator(sc, 1.0, 1.0, one_step=True))
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
+        err = max_rel(exact, compute_all(res))
+        row("(b)", "scipy solve_ivp RK45, one step per control period", wall, dur,
+            f"error {err:.1e} vs engine {err_eng:.1e} ({err / err_eng:.2g}x); engine "
+            f"{wall / t_eng:.0f}x faster", cpu_s=cpu)
     try:
         import control  # noqa: F401
     except ImportError:
         row("(b)", "python-control nlsys/input_output_response", math.nan, None,
             "skipped: python-control not installed (pip install control)")
         return
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     res = sampled_loop(sc, control_integrator(sc, chosen, chosen * 1e-3))
-    wall = time.perf_counter() - t
-    err = max_rel(fine, compute_all(res))
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
+    err = max_rel(exact, compute_all(res))
     row("(b)", f"python-control nlsys + input_output_response (rtol={chosen:g})", wall, dur,
-        f"error {err:.1e}; fast path {wall / t_fast:.0f}x faster")
-    print(f"  fast path vs step-converged: {max_rel(fine, fast):.2e}")
+        f"error {err:.1e} vs engine {err_eng:.1e}; engine {wall / t_eng:.0f}x faster",
+        cpu_s=cpu)
 
 
 # --------------------------------------------------------------------------------------
@@ -323,21 +427,22 @@ def bench_batch(quick: bool) -> None:
         ok = sum(math.isfinite(m["peak_sway_rad"]) for m in metrics)
         row("(c)", f"simulate_batch, {n} runs, all cores", wall, sim_s,
             f"{ok}/{n} finite; CPU {cpu / n * 1e3:.2f} ms/run (all threads) = "
-            f"{sim_s / cpu:,.0f} sim-s per CPU-s; peak RSS {peak_rss_mib():.0f} MiB")
+            f"{sim_s / cpu:,.0f} sim-s per CPU-s; peak RSS {peak_rss_mib():.0f} MiB",
+            cpu_s=cpu)
         if n == sizes[0]:
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             simulate_batch(scs, workers=1)
-            wall1 = time.perf_counter() - t
+            wall1, cpu1 = time.perf_counter() - t, time.process_time() - c
             row("(c)", f"simulate_batch, {n} runs, 1 thread", wall1, sim_s,
-                f"threads give {wall1 / wall:.2f}x")
+                f"threads give {wall1 / wall:.2f}x", cpu_s=cpu1)
     n_ref = 3 if quick else 10
     scs = random_fig5(n_ref)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     for sc in scs:
         compute_all(simulate(sc, engine="interpreted"))
-    wall = time.perf_counter() - t
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
     row("(c)", f"interpreted simulate, {n_ref} runs, one core", wall,
-        sum(s.simulation.duration for s in scs))
+        sum(s.simulation.duration for s in scs), cpu_s=cpu)
 
 
 # --------------------------------------------------------------------------------------
@@ -377,10 +482,10 @@ def bench_fuzzy(quick: bool) -> None:
     t_exact = best_of(lambda: [system.evaluate(a, b) for a, b in zip(s[:200], sd[:200],
                                                                       strict=True)], 1) / 200
     dev = float(np.max(np.abs(out[:k2] - exact) / np.abs(exact)))
-    row("(d)", "compiled fuzzy_gain, per evaluation", t_kernel, None,
-        f"max rel. deviation from the exact centroid {dev:.1e}")
-    row("(d)", "FuzzyGainScheduler (fuzzy_gain interpreted), per evaluation", t_sched, None,
-        f"{t_sched / t_kernel:.0f}x the kernel")
+    row("(d)", "compiled fuzzy_gain kernel, per evaluation (on its own: not a Python call)",
+        t_kernel, None, f"max rel. deviation from the exact centroid {dev:.1e}")
+    row("(d)", "FuzzyGainScheduler (fuzzy_gain interpreted: a Python call), per evaluation",
+        t_sched, None, f"{t_sched / t_kernel:.0f}x the compiled kernel")
     row("(d)", "MamdaniSystem.evaluate (general exact), per evaluation", t_exact, None)
     try:
         import skfuzzy
@@ -409,9 +514,9 @@ def bench_fuzzy(quick: bool) -> None:
             vals.append(sim.output["gain"])
         t_sk = (time.perf_counter() - t) / k3
         dev_sk = float(np.max(np.abs(np.array(vals) - out[:k3]) / out[:k3]))
-        row("(d)", f"scikit-fuzzy compute(), {label}, per evaluation", t_sk, None,
-            f"kernel {t_sk / t_kernel:,.0f}x faster, scheduler {t_sk / t_sched:,.0f}x; "
-            f"skfuzzy deviation from the exact centroid {dev_sk:.1e}")
+        row("(d)", f"scikit-fuzzy compute() (a Python call), {label}, per evaluation", t_sk,
+            None, f"Python call vs Python call: FuzzyGainScheduler {t_sk / t_sched:,.0f}x "
+            f"faster; skfuzzy deviation from the exact centroid {dev_sk:.1e}")
 
 
 # --------------------------------------------------------------------------------------
@@ -431,13 +536,28 @@ def bench_cranebench(quick: bool) -> None:
             "skipped: cranebench not installed (pip install cranebench)")
         return
     n = 20 if quick else 100
-    camp = Campaign(plant="planar", wind="kaimal", controllers={"SMC": BASELINES["SMC"]()})
+    camp = Campaign(plant="planar", wind="kaimal", controllers={"SMC": BASELINES["SMC"]()},
+                    dt=0.01, control_dt=0.01)
     design = lhs_design(n=n, seed=20260729)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     run_campaign_batch(camp, design, progress=False)
-    wall = time.perf_counter() - t
-    row("(e)", f"cranebench run_campaign_batch, planar + Kaimal wind, SMC, {n} runs", wall,
-        n * camp.manoeuvre.t_total, "numpy-vectorised RK4 over the ensemble, one core")
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
+    sim = n * camp.manoeuvre.t_total
+    row("(e)", f"cranebench run_campaign_batch, planar + Kaimal wind, SMC, {n} runs, "
+        f"10 ms control and integrator step", wall, sim,
+        f"numpy-vectorised RK4 over the ensemble; {sim / cpu:,.0f} sim-s per CPU-s",
+        cpu_s=cpu)
+    scs = random_fig5(n)
+    simulate_batch(scs[:4])
+    t, c = time.perf_counter(), time.process_time()
+    simulate_batch(scs, workers=1)
+    wall_s, cpu_s = time.perf_counter() - t, time.process_time() - c
+    sim_s = sum(x.simulation.duration for x in scs)
+    row("(e)", f"seacrane simulate_batch, fig5 variations, FSMC, {n} runs, 10 ms steps, "
+        f"1 thread", wall_s, sim_s,
+        f"{sim_s / cpu_s:,.0f} sim-s per CPU-s: {(sim_s / cpu_s) / (sim / cpu):.1f}x "
+        f"cranebench's (different cranes and disturbances: a throughput comparison only)",
+        cpu_s=cpu_s)
 
 
 # --------------------------------------------------------------------------------------
@@ -468,7 +588,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         sc = sc.with_simulation(duration=6.0)
     warm_up()
-    t_fast = best_of(lambda: simulate(sc), 20)
+    t_fast = best_of(lambda: simulate(sc, engine="compiled"), 20)
     if "a" in want:
         _, t_fast = bench_single(sc, args.quick)
     if "b" in want:
@@ -482,8 +602,12 @@ def main(argv: list[str] | None = None) -> int:
     if "e" in want:
         bench_cranebench(args.quick)
     print()
-    print("| section | contender | wall | sim-s/s | note |")
-    print("|---|---|---|---|---|")
+    head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                          text=True, cwd=Path(__file__).resolve().parents[1],
+                          check=False).stdout.strip() or "unknown"  # fmt: skip
+    print(f"commit {head}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
+    print("| section | contender | wall | CPU | sim-s/s | note |")
+    print("|---|---|---|---|---|---|")
     for r in ROWS:
         print("| " + " | ".join(r) + " |")
     print(f"\npeak RSS of the benchmark process: {peak_rss_mib():.0f} MiB; "
