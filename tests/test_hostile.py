@@ -385,6 +385,85 @@ def build(folder: Path) -> Corpus:
         ro.chmod(0o555)
         c.add("out-read-only", ["run", "fig5", "--out", ro / "sub"], "input", "--out")
     c.add("valid-run", ["run", fig5_file, "--out", out], "ok")
+    # 8. found by a hostile review: jointly odd values, user code that exits, option names
+    odd = {
+        "title-mentions-campaign": ('id = "t"\ntitle = "see [campaign] docs"\n', "ok", None),
+        "nested-estimator-steps": ('id = "e"\n[controller_3d.pitch_estimator]\n'
+                                   'prediction_steps = 4611686018427387904\n', "input",
+                                   "controller_3d.pitch_estimator.prediction_steps"),
+        "nested-estimator-noise": ('id = "e"\n[controller_3d.heave_estimator]\n'
+                                   'measurement_noise = 1e300\n', "input",
+                                   "controller_3d.heave_estimator.measurement_noise"),
+        "process-noise-huge": ('id = "e"\n[estimator]\nprocess_noise = [1e308, 1e308, 1e308]'
+                               '\n', "input", "estimator.process_noise[0]"),
+        "rig-torque": ('id = "e"\n[rig.drive]\ntorque_constant = 1e300\n', "input",
+                       "rig.drive.torque_constant"),
+        "rig-imu-bias": ('id = "e"\n[rig.imu]\nbias = 1e300\n', "input", "rig.imu.bias"),
+        "fuzzy-gain-negative": ('id = "e"\n[controller]\nfuzzy_gain_range = [-1e6, -1e5]\n',
+                                "input", "controller.fuzzy_gain_range"),
+        "sliding-range-huge": ('id = "e"\n[controller]\nsliding_range = [-1e308, 1e308]\n',
+                               "input", "controller.sliding_range"),
+        "sea-capsizes": ('id = "e"\n[ship]\nkind = "sea"\nhs = 30.0\ntp = 1.0\n[ship.hull]'
+                         '\nlength = 1.0\nbeam = 0.5\ndraught = 0.1\nblock_coefficient = 0.8'
+                         '\nmetacentric_height = 5.0\n', "input", "ship.hs"),
+        "hull-incomplete": ('id = "e"\n[ship]\nkind = "sea"\n[ship.hull]\nlength = 100.0\n',
+                            "input", "ship.hull."),
+        "omega-band": ('id = "e"\n[ship]\nkind = "sea"\nomega_min = 3.0\nomega_max = 1.0\n'
+                       '[ship.hull]\nlength = 120.0\nbeam = 40.0\ndraught = 6.0\n'
+                       'block_coefficient = 0.8\nmetacentric_height = 5.0\n', "input",
+                       "ship.omega_max"),
+        "motions-twice": ('id = "e"\n[ship]\nkind = "sea"\nmotions = ["roll", "roll"]\n'
+                          '[ship.hull]\nlength = 120.0\nbeam = 40.0\ndraught = 6.0\n'
+                          'block_coefficient = 0.8\nmetacentric_height = 5.0\n', "input",
+                          "ship.motions"),
+        "hoist-strings": ('id = "e"\n[hoist]\nprofile = [["0", "0.9"], ["1e1", "0.5"]]\n',
+                          "input", "hoist.profile[0][0]"),
+        "initial-sway-near-half-pi": ('id = "e"\n[simulation]\ninitial_sway_theta = 1.5707963'
+                                      '\n', "input", "simulation.initial_sway_theta"),
+        "landing-pitch-phase": ('id = "e"\n[landing]\npitch_phase = 1e9\n', "input",
+                                "pitch_phase"),
+    }
+    for name, (text, expect, field) in odd.items():
+        c.add(f"review:{name}", ["check", c.file(f"review/{name}.toml", "duration = 6.0\n"
+                                                 + text)], expect, field)  # fmt: skip
+    c.file("review/exits.py", "import sys\nsys.exit(7)\n")
+    c.file("review/base_exc.py", "class E(BaseException):\n    pass\n\nraise E('x')\n")
+    c.file("review/notfunc.py", "import numpy as np\nfrom seacrane.control.protocol import "
+           "KernelController\nctl = KernelController(42, np.zeros(3), np.zeros(3), "
+           "name='k')\n")
+    c.file("review/stepexit.py", "class C:\n    name = 'c'\n\n    def reset(self):\n"
+           "        pass\n\n    def step(self, m):\n        raise SystemExit(5)\n\n\n"
+           "x = C()\n")
+    for name, spec in (("exits-at-import", "exits.py:x"), ("base-exception", "base_exc.py:x"),
+                       ("step-not-a-function", "notfunc.py:ctl")):
+        c.add(f"review:controller-{name}", ["run", "fig4", "--controller",
+                                            folder / "review" / spec, "--out", out], "input",
+              "--controller")  # fmt: skip
+        c.add(f"review:compare-{name}", ["compare", "fig4", "--controllers",
+                                         f"fsmc,{folder / 'review' / spec}", "--out", out],
+              "input", "--controllers")  # fmt: skip
+    c.add("review:step-raises-systemexit", ["run", "fig4", "--controller",
+                                            folder / "review" / "stepexit.py:x", "--out", out],
+          "done")  # fmt: skip
+    c.file("review/camp-exit.toml", camp.replace('controllers = ["fsmc"]',
+                                                 'controllers = ["exits.py:x"]'))
+    c.add("review:campaign-controller-exits", ["check", folder / "review" / "camp-exit.toml"],
+          "input", "campaign.controllers")
+    c.add("review:campaign-weights-overflow", ["check", c.file("review/w.toml", camp.replace(
+        '"crane.rope_length" = { dist = "uniform", low = 0.5, high = 0.85 }',
+        '"ship.roll_frequency" = { dist = "choice", values = [1.0, 2.0], weights = '
+        '[1e308, 1e308] }'))], "ok")
+    c.add("review:campaign-metric-twice", ["check", c.file("review/m.toml", camp.replace(
+        "criterion = ", 'metrics = ["peak_force_N", "peak_force_N"]\ncriterion = '))],
+          "input", "campaign.metrics")
+    c.add("review:workers-huge", ["campaign", "run", folder / "camp/ok.toml", "--workers",
+                                  "100000", "--out", folder / "wh"], "input", "--workers")
+    c.add("review:controller-list", ["run", "fig4", "--controller", "fsmc,smc", "--out", out],
+          "input", "--controller")
+    c.add("review:step-option", ["run", "fig4", "--integrator-step", "0.003", "--out", out],
+          "input", "--integrator-step")
+    c.add("review:out-name-too-long", ["run", "fig4", "--out", folder / ("a" * 300)], "input",
+          "--out")
     return c
 
 

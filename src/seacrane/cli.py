@@ -71,7 +71,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     out = check_output_folder(args.out)
     if args.integrator_step is not None:
-        scenario = scenario.with_simulation(integrator_step=args.integrator_step)
+        try:
+            scenario = scenario.with_simulation(integrator_step=args.integrator_step)
+        except SeacraneInputError as exc:
+            raise SeacraneInputError(f"--integrator-step: {exc}") from None
     if args.seed is not None:
         from dataclasses import replace
 
@@ -82,7 +85,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
         from seacrane.control.dispatch import make_controller, parse_controller_list
 
         parse_controller_list(args.controller, "--controller")
-        controller = make_controller(args.controller, scenario)
+        try:
+            controller = make_controller(args.controller, scenario)
+        except SeacraneInputError as exc:
+            raise SeacraneInputError(f"--controller: {str(exc).removeprefix('controller: ')}"
+                                     ) from None  # fmt: skip
     result = simulate(scenario, controller, engine=args.engine)
     wall = time.perf_counter() - start
     metrics = compute_all(result)
@@ -115,6 +122,14 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     names = parse_controller_list(args.controllers)
     scenario = load_scenario(args.scenario)
     check_output_folder(args.out)
+    from seacrane.control.dispatch import make_controller
+
+    for name in names:  # every controller builds before the first run starts
+        try:
+            make_controller(name, scenario)
+        except SeacraneInputError as exc:
+            raise SeacraneInputError(f"--controllers: {str(exc).removeprefix('controller: ')}"
+                                     ) from None  # fmt: skip
     _progress(f"comparing {', '.join(names)} on {scenario.id} (paired, seed {scenario.seed})")
     _, results = compare(scenario, names, args.out, progress=_progress, engine=args.engine)
     out = Path(args.out) / f"{scenario.id}.compare"
@@ -135,20 +150,34 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 def _cmd_check(args: argparse.Namespace) -> int:
     """Validate scenario and campaign files (and pack each scenario for the loop) without
     running them."""
+    import tomllib
+
     from seacrane.io import read_input_text
     from seacrane.loop.simulate import prepare
     from seacrane.study.scenarios import builtin_ids, load_scenario
 
     for name in args.files:
-        if name not in builtin_ids() and Path(name).suffix == ".toml" and "[campaign]" in (
-                read_input_text(name, "scenario")):
+        is_campaign = False
+        if name not in builtin_ids() and Path(name).suffix == ".toml":
+            try:
+                is_campaign = isinstance(tomllib.loads(read_input_text(name, "scenario")).get(
+                    "campaign"), dict)
+            except (tomllib.TOMLDecodeError, RecursionError):
+                pass  # load_scenario reports it
+        if is_campaign:
             from seacrane.campaign.spec import load_campaign
 
             campaign = load_campaign(name)
-            for i in range(min(campaign.samples, 3)):
-                campaign.sample(i)
+            invalid = []
+            for i in range(min(campaign.samples, 5)):  # the first samples build and pack
+                try:
+                    prepare(campaign.scenario(i), traces=False)
+                except SeacraneInputError as exc:
+                    invalid.append(f"sample {i} is invalid ({exc})")
+            note = "; " + "; ".join(invalid[:2]) + " (an invalid sample is a row)" if (
+                invalid) else ""
             print(f"{name}: ok (campaign {campaign.id}: {campaign.n_runs} runs in "
-                  f"{campaign.n_chunks} chunks)")
+                  f"{campaign.n_chunks} chunks){note}")
             continue
         scenario = load_scenario(name)
         prepare(scenario, traces=False)

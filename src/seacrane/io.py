@@ -126,7 +126,12 @@ def check_output_folder(path: str | Path, field: str = "--out") -> Path:
     from seacrane.errors import SeacraneInputError
 
     target = Path(path)
-    if target.exists() and not target.is_dir():
+    try:
+        exists, is_dir = target.exists(), target.is_dir()
+    except OSError as exc:  # e.g. a name longer than the file system allows
+        raise SeacraneInputError(f"{field}: cannot use {str(target)[:80]!r}: "
+                                 f"{exc.strerror or exc}") from None  # fmt: skip
+    if exists and not is_dir:
         raise SeacraneInputError(f"{field}: {str(target)!r} is not a folder (a file or a "
                                  f"device); give a folder (it is created if missing)")
     try:

@@ -46,9 +46,14 @@ def _json_clean(obj: Any) -> Any:
     return obj
 
 
+MAX_WORKERS = max(64, 4 * (os.cpu_count() or 1))
+"""Most local worker processes (each holds a compiled loop: ~250 MB)."""
+
+
 def _workers(value: int | None) -> int | None:
-    if value is not None and value < 1:
-        raise SeacraneInputError(f"--workers: must be an integer >= 1, got {value}")
+    if value is not None and not 1 <= value <= MAX_WORKERS:
+        raise SeacraneInputError(f"--workers: must be an integer in [1, {MAX_WORKERS}], got "
+                                 f"{value}")
     return value
 
 
@@ -244,6 +249,10 @@ def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
                                  f"[operability] section (a scatter diagram to run over)")
     out = Path(args.out) if args.out else Path("out") / campaign.id
     check_output_folder(out, "--out")
+    from seacrane.campaign.store import FolderLock
+
+    with FolderLock(out):  # refuse a folder in use before announcing anything
+        pass
     args.resume_hint = f"completed chunks are kept; resume with: seacrane campaign resume {out}"
     with _scheduler(args) as client:
         _announce(campaign, out, args, "running")
@@ -261,6 +270,10 @@ def _cmd_resume(args: argparse.Namespace) -> int:
     campaign = store.campaign()
     args.resume_hint = (f"completed chunks are kept; resume with: seacrane campaign resume "
                         f"{args.dir}")
+    from seacrane.campaign.store import FolderLock
+
+    with FolderLock(args.dir):  # refuse a folder in use before announcing anything
+        pass
     with _scheduler(args) as client:
         _announce(campaign, Path(args.dir), args, "resuming")
         run = resume_campaign(args.dir, workers=workers, scheduler=client,

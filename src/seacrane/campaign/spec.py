@@ -345,11 +345,13 @@ def _parse_distribution(name: str, table: Any) -> Distribution:
             raise SeacraneInputError(f"{where}.weights: must be a list of {len(values)} numbers "
                                      f"(one per value), got {w!r}")
         wf = [_number(f"{where}.weights[{i}]", x) for i, x in enumerate(w)]
-        if any(x < 0.0 for x in wf) or sum(wf) <= 0.0:
+        top = max(wf) if wf else 0.0
+        if any(x < 0.0 for x in wf) or top <= 0.0:
             raise SeacraneInputError(f"{where}.weights: must be >= 0 with a positive sum, "
-                                     f"got {w!r}")
-        total = sum(wf)
-        weights = tuple(x / total for x in wf)
+                                     f"got {shown(w)}")
+        scaled = [x / top for x in wf]  # no overflow of the sum
+        total = sum(scaled)
+        weights = tuple(x / total for x in scaled)
     return Distribution("choice", values=tuple(values), weights=weights)
 
 
@@ -994,9 +996,12 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         raise SeacraneInputError(f"campaign.metrics: must be a non-empty list of metric names, "
                                  f"got {report!r}")
     for m in report:
-        if m not in METRICS:
-            raise SeacraneInputError(f"campaign.metrics: unknown metric {m!r}; allowed: "
+        if not isinstance(m, str) or m not in METRICS:
+            raise SeacraneInputError(f"campaign.metrics: unknown metric {shown(m)}; allowed: "
                                      f"{', '.join(METRICS)}")
+    if len(set(report)) != len(report):
+        twice = next(m for m in report if report.count(m) > 1)
+        raise SeacraneInputError(f"campaign.metrics: {twice!r} is listed twice")
     n_boot = _integer("campaign.bootstrap", camp.get("bootstrap", 2000), 100, 10**6)
     conf = _number("campaign.confidence", camp.get("confidence", 0.95))
     if not 0.5 <= conf < 1.0:
@@ -1091,7 +1096,20 @@ def load_campaign(path: str | Path, chunk_size: int | None = None) -> Campaign:
     """
     p = Path(path)
     text = read_input_text(p, "campaign")
-    return parse_campaign(text, source=p.name, folder=p.resolve().parent, chunk_size=chunk_size)
+    campaign = parse_campaign(text, source=p.name, folder=p.resolve().parent,
+                              chunk_size=chunk_size)
+    from seacrane.control.user import is_user_spec, user_controller
+
+    users = [c for c in campaign.controllers if is_user_spec(c)]
+    if users:  # the file's own controllers load now: bad input, not rows of "invalid" runs
+        base = parse_scenario(campaign.base_data, folder=None if campaign.base_folder is None
+                              else Path(campaign.base_folder))  # fmt: skip
+        for spec in users:
+            try:
+                user_controller(spec, base, "campaign.controllers")
+            except SeacraneInputError as exc:
+                raise SeacraneInputError(f"{p.name}: {exc}") from None
+    return campaign
 
 
 # ---------------------------------------------------------------------------------------

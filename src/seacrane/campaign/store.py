@@ -639,8 +639,10 @@ class CampaignStore:
         done = self.completed_chunks()
         missing = sorted(set(range(n_chunks)) - done)
         if missing:
-            raise RuntimeError(f"campaign incomplete: {len(missing)} chunks missing "
-                               f"(first {missing[0]}); run 'seacrane campaign resume'")
+            raise SeacraneInputError(
+                f"campaign: {self.folder}: {len(missing)} chunks are missing (first "
+                f"{missing[0]}; deleted while this session ran?); run 'seacrane campaign "
+                f"resume {self.folder}'")
         target = self.folder / RESULTS
         tmp = self.folder / f".{RESULTS}.{os.getpid()}.tmp"
         writer = None

@@ -12,6 +12,7 @@ import functools
 import hashlib
 import importlib.util
 import sys
+import types
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -37,21 +38,22 @@ def split_spec(spec: str, field: str = "controller") -> tuple[Path, str]:
 
 
 @functools.lru_cache(maxsize=64)
-def _load(path: str) -> Any:
+def _load(path: str, field: str = "controller") -> Any:
     key = "seacrane_user_" + hashlib.sha256(path.encode()).hexdigest()[:16]
     spec = importlib.util.spec_from_file_location(key, path)
     if spec is None or spec.loader is None:
-        raise SeacraneInputError(f"controller: cannot load {path!r} as Python")
+        raise SeacraneInputError(f"{field}: cannot load {path!r} as Python")
     module = importlib.util.module_from_spec(spec)
     sys.modules[key] = module
     try:
         spec.loader.exec_module(module)
-    except SeacraneInputError:
+    except (SeacraneInputError, KeyboardInterrupt):
+        sys.modules.pop(key, None)
         raise
-    except Exception as exc:  # noqa: BLE001 - user code: one line, not a traceback
+    except BaseException as exc:  # noqa: BLE001 - user code (SystemExit too): one line
         sys.modules.pop(key, None)
         raise SeacraneInputError(
-            f"controller: importing {path!r} failed: {type(exc).__name__}: {exc}"
+            f"{field}: importing {path!r} failed: {type(exc).__name__}: {exc}"
         ) from None
     return module
 
@@ -61,7 +63,7 @@ def user_controller(spec: str, scenario: Any, field: str = "controller") -> Any:
     path, name = split_spec(spec, field)
     if not path.is_file():
         raise SeacraneInputError(f"{field}: no such file {str(path)!r} (from {spec!r})")
-    module = _load(str(path.resolve()))
+    module = _load(str(path.resolve()), field)
     obj: Any = getattr(module, name, None)
     if obj is None:
         raise SeacraneInputError(f"{field}: {str(path)!r} has no {name!r}")
@@ -70,14 +72,21 @@ def user_controller(spec: str, scenario: Any, field: str = "controller") -> Any:
     elif callable(obj):
         try:
             ctl = obj(scenario)
-        except SeacraneInputError:
+        except (SeacraneInputError, KeyboardInterrupt):
             raise
-        except Exception as exc:  # noqa: BLE001 - user code
+        except BaseException as exc:  # noqa: BLE001 - user code (SystemExit too)
             raise SeacraneInputError(
                 f"{field}: {spec!r} failed to build a controller: {type(exc).__name__}: {exc}"
             ) from None
     else:
         raise SeacraneInputError(f"{field}: {spec!r} is neither a controller nor a factory")
+    step_function = getattr(ctl, "step_function", None)
+    if step_function is not None and not (isinstance(step_function, types.FunctionType) or (
+            hasattr(step_function, "py_func"))):
+        raise SeacraneInputError(
+            f"{field}: {spec!r} gave a KernelController whose step is "
+            f"{type(step_function).__name__}, not a function"
+        )
     if not (callable(getattr(ctl, "step", None)) and callable(getattr(ctl, "reset", None))):
         raise SeacraneInputError(
             f"{field}: {spec!r} gave {type(ctl).__name__}, not a controller (needs reset() "

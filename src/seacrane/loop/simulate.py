@@ -558,7 +558,9 @@ def _run_kernel(p: Prepared, compiled: bool, auto: bool = False) -> SimulationRe
     try:
         with np.errstate(all="ignore"):
             kernel(*args)
-    except Exception as exc:
+    except KeyboardInterrupt:
+        raise
+    except BaseException as exc:  # noqa: BLE001 - a user kernel step raised (SystemExit too)
         if _compiled_builtin(ctl):
             raise  # a built-in law does not raise: a bug, not a bad input
         return _user_failure(p, ctl, exc, log, int(res[1]))
@@ -631,7 +633,9 @@ def _run_python_controller(p: Prepared, compiled: bool) -> SimulationResult:
         out[:] = math.nan
         try:
             problem = _as_output(ctl.step(m), out)
-        except Exception as exc:  # noqa: BLE001 - a user controller failed: report, keep data
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # noqa: BLE001 - a user controller failed (SystemExit too)
             problem = f"raised {type(exc).__name__}: {exc}"
         if problem is not None:
             message = f"controller {name!r} failed at t={k * ts:.4g} s: {problem}"

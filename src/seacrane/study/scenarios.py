@@ -85,7 +85,7 @@ import difflib
 import math
 import re
 import tomllib
-from dataclasses import fields, replace
+from dataclasses import MISSING, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -127,6 +127,11 @@ __all__ = [
 
 # ---------------------------------------------------------------------------------------
 # Plausibility bounds of the scenario schema
+
+MAX_SEA_ATTITUDE = 0.5
+"""Largest significant roll or pitch amplitude (2√m0) of a sea state [rad]."""
+MAX_SEA_HEAVE = 30.0
+"""Largest significant heave amplitude of a sea state [m]."""
 
 _MASS = (1e-3, 1e6, "kg")
 _LENGTH = (1e-2, 200.0, "m")
@@ -207,10 +212,38 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "landing.roll_frequency": (0.0, 100.0, "rad/s"),
     "landing.roll_lever": (-1e3, 1e3, "m"),
     "ship.heading_deg": (-720.0, 720.0, "deg"),
-    **{f"{where}.{channel}_phase": (-100.0, 100.0, "rad") for where in ("ship", "landing")
-       for channel in ("heave", "roll", "pitch")},
-    **{f"{where}.{channel}_phase_deg": (-7200.0, 7200.0, "deg")
-       for where in ("ship", "landing") for channel in ("heave", "roll", "pitch")},
+    **{f"{where}.{channel}_phase": (-100.0, 100.0, "rad") for where, channels in
+       (("ship", ("heave", "roll", "pitch")), ("landing", ("heave", "roll")))
+       for channel in channels},
+    **{f"{where}.{channel}_phase_deg": (-7200.0, 7200.0, "deg") for where, channels in
+       (("ship", ("heave", "roll", "pitch")), ("landing", ("heave", "roll")))
+       for channel in channels},
+    "simulation.initial_sway_theta": (-1.2, 1.2, "rad"),
+    "simulation.initial_sway_delta": (-1.2, 1.2, "rad"),
+    "estimator.process_noise": (1e-12, 1e12, "variance per sample (each of the 3)"),
+    "estimator.initial_covariance": (0.0, 1e12, "variance (each of the 3)"),
+    **{f"controller_3d.{e}.{k}": bounds for e in ("pitch_estimator", "heave_estimator",
+                                                  "deck_estimator")
+       for k, bounds in (("measurement_noise", (1e-12, 1e12, "as the filter's units")),
+                         ("prediction_steps", (0.0, 1000.0, "samples")),
+                         ("process_noise", (1e-12, 1e12, "variance per sample (each)")),
+                         ("initial_covariance", (0.0, 1e12, "variance (each)")))},
+    "controller.sliding_range": (-1e3, 1e3, "m/s (each end)"),
+    "controller.sliding_rate_range": (-1e4, 1e4, "m/s^2 (each end)"),
+    "controller.fuzzy_gain_range": (1e-6, 1e6, "m/s^2 (each end)"),
+    "rig.drive.torque_constant": (1e-6, 1e3, "N m/A"),
+    "rig.drive.resistance": (1e-6, 1e3, "ohm"),
+    "rig.drive.pulley_radius": (1e-4, 10.0, "m"),
+    "rig.drive.gear_ratio": (1e-3, 1e4, "1"),
+    "rig.drive.voltage_limit": (1e-3, 1e5, "V"),
+    "rig.drive.viscous_friction": (0.0, 1e6, "N s/m"),
+    "rig.drive.coulomb_friction": (0.0, 1e6, "N"),
+    "rig.drive.friction_velocity": (1e-9, 10.0, "m/s"),
+    "rig.encoders.trolley_resolution": (0.0, 0.1, "m"),
+    "rig.encoders.rope_angle_resolution": (0.0, 0.1, "rad"),
+    "rig.imu.noise_density": (0.0, 1.0, "rad/sqrt(Hz)"),
+    "rig.imu.bias": (-0.1, 0.1, "rad"),
+    "rig.imu.quantisation": (0.0, 0.1, "rad"),
 }
 """Plausibility bounds of the scenario schema: path → (lowest, highest, unit), inclusive.
 They are far wider than any crane (a 1:25 model to an ultra-large STS crane on any ship)
@@ -236,13 +269,17 @@ def _check_bounds(data: dict[str, Any]) -> None:
             node = node.get(part) if isinstance(node, dict) else None
             if node is None:
                 break
-        if node is None or isinstance(node, bool) or not isinstance(node, int | float):
-            continue  # absent, or the wrong type: the section's own check names it
-        if not math.isfinite(node):
-            raise SeacraneInputError(f"{path}: must be a finite number [{unit}], got {node!r}")
-        if not lo <= node <= hi:
-            raise SeacraneInputError(f"{path}: must be in [{lo:g}, {hi:g}] {unit} "
-                                     f"(plausibility bound, docs/inputs.md), got {node!r}")
+        values = node if isinstance(node, list) else [node]
+        for i, v in enumerate(values):
+            if v is None or isinstance(v, bool) or not isinstance(v, int | float):
+                continue  # absent, or the wrong type: the section's own check names it
+            where = f"{path}[{i}]" if isinstance(node, list) else path
+            if not math.isfinite(v):
+                raise SeacraneInputError(f"{where}: must be a finite number [{unit}], got "
+                                         f"{v!r}")  # fmt: skip
+            if not lo <= v <= hi:
+                raise SeacraneInputError(f"{where}: must be in [{lo:g}, {hi:g}] {unit} "
+                                         f"(plausibility bound, docs/inputs.md), got {v!r}")
 
 
 # ---------------------------------------------------------------------------------------
@@ -365,6 +402,12 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
     else:
         hull_keys = {f.name for f in fields(ParametricHull) if f.init} - {"speed", "gravity"}
         hull = _check_keys("ship.hull", table["hull"], hull_keys)
+        required = {f.name for f in fields(ParametricHull) if f.init and f.default is MISSING
+                    and f.default_factory is MISSING} - {"speed", "gravity"}  # fmt: skip
+        missing = sorted(required - set(hull))
+        if missing:
+            raise SeacraneInputError(f"ship.hull.{missing[0]}: required (the hull needs "
+                                     f"{', '.join(sorted(required))})")
         rao = ParametricHull(speed=speed, **_float_table("ship.hull", hull))
     n = table.get("n_components", 200)
     if isinstance(n, bool) or not isinstance(n, int) or not 10 <= n <= 5000:
@@ -380,10 +423,21 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
         rng=random_streams(seed)["waves"],
         **optional,
     )
+    for dof, limit, unit in (("roll", MAX_SEA_ATTITUDE, "rad"), ("pitch", MAX_SEA_ATTITUDE,
+                                                                   "rad"),
+                             ("heave", MAX_SEA_HEAVE, "m")):  # fmt: skip
+        amplitude = motion.significant_amplitude(dof)
+        if not amplitude <= limit:
+            raise SeacraneInputError(
+                f"ship: hs, tp and the hull give a significant {dof} amplitude of "
+                f"{amplitude:.3g} {unit} (more than {limit:g} {unit}: no ship works, or "
+                f"floats, there); check ship.hs, ship.tp and ship.hull"
+            )
     if "motions" in table:
         keep = table["motions"]
-        if not isinstance(keep, list):
-            raise SeacraneInputError(f"ship.motions: must be a list of names, got {keep!r}")
+        if not isinstance(keep, list) or len(set(map(str, keep))) != len(keep):
+            raise SeacraneInputError(f"ship.motions: must be a list of distinct names, got "
+                                     f"{shown(keep)}")
         motion = SelectedMotion(motion, tuple(str(k) for k in keep))
     if "model_scale" in table:
         scale = positive("ship.model_scale", _typed("ship.model_scale", table["model_scale"],
@@ -465,7 +519,13 @@ def _build_hoist(table: Any) -> HoistParameters:
         raise SeacraneInputError("hoist.profile: required (a list of [time, length] pairs)")
     kwargs: dict[str, Any] = {k: _typed(f"hoist.{k}", v, float)
                               for k, v in table.items() if k != "profile"}  # fmt: skip
-    return HoistParameters(profile=table["profile"], **kwargs)
+    profile = table["profile"]
+    if isinstance(profile, list):
+        for i, point in enumerate(profile):
+            if isinstance(point, list):
+                for j, v in enumerate(point):
+                    _typed(f"hoist.profile[{i}][{j}]", v, float)  # numbers, not "0.9"
+    return HoistParameters(profile=profile, **kwargs)
 
 
 def _build_landing(table: Any) -> LandingDeck:
@@ -511,7 +571,11 @@ def _build_controller_3d(table: Any, sample_period: float) -> Smc3dParameters:
                                           for i, x in enumerate(v))
                 else:
                     est_kwargs[k] = _typed(f"{name}.{k}", v, float)
-            kwargs[key] = RollKalmanParameters(**est_kwargs)
+            try:
+                kwargs[key] = RollKalmanParameters(**est_kwargs)
+            except SeacraneInputError as exc:  # name the nested section, not [estimator]
+                raise SeacraneInputError(str(exc).replace("estimator.", f"{name}.", 1)
+                                         ) from None  # fmt: skip
         else:
             kwargs[key] = _typed(name, value, float)
     return Smc3dParameters(**kwargs)
