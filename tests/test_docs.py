@@ -59,9 +59,12 @@ def test_readme_comparison_table_is_what_compare_measures():
         m = compute_all(simulate(sc, name))
         for printed, metric in ((band, "payload_band_m"), (sway, "sway_band_rad"),
                                 (peak, "peak_force_N"), (tv, "control_tv_N")):
-            value = _num(printed)
-            digits = len(printed.replace(" ", "").replace(".", "").lstrip("0"))
-            assert m[metric] == pytest.approx(value, rel=0.6 * 10 ** (1 - digits)), (
+            compact = printed.replace(" ", "")
+            digits = compact.replace(".", "").lstrip("0")
+            if "." not in compact:
+                digits = digits.rstrip("0") or "0"  # 17 490: four significant digits
+            sig = max(len(digits), 1)
+            assert f"{m[metric]:.{sig}g}" == f"{_num(printed):.{sig}g}", (
                 name, metric, m[metric], printed)
 
 
@@ -78,7 +81,7 @@ def test_readme_baselines_paragraph_numbers():
     assert round(fsmc["payload_band_m"] * 1e3, 2) == 3.04
     assert round(lqr["payload_band_m"] * 1e3, 2) == 0.51
     assert round(fsmc["payload_band_m"] / lqr["payload_band_m"], 1) == 5.9
-    assert round(fsmc["peak_force_N"]) == 203 and round(lqr["peak_force_N"]) == 45
+    assert abs(fsmc["peak_force_N"] - 203) <= 0.5 and abs(lqr["peak_force_N"] - 45) <= 0.5
     assert round(fsmc["peak_force_N"] / lqr["peak_force_N"], 1) == 4.5
 
 

@@ -55,7 +55,7 @@ def rig_scenario(**rig):
 def test_rig_section_parses_and_validates():
     sc = rig_scenario(delay_samples=2, drive={"voltage_limit": 12.0})
     assert sc.rig.delay_samples == 2 and sc.rig.drive.voltage_limit == 12.0
-    with pytest.raises(SeacraneInputError, match="rig.drive.resistance: must be > 0"):
+    with pytest.raises(SeacraneInputError, match="rig.drive.resistance: must be in"):
         rig_scenario(drive={"resistance": 0.0})
     with pytest.raises(SeacraneInputError, match="rig.delay_samples"):
         rig_scenario(delay_samples=-1)

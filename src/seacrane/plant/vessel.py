@@ -932,17 +932,17 @@ class WaveInducedMotion:
             if rng_src is not None:
                 lo = max(lo, float(rng_src[0]))
         else:
-            lo = positive("ship.omega_min", self.omega_min, "rad/s")
+            lo = positive("waves.omega_min", self.omega_min, "rad/s")
         if self.omega_max is None:
             hi = 4.0 * wp
             if rng_src is not None:
                 hi = min(hi, float(rng_src[1]))
         else:
-            hi = positive("ship.omega_max", self.omega_max, "rad/s")
+            hi = positive("waves.omega_max", self.omega_max, "rad/s")
         lo = max(lo, 1e-9)
         if not hi > lo:
             raise SeacraneInputError(
-                f"ship.omega_max: must be > ship.omega_min = {lo:g} rad/s, got {hi:g} rad/s"
+                f"waves.omega_max: must be > omega_min = {lo:g} rad/s, got {hi:g} rad/s"
             )
         return lo, hi
 

@@ -414,15 +414,18 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
         raise SeacraneInputError(f"ship.n_components: must be an integer in [10, 5000], got {n!r}")
     optional = {k: _typed(f"ship.{k}", table[k], float) for k in ("omega_min", "omega_max")
                 if k in table}
-    motion: ShipMotion = WaveInducedMotion(
-        spectrum=spectrum,
-        rao=rao,
-        heading=_typed("ship.heading_deg", table.get("heading_deg", 90.0), float),
-        speed=speed,
-        n_components=n,
-        rng=random_streams(seed)["waves"],
-        **optional,
-    )
+    try:
+        motion: ShipMotion = WaveInducedMotion(
+            spectrum=spectrum,
+            rao=rao,
+            heading=_typed("ship.heading_deg", table.get("heading_deg", 90.0), float),
+            speed=speed,
+            n_components=n,
+            rng=random_streams(seed)["waves"],
+            **optional,
+        )
+    except SeacraneInputError as exc:  # the API names its fields waves.*: the file's are ship.*
+        raise SeacraneInputError(str(exc).replace("waves.", "ship.")) from None
     for dof, limit, unit in (("roll", MAX_SEA_ATTITUDE, "rad"), ("pitch", MAX_SEA_ATTITUDE,
                                                                    "rad"),
                              ("heave", MAX_SEA_HEAVE, "m")):  # fmt: skip
