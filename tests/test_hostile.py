@@ -456,6 +456,12 @@ def build(folder: Path) -> Corpus:
     c.add("review:campaign-metric-twice", ["check", c.file("review/m.toml", camp.replace(
         "criterion = ", 'metrics = ["peak_force_N", "peak_force_N"]\ncriterion = '))],
           "input", "campaign.metrics")
+    c.add("review:campaign-radius-band-before-start", ["check", c.file(
+        "review/rb.toml", camp.replace('"payload_band_m <= 0.004"',
+                                       '"payload_band_radius_m <= 0.004"').replace(
+            "duration = 6.0", "duration = 3.0"))], "input", "band_start")
+    c.add("review:campaign-fixed-unknown-path", ["check", c.file(
+        "review/fp.toml", camp + '"foo.bar" = 1.0\n')], "input", "parameters.foo.bar")
     c.add("review:workers-huge", ["campaign", "run", folder / "camp/ok.toml", "--workers",
                                   "100000", "--out", folder / "wh"], "input", "--workers")
     c.add("review:controller-list", ["run", "fig4", "--controller", "fsmc,smc", "--out", out],

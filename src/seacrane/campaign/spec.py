@@ -133,7 +133,10 @@ _REQUIRED = {"fixed": ("value",), "uniform": ("low", "high"), "normal": ("mean",
              "loguniform": ("low", "high"), "choice": ("values",), "integer": ("low", "high"),
              "seed": ()}
 _SEED_LIMIT = 2**31
-_BAND_METRICS = ("payload_band_m", "sway_band_rad")
+_BAND_METRICS = ("payload_band_m", "sway_band_rad", "payload_band_x_m", "payload_band_z_m",
+                 "payload_band_radius_m", "payload_rms_x_m", "payload_rms_y_m",
+                 "payload_rms_z_m", "payload_rms_radius_m", "delta_band_rad")
+"""Metrics over t >= band_start (NaN when the run ends before it)."""
 _MESSAGE_LIMIT = 300
 
 
@@ -1048,6 +1051,21 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
     for p in params:
         if p.dist.kind == "fixed":
             _set_path(nominal, p.name, p.dist.value)
+    try:  # the fixed values first, each blamed for its own error
+        parse_scenario(nominal, folder=bfolder)
+    except SeacraneInputError as exc:
+        fixed = [p for p in params if p.dist.kind == "fixed"]
+        for p in fixed:
+            alone = copy.deepcopy(base_data)
+            _set_path(alone, p.name, p.dist.value)
+            try:
+                parse_scenario(alone, folder=bfolder)
+            except SeacraneInputError as own:
+                raise SeacraneInputError(f"parameters.{p.name} = {p.dist.value!r}: {own}"
+                                         ) from None  # fmt: skip
+        if fixed:
+            raise SeacraneInputError(f"parameters (the fixed ones together: "
+                                     f"{', '.join(p.name for p in fixed)}): {exc}") from None
     for p in params:
         for value in p.dist.probes():
             probe = copy.deepcopy(nominal)
