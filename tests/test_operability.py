@@ -53,7 +53,7 @@ def test_shipped_north_atlantic_table():
     ("hs\\tz,5,7\n", "counts", "empty scatter table (a header but no H_s rows)"),
     ("hs,5,7\n1,1,2\n3,1,1\n", "counts", "line 1: the first header cell must be 'hs\\tz'"),
     ("hs\\tp,5,7\n1,1,x\n3,1,1\n", "counts", "line 2: column 3: occurrence must be a number"),
-    ("hs\\tp,5,7\n1,1,-2\n3,1,1\n", "counts", "line 2: column 3: occurrence must be >= 0"),
+    ("hs\\tp,5,7\n1,1,-2\n3,1,1\n", "counts", "line 2: column 3: occurrence must be in [0, 1e9]"),
     ("hs\\tp,5,7\n1,1\n3,1,1\n", "counts", "line 2: expected 3 cells"),
     ("hs\\tp,7,5\n1,1,1\n3,1,1\n", "counts", "period class centres must be strictly increasing"),
     ("hs\\tp,5,7\n3,1,1\n1,1,1\n", "counts", "line 3: H_s class centres must be strictly"),

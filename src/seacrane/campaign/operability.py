@@ -254,6 +254,9 @@ def parse_scatter_text(
 
     periods = [number(head_line, j + 2, c, "period class centre [s]")
                for j, c in enumerate(header[1:])]
+    if any(not 0.0 < t <= 100.0 for t in periods):
+        raise SeacraneInputError(f"{source}: line {head_line}: period class centres must be in "
+                                 f"(0, 100] s, got {periods}"[:300])
     if len(periods) < 2:
         raise SeacraneInputError(
             f"{source}: line {head_line}: needs at least two period classes, got {len(periods)}"
@@ -272,12 +275,16 @@ def parse_scatter_text(
                 f"{len(periods)} occurrences), got {len(cells)}"
             )
         hs.append(number(lineno, 1, cells[0], "H_s class centre [m]"))
+        if not 0.0 <= hs[-1] <= 30.0:
+            raise SeacraneInputError(f"{source}: line {lineno}: column 1: H_s class centre "
+                                     f"must be in [0, 30] m, got {cells[0]!r}")
         row = []
         for j, c in enumerate(cells[1:], start=2):
             v = number(lineno, j, c, "occurrence")
-            if v < 0.0:
+            if not 0.0 <= v <= 1e9:
                 raise SeacraneInputError(
-                    f"{source}: line {lineno}: column {j}: occurrence must be >= 0, got {c!r}"
+                    f"{source}: line {lineno}: column {j}: occurrence must be in [0, 1e9] "
+                    f"(counts or parts per thousand), got {c!r}"
                 )
             row.append(v)
         table.append(row)
