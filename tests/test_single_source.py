@@ -478,7 +478,7 @@ def test_compiled_ready_sees_this_process_and_the_disk_cache(tmp_path):
         from tiny_kernel import kernel, compiled_ready
         before = compiled_ready(kernel, (1.5,))
         kernel(1.5)
-        print(before, compiled_ready(kernel, (1.5,)), compiled_ready(kernel, (1,)))
+        print(before, compiled_ready(kernel, (1.5,)))
     """)
     env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"),
            "PYTHONPATH": str(tmp_path)}  # fmt: skip
@@ -488,6 +488,5 @@ def test_compiled_ready_sees_this_process_and_the_disk_cache(tmp_path):
                               timeout=300, env=env, cwd=tmp_path)  # fmt: skip
         assert proc.returncode == 0, proc.stderr[-2000:]
         outs.append(proc.stdout.split())
-    # first process: not ready, then compiled here (an int argument is another signature);
-    # second: in the disk cache before any call
-    assert outs == [["False", "True", "False"], ["True", "True", "False"]], outs
+    # first process: not ready, then compiled here; second: in the disk cache before any call
+    assert outs == [["False", "True"], ["True", "True"]], outs

@@ -204,16 +204,17 @@ def compile_kernel(fn: F, *, parallel: bool = False, cache: bool = True) -> F:
 
 
 def compiled_ready(kernel: Any, args: tuple) -> bool:
-    """True when calling the compiled ``kernel`` with ``args`` needs no compilation: its
-    machine code for these argument types is loaded in this process or stored in numba's
-    on-disk cache (probed through the cache index; any doubt answers False). Without
-    numba, True (nothing to compile)."""
+    """True when calling the compiled ``kernel`` with ``args`` needs no compilation: it is
+    compiled in this process (seacrane calls each kernel with one signature, so any
+    compiled signature counts), or its machine code for these argument types is stored in
+    numba's on-disk cache (probed through the cache index; any doubt answers False).
+    Without numba, True (nothing to compile)."""
     if not NUMBA_AVAILABLE:
         return True
+    if getattr(kernel, "overloads", None):
+        return True  # compiled here (seacrane calls each kernel with one signature)
     try:
         sig = tuple(kernel.typeof_pyval(a) for a in args)
-        if sig in kernel.overloads:
-            return True
         cache = kernel._cache
         key = cache._index_key(sig, kernel.targetctx.codegen())
         return key in cache._cache_file._load_index()
