@@ -121,3 +121,17 @@ def test_readme_claims_are_the_generated_ones(reproduced):
     generated = generated[generated.index("## Sec. 4.1"):].replace("## Sec.", "### Sec.").replace(
         "## Beyond", "### Beyond")
     assert block.strip() == generated.strip()
+
+
+def test_readme_three_d_paragraph_is_what_reproduce_measures(reproduced):
+    _, m, _ = reproduced
+    text = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    planar = (m["sea-oblique-planar:best"]["delta_band_rad"],
+              m["sea-oblique-planar:worst"]["delta_band_rad"])  # fmt: skip
+    assert f"δ grow to {planar[0]:.2f}–{planar[1]:.2f} rad" in text
+    assert f"holds δ within {m['sea-oblique:worst']['delta_band_rad']:.2g} rad" in text
+    radius_mm = 1e3 * m["sea-oblique:worst"]["payload_band_radius_m"]
+    assert f"the payload within {radius_mm:.1f} mm" in text
+    v_off = m["landing-nocomp:mean_abs"]["touchdown_velocity_m_per_s"]
+    v_on = m["landing:mean_abs"]["touchdown_velocity_m_per_s"]
+    assert f"from {v_off:.2g} m/s to {v_on:.3g} m/s" in text
