@@ -124,3 +124,39 @@ def test_harmonic_motion_without_a_channel_leaves_it_at_rest():
 def test_bad_harmonic_motion_names_the_field(field, value):
     with pytest.raises(SeacraneInputError, match=f"ship.{field}"):
         HarmonicMotion(**{field: value})
+
+
+@pytest.mark.parametrize("roll_amplitude", [0.02, 0.5, 0.7])
+def test_the_loop_grid_of_a_harmonic_ship_is_the_harmonic_motion(roll_amplitude):
+    """`fill_harmonic_grid` (rotation between exact anchors, Taylor sin/cos of φ) gives the
+    channels of `harmonic_channel` on a long grid to the rounding of the argument ωt itself,
+    and sin φ, cos φ to 1 ulp; compiled and interpreted agree bit for bit."""
+    from seacrane.jit import interpreted
+    from seacrane.plant.dynamics import GRID_ROWS, ShipRow, ShipSource, fill_harmonic_grid
+    from seacrane.plant.ship import harmonic_channel
+
+    channel = interpreted(harmonic_channel)
+    sp = np.zeros(len(ShipSource))
+    sp[ShipSource.KIND] = 1.0
+    rows = {ShipRow.HEAVE: (0.3, 0.9, 1.1), ShipRow.ROLL: (roll_amplitude, 1.25, 0.3),
+            ShipRow.PITCH: (0.0, 0.0, 0.0)}  # fmt: skip
+    slots = {ShipRow.HEAVE: "HEAVE", ShipRow.ROLL: "ROLL", ShipRow.PITCH: "PITCH"}
+    for row, (a, w, ph) in rows.items():
+        sp[ShipSource[slots[row] + "_AMPLITUDE"]] = a
+        sp[ShipSource[slots[row] + "_FREQUENCY"]] = w
+        sp[ShipSource[slots[row] + "_PHASE"]] = ph
+    count, half_dt = 80_001, 0.0025  # 200 s
+    grid = np.full((GRID_ROWS, count), np.nan)
+    fill_harmonic_grid(sp, half_dt, count, grid)
+    twin = np.full((GRID_ROWS, count), np.nan)
+    interpreted(fill_harmonic_grid)(sp, half_dt, count, twin)
+    assert np.array_equal(grid, twin)
+    t = np.arange(count) * half_dt
+    for row, (a, w, ph) in rows.items():
+        exact = channel(t, a, w, ph)
+        for d in range(3):
+            scale = max(a * w**d, 1e-300)
+            assert np.max(np.abs(grid[row + d] - exact[d])) <= 1e-13 * scale
+    roll = grid[ShipRow.ROLL]
+    assert np.max(np.abs(grid[ShipRow.SIN_ROLL] - np.sin(roll))) <= 2.3e-16
+    assert np.max(np.abs(grid[ShipRow.COS_ROLL] - np.cos(roll))) <= 2.3e-16

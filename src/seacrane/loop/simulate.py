@@ -311,9 +311,28 @@ def _drives_gantry(scenario: Scenario, ctl: Any) -> bool:
 
 
 def _draws(seed: int, samples: int, pitch: bool) -> np.ndarray:
+    """The sensor noise draws of a run (a fresh array: `_cached_draws` keeps the last ones
+    of each seed, since spawning the streams costs more than the run's arithmetic)."""
+    if samples > _DRAWS_CACHE_SAMPLES:
+        return _new_draws(seed, samples, pitch)
+    return _cached_draws(seed, samples, pitch).copy()
+
+
+def _new_draws(seed: int, samples: int, pitch: bool) -> np.ndarray:
     streams = random_streams(seed)
     return sensor_draws(streams["roll_sensor"], samples,
                         streams["pitch_sensor"] if pitch else None)  # fmt: skip
+
+
+_DRAWS_CACHE_SAMPLES = 50_000
+"""Runs up to this many samples keep their draws in `_cached_draws` (16 × 0.8 MB at most)."""
+
+
+@functools.lru_cache(maxsize=16)
+def _cached_draws(seed: int, samples: int, pitch: bool) -> np.ndarray:
+    draws = _new_draws(seed, samples, pitch)
+    draws.flags.writeable = False
+    return draws
 
 
 def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
@@ -495,7 +514,7 @@ def _result(p: Prepared, log: np.ndarray, count: int, status: str, message: str
     for row, name in enumerate(SIGNAL_NAMES):
         if row == LogRow.VOLTAGE and not drive:
             continue
-        signals[name] = log[row, :count].copy()
+        signals[name] = log[row, :count]  # views of the run's own log (no other owner)
     return SimulationResult(
         scenario_id=sc.id,
         signals=signals,

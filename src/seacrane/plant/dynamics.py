@@ -37,7 +37,7 @@ from seacrane.plant.model import (
     solve_mass_matrix,
 )
 from seacrane.plant.rig import drive_force
-from seacrane.plant.ship import deck_height, harmonic_channel
+from seacrane.plant.ship import deck_height
 
 __all__ = [
     "ShipKind",
@@ -159,6 +159,8 @@ class ShipRow(enum.IntEnum):
 
 
 GRID_ROWS = len(ShipRow)
+_HEAVE, _ROLL, _PITCH = int(ShipRow.HEAVE), int(ShipRow.ROLL), int(ShipRow.PITCH)
+_SIN_ROLL, _COS_ROLL = int(ShipRow.SIN_ROLL), int(ShipRow.COS_ROLL)
 _PLANAR = 1
 _GANTRY = 2
 SHIP_ROWS = tuple(r.name.lower() for r in ShipRow)[:9]
@@ -214,29 +216,92 @@ class Mode(enum.IntEnum):
     """(x, y, θ, δ): the gantry an actuated axis (`derive_gantry`)."""
 
 
+GRID_ANCHOR = 32
+"""Grid points per exact evaluation of a harmonic channel: in between, its sine and cosine
+advance by the rotation through ω·dt/2 (4 multiplications instead of a sine and a cosine;
+error below 1e-14 relative, tested)."""
+
+
+@jitable
+def fill_harmonic_channel(amplitude: float, frequency: float, phase: float, half_dt: float,
+                          count: int, grid: np.ndarray, row: int) -> None:  # fmt: skip
+    """Rows ``row`` … ``row + 2`` of a grid: x = A·sin(ωt + phase), ẋ and ẍ at
+    t_i = i·dt/2 [s] (`harmonic_channel`), for i < ``count``. The sine and cosine are
+    evaluated exactly every `GRID_ANCHOR` points and rotated in between."""
+    if amplitude == 0.0:
+        for i in range(count):
+            grid[row, i] = 0.0
+            grid[row + 1, i] = 0.0
+            grid[row + 2, i] = 0.0
+        return
+    rot_c, rot_s = math.cos(frequency * half_dt), math.sin(frequency * half_dt)
+    a_w = amplitude * frequency
+    a_ww = -amplitude * frequency * frequency
+    for i0 in range(0, count, GRID_ANCHOR):
+        arg = frequency * (i0 * half_dt) + phase
+        sn, cs = math.sin(arg), math.cos(arg)
+        for i in range(i0, min(i0 + GRID_ANCHOR, count)):
+            grid[row, i] = amplitude * sn
+            grid[row + 1, i] = a_w * cs
+            grid[row + 2, i] = a_ww * sn
+            sn, cs = sn * rot_c + cs * rot_s, cs * rot_c - sn * rot_s
+
+
+_SIN_COEFFS = (1.0 / 6.0, 1.0 / 120.0, 1.0 / 5040.0, 1.0 / 362880.0, 1.0 / 39916800.0,
+               1.0 / 6227020800.0, 1.0 / 1307674368000.0, 1.0 / 355687428096000.0)
+"""1/(2k+1)! for k = 1 … 8: sin x by its Taylor series to x¹⁷ (remainder < 2e-23 for
+|x| <= `SMALL_ANGLE`)."""
+SMALL_ANGLE = 0.5
+"""|φ| [rad] up to which `fill_roll_trig_small` uses the series (every harmonic roll is
+within it: its amplitude is at most 0.5 rad); beyond, ``math.sin`` and ``math.cos``."""
+
+
+@jitable
+def fill_roll_trig_small(count: int, grid: np.ndarray) -> None:
+    """The sin φ and cos φ rows of the first ``count`` grid points from the roll row: a
+    Taylor polynomial (1 ulp; a plain loop of multiplications and additions the compiler
+    vectorises) where |φ| <= `SMALL_ANGLE`, ``math.sin``/``math.cos`` elsewhere."""
+    s1, s2, s3, s4, s5, s6, s7, s8 = _SIN_COEFFS
+    for i in range(count):
+        x = grid[_ROLL, i]
+        x2 = x * x
+        sn = s7 - x2 * s8
+        sn = s6 - x2 * sn
+        sn = s5 - x2 * sn
+        sn = s4 - x2 * sn
+        sn = s3 - x2 * sn
+        sn = s2 - x2 * sn
+        sn = s1 - x2 * sn
+        grid[_SIN_ROLL, i] = x - x * x2 * sn
+        # cos x = 1 − x²/2 + x⁴/4! − …, the coefficients 1/(2k)! = (2k+1)/(2k+1)!
+        cn = 15.0 * s7 - x2 * (17.0 * s8)
+        cn = 13.0 * s6 - x2 * cn
+        cn = 11.0 * s5 - x2 * cn
+        cn = 9.0 * s4 - x2 * cn
+        cn = 7.0 * s3 - x2 * cn
+        cn = 5.0 * s2 - x2 * cn
+        cn = 3.0 * s1 - x2 * cn
+        grid[_COS_ROLL, i] = 1.0 - x2 * cn
+    for i in range(count):
+        x = grid[_ROLL, i]
+        if not abs(x) <= SMALL_ANGLE:
+            grid[_SIN_ROLL, i] = math.sin(x)
+            grid[_COS_ROLL, i] = math.cos(x)
+
+
 @jitable
 def fill_harmonic_grid(sp: np.ndarray, half_dt: float, count: int, grid: np.ndarray) -> None:
     """Fill the first ``count`` grid points of a harmonic ship source, t_i = i·dt/2 [s]."""
-    for i in range(count):
-        t = i * half_dt
-        z = zd = zdd = phi = phid = phidd = psi = psid = psidd = 0.0
-        if sp[ShipSource.HEAVE_AMPLITUDE] != 0.0:
-            z, zd, zdd = harmonic_channel(t, sp[ShipSource.HEAVE_AMPLITUDE],
-                                          sp[ShipSource.HEAVE_FREQUENCY],
-                                          sp[ShipSource.HEAVE_PHASE])  # fmt: skip
-        if sp[ShipSource.ROLL_AMPLITUDE] != 0.0:
-            phi, phid, phidd = harmonic_channel(t, sp[ShipSource.ROLL_AMPLITUDE],
-                                                sp[ShipSource.ROLL_FREQUENCY],
-                                                sp[ShipSource.ROLL_PHASE])  # fmt: skip
-        if sp[ShipSource.PITCH_AMPLITUDE] != 0.0:
-            psi, psid, psidd = harmonic_channel(t, sp[ShipSource.PITCH_AMPLITUDE],
-                                                sp[ShipSource.PITCH_FREQUENCY],
-                                                sp[ShipSource.PITCH_PHASE])  # fmt: skip
-        grid[0, i], grid[1, i], grid[2, i] = z, zd, zdd
-        grid[3, i], grid[4, i], grid[5, i] = phi, phid, phidd
-        grid[6, i], grid[7, i], grid[8, i] = psi, psid, psidd
-        grid[9, i] = math.sin(phi)
-        grid[10, i] = math.cos(phi)
+    fill_harmonic_channel(sp[ShipSource.HEAVE_AMPLITUDE], sp[ShipSource.HEAVE_FREQUENCY],
+                          sp[ShipSource.HEAVE_PHASE], half_dt, count, grid,
+                          _HEAVE)  # fmt: skip
+    fill_harmonic_channel(sp[ShipSource.ROLL_AMPLITUDE], sp[ShipSource.ROLL_FREQUENCY],
+                          sp[ShipSource.ROLL_PHASE], half_dt, count, grid,
+                          _ROLL)  # fmt: skip
+    fill_harmonic_channel(sp[ShipSource.PITCH_AMPLITUDE], sp[ShipSource.PITCH_FREQUENCY],
+                          sp[ShipSource.PITCH_PHASE], half_dt, count, grid,
+                          _PITCH)  # fmt: skip
+    fill_roll_trig_small(count, grid)
 
 
 def fill_roll_trig(grid: np.ndarray) -> None:
