@@ -422,7 +422,20 @@ def build(folder: Path) -> Corpus:
                                       '\n', "input", "simulation.initial_sway_theta"),
         "landing-pitch-phase": ('id = "e"\n[landing]\npitch_phase = 1e9\n', "input",
                                 "pitch_phase"),
+        "band-start-after-end": ('id = "e"\nband_start = 6.0\n', "input", "band_start"),
+        "seed-beyond-int64": ('id = "e"\nseed = 9223372036854775807\n', "ok", None),
+        "gamma-with-pm": ('id = "e"\n[ship]\nkind = "sea"\nspectrum = "pierson-moskowitz"'
+                          '\ngamma = 3.3\n[ship.hull]\nlength = 120.0\nbeam = 40.0\n'
+                          'draught = 6.0\nblock_coefficient = 0.8\nmetacentric_height = 5.0\n',
+                          "input", "ship.gamma"),
+        "deck-compensation-without-deck": ('id = "e"\n[controller_3d]\ndeck_compensation = '
+                                           'true\n', "input",
+                                           "controller_3d.deck_compensation"),
+        "user-controller-and-3d": ('id = "e"\n[controller]\nuser = "ok_ctl.py:x"\n'
+                                   '[controller_3d]\n', "input", "controller_3d"),
     }
+    c.file("review/ok_ctl.py", "class C:\n    name = 'c'\n\n    def reset(self):\n"
+           "        pass\n\n    def step(self, m):\n        return 0.0\n\n\nx = C()\n")
     for name, (text, expect, field) in odd.items():
         c.add(f"review:{name}", ["check", c.file(f"review/{name}.toml", "duration = 6.0\n"
                                                  + text)], expect, field)  # fmt: skip
@@ -468,6 +481,8 @@ def build(folder: Path) -> Corpus:
           "input", "--controller")
     c.add("review:step-option", ["run", "fig4", "--integrator-step", "0.003", "--out", out],
           "input", "--integrator-step")
+    c.add("review:seed-flag-huge", ["run", "fig4", "--seed", str(2**64), "--out", out],
+          "input", "--seed")
     c.add("review:out-name-too-long", ["run", "fig4", "--out", folder / ("a" * 300)], "input",
           "--out")
     return c

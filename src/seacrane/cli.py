@@ -78,7 +78,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.seed is not None:
         from dataclasses import replace
 
-        scenario = replace(scenario, seed=args.seed)
+        try:
+            scenario = replace(scenario, seed=args.seed)
+        except SeacraneInputError as exc:
+            raise SeacraneInputError(f"--seed: {exc}") from None
     start = time.perf_counter()
     controller = None
     if args.controller is not None:

@@ -28,6 +28,9 @@ __all__ = ["SimulationSettings", "Scenario", "MAX_ID_LENGTH", "MEMORY_BUDGET_BYT
 _ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
 
 
+MAX_SEED = 2**63 - 1
+"""The largest seed: numpy seeds take any integer, but stores and manifests keep int64."""
+
 MAX_ID_LENGTH = 64
 """Longest scenario id [characters]."""
 MEMORY_BUDGET_BYTES = 2 * 2**30
@@ -206,8 +209,18 @@ class Scenario:
         positive("crane.rope_length", self.rope_length, "m")
         finite("target_payload_y", self.target_payload_y, "m")
         non_negative("band_start", self.band_start, "s")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise SeacraneInputError(f"seed: must be an integer >= 0, got {self.seed!r}")
+        if (isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0
+                or self.seed > MAX_SEED):  # fmt: skip
+            raise SeacraneInputError(f"seed: must be an integer in [0, 2^63 - 1], got "
+                                     f"{shown(self.seed)}")  # fmt: skip
+        if self.controller_3d is not None and self.user_controller is not None:
+            raise SeacraneInputError(
+                "controller_3d: a user controller (controller.user) replaces the built-in "
+                "laws, so [controller_3d] would be ignored; remove one of them")
+        if (self.controller_3d is not None and self.controller_3d.deck_compensation
+                and self.landing is None):  # fmt: skip
+            raise SeacraneInputError(
+                "controller_3d.deck_compensation: needs a [landing] deck to follow")
         if abs(self.estimator.sample_period - self.simulation.control_period) > 1e-15:
             raise SeacraneInputError(
                 f"estimator.sample_period: must equal simulation.control_period "

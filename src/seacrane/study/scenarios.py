@@ -383,6 +383,9 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
             hs=hs, tp=tp, gamma=None if gamma is None else _typed("ship.gamma", gamma, float)
         )
     elif kind == "pierson-moskowitz":
+        if "gamma" in table:
+            raise SeacraneInputError("ship.gamma: only for spectrum = 'jonswap' (the "
+                                     "Pierson-Moskowitz spectrum has no peak enhancement)")
         spectrum = PiersonMoskowitzSpectrum(hs=hs, tp=tp)
     else:
         raise SeacraneInputError(
@@ -667,6 +670,12 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     if landing is not None and controller_3d is not None and (
             controller_3d.target_payload_x is None):
         controller_3d = replace(controller_3d, target_payload_x=landing.target_x)
+    band_start = _typed("band_start", data.get("band_start", 5.0), float)
+    if "band_start" in data and band_start >= simulation.duration:
+        raise SeacraneInputError(
+            f"band_start: must be below the duration ({simulation.duration:g} s): the band "
+            f"metrics start there, got {band_start:g} s (without band_start, a run shorter "
+            f"than 5 s has no band metrics)")
     return Scenario(
         id=_typed("id", data["id"], str),
         title=_typed("title", data.get("title", ""), str),
@@ -682,7 +691,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         simulation=simulation,
         seed=seed,
         rig=rig,
-        band_start=_typed("band_start", data.get("band_start", 5.0), float),
+        band_start=band_start,
         user_controller=user,
         hoist=hoist,
         controller_3d=controller_3d,
