@@ -3,6 +3,7 @@ snippets of one document in order, sharing their names)."""
 
 from __future__ import annotations
 
+import json
 import os
 import re
 from pathlib import Path
@@ -102,3 +103,97 @@ def test_readme_robustness_numbers_are_the_campaign_summary(tmp_path):
     fsmc_tv = s["fsmc"]["metrics"]["control_tv_N"]["mean"]["estimate"]
     smc_tv = s["smc"]["metrics"]["control_tv_N"]["mean"]["estimate"]
     assert round(100 * (1 - fsmc_tv / smc_tv)) == 43  # "−43 % force variation"
+    # docs/campaigns.md: the robustness table and the paired differences under it
+    docs = (ROOT / "docs" / "campaigns.md").read_text(encoding="utf-8")
+
+    def ci(stat: dict, scale: float, digits: int) -> str:
+        return (f"{stat['estimate'] * scale:.{digits}f} [{stat['low'] * scale:.{digits}f}, "
+                f"{stat['high'] * scale:.{digits}f}]")
+
+    for name, c in s.items():
+        band = c["metrics"]["payload_band_m"]
+        tv = c["metrics"]["control_tv_N"]["mean"]["estimate"]
+        thousands = f"{round(tv):,}".replace(",", " ")
+        row = (f"| {name} | {ci(c['success'], 1.0, 2)} | {ci(band['mean'], 1e3, 2)} | "
+               f"{ci(band['q0.95'], 1e3, 2)} | {thousands} |")
+        assert row in docs.splitlines(), row
+    paired = {(p["a"], p["b"]): p["metrics"] for p in summarise_store(CampaignStore.open(
+        run.folder))["paired"]}  # fmt: skip
+    band = paired[("fsmc", "smc")]["payload_band_m"]["mean_difference"]
+    tv = paired[("fsmc", "smc")]["control_tv_N"]["mean_difference"]
+    text = " ".join(docs.split())
+
+    def signed(v: float, digits: int) -> str:
+        return f"{v:+.{digits}f}".replace("-", "−")
+
+    assert (f"payload band {signed(band['estimate'] * 1e3, 2)} mm "
+            f"[{signed(band['low'] * 1e3, 2)}, {signed(band['high'] * 1e3, 2)}]") in text
+    def spaced(v: float) -> str:
+        return ("−" if v < 0 else "+") + f"{abs(round(v)):,}".replace(",", " ")
+
+    assert (f"variation {spaced(tv['estimate'])} N [{spaced(tv['low'])}, "
+            f"{spaced(tv['high'])}]") in text
+    lqr = paired[("fsmc", "lqr")]["payload_band_m"]["mean_difference"]["estimate"]
+    assert f"FSMC − LQR: {signed(lqr * 1e3, 1)} mm" in text
+
+
+def _doc_table(doc: str, header: str) -> list[list[str]]:
+    """The rows (cells) of the Markdown table of ``doc`` whose header line is ``header``."""
+    lines = doc.splitlines()
+    start = lines.index(header) + 2
+    rows = []
+    for line in lines[start:]:
+        if not line.startswith("|"):
+            break
+        rows.append([c.strip() for c in line.strip().strip("|").split("|")])
+    return rows
+
+
+def test_docs_campaign_tables_are_what_the_examples_give(tmp_path):
+    """docs/campaigns.md quotes three example campaigns: the per-heading success table of
+    `campaign-heading.toml`, the operability of `campaign-operability.toml` (with its
+    limiting H_s and assessed share) and the per-heading operability of
+    `campaign-operability-heading.toml`. Each is what the example gives now."""
+    pytest.importorskip("pyarrow")
+    from seacrane.campaign.cli import main
+
+    docs = (ROOT / "docs" / "campaigns.md").read_text(encoding="utf-8")
+    text = " ".join(docs.split())
+    header = "| ship.heading_deg | fsmc | fsmc-3d |"
+    quoted = [i for i, line in enumerate(docs.splitlines()) if line == header]
+    assert len(quoted) == 2  # the run's success table, then the operability one
+    first = docs.splitlines()[quoted[0]:quoted[0] + 5]
+    second = docs.splitlines()[quoted[1]:quoted[1] + 5]
+
+    ex = ROOT / "examples"
+    assert main(["run", str(ex / "campaign-heading.toml"), "--out", str(tmp_path / "h"),
+                 "--quiet"]) == 0  # fmt: skip
+    summary = (tmp_path / "h" / "summary.md").read_text(encoding="utf-8")
+    for line in first[2:]:
+        assert line in summary.splitlines(), line
+
+    assert main(["operability", str(ex / "campaign-operability-heading.toml"), "--out",
+                 str(tmp_path / "oh"), "--quiet"]) == 0  # fmt: skip
+    report = (tmp_path / "oh" / "operability.md").read_text(encoding="utf-8")
+    for line in second[2:]:
+        assert line in report.splitlines(), line
+
+    assert main(["operability", str(ex / "campaign-operability.toml"), "--out",
+                 str(tmp_path / "op"), "--quiet"]) == 0  # fmt: skip
+    result = json.loads((tmp_path / "op" / "operability.json").read_text())
+    got = {row[0]: row[1:] for row in _doc_table(
+        docs, "| controller | operability | expected success share |")}  # fmt: skip
+    assert set(got) == set(result["controllers"])
+    for name, cells in got.items():
+        c = result["controllers"][name]
+        assert cells == [f"{100 * c['operability']:.1f} %",
+                         f"{100 * c['expected_success']:.1f} %"], name
+    assert f"simulated cells hold {100 * result['assessed_probability']:.1f} % of the sea" in text
+    md = (tmp_path / "op" / "operability.md").read_text(encoding="utf-8")
+    limits = _doc_table(md, "| controller | 3-5 | 5-7 | 7-9 | 9-11 | 11-13 |")
+    assert limits[0][0] == "fsmc"
+    by_value: dict[str, list[str]] = {}
+    for period, hs in zip(["3–5", "5–7", "7–9", "9–11", "11–13"], limits[0][1:], strict=True):
+        by_value.setdefault(hs, []).append(f"{period} s")
+    sentence = ", ".join(f"{hs} ({', '.join(ps)})" for hs, ps in by_value.items())
+    assert f"Limiting H_s [m] per T_z class: {sentence}." in text, sentence

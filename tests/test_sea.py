@@ -159,3 +159,16 @@ def test_error_message_names_range_and_unit():
         PiersonMoskowitzSpectrum(hs=-1.0, tp=8.0)
     with pytest.raises(SeacraneInputError, match=r"^sea\.gamma: must be >= 1, got 0\.5$"):
         JonswapSpectrum(hs=1.0, tp=8.0, gamma=0.5)
+
+
+def test_docs_dnv_normalisation_figures():
+    """docs/sea.md lists m0 of the DNV-normalised JONSWAP over H_s²/16 per γ; recomputed."""
+    from pathlib import Path
+
+    doc = " ".join((Path(__file__).resolve().parents[1] / "docs" / "sea.md").read_text(
+        encoding="utf-8").split())  # fmt: skip
+    ratio = {g: spectral_moment(JonswapSpectrum(hs=2.0, tp=8.0, gamma=g, normalisation="dnv"))
+             / 0.25 for g in (1.5, 2.0, 3.3, 5.0, 7.0, 10.0)}  # fmt: skip
+    expected = (f"{ratio[1.5]:.4f} (γ = 1.5), {ratio[2.0]:.4f} (2), {ratio[3.3]:.4f} (3.3), "
+                f"{ratio[5.0]:.4f} (5), {ratio[7.0]:.4f} (7), {ratio[10.0]:.3f} (10)")
+    assert expected in doc, expected

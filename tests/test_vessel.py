@@ -452,3 +452,32 @@ def test_bad_synthesis_inputs():
         _motion(spectrum=3.0)
     with pytest.raises(SeacraneInputError, match=r"^waves\.t: must be finite"):
         _motion().kinematics(np.array([0.0, np.nan]))
+
+
+def test_docs_sea_acceptance_numbers_are_what_the_record_gives(three_hours):
+    """docs/sea.md quotes the acceptance figures of this record (seed 2024): the
+    significant-amplitude ratios, the Welch/S_R log correlations (256 s segments) and the
+    wave elevation's 4·std over H_s·√(band fraction); they are recomputed here."""
+    import re
+    from pathlib import Path
+
+    doc = " ".join((Path(__file__).resolve().parents[1] / "docs" / "sea.md").read_text(
+        encoding="utf-8").split())  # fmt: skip
+    motion, t, k = three_hours
+    ratios = [2.0 * np.std(getattr(k, d)) / motion.significant_amplitude(d)
+              for d in ("heave", "roll", "pitch")]  # fmt: skip
+    fs = 1.0 / (t[1] - t[0])
+    corrs = []
+    for dof in ("heave", "roll", "pitch"):
+        f, p = welch(getattr(k, dof), fs=fs, nperseg=int(256 * fs))
+        omega, psd = 2 * np.pi * f, p / (2 * np.pi)
+        _, s_r = motion.response_spectrum(dof, omega)
+        band = s_r > 0.01 * s_r.max()
+        corrs.append(np.corrcoef(np.log(psd[band]), np.log(s_r[band]))[0, 1])
+    zeta = motion.wave_elevation(t)
+    elevation = 4.0 * np.std(zeta) / (SEA.hs * math.sqrt(motion.band_energy_fraction()))
+    expected = (f"2·std(record)/2√m0 = {ratios[0]:.3f} (heave), {ratios[1]:.3f} (roll), "
+                f"{ratios[2]:.3f} (pitch); correlation of log Welch PSD (256 s Hann segments) "
+                f"with log S_R where S_R > 1 % of its peak: {corrs[0]:.3f}, {corrs[1]:.3f}, "
+                f"{corrs[2]:.3f}; 4·std(ζ) = {elevation:.3f}·H_s√(band fraction)")
+    assert expected in doc, (expected, re.search(r"2·std\(record\).{0,300}", doc))
