@@ -197,3 +197,23 @@ def test_docs_campaign_tables_are_what_the_examples_give(tmp_path):
         by_value.setdefault(hs, []).append(f"{period} s")
     sentence = ", ".join(f"{hs} ({', '.join(ps)})" for hs, ps in by_value.items())
     assert f"Limiting H_s [m] per T_z class: {sentence}." in text, sentence
+
+
+def test_controllers_doc_numbers():
+    """docs/controllers.md: the 3-D FSMC against the 3-D LQR in the oblique sea (its seed),
+    and the step-API example's payload band."""
+    from seacrane.loop.metrics import compute_all
+    from seacrane.loop.simulate import simulate
+    from seacrane.study.scenarios import load_scenario
+
+    doc = " ".join((ROOT / "docs" / "controllers.md").read_text(encoding="utf-8").split())
+    sc = load_scenario("sea-oblique")
+    assert "In the oblique sea (seed 7)" in doc and sc.seed == 7
+    got = {}
+    for name in ("lqr-3d", "fsmc-3d"):
+        m = compute_all(simulate(sc, name))
+        got[name] = (f"{m['payload_band_radius_m'] * 1e3:.1f} mm",
+                     f"{m['delta_band_rad']:.4f} rad", f"{m['peak_force_N']:.0f} N")
+    lqr, fsmc = got["lqr-3d"], got["fsmc-3d"]
+    assert (f"radius to {lqr[0]} and δ to {lqr[1]} with a peak trolley force of {lqr[2]}, "
+            f"where the 3-D FSMC gives {fsmc[0]}, {fsmc[1]} and {fsmc[2]}") in doc, got
