@@ -97,3 +97,29 @@ def test_record_too_short_is_rejected(tmp_path):
 def test_unknown_id_suggests_a_builtin():
     with pytest.raises(SeacraneInputError, match="did you mean 'fig5'"):
         load_scenario("fig55")
+
+
+def test_builtin_criteria_are_their_claims_thresholds():
+    """The bands a built-in's figures draw (``[criteria]``) are the thresholds its claims
+    check: every ``<id> payload_band_m … ≤ X`` (or the radius in 3-D) and ``<id>
+    sway_band_rad … ≤ X`` (or δ) claim, ``max(a, b)`` forms included."""
+    import re
+
+    from seacrane.study.reproduce import CLAIMS
+
+    metric = {"payload_band_m": "payload_band", "payload_band_radius_m": "payload_band",
+              "sway_band_rad": "sway_band", "delta_band_rad": "sway_band"}  # fmt: skip
+    pattern = re.compile(r"^(?:max\(([\w-]+), ([\w-]+)\)|([\w-]+)) (payload_band_m|"
+                         r"payload_band_radius_m|sway_band_rad|delta_band_rad)\b[^≤]* ≤ "
+                         r"([0-9.]+) (m|rad)$")  # fmt: skip
+    checked = 0
+    for claim in CLAIMS:
+        m = pattern.match(claim.criterion)
+        if m is None or claim.op != "<=":
+            continue
+        ids = [i for i in m.group(1, 2, 3) if i]
+        for sid in ids:
+            criteria = load_scenario(sid).criteria
+            assert getattr(criteria, metric[m.group(4)]) == float(m.group(5)), (sid, claim)
+            checked += 1
+    assert checked >= 20

@@ -131,6 +131,28 @@ class SimulationSettings:
 
 
 @dataclass(frozen=True)
+class Criteria:
+    """What the scenario's runs are judged by: the bands its figures draw and its claims
+    check (the paper's ±0.02 m and 0.01 rad by default).
+
+    Parameters
+    ----------
+    payload_band : float
+        Allowed payload error after ``band_start`` [m], > 0: |Y_p − Y_d| in the plane, the
+        horizontal radius in 3-D.
+    sway_band : float
+        Allowed sway after ``band_start`` [rad], > 0 (θ, and δ in 3-D).
+    """
+
+    payload_band: float = 0.02
+    sway_band: float = 0.01
+
+    def __post_init__(self) -> None:
+        positive("criteria.payload_band", self.payload_band, "m")
+        positive("criteria.sway_band", self.sway_band, "rad")
+
+
+@dataclass(frozen=True)
 class Scenario:
     """Everything that defines one closed-loop run (validated on construction).
 
@@ -177,6 +199,8 @@ class Scenario:
     landing : LandingDeck or None
         A landing spot on a second vessel: the run ends when the payload touches it (the
         payload's targets are the spot's X and Y; a hoist must lower it there).
+    criteria : Criteria
+        The bands the runs are judged by (figures draw them).
     """
 
     id: str
@@ -198,6 +222,7 @@ class Scenario:
     hoist: HoistParameters | None = None
     controller_3d: Smc3dParameters | None = None
     landing: LandingDeck | None = None
+    criteria: Criteria = Criteria()
 
     def __post_init__(self) -> None:
         if not isinstance(self.id, str) or not _ID_RE.match(self.id) or len(

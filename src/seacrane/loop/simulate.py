@@ -285,7 +285,9 @@ def _metric_targets(scenario: Scenario) -> dict[str, float]:
     out = {"target_payload_x_m": float(crane.gantry_position if deck is None
                                        else deck.target_x),
            "target_payload_z_m": float(crane.crane_height - scenario.rope_length),
-           "static_tension_N": float(crane.payload_mass * crane.gravity)}  # fmt: skip
+           "static_tension_N": float(crane.payload_mass * crane.gravity),
+           "criteria_payload_band_m": float(scenario.criteria.payload_band),
+           "criteria_sway_band_rad": float(scenario.criteria.sway_band)}  # fmt: skip
     if deck is not None:
         out["deck_x_m"], out["deck_y_m"] = float(deck.target_x), float(deck.target_y)
     return out

@@ -175,4 +175,6 @@ def froude_scale(scenario: Scenario, factor: float, new_id: str | None = None) -
         hoist=_scale_hoist(scenario.hoist, lam),
         controller_3d=_scale_3d(scenario.controller_3d, lam, scenario.estimator),
         landing=_scale_deck(scenario.landing, lam),
+        criteria=replace(scenario.criteria,
+                         payload_band=scenario.criteria.payload_band * lam),
     )

@@ -71,6 +71,10 @@ Schema (all keys optional unless marked; units in brackets)::
     initial_sway_theta = 0.0      # [rad]
     initial_sway_delta = 0.0      # [rad]
 
+    [criteria]                    # what the runs are judged by (the figures draw it)
+    payload_band = 0.02           # payload error after band_start [m]
+    sway_band = 0.01              # sway after band_start [rad]
+
     [rig]                         # the simulated test rig (seacrane.plant.rig); omit for ideal
     delay_samples = 1             # computation delay [samples]
     [rig.drive]                   # torque_constant, resistance, pulley_radius, gear_ratio,
@@ -97,7 +101,7 @@ from seacrane.control.smc3d import Smc3dParameters
 from seacrane.control.user import split_spec
 from seacrane.errors import SeacraneInputError
 from seacrane.io import read_input_text
-from seacrane.loop.config import Scenario, SimulationSettings
+from seacrane.loop.config import Criteria, Scenario, SimulationSettings
 from seacrane.plant.actuator import HoistParameters
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
@@ -141,6 +145,8 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "duration": (1e-3, 1e6, "s"),
     "target_payload_y": _POSITION,
     "band_start": (0.0, 1e6, "s"),
+    "criteria.payload_band": (1e-6, 100.0, "m"),
+    "criteria.sway_band": (1e-6, 1.5, "rad"),
     "crane.trolley_mass": _MASS,
     "crane.payload_mass": _MASS,
     "crane.gantry_mass": (0.0, 1e7, "kg"),
@@ -287,7 +293,7 @@ def _check_bounds(data: dict[str, Any]) -> None:
 
 _TOP_KEYS = {"id", "title", "paper", "seed", "duration", "target_payload_y", "band_start"}
 _SECTIONS = {"crane", "ship", "controller", "estimator", "sensors", "simulation", "rig",
-             "hoist", "controller_3d", "landing"}
+             "hoist", "controller_3d", "landing", "criteria"}
 _RIG_PARTS = {"drive": DriveParameters, "encoders": EncoderParameters, "imu": ImuParameters}
 _CRANE_KEYS = {f.name for f in fields(CraneParameters)} | {"rope_length"}
 _SHIP_KEYS = {
@@ -696,6 +702,8 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         hoist=hoist,
         controller_3d=controller_3d,
         landing=landing,
+        criteria=Criteria(**_float_table("criteria", _check_keys(
+            "criteria", data.get("criteria", {}), {"payload_band", "sway_band"}))),
     )
 
 
