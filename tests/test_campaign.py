@@ -177,7 +177,7 @@ BAD = [
     ('"estimator.prediction_steps" = { dist = "integer", low = 3, high = 1 }',
      "integer needs low <= high"),
     ('"band_start" = { dist = "uniform", low = 1.0, high = 7.0 }',
-     "parameters.band_start = 7.0: the criterion reads payload_band_m over t >= band_start = 7 s"),
+     "parameters.band_start = 7.0: band_start: must be below the duration (6 s)"),
 ]
 
 

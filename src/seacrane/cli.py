@@ -1,4 +1,5 @@
-"""Command line: ``seacrane reproduce | run | compare | scenarios | campaign``.
+"""Command line: ``seacrane reproduce | run | compare | animate | check | scenarios |
+campaign``.
 
 Exit status: 0 success, 1 a run diverged (its partial results are still written),
 2 bad input (one line on stderr naming the field and what is allowed), 3 an internal error
@@ -198,6 +199,46 @@ def _engine_option(p: argparse.ArgumentParser, default: str = "auto") -> None:
                    f"results are the same bit for bit (default: {default})")
 
 
+def _load_run(source: str) -> object:
+    """A finished run (``.npz`` written by ``seacrane run``) or a scenario to run now."""
+    path = Path(source)
+    if path.suffix.lower() == ".npz":
+        from seacrane.io import read_input_bytes
+        from seacrane.loop.result import SimulationResult
+
+        data = read_input_bytes(path, "run")
+        try:
+            import io as _io
+
+            return SimulationResult.from_npz(_io.BytesIO(data))
+        except Exception as exc:  # noqa: BLE001 - any damage to the file is bad input
+            raise SeacraneInputError(f"{path.name}: not a run written by seacrane run "
+                                     f"({type(exc).__name__}: {exc})") from None
+    from seacrane.loop.simulate import simulate
+    from seacrane.study.scenarios import load_scenario
+
+    return simulate(load_scenario(source))
+
+
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from seacrane.study.animation import FORMATS, animate
+
+    out = Path(args.out)
+    if out.suffix.lower() not in FORMATS:
+        raise SeacraneInputError(f"--out: must end in {', '.join(FORMATS)}, got {out.name!r}")
+    check_output_folder(out.parent if str(out.parent) else ".")
+    for name, value, lo, hi in (("--fps", args.fps, 0.0, 60.0), ("--speed", args.speed, 0.0,
+                                                                  100.0)):
+        if not (math.isfinite(value) and lo < value <= hi):
+            raise SeacraneInputError(f"{name}: must be in ({lo:g}, {hi:g}], got {value:g}")
+    result = _load_run(args.run)
+    _progress(f"animating {result.scenario_id} ({result.time[-1]:.4g} s) into {out}")
+    start = time.perf_counter()
+    animate(result, out, fps=args.fps, speed=args.speed, dpi=args.dpi)
+    print(f"wrote {out} ({time.perf_counter() - start:.1f} s)")
+    return EXIT_OK if result.ok else EXIT_DIVERGED
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``seacrane`` argument parser."""
     parser = _Parser(
@@ -245,6 +286,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out", help="output folder (default: out)")
     _engine_option(p)
     p.set_defaults(func=_cmd_compare)
+
+    p = sub.add_parser("animate", help="animate a run: ship, crane, rope and payload",
+                       description="Animate one run: the ship rolling, pitching and heaving "
+                       "with the crane, trolley, rope and payload, from astern and from the "
+                       "beam, with the payload error and the sway. RUN_OR_SCENARIO is a "
+                       ".npz written by 'seacrane run', a built-in id or a scenario TOML "
+                       "(run first).")
+    p.add_argument("run", metavar="RUN_OR_SCENARIO")
+    p.add_argument("--out", required=True, help="output file: .gif, .html (self-contained) "
+                   "or .mp4 (needs ffmpeg)")
+    p.add_argument("--fps", type=float, default=12.0, help="frames per second (default 12)")
+    p.add_argument("--speed", type=float, default=1.0,
+                   help="screen time per simulated time (default 1: real time)")
+    p.add_argument("--dpi", type=int, default=72, help="frame resolution (default 72)")
+    p.set_defaults(func=_cmd_animate)
 
     p = sub.add_parser("check", help="validate scenario or campaign files without running",
                        description="Validate scenario and campaign TOML files (every field, "

@@ -17,6 +17,7 @@ __all__ = [
     "atomic_write_text",
     "check_output_folder",
     "file_sha256",
+    "read_input_bytes",
     "read_input_text",
     "recorded_inputs",
 ]
@@ -28,14 +29,10 @@ tables) [bytes]: 64 MiB, far above any real one (a 10 Hz roll record of a day is
 _RECORDERS: list[dict[str, str]] = []
 
 
-def read_input_text(path: str | Path, field: str, limit: int = MAX_INPUT_BYTES) -> str:
-    """The text of an input file, read defensively.
-
-    Only a regular file is read (not a folder, FIFO, socket or device such as
-    ``/dev/zero``), of at most ``limit`` bytes; it must be UTF-8 text (a byte-order mark is
-    dropped) without NUL bytes. Every file read while `recorded_inputs` is active is
-    recorded with its SHA-256. Raises `SeacraneInputError` naming ``field`` otherwise.
-    """
+def read_input_bytes(path: str | Path, field: str, limit: int = MAX_INPUT_BYTES) -> bytes:
+    """The bytes of an input file, read defensively: only a regular file (not a folder,
+    FIFO, socket or device such as ``/dev/zero``) of at most ``limit`` bytes. Raises
+    `SeacraneInputError` naming ``field`` otherwise."""
     from seacrane.errors import SeacraneInputError
 
     p = Path(path)
@@ -46,7 +43,7 @@ def read_input_text(path: str | Path, field: str, limit: int = MAX_INPUT_BYTES) 
                                  f"{exc.strerror or exc}") from None  # fmt: skip
     if not stat.S_ISREG(info.st_mode):
         what = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
-        raise SeacraneInputError(f"{field}: {str(p)!r} is {what}; give a text file")
+        raise SeacraneInputError(f"{field}: {str(p)!r} is {what}; give a file")
     if info.st_size > limit:
         raise SeacraneInputError(f"{field}: {str(p)!r} has {info.st_size} bytes, more than "
                                  f"the {limit} allowed")  # fmt: skip
@@ -58,6 +55,22 @@ def read_input_text(path: str | Path, field: str, limit: int = MAX_INPUT_BYTES) 
                                  f"{exc.strerror or exc}") from None  # fmt: skip
     if len(data) > limit:
         raise SeacraneInputError(f"{field}: {str(p)!r} is longer than the {limit} bytes allowed")
+    return data
+
+
+def read_input_text(path: str | Path, field: str, limit: int = MAX_INPUT_BYTES) -> str:
+    """The text of an input file, read defensively.
+
+    Only a regular file is read (not a folder, FIFO, socket or device such as
+    ``/dev/zero``), of at most ``limit`` bytes (`read_input_bytes`); it must be UTF-8 text
+    (a byte-order mark is dropped) without NUL bytes. Every file read while
+    `recorded_inputs` is active is recorded with its SHA-256. Raises `SeacraneInputError`
+    naming ``field`` otherwise.
+    """
+    from seacrane.errors import SeacraneInputError
+
+    p = Path(path)
+    data = read_input_bytes(p, field, limit)
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

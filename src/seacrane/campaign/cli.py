@@ -93,12 +93,34 @@ def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
         store, campaign)
     written = [atomic_write_text(folder / "summary.json",
                                  json.dumps(_json_clean(summary), indent=1) + "\n"),
-               atomic_write_text(folder / "summary.md", md)]
+               atomic_write_text(folder / "summary.md", md),
+               _summary_figure(store, campaign)]
     if echo:
         print(md, end="")
     if campaign.operability is not None and summary["complete"]:
         written += _write_operability(store, campaign, echo)
     return written
+
+
+def _summary_figure(store: Any, campaign: Any) -> Path:
+    """``summary.png``: the distribution of each criterion metric per controller
+    (`seacrane.study.plots.campaign_figure`)."""
+    import numpy as np
+
+    from seacrane.loop.metrics import METRICS
+    from seacrane.study.plots import campaign_figure, save_figure
+
+    units = {m: unit for m, (unit, _) in METRICS.items()}
+    metrics = campaign.criterion.metrics
+    table = store.read_results(columns=["controller", "status", *metrics])
+    cols = {n: table.column(n).to_numpy(zero_copy_only=False) for n in table.column_names}
+    values = {}
+    for ctl in campaign.controllers:
+        mask = (cols["controller"] == ctl) & (cols["status"] == "ok")
+        values[ctl] = {m: np.asarray(cols[m][mask], dtype=float) for m in metrics}
+    fig = campaign_figure(values, campaign.criterion.terms, units,
+                          f"Campaign {campaign.id}: {campaign.criterion.text}")
+    return save_figure(fig, store.folder / "summary.png")
 
 
 def _by_choice(store: Any, campaign: Any) -> str:

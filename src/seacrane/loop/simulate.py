@@ -529,6 +529,7 @@ def _result(p: Prepared, log: np.ndarray, count: int, status: str, message: str
             "integrator_step_s": float(p.rp[RunParam.INTEGRATOR_STEP]),
             "duration_s": sc.simulation.duration,
             "band_start_s": sc.band_start,
+            "crane_height_m": sc.crane.crane_height,
             **_metric_targets(sc),
             "controller": _controller_name(p.controller),
             "seacrane_version": __version__,

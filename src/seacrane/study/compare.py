@@ -85,6 +85,7 @@ def compare(
     fig = comparison_figure(list(results.values()),
                             [f"{n}: {CONTROLLERS[n][0]}" if n in CONTROLLERS else n
                              for n in names],
-                            f"{scenario.id}: {scenario.title}")
+                            f"{scenario.id}: {' vs '.join(names)} (paired: seed "
+                            f"{scenario.seed}, same ship motion and noise)")  # fmt: skip
     save_figure(fig, folder / f"{scenario.id}.compare.png")
     return metrics, results

@@ -537,9 +537,8 @@ def reproduce(
             results[scaled.id] = result
             metrics[scaled.id] = compute_all(result)
             result.to_csv(folder / f"{scaled.id}.csv")
-            save_figure(three_d_figure(result, f"{scaled.id}: {scaled.title}",
-                                       band_m=0.02 * FULL_SCALE_FACTOR),
-                        folder / f"{scaled.id}.png")  # fmt: skip
+            save_figure(three_d_figure(result, f"{scaled.id}: {scaled.title}"),
+                        folder / f"{scaled.id}.png")  # bands: the scaled criteria
     if "fig5" in results and "fig5-nocomp" in results:
         fig = comparison_figure(
             [results["fig5-nocomp"], results["fig5"]],
