@@ -199,6 +199,15 @@ def test_operability_campaign_end_to_end(tmp_path, capsys):
     assert result["provenance"]["campaign_sha256"] == camp.sha256
     # analysis only, from the folder
     assert main(["operability", str(out)]) == 0
+    # the campaign's report.html: the heat map with hover, in a real browser
+    from browser import check_page, open_page
+
+    text = (out / "report.html").read_text(encoding="utf-8")
+    assert text.count('class="cell"') == len(result["hs_edges_m"][1:]) * len(
+        result["period_edges_s"][1:])  # one rect per cell, each with its numbers
+    assert "data-tip=" in text and "<title>" in text
+    page = open_page(out / "report.html")
+    check_page(page, ["summary", "operability", "figures", "tip"])
 
 
 def test_operability_per_heading_for_the_planar_and_the_3d_controller(tmp_path):

@@ -135,3 +135,22 @@ def test_readme_three_d_paragraph_is_what_reproduce_measures(reproduced):
     v_off = m["landing-nocomp:mean_abs"]["touchdown_velocity_m_per_s"]
     v_on = m["landing:mean_abs"]["touchdown_velocity_m_per_s"]
     assert f"from {v_off:.2g} m/s to {v_on:.3g} m/s" in text
+
+
+def test_report_html_opens_in_a_real_browser(reproduced):
+    """report.html: self-contained (nothing fetched), loads in headless Chromium with no
+    console message, draws its charts, and shows the claims, the time series and the
+    figures."""
+    import re
+
+    from browser import check_page, open_page
+
+    out, _, results = reproduced
+    page_text = (out / "report.html").read_text(encoding="utf-8")
+    assert not re.search(r"(src|href)=[\"']?(https?:)?//", page_text)  # offline
+    assert page_text.count("data:image/png;base64,") == len(list(out.glob("*.png")))
+    page = open_page(out / "report.html")
+    check_page(page, ["claims", "timeseries", "run-select", "charts", "figures"])
+    assert page.dom.count("<option") == len(results)
+    drawn = [int(n) for n in re.findall(r'data-points="(\d+)"', page.dom)]
+    assert len(drawn) >= 4 and min(drawn) > 100

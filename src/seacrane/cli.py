@@ -49,7 +49,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     check_output_folder(args.out)
     _progress(f"seacrane {__version__}: reproducing {len(ids) if ids else 'all'} scenarios "
               f"into {args.out}/")
-    metrics, results = reproduce(args.out, ids, progress=_progress, engine=args.engine)
+    metrics, results = reproduce(args.out, ids, engine=args.engine, bar=True)
     from seacrane.study.reproduce import THREE_D_CLAIMS
 
     for what, group in (("of the paper", False), ("of 3-D operation", True)):
@@ -135,7 +135,15 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             raise SeacraneInputError(f"--controllers: {str(exc).removeprefix('controller: ')}"
                                      ) from None  # fmt: skip
     _progress(f"comparing {', '.join(names)} on {scenario.id} (paired, seed {scenario.seed})")
-    _, results = compare(scenario, names, args.out, progress=_progress, engine=args.engine)
+    from seacrane.progress import ProgressBar
+
+    with ProgressBar(len(names), "compare", "runs") as meter:
+        def advance(line: str) -> None:
+            if "DIVERGED" in line:
+                meter.write(line)
+            meter.advance(1, note=line.split("]", 1)[-1].split()[0])
+
+        _, results = compare(scenario, names, args.out, progress=advance, engine=args.engine)
     out = Path(args.out) / f"{scenario.id}.compare"
     print((Path(f"{out}.md")).read_text(), end="")
     print(f"wrote {out}.{{csv,md,png}}")

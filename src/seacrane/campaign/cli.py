@@ -99,6 +99,13 @@ def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
         print(md, end="")
     if campaign.operability is not None and summary["complete"]:
         written += _write_operability(store, campaign, echo)
+    from seacrane.study.report import write_campaign_report
+
+    op_json, op_md = folder / "operability.json", folder / "operability.md"
+    has_op = campaign.operability is not None and summary["complete"]
+    written.append(write_campaign_report(
+        folder, md, json.loads(op_json.read_text(encoding="utf-8")) if has_op else None,
+        op_md.read_text(encoding="utf-8") if has_op else ""))  # fmt: skip
     return written
 
 

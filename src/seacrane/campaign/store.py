@@ -41,7 +41,7 @@ context, ``workers`` = all cores by default, ``workers = 1`` in-process) or on a
 cluster (``scheduler`` = an address, or ``"local"`` for a `distributed.LocalCluster`). Each
 task receives the (small) campaign and a chunk id and rebuilds its runs; the parent writes
 the chunks as they complete, with at most 2 × workers tasks in flight, so memory stays
-bounded. A progress line with ETA goes to stderr.
+bounded. On a terminal a progress bar with an ETA goes to stderr (`seacrane.progress`).
 
 pyarrow is an optional dependency (``pip install 'seacrane[campaign]'``), dask.distributed
 another (``'seacrane[dask]'``); without them the functions raise `SeacraneInputError`
@@ -55,7 +55,6 @@ import datetime as _dt
 import hashlib
 import io
 import json
-import math
 import os
 import platform
 import re
@@ -74,6 +73,7 @@ from seacrane.campaign.spec import Campaign, Runner, parse_campaign, run_chunk
 from seacrane.errors import SeacraneInputError
 from seacrane.io import atomic_write_bytes, atomic_write_text
 from seacrane.loop.metrics import METRICS
+from seacrane.progress import ProgressBar
 from seacrane.validation import shown
 
 __all__ = [
@@ -320,51 +320,15 @@ class CampaignRun:
     status: dict[str, int]
 
 
-class Progress:
-    """A one-line progress report with ETA on stderr.
-
-    On a terminal the line is rewritten in place (at most every 0.2 s); otherwise a line is
-    printed at most every ``interval`` seconds, and at the end.
-    """
+class Progress(ProgressBar):
+    """The progress bar of a campaign's runs (`seacrane.progress.ProgressBar`): on a
+    terminal, a bar with the ETA measured after the first chunk (which carries the
+    workers' compilation); silent when stderr is not a terminal."""
 
     def __init__(self, total: int, done: int = 0, label: str = "campaign",
-                 stream: Any = None, enabled: bool = True, interval: float = 10.0) -> None:
-        self.total, self.done, self.start_done = total, done, done
-        self.label, self.enabled, self.interval = label, enabled, interval
-        self.stream = sys.stderr if stream is None else stream
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self.t0 = time.perf_counter()
-        self.last = -math.inf
-
-    def line(self) -> str:
-        """The current progress text."""
-        elapsed = time.perf_counter() - self.t0
-        new = self.done - self.start_done
-        rate = new / elapsed if elapsed > 0 else 0.0
-        left = self.total - self.done
-        eta = "--:--:--" if rate <= 0 else str(_dt.timedelta(seconds=round(left / rate)))
-        pct = 100.0 * self.done / self.total if self.total else 100.0
-        return (f"{self.label}: {self.done}/{self.total} runs ({pct:.1f} %), "
-                f"{rate:.2f} runs/s, elapsed {_dt.timedelta(seconds=round(elapsed))}, "
-                f"ETA {eta}")
-
-    def advance(self, n: int) -> None:
-        """Count ``n`` more completed runs."""
-        self.done += n
-        if not self.enabled:
-            return
-        now = time.perf_counter()
-        if now - self.last < (0.2 if self.tty else self.interval) and self.done < self.total:
-            return
-        self.last = now
-        end = "" if self.tty else "\n"
-        prefix = "\r" if self.tty else ""
-        print(f"{prefix}{self.line()}", end=end, file=self.stream, flush=True)
-
-    def close(self) -> None:
-        """Finish the line."""
-        if self.enabled and self.tty:
-            print(file=self.stream, flush=True)
+                 stream: Any = None, enabled: bool = True) -> None:  # fmt: skip
+        super().__init__(total, label, "runs", stream=stream,
+                         enabled=None if enabled else False, done=done, done_items=done)
 
 
 _MANIFEST_SCHEMA: dict[str, tuple[type, ...]] = {

@@ -28,6 +28,7 @@ from seacrane.io import atomic_write_text
 from seacrane.loop.metrics import compute_all
 from seacrane.loop.result import SimulationResult
 from seacrane.loop.simulate import simulate
+from seacrane.progress import ProgressBar
 from seacrane.study.plots import (
     comparison_figure,
     roll_record_figure,
@@ -36,6 +37,7 @@ from seacrane.study.plots import (
     three_d_comparison_figure,
     three_d_figure,
 )
+from seacrane.study.report import write_reproduce_report
 from seacrane.study.scaling import froude_scale
 from seacrane.study.scenarios import builtin_data, builtin_ids, load_scenario, parse_scenario
 
@@ -454,7 +456,7 @@ def _is_three_d(scenario: object) -> bool:
     return bool(getattr(scenario, "paper", "").startswith("beyond the paper: 3-D"))
 
 
-def _ensemble(sid: str, engine: str) -> Metrics:
+def _ensemble(sid: str, engine: str, tick: Callable[[str], None] | None = None) -> Metrics:
     """``<sid>:worst``, ``<sid>:best`` and ``<sid>:mean_abs`` of every metric over the
     scenario's `ENSEMBLE_SEEDS` realisations (`ENSEMBLES`)."""
     data = builtin_data(sid)
@@ -467,8 +469,11 @@ def _ensemble(sid: str, engine: str) -> Metrics:
         return {**data, "landing": {**deck, "heave_phase_deg": 18.0 * k,
                                     "roll_phase_deg": 47.0 * k}}  # fmt: skip
 
-    runs = [compute_all(simulate(parse_scenario(realisation(k)), engine=engine))
-            for k in range(ENSEMBLE_SEEDS)]  # fmt: skip
+    runs = []
+    for k in range(ENSEMBLE_SEEDS):
+        runs.append(compute_all(simulate(parse_scenario(realisation(k)), engine=engine)))
+        if tick is not None:
+            tick(f"{sid}@{k}")
 
     def over(pick: Callable[..., float]) -> dict[str, float]:
         # NaN anywhere (a metric a run cannot give) stays NaN: no claim passes on it
@@ -488,6 +493,7 @@ def reproduce(
     scenario_ids: list[str] | None = None,
     progress: Callable[[str], None] | None = None,
     engine: str = "compiled",
+    bar: bool = False,
 ) -> tuple[Metrics, dict[str, SimulationResult]]:
     """Run the built-in scenarios and write results.json, claims.md, CSVs and figures.
 
@@ -503,12 +509,81 @@ def reproduce(
         ``"compiled"`` (default: reproduce makes about 100 runs on a few kernels, so
         compiling pays at once), ``"auto"`` or ``"interpreted"``: the same loop run by
         CPython (`seacrane.loop.simulate.ENGINES`; the results are the same bit for bit).
+    bar : bool
+        Show a progress bar on stderr when it is a terminal (`seacrane.progress`), each
+        run weighted by its cost (`run_cost`).
     """
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     ids = scenario_ids or builtin_ids()
     metrics: Metrics = {}
     results: dict[str, SimulationResult] = {}
+    plan = _plan(ids)
+    meter = ProgressBar(sum(c for _, c in plan), "reproduce", "runs", items=len(plan),
+                        enabled=None if bar else False)  # fmt: skip
+    costs = dict(plan)
+
+    def tick(key: str) -> None:
+        meter.advance(1, costs.get(key, 1.0), key)
+
+    try:
+        if engine == "compiled":
+            meter.status("compiling the kernels (once: numba caches them on disk)")
+            _compile_kernels(ids)  # before the clock: the ETA then measures runs only
+            meter.restart()
+        _run_all(folder, ids, metrics, results, progress, engine, tick, meter)
+    finally:
+        meter.close()
+    claims_md = claims_markdown(metrics)
+    atomic_write_text(folder / "claims.md", claims_md)
+    write_reproduce_report(folder, claims_md, results)
+    return metrics, results
+
+
+def _compile_kernels(ids: list[str]) -> None:
+    """Compile (or load from numba's cache) every kernel the runs of ``ids`` use, by
+    running each scenario (and the planar FSMC beside a 3-D one) for two control periods."""
+    for sid in ids:
+        sc = load_scenario(sid)
+        short = sc.with_simulation(duration=2 * sc.simulation.control_period)
+        simulate(short, engine="compiled")
+        if sid in SIDE_BY_SIDE:
+            simulate(short, "fsmc", engine="compiled")
+
+
+SEA_COST = 4e5
+"""Cost of synthesising an irregular sea, in planar RK4 steps (about 0.23 s)."""
+FIGURE_COST = 1.3e6
+"""Cost of drawing and writing a figure, in planar RK4 steps (about 0.8 s)."""
+
+
+def run_cost(sid: str) -> float:
+    """A built-in's relative cost for the progress bar: its RK4 steps (×2.5 for a 3-D
+    model), plus the irregular sea's synthesis (`SEA_COST`)."""
+    sc = load_scenario(sid)
+    steps = sc.simulation.samples * sc.simulation.substeps
+    sea = SEA_COST if type(sc.ship).__name__ in ("WaveInducedMotion", "ScaledMotion") else 0.0
+    return steps * (2.5 if _is_three_d(sc) else 1.0) + sea
+
+
+def _plan(ids: list[str]) -> list[tuple[str, float]]:
+    """Every run reproduce makes for ``ids``, with its cost, in order (keys as `tick`)."""
+    cost = {sid: run_cost(sid) for sid in ids}
+    plan = [(sid, cost[sid] + FIGURE_COST) for sid in ids]
+    plan += [(f"{sid}@{k}", cost[sid]) for sid in ENSEMBLES if sid in cost
+             for k in range(ENSEMBLE_SEEDS)]  # fmt: skip
+    plan += [(f"{sid}#{k}", cost[sid]) for sid in SEED_ENSEMBLES if sid in cost
+             for k in range(ENSEMBLE_SEEDS)]  # fmt: skip
+    plan += [(f"{sid}-full-scale", cost[sid] + FIGURE_COST) for sid in FULL_SCALE
+             if sid in cost]  # fmt: skip
+    plan += [(f"{sid}:planar", cost[sid] + FIGURE_COST) for sid in SIDE_BY_SIDE if sid in cost]
+    return plan
+
+
+def _run_all(folder: Path, ids: list[str], metrics: Metrics,
+             results: dict[str, SimulationResult], progress: Callable[[str], None] | None,
+             engine: str, tick: Callable[[str], None], meter: ProgressBar) -> None:  # fmt: skip
+    """The runs and figures of `reproduce`, into ``metrics``, ``results`` and ``folder``."""
     for i, sid in enumerate(ids, start=1):
         start = time.perf_counter()
         scenario = load_scenario(sid)
@@ -518,18 +593,22 @@ def reproduce(
         result.to_csv(folder / f"{sid}.csv")
         figure = three_d_figure if _is_three_d(scenario) else scenario_figure
         save_figure(figure(result, f"{sid}: {scenario.title}"), folder / f"{sid}.png")
+        if not result.ok:
+            meter.write(f"{sid}: DIVERGED: {result.message}")
         if progress is not None:
             status = "" if result.ok else f"  DIVERGED: {result.message}"
             progress(f"[{i}/{len(ids)}] {sid:<14} {time.perf_counter() - start:6.2f} s{status}")
+        tick(sid)
     for sid in ENSEMBLES:
         if sid in results:
-            metrics.update(_ensemble(sid, engine))
+            metrics.update(_ensemble(sid, engine, tick))
     for sid in SEED_ENSEMBLES:  # the paper's random scenarios over seeds 0 … 19
         if sid in results:
             data = builtin_data(sid)
             for k in range(ENSEMBLE_SEEDS):
                 run = simulate(parse_scenario({**data, "seed": k}), engine=engine)
                 metrics[_seed_key(sid, k)] = compute_all(run)
+                tick(f"{sid}#{k}")
     for sid in FULL_SCALE:  # (e): the Froude-scaled full-scale versions
         if sid in results:
             scaled = froude_scale(load_scenario(sid), FULL_SCALE_FACTOR, f"{sid}-full-scale")
@@ -539,6 +618,7 @@ def reproduce(
             result.to_csv(folder / f"{scaled.id}.csv")
             save_figure(three_d_figure(result, f"{scaled.id}: {scaled.title}"),
                         folder / f"{scaled.id}.png")  # bands: the scaled criteria
+            tick(f"{sid}-full-scale")
     if "fig5" in results and "fig5-nocomp" in results:
         fig = comparison_figure(
             [results["fig5-nocomp"], results["fig5"]],
@@ -554,6 +634,7 @@ def reproduce(
                 ["the paper's planar FSMC (gantry held)", "3-D FSMC"],
                 f"{sid}: planar and 3-D FSMC side by side")  # fmt: skip
             save_figure(fig, folder / f"{sid}-planar-vs-3d.png")
+            tick(f"{sid}:planar")
     if "sea-oblique" in results and "sea-oblique-planar" in results:
         fig = three_d_comparison_figure(
             [results["sea-oblique-planar"], results["sea-oblique"]],
@@ -564,5 +645,3 @@ def reproduce(
     if "exp3" in results:
         save_figure(roll_record_figure(results["exp3"]), folder / "roll_record.png")
     atomic_write_text(folder / "results.json", json.dumps(_json_safe(metrics), indent=2) + "\n")
-    atomic_write_text(folder / "claims.md", claims_markdown(metrics))
-    return metrics, results
