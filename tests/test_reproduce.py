@@ -154,3 +154,26 @@ def test_report_html_opens_in_a_real_browser(reproduced):
     assert page.dom.count("<option") == len(results)
     drawn = [int(n) for n in re.findall(r'data-points="(\d+)"', page.dom)]
     assert len(drawn) >= 4 and min(drawn) > 100
+
+
+def test_docs_figures_are_what_reproduce_draws(reproduced):
+    """docs/figures holds reproduce's figures as reproduce draws them now
+    (`scripts/docs_figures.py` regenerates them): same size, pixels within rendering
+    noise."""
+    import importlib.util
+
+    import matplotlib.pyplot as plt
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("docs_figures",
+                                                  root / "scripts" / "docs_figures.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    out, _, _ = reproduced
+    for name in module.FROM_REPRODUCE:
+        docs = plt.imread(root / "docs" / "figures" / name)
+        now = plt.imread(out / name)
+        assert docs.shape == now.shape, (name, docs.shape, now.shape,
+                                         "run python scripts/docs_figures.py")
+        diff = float(np.abs(docs[..., :3] - now[..., :3]).mean())
+        assert diff < 0.01, (name, diff, "run python scripts/docs_figures.py")

@@ -103,6 +103,17 @@ def file_sha256(path: str | Path) -> str | None:
         return None
 
 
+def _file_mode() -> int:
+    mask = os.umask(0o022)  # read the process umask (and put it back)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+_FILE_MODE = _file_mode()
+"""The mode of a new output file: 0o666 less the umask (as ``open`` gives), read once at
+import."""
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to ``path`` through a temporary file in the same folder and
     ``os.replace`` (atomic on POSIX and Windows). Parent folders are created."""
@@ -114,6 +125,7 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, _FILE_MODE)  # mkstemp makes 0600: give what open() would
         os.replace(tmp, target)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
