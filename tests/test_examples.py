@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from seacrane.loop.metrics import compute_all
 from seacrane.loop.simulate import simulate
@@ -23,3 +24,23 @@ def test_full_scale_example_is_sensible():
     assert m["sway_band_rad"] < 0.01
     assert np.max(np.abs(r["force"])) <= 600000.0
     assert abs(np.mean(r["payload_y"][r.time > 30.0]) - 12.0) < 0.05
+
+
+def test_the_api_notebook_runs():
+    """examples/api.ipynb (run, plot, change, compare, a small campaign) executes top to
+    bottom in a fresh kernel with no error (nbclient)."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    pytest.importorskip("ipykernel")
+    pytest.importorskip("pyarrow")
+    path = Path(__file__).resolve().parents[1] / "examples" / "api.ipynb"
+    nb = nbformat.read(path, as_version=4)
+    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                                     resources={"metadata": {"path": str(path.parent)}})
+    client.execute()
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
+    assert not [o for o in outputs if o.get("output_type") == "error"]
+    text = "".join(o.get("text", "") for o in outputs if o.get("output_type") == "stream")
+    assert "payload_band_m" in text and "P(success)" in text
+    images = [o for o in outputs if "image/png" in o.get("data", {})]
+    assert len(images) >= 2  # the scenario figure and the comparison

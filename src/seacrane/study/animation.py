@@ -70,7 +70,8 @@ class Scene:
     time : float
         [s].
     trolley, payload, target : tuple of float
-        (X, Y, Z) of the trolley (the rope's suspension point), the payload and its target.
+        (X, Y, Z) of the trolley (the rope's suspension point), the payload and its target
+        (the hanging position, or the landing spot on the deck).
     hull, rail : tuple of ndarray
         (X, Y, Z) of the hull's section outline and of the crane (legs and rail), each a
         closed or open polyline, for the astern view; ``hull_side``, ``rail_side`` for the
@@ -138,6 +139,8 @@ def scene(result: SimulationResult, k: int,
     if "deck_z" in result.signals and math.isfinite(float(result["deck_z"][k])):
         deck = (float(result.meta.get("deck_x_m", target[0])),
                 float(result.meta.get("deck_y_m", target[1])), float(result["deck_z"][k]))
+    if deck is not None:
+        target = deck  # a landing: the spot on the deck
     moved = {name: ship_to_reference(*pts, roll, pitch, heave) for name, pts in outline.items()}
     return Scene(float(result.time[k]), tuple(trolley), payload, target, moved["hull"],
                  moved["rail"], moved["hull_side"], moved["rail_side"], deck)
@@ -235,12 +238,12 @@ class _Animator:
         labels = (self.strip.get_legend_handles_labels()[1]
                   + self.strip_sway.get_legend_handles_labels()[1])
         self.strip.legend(handles, labels, fontsize=7, loc="upper left",
-                          bbox_to_anchor=(1.06, 1.0), frameon=False)
+                          bbox_to_anchor=(1.1, 1.0), frameon=False)
         self.strip.grid(alpha=0.3)
-        self.clock = self.fig.text(0.5, 0.955, "", ha="center", fontsize=11,
+        self.clock = self.fig.text(0.42, 0.925, "", ha="center", fontsize=10,
                                    family="monospace", animated=True)
-        self.fig.suptitle(title, fontsize=11, y=0.995)
-        self.fig.tight_layout(rect=(0, 0, 1, 0.94))
+        self.fig.suptitle(title, fontsize=11, x=0.42, y=0.985)
+        self.fig.tight_layout(rect=(0, 0, 0.84, 0.9))
 
     def moving(self) -> list:
         """The artists a frame changes (the rest is drawn once, as the background)."""
@@ -260,6 +263,7 @@ class _Animator:
             art["rope"].set_data([s.trolley[a], s.payload[a]], [s.trolley[2], s.payload[2]])
             art["trolley"].set_data([s.trolley[a]], [s.trolley[2]])
             art["payload"].set_data([s.payload[a]], [s.payload[2]])
+            art["target"].set_data([s.target[a]], [s.target[2]])
             if s.deck is not None:
                 half = 0.1 * float(r.meta["crane_height_m"])
                 art["deck"].set_data([s.deck[a] - half, s.deck[a] + half], [s.deck[2]] * 2)
@@ -446,13 +450,9 @@ def _mp4(frames: Iterator[np.ndarray], fps: float, path: Path) -> Path:
 
 
 def render_frame(result: SimulationResult, k: int, dpi: int = 72) -> np.ndarray:
-    """One frame (sample ``k``) as an RGBA array (for tests and thumbnails)."""
-    anim = animation_figure(result)
+    """One frame (sample ``k``) as an RGB array, as the animation draws it."""
+    anim = animation_figure(result, dpi=dpi)
     try:
-        anim.draw(k)
-        buf = io.BytesIO()
-        anim.fig.savefig(buf, format="png", dpi=dpi)
-        buf.seek(0)
-        return plt.imread(buf)
+        return next(anim.frames(np.array([k])))
     finally:
         plt.close(anim.fig)
