@@ -696,7 +696,8 @@ def operability_heatmap(result: OperabilityResult, controller: str) -> Any:
     """Heat map of the success probability per cell with the workable boundary.
 
     Cells that were not assessed are hatched; the black step line is the limiting H_s per
-    period class; each assessed cell shows p̂ and its occurrence in per mille.
+    period class; each assessed cell shows p̂ and its occurrence in per mille. The colour
+    map is viridis (colour-blind safe and readable in grey).
     """
     import matplotlib
 
@@ -717,14 +718,15 @@ def operability_heatmap(result: OperabilityResult, controller: str) -> Any:
                                facecolor="0.92", hatch="//", edgecolor="0.75", lw=0.0,
                                zorder=0, label="not assessed (not workable)"))
     mesh = ax.pcolormesh(d.period_edges, d.hs_edges, np.ma.masked_invalid(c.success),
-                         cmap="RdYlGn", norm=Normalize(0.0, 1.0), edgecolors="white",
+                         cmap="viridis", norm=Normalize(0.0, 1.0), edgecolors="white",
                          linewidth=0.5, zorder=1)
     for i in range(top):
         for j in range(j0, j1):
             if result.assessed[i, j]:
-                ax.text(d.period[j], d.hs[i], f"{c.success[i, j]:.2f}\n"
+                p = c.success[i, j]
+                ax.text(d.period[j], d.hs[i], f"{p:.2f}\n"
                         f"{1000 * d.probability[i, j]:.1f}‰", ha="center", va="center",
-                        fontsize=6.5, zorder=3)
+                        fontsize=6.5, zorder=3, color="black" if p > 0.55 else "white")
     lim = np.nan_to_num(c.limiting_hs, nan=0.0)
     xs = np.repeat(d.period_edges, 2)[1:-1]
     ys = np.repeat(lim, 2)
@@ -737,7 +739,8 @@ def operability_heatmap(result: OperabilityResult, controller: str) -> Any:
     ax.set_title(f"{controller}: success probability per sea state; operability "
                  f"{100 * c.operability:.1f} %\n({result.criterion}; {d.source})", fontsize=9)
     fig.colorbar(mesh, ax=ax, label="P(success)")
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=7,
+              frameon=False)  # below the axes: never on a cell
     fig.tight_layout()
     return fig
 

@@ -297,7 +297,7 @@ def roll_record_figure(result: SimulationResult) -> plt.Figure:
     ax.set_xlabel("time [s]")
     ax.set_ylabel("roll φ [rad]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _legend(ax)
     ax.set_title(f"{result.scenario_id}: roll record replayed by the platform")
     fig.tight_layout()
     return fig
