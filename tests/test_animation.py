@@ -118,13 +118,27 @@ def test_animate_command(tmp_path):
     assert done.returncode == 0, done.stderr
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"PK\x03\x04 not a zip")
+    import zipfile
+
+    bomb = tmp_path / "bomb.npz"
+    with zipfile.ZipFile(bomb, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as z:
+        with z.open("time.npy", "w", force_zip64=True) as member:  # 2 GiB of zeros, packed
+            block = bytes(2**24)
+            for _ in range(129):
+                member.write(block)
+    pickled = tmp_path / "pickled.npz"
+    np.savez(pickled, __header__=np.array([{"a": 1}], dtype=object))
     for args, field in ((["fig4", "--out", str(tmp_path / "x.avi")], "--out"),
                         (["fig4", "--out", str(tmp_path / "x.gif"), "--fps", "0"], "--fps"),
                         (["fig4", "--out", str(tmp_path / "x.gif"), "--speed", "nan"],
                          "--speed"),
                         ([str(bad), "--out", str(tmp_path / "y.gif")], "bad.npz"),
                         ([str(tmp_path), "--out", str(tmp_path / "y.gif")], "scenario"),
-                        (["fig4", "--out", "/proc/x.gif"], "--out")):
+                        (["fig4", "--out", "/proc/x.gif"], "--out"),
+                        (["fig4", "--out", str(tmp_path / "x.gif"), "--dpi", "5"], "--dpi"),
+                        ([str(bomb), "--out", str(tmp_path / "y.gif")], "unpacks to"),
+                        ([str(pickled), "--out", str(tmp_path / "y.gif")], "pickled.npz"),
+                        (["/dev/zero", "--out", str(tmp_path / "y.gif")], "scenario")):
         done = _cli("animate", *args)
         assert done.returncode == 2, (args, done.stderr)
         lines = done.stderr.strip().splitlines()

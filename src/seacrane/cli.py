@@ -217,8 +217,18 @@ def _load_run(source: str) -> object:
         data = read_input_bytes(path, "run")
         try:
             import io as _io
+            import zipfile
 
+            from seacrane.loop.config import MEMORY_BUDGET_BYTES
+
+            with zipfile.ZipFile(_io.BytesIO(data)) as archive:  # no zip bomb
+                size = sum(info.file_size for info in archive.infolist())
+            if size > MEMORY_BUDGET_BYTES:
+                raise SeacraneInputError(f"{path.name}: unpacks to {size} bytes, more than "
+                                         f"the {MEMORY_BUDGET_BYTES} a run may hold")
             return SimulationResult.from_npz(_io.BytesIO(data))
+        except SeacraneInputError:
+            raise
         except Exception as exc:  # noqa: BLE001 - any damage to the file is bad input
             raise SeacraneInputError(f"{path.name}: not a run written by seacrane run "
                                      f"({type(exc).__name__}: {exc})") from None
@@ -239,6 +249,8 @@ def _cmd_animate(args: argparse.Namespace) -> int:
                                                                   100.0)):
         if not (math.isfinite(value) and lo < value <= hi):
             raise SeacraneInputError(f"{name}: must be in ({lo:g}, {hi:g}], got {value:g}")
+    if not 30 <= args.dpi <= 300:
+        raise SeacraneInputError(f"--dpi: must be in [30, 300], got {args.dpi}")
     result = _load_run(args.run)
     _progress(f"animating {result.scenario_id} ({result.time[-1]:.4g} s) into {out}")
     start = time.perf_counter()
