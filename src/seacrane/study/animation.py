@@ -290,6 +290,9 @@ class _Animator:
 
 def animation_figure(result: SimulationResult, title: str = "", dpi: int = 72) -> _Animator:
     """The animation's figure and artists, at sample 0 (``.draw(k)`` moves to sample k)."""
+    if result.time.size < 2:
+        raise SeacraneInputError(f"animate: the run of {result.scenario_id!r} has "
+                                 f"{result.time.size} samples; nothing moves ({result.message})")
     need = ("crane_height_m",)
     missing = [m for m in need if m not in result.meta]
     if missing:

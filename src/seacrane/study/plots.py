@@ -64,9 +64,12 @@ def _after(result: SimulationResult) -> float:
 
 def _late_peak(t: np.ndarray, series: Sequence[np.ndarray], start: float) -> float:
     """max |x| over t ≥ ``start`` of the finite values of ``series`` (0 if none)."""
-    late = t >= start
-    peaks = [float(np.max(np.abs(v[late & np.isfinite(v)])))
-             for v in series if np.any(late & np.isfinite(v))]  # fmt: skip
+    peaks = []
+    for v in series:  # a run that stopped early is a prefix of the time axis
+        n = min(v.size, t.size)
+        keep = (t[:n] >= start) & np.isfinite(v[:n])
+        if np.any(keep):
+            peaks.append(float(np.max(np.abs(v[:n][keep]))))
     return max(peaks, default=0.0)
 
 
@@ -90,6 +93,8 @@ def _moving(values: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray, np
     samples: what a chattering signal does, without its extremes."""
     from numpy.lib.stride_tricks import sliding_window_view
 
+    if values.size == 0:
+        return values.copy(), values.copy(), values.copy()
     w = max(1, min(int(window), values.size))
     pad = np.pad(values, (w // 2, w - 1 - w // 2), mode="edge")
     view = sliding_window_view(pad, w)
@@ -256,7 +261,7 @@ def comparison_figure(
         b.plot(res.time, errors[i], label=label, **style(i))
         c.plot(res.time, res["sway_theta"], label=label, **style(i))
         d.plot(res.time, res["force"], label=label, **style(i))
-    t = results[0].time
+    t = max((r.time for r in results), key=len)
     if ylim is not None:
         a.set_ylim(-ylim, ylim)
     a.set_ylabel("payload error [m]")

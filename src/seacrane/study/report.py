@@ -122,7 +122,7 @@ def timeseries_section(results: Mapping[str, SimulationResult]) -> str:
         charts = []
         for name, unit, pick in SERIES:
             v = np.asarray(pick(res), dtype=float)
-            if not np.any(np.isfinite(v)) or not np.nanmax(np.abs(v)) > 0.0:
+            if v.size < 2 or not np.any(np.isfinite(v)) or not np.nanmax(np.abs(v)) > 0.0:
                 continue  # a still ship's roll, a planar run's δ: no empty chart
             tt, vv = _envelope(t, v)
             charts.append({"name": name, "unit": unit, "t": tt, "v": vv})
