@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import statistics
 from pathlib import Path
 
 import pytest
@@ -197,6 +198,16 @@ def test_docs_campaign_tables_are_what_the_examples_give(tmp_path):
         by_value.setdefault(hs, []).append(f"{period} s")
     sentence = ", ".join(f"{hs} ({', '.join(ps)})" for hs, ps in by_value.items())
     assert f"Limiting H_s [m] per T_z class: {sentence}." in text, sentence
+    summary = json.loads((tmp_path / "op" / "summary.json").read_text())
+    pair = next(p for p in summary["paired"] if (p["a"], p["b"]) == ("fsmc", "smc"))
+    d = pair["metrics"]["payload_band_m"]["mean_difference"]
+    mean = summary["controllers"]["fsmc"]["metrics"]["payload_band_m"]["mean"]["estimate"]
+    assert (f"paired, FSMC's band is {1e3 * d['estimate']:.1f} mm [{1e3 * d['low']:.1f}, "
+            f"{1e3 * d['high']:.1f}] larger on a mean of {mean:.2f} m") in text
+    middle = [c for i, c in enumerate(result["controllers"]["fsmc"]["success"])
+              if 2.0 <= result["hs_edges_m"][i] < 4.0][0]
+    common = statistics.mode(round(v, 2) for v in middle if v is not None)
+    assert f"(p̂ = {common:.2f}, not workable" in text  # most cells of the 2–4 m row
 
 
 def test_controllers_doc_numbers():

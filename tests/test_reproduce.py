@@ -135,6 +135,17 @@ def test_readme_three_d_paragraph_is_what_reproduce_measures(reproduced):
     v_off = m["landing-nocomp:mean_abs"]["touchdown_velocity_m_per_s"]
     v_on = m["landing:mean_abs"]["touchdown_velocity_m_per_s"]
     assert f"from {v_off:.2g} m/s to {v_on:.3g} m/s" in text
+    # docs/controllers.md quotes the same landing, with its worst cases and the ratio
+    doc = " ".join((Path(__file__).resolve().parents[1] / "docs" / "controllers.md")
+                   .read_text(encoding="utf-8").split())  # fmt: skip
+    def worst_abs(sid: str) -> float:
+        key = "touchdown_velocity_m_per_s"
+        return max(abs(m[f"{sid}:worst"][key]), abs(m[f"{sid}:best"][key]))
+
+    worst_off, worst_on = worst_abs("landing-nocomp"), worst_abs("landing")
+    assert (f"from {v_off:.2g} m/s (mean of 20 deck phases, up to {worst_off:.2g} m/s) to "
+            f"{v_on:.3g} m/s (at most {worst_on:.3g} m/s), against the profile's 0.01 m/s "
+            f"approach: ×{v_off / v_on:.1f}") in doc
 
 
 def test_report_html_opens_in_a_real_browser(reproduced):

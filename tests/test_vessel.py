@@ -481,3 +481,28 @@ def test_docs_sea_acceptance_numbers_are_what_the_record_gives(three_hours):
                 f"with log S_R where S_R > 1 % of its peak: {corrs[0]:.3f}, {corrs[1]:.3f}, "
                 f"{corrs[2]:.3f}; 4·std(ζ) = {elevation:.3f}·H_s√(band fraction)")
     assert expected in doc, (expected, re.search(r"2·std\(record\).{0,300}", doc))
+
+
+def test_docs_sea_acceptance_over_thirty_seeds():
+    """docs/sea.md: over seeds 1–30 the ratios stay in the quoted interval and the
+    correlations above the quoted bound (3-hour records at 2 Hz, 512-sample Welch)."""
+    from pathlib import Path
+
+    doc = " ".join((Path(__file__).resolve().parents[1] / "docs" / "sea.md").read_text(
+        encoding="utf-8").split())  # fmt: skip
+    t = np.arange(0.0, 3 * 3600.0, 0.5)
+    ratios, corrs = [], []
+    for seed in range(1, 31):
+        motion = _motion(seed=seed)
+        k = motion.kinematics(t)
+        for dof in ("heave", "roll", "pitch"):
+            ratios.append(2.0 * np.std(getattr(k, dof)) / motion.significant_amplitude(dof))
+            f, p = welch(getattr(k, dof), fs=2.0, nperseg=512)
+            omega, psd = 2 * np.pi * f, p / (2 * np.pi)
+            _, s_r = motion.response_spectrum(dof, omega)
+            band = s_r > 0.01 * s_r.max()
+            corrs.append(np.corrcoef(np.log(psd[band]), np.log(s_r[band]))[0, 1])
+    lo, hi = math.floor(1000 * min(ratios)) / 1000, math.ceil(1000 * max(ratios)) / 1000
+    bound = math.floor(1000 * min(corrs)) / 1000
+    assert (f"Over 30 other seeds (1–30) the ratios stay in [{lo:.3f}, {hi:.3f}] and the "
+            f"correlations ≥ {bound:.3f}") in doc
