@@ -97,6 +97,13 @@ def test_gif_and_html_are_written(run3d, tmp_path):
     page = animate(short, tmp_path / "a.html", fps=10).read_text()
     assert page.count("data:image/png;base64,") == 21
     assert "http://" not in page and "https://" not in page  # offline
+    from browser import chromium, open_page
+
+    chromium()  # skips, with the reason, where no browser can be had
+    shown = open_page(tmp_path / "a.html", 900, 700)
+    assert not shown.console, shown.console[:3]
+    assert 'data-ready="1"' in shown.dom and "(frame " in shown.dom
+    assert shown.screenshot[..., :3].std() > 0.05
 
 
 def _cli(*args: str, cwd=None) -> subprocess.CompletedProcess:

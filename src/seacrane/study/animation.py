@@ -347,7 +347,8 @@ def animate(result: SimulationResult, out: str | Path, *, fps: float = 15.0,
             data = _gif(frames, fps)
             return atomic_write_bytes(path, data)
         if suffix == ".html":
-            return atomic_write_text(path, _html_player(frames, fps, anim.title, result))
+            times = [float(result.time[int(k)]) for k in indices]
+            return atomic_write_text(path, _html_player(frames, fps, anim.title, times))
         return _mp4(frames, fps, path)
     finally:
         plt.close(anim.fig)
@@ -366,7 +367,7 @@ def _gif(frames: Iterator[np.ndarray], fps: float) -> bytes:
 
 
 def _html_player(frames: Iterator[np.ndarray], fps: float, title: str,
-                 result: SimulationResult) -> str:  # fmt: skip
+                 times: list[float]) -> str:  # fmt: skip
     """A self-contained page: the frames as embedded PNG images (256 colours), a
     play/pause button and a time slider (plain JavaScript, nothing fetched)."""
     import base64
@@ -381,8 +382,6 @@ def _html_player(frames: Iterator[np.ndarray], fps: float, title: str,
         Image.fromarray(f).quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(
             buf, format="PNG", optimize=False)  # fmt: skip
         encoded.append("data:image/png;base64," + base64.b64encode(buf.getvalue()).decode())
-    t = result.time
-    times = [float(t[min(int(k), t.size - 1)]) for k in _frames(result, fps, 1.0)][:len(encoded)]
     return _PLAYER.replace("__TITLE__", html.escape(title)).replace(
         "__FRAMES__", json.dumps(encoded)).replace("__FPS__", f"{fps:g}").replace(
         "__COUNT__", str(len(encoded))).replace("__TIMES__", json.dumps(times))  # fmt: skip
@@ -400,12 +399,14 @@ _PLAYER = """<!DOCTYPE html>
 <script>
 "use strict";
 const frames = __FRAMES__;
+const times = __TIMES__;
 const view = document.getElementById("view"), pos = document.getElementById("pos");
 const label = document.getElementById("label"), play = document.getElementById("play");
 pos.max = frames.length - 1;
 let k = 0, running = true;
 function show(i) { k = i; view.src = frames[i]; pos.value = i;
-  label.textContent = "frame " + (i + 1) + " / " + frames.length; }
+  label.textContent = "t = " + times[i].toFixed(2) + " s (frame " + (i + 1) + " / "
+    + frames.length + ")"; }
 pos.addEventListener("input", () => { running = false; play.textContent = "play";
   show(Number(pos.value)); });
 play.addEventListener("click", () => { running = !running;
