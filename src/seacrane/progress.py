@@ -64,6 +64,8 @@ class ProgressBar:
         self._first_done = self.done
         self._t0 = time.perf_counter()
         self._bar: Any = None
+        self.shows_notes = True
+        """Whether the caller prints its notes through `write` (a command) or not (an API)."""
         if self.enabled:
             import os
 

@@ -521,6 +521,7 @@ def reproduce(
     plan = _plan(ids)
     meter = ProgressBar(sum(c for _, c in plan), "reproduce", "runs", items=len(plan),
                         enabled=None if bar else False)  # fmt: skip
+    meter.shows_notes = bar  # a divergence is printed by the command, not by the API
     costs = dict(plan)
 
     def tick(key: str) -> None:
@@ -593,7 +594,7 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
         result.to_csv(folder / f"{sid}.csv")
         figure = three_d_figure if _is_three_d(scenario) else scenario_figure
         save_figure(figure(result, f"{sid}: {scenario.title}"), folder / f"{sid}.png")
-        if not result.ok:
+        if not result.ok and meter.shows_notes:
             meter.write(f"{sid}: DIVERGED: {result.message}")
         if progress is not None:
             status = "" if result.ok else f"  DIVERGED: {result.message}"
