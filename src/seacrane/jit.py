@@ -62,7 +62,7 @@ NUMBA_AVAILABLE: bool
 _CACHE_WARNED = False
 
 
-def jitable(fn: F | None = None, *, inline: bool = False) -> Any:
+def jitable(fn: F | None = None) -> Any:
     """Mark a component function of the loop.
 
     With numba this is a lazily compiled ``numba.njit`` dispatcher (``error_model="numpy"``,
@@ -72,17 +72,23 @@ def jitable(fn: F | None = None, *, inline: bool = False) -> Any:
     atomic reference-count update per array argument per call cost more than the
     arithmetic (40 % of a run, measured). `interpreted` gives the same function run by
     CPython. The function must be numba-compatible: floats, ints, bools, tuples and numpy
-    arrays, ``math`` functions, other components, no Python objects, no allocation.
-    ``inline=True`` inlines a small component into its callers at numba's IR level (the
-    per-sample helpers of the plant, sensors and recorder: ~4 % of a run).
+    arrays, ``math`` functions, other components, no Python objects, no allocation, no
+    recursion.
+
+    Every component is inlined into its caller by LLVM (numba's ``forceinline``: the
+    function is marked ``alwaysinline`` and inlined when the kernel's module is linked and
+    optimised). A call that is not inlined passes each array argument as a 56-byte struct
+    copied onto the stack: in a fig5 run about 80 array arguments per control period,
+    measured with ``perf`` as 40 % of the kernel's time in the pushes alone. Inlining at
+    LLVM's level leaves the compile time as it was (numba does not type the callee again
+    in each caller, as its own IR-level ``inline="always"`` does, which tripled it), and
+    floating-point results are unchanged bit for bit (no fast-math).
     """
     def wrap(f: F) -> F:
         if not NUMBA_AVAILABLE:
             return f
         options: dict[str, Any] = {"cache": False, "nogil": True, "error_model": "numpy",
-                                   "_nrt": False}  # fmt: skip
-        if inline:
-            options["inline"] = "always"
+                                   "_nrt": False, "forceinline": True}  # fmt: skip
         return numba.njit(**options)(f)  # type: ignore[no-any-return]
 
     return wrap if fn is None else wrap(fn)
@@ -161,7 +167,7 @@ def specialise(fn: Any, **globals_: Any) -> Any:
     new.__doc__ = py.__doc__
     if not component:
         return new
-    return jitable(new, inline=fn.targetoptions.get("inline") == "always")
+    return jitable(new)
 
 
 def composition(fn: F) -> F:

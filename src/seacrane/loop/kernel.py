@@ -195,7 +195,7 @@ LOG_ROWS = len(LogRow)
 SIGNAL_NAMES = tuple(r.name.lower() for r in LogRow)
 
 
-@jitable(inline=True)
+@jitable
 def encoders_planar(k: int, x: np.ndarray, rp: np.ndarray, sens: np.ndarray,
                     draws: np.ndarray, roll: float, pitch: float,
                     meas: np.ndarray) -> None:  # fmt: skip
@@ -208,7 +208,7 @@ def encoders_planar(k: int, x: np.ndarray, rp: np.ndarray, sens: np.ndarray,
     meas[Meas.PITCH] = pitch
 
 
-@jitable(inline=True)
+@jitable
 def encoders_3d(k: int, x: np.ndarray, rp: np.ndarray, sens: np.ndarray, draws: np.ndarray,
                 roll: float, pitch: float, meas: np.ndarray) -> None:  # fmt: skip
     """The encoders and the pitch channel in a 3-D run: the two-axis rope encoder
@@ -220,7 +220,7 @@ def encoders_3d(k: int, x: np.ndarray, rp: np.ndarray, sens: np.ndarray, draws: 
     meas[Meas.PITCH] = roll_measurement(pitch, draws[int(rp[RunParam.SAMPLES]) + 1 + k], sens)
 
 
-@jitable(inline=True)
+@jitable
 def encoders_any(k: int, x: np.ndarray, rp: np.ndarray, sens: np.ndarray, draws: np.ndarray,
                  roll: float, pitch: float, meas: np.ndarray) -> None:  # fmt: skip
     """`encoders_planar` or `encoders_3d` by the run's mode."""

@@ -198,7 +198,7 @@ def initial_actuator_state() -> np.ndarray:
     return out
 
 
-@jitable(inline=True)
+@jitable
 def actuate(command: float, trolley_y_measured: float, trolley_y_dot: float,
             ap: np.ndarray, st: np.ndarray) -> tuple[float, float]:  # fmt: skip
     """(held input, trolley force [N]) for the force ``command`` [N] of this sample.
@@ -230,7 +230,7 @@ def actuate(command: float, trolley_y_measured: float, trolley_y_dot: float,
     return held, force
 
 
-@jitable(inline=True)
+@jitable
 def gantry_force(command: float, ap: np.ndarray) -> float:
     """The gantry force [N] of the command ``command`` [N]: clipped to its limit."""
     limit = ap[ActuatorParam.GANTRY_FORCE_LIMIT]
@@ -299,7 +299,7 @@ def hoist_acceleration(t: float, length: float, length_dot: float, offset: float
     return min(max(a, -amax), amax)
 
 
-@jitable(inline=True)
+@jitable
 def planned_rope(t: float, ap: np.ndarray, rope: float) -> float:
     """The planned rope length at ``t`` [s] [m]: the hoist profile's l_ref, or the constant
     ``rope`` [m] without a hoist."""

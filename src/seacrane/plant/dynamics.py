@@ -130,7 +130,7 @@ def pack_deck(deck: object | None, sp: np.ndarray) -> None:
         sp[slot] = float(getattr(deck, name))
 
 
-@jitable(inline=True)
+@jitable
 def deck_at(t: float, sp: np.ndarray) -> tuple[float, float]:
     """(Z_deck [m], Ż_deck [m/s]) of the ship source's landing deck at ``t`` [s]
     (−inf, 0 without one: nothing to land on)."""
@@ -310,7 +310,7 @@ def fill_roll_trig(grid: np.ndarray) -> None:
     np.cos(grid[ShipRow.ROLL], out=grid[ShipRow.COS_ROLL])
 
 
-@jitable(inline=True)
+@jitable
 def ship_point(sp: np.ndarray, grid: np.ndarray, i: int) -> tuple:
     """Ship kinematics at grid point ``i``, in the order of `ShipRow` (11 values)."""
     j = i * int(sp[ShipSource.KIND] != 0.0)  # ShipKind.STILL: the grid is one still point
@@ -318,7 +318,7 @@ def ship_point(sp: np.ndarray, grid: np.ndarray, i: int) -> tuple:
             grid[6, j], grid[7, j], grid[8, j], grid[9, j], grid[10, j])  # fmt: skip
 
 
-@jitable(inline=True)
+@jitable
 def _force(u: float, velocity: float, dp: np.ndarray, do: int, has_drive: bool) -> float:
     """Trolley force [N] of the held input ``u``: the force itself, or through the drive."""
     if has_drive:
@@ -326,7 +326,7 @@ def _force(u: float, velocity: float, dp: np.ndarray, do: int, has_drive: bool) 
     return u
 
 
-@jitable(inline=True)
+@jitable
 def planar_derivative(
     x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
     u: float, u_x: float, sh: tuple, rope: float, rope_dot: float, rope_ddot: float,
@@ -345,7 +345,7 @@ def planar_derivative(
     return ydd, thdd, 0.0, 0.0
 
 
-@jitable(inline=True)
+@jitable
 def full_derivative(
     x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
     u: float, u_x: float, sh: tuple, rope: float, rope_dot: float, rope_ddot: float,
@@ -365,7 +365,7 @@ def full_derivative(
     return ydd, thdd, dedd, 0.0
 
 
-@jitable(inline=True)
+@jitable
 def gantry_derivative(
     x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
     u: float, u_x: float, sh: tuple, rope: float, rope_dot: float, rope_ddot: float,
@@ -500,7 +500,7 @@ def rk4_gantry_period(
     rk4_gantry_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do, has_drive)
 
 
-@jitable(inline=True)
+@jitable
 def planar_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
                   ) -> tuple[float, float, float, float, float]:  # fmt: skip
     """What the plant shows at a sample of a planar run: the payload position (X, Y, Z)
@@ -525,7 +525,7 @@ def planar_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
     return px, py, pz, tension, math.nan
 
 
-@jitable(inline=True)
+@jitable
 def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
                 ) -> tuple[float, float, float, float, float]:  # fmt: skip
     """`planar_sample` of the full model with the gantry fixed (`rope_tension`, ÿ from
@@ -550,7 +550,7 @@ def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
     return px, py, pz, tension, vz
 
 
-@jitable(inline=True)
+@jitable
 def gantry_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray
                   ) -> tuple[float, float, float, float, float]:  # fmt: skip
     """`planar_sample` of the gantry model (`gantry_rope_tension`, ÿ and ẍ from

@@ -80,7 +80,7 @@ def quantise(value: float, resolution: float) -> float:
     return float(np.rint(value / resolution)) * resolution
 
 
-@jitable(inline=True)
+@jitable
 def roll_measurement(roll: float, draw: float, sp: np.ndarray) -> float:
     """One roll sample [rad]: quantise(φ + bias + σ·draw, q) for the true roll ``roll``
     [rad] and a standard normal ``draw``."""
@@ -88,7 +88,7 @@ def roll_measurement(roll: float, draw: float, sp: np.ndarray) -> float:
     return quantise(noisy, sp[SensorParam.ROLL_QUANTISATION])
 
 
-@jitable(inline=True)
+@jitable
 def encoder_readings(trolley_y: float, sway_theta: float, roll: float,
                      sp: np.ndarray) -> tuple[float, float]:  # fmt: skip
     """(y [m], θ* [rad]) read by the encoders: trolley position and the rope angle relative
@@ -97,13 +97,13 @@ def encoder_readings(trolley_y: float, sway_theta: float, roll: float,
             quantise(sway_theta - roll, sp[SensorParam.ROPE_ANGLE_RESOLUTION]))  # fmt: skip
 
 
-@jitable(inline=True)
+@jitable
 def encoder_position(value: float, sp: np.ndarray) -> float:
     """A linear axis encoder (trolley y, gantry x) [m]: ``value`` quantised to its count."""
     return quantise(value, sp[SensorParam.TROLLEY_RESOLUTION])
 
 
-@jitable(inline=True)
+@jitable
 def rope_encoder(sway_theta: float, sway_delta: float, roll: float, pitch: float,
                  sp: np.ndarray) -> tuple[float, float]:  # fmt: skip
     """The two-axis rope-angle encoder: the rope direction in the trolley's (the MH's)
