@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 import textwrap
@@ -283,6 +284,37 @@ def test_every_builtin_controller_is_a_kernel_controller():
     sc = load_scenario("fig5")
     for name in CONTROLLERS:
         assert is_builtin(make_controller(name, sc)), name
+
+
+@pytest.mark.skipif(not NUMBA_AVAILABLE, reason="numba is not importable")
+def test_compiled_kernels_inline_every_component(tmp_path):
+    # the components are inlined by LLVM (forceinline): a call left between two of them
+    # copies every array argument onto the stack (40 % of a fig5 run, measured). The
+    # machine code of a planar and of a 3-D run kernel defines no function but the
+    # kernel's own (and its Python and C wrappers). A fresh cache: a kernel loaded from
+    # numba's cache carries no IR.
+    code = textwrap.dedent(r"""
+        import re
+        from seacrane.loop import simulate as S
+        from seacrane.study.scenarios import load_scenario
+        for sid in ("fig5", "harmonic-3d"):
+            sc = load_scenario(sid).with_simulation(duration=0.1)
+            S.simulate(sc, engine="compiled")
+            p = S.prepare(sc, None)
+            kernel = S._kind_compiled(p.kind, int(p.rp[S.RunParam.MODE]), "run")
+            (ir,) = kernel.inspect_llvm().values()
+            defined = [d.strip('"') for d in re.findall(r"^define .*?@(\S+?)\(", ir, re.M)]
+            ours = [d for d in defined if "seacrane" in d]
+            assert ours, sid
+            name = kernel.py_func.__name__
+            print(sid, len(ours), [d for d in ours if name not in d])
+    """)
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=600, env=env, cwd=tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lines = proc.stdout.strip().splitlines()
+    assert len(lines) == 2 and all(line.endswith(" []") for line in lines), proc.stdout
 
 
 @pytest.mark.skipif(not NUMBA_AVAILABLE, reason="numba is not importable")
