@@ -466,5 +466,7 @@ def test_heading_campaign_reports_success_per_heading_and_controller(tmp_path, c
     assert main(["run", str(camp), "--out", str(tmp_path / "out"), "--workers", "1"]) == 0
     md = (tmp_path / "out" / "summary.md").read_text()
     assert "Success by `ship.heading_deg`" in md
+    # each metric's heading: its unit in brackets, then what it is
+    assert "**payload_band_m** [m]: max |Y_p − Y_d| for t ≥ band_start" in md
     rows = [line for line in md.splitlines() if re.match(r"^\| (90|135|180) \|", line)]
     assert len(rows) == 3 and all(line.count("[") == 2 for line in rows)

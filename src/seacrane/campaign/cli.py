@@ -81,7 +81,8 @@ def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
 
     folder = store.folder
     summary = summarise_store(store, campaign)
-    units = {m: u for m, (_, u) in METRICS.items()}
+    units = {m: unit for m, (unit, _) in METRICS.items()}
+    descriptions = {m: text for m, (_, text) in METRICS.items()}
     done = summary["runs_in_table"]
     size = (f"{done} runs" if summary["complete"] else
             f"{done} of {campaign.n_runs} runs -- INCOMPLETE, resume to finish --")
@@ -89,8 +90,8 @@ def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
             + f"{size} ({campaign.samples} realisations x {len(campaign.controllers)} "
             f"controllers, paired; base scenario {campaign.base}; campaign seed "
             f"{campaign.seed}).\n\n")
-    md = head + summary_markdown(summary, units, campaign.criterion.text) + _by_choice(
-        store, campaign)
+    md = (head + summary_markdown(summary, units, campaign.criterion.text, descriptions)
+          + _by_choice(store, campaign))
     written = [atomic_write_text(folder / "summary.json",
                                  json.dumps(_json_clean(summary), indent=1) + "\n"),
                atomic_write_text(folder / "summary.md", md),

@@ -343,9 +343,12 @@ def _fmt(iv: Mapping[str, Any], scale: float = 1.0) -> str:
 
 
 def summary_markdown(summary: Mapping[str, Any], units: Mapping[str, str] | None = None,
-                     criterion: str = "") -> str:
-    """Markdown tables of a `summarise` result."""
+                     criterion: str = "",
+                     descriptions: Mapping[str, str] | None = None) -> str:  # fmt: skip
+    """Markdown tables of a `summarise` result; each metric's heading gives its unit
+    (``units``) and, after a colon, what it is (``descriptions``)."""
     units = units or {}
+    descriptions = descriptions or {}
     level = 100 * summary["level"]
     q = summary["quantile"]
     ctls = summary["controllers"]
@@ -363,7 +366,8 @@ def summary_markdown(summary: Mapping[str, Any], units: Mapping[str, str] | None
                      f"{st.get('invalid', 0)} | {st.get('error', 0)} | {_fmt(e['success'])} |")
     for metric in metrics:
         unit = f" [{units[metric]}]" if metric in units else ""
-        lines += ["", f"**{metric}**{unit}", "",
+        what = f": {descriptions[metric]}" if metric in descriptions else ""
+        lines += ["", f"**{metric}**{unit}{what}", "",
                   f"| controller | n | mean | {100 * q:g}th percentile |", "|---|---|---|---|"]
         for name, e in ctls.items():
             s = e["metrics"][metric]
