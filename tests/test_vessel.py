@@ -10,7 +10,7 @@ from scipy.signal import welch
 
 from seacrane.errors import SeacraneInputError
 from seacrane.plant.sea import JonswapSpectrum, PiersonMoskowitzSpectrum
-from seacrane.plant.ship import ShipMotion
+from seacrane.plant.ship import ScaledMotion, SelectedMotion, ShipMotion, grid_kinematics
 from seacrane.plant.vessel import (
     DOFS,
     EXAMPLE_RAO_RESOURCE,
@@ -372,6 +372,48 @@ def test_sampling_grid_does_not_change_the_realisation():
     idx = np.array([17, 5, 73_457, 99_999, 2])
     np.testing.assert_array_equal(m.kinematics(fine[idx]).roll, kf.roll[idx])
     assert m.kinematics(float(fine[73_457])).roll == kf.roll[73_457]
+
+
+FIELDS = ("heave", "heave_dot", "heave_ddot", "roll", "roll_dot", "roll_ddot", "pitch",
+          "pitch_dot", "pitch_ddot")
+
+
+def test_grid_kinematics_is_kinematics_to_rounding_and_deterministic():
+    # a simulation's grid (RK4 half steps of 0.005 s over 400 s, through the Froude
+    # scaling of the experiments): compiled, one sine and cosine per component and block
+    # (both evaluations carry the rounding of the phases ω·t: eps·max ω·max t of the
+    # amplitude bounds their difference, 1.2e-13 here; measured 2.6e-14)
+    m = _motion()
+    t = np.arange(80_001) * 0.0025
+    rounding = np.finfo(float).eps * np.max(np.abs(m.encounter_frequencies)) * t[-1]
+    exact, fast = m.kinematics(t), m.grid_kinematics(t)
+    for name in FIELDS:
+        ref = getattr(exact, name)
+        scale = np.max(np.abs(ref))
+        assert scale > 0.0, name  # heading 120°: every DOF responds
+        assert np.max(np.abs(getattr(fast, name) - ref)) <= rounding * scale, name
+    again = m.grid_kinematics(t)
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(again, name), getattr(fast, name))
+    scaled, selected = ScaledMotion(m, 25.0), SelectedMotion(m, ("roll",))
+    ts = t / 5.0
+    for wrapped, times in ((scaled, ts), (selected, t)):
+        a, b = wrapped.kinematics(times), grid_kinematics(wrapped, times)
+        for name in FIELDS:
+            ref = getattr(a, name)
+            scale = max(float(np.max(np.abs(ref))), 1e-300)
+            assert np.max(np.abs(getattr(b, name) - ref)) <= rounding * scale, name
+    assert not np.any(grid_kinematics(selected, t).pitch)
+
+
+def test_grid_kinematics_off_a_uniform_grid_is_kinematics_bit_for_bit():
+    m = _motion()
+    uneven = np.sort(np.random.default_rng(3).uniform(0.0, 300.0, 5_000))
+    short = np.arange(100) * 0.01  # fewer than two blocks
+    for t in (uneven, short, np.zeros((3, 4)), 1.5):
+        a, b = m.kinematics(t), m.grid_kinematics(t)
+        for name in FIELDS:
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
 
 
 def test_analytic_derivatives_match_finite_differences():

@@ -93,7 +93,7 @@ from seacrane.plant.dynamics import (
     pack_deck,
 )
 from seacrane.plant.sensors import pack_sensors, sensor_draws
-from seacrane.plant.ship import HarmonicMotion, HarmonicRoll, StillShip
+from seacrane.plant.ship import HarmonicMotion, HarmonicRoll, StillShip, grid_kinematics
 from seacrane.seeding import random_streams
 
 __all__ = [
@@ -212,7 +212,7 @@ def _ship_source(motion: Any, size: int, dt: float, grid_out: np.ndarray | None
         return sp, grid, motion.pitch_amplitude == 0.0
     sp[ShipSource.KIND] = ShipKind.GRID
     t = _half_grid(size, dt)
-    kin = motion.kinematics(t)
+    kin = grid_kinematics(motion, t)
     for row, name in enumerate(SHIP_ROWS):
         grid[row] = np.broadcast_to(getattr(kin, name), t.shape)
     fill_roll_trig(grid)

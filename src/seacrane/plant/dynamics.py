@@ -8,8 +8,10 @@ grid of the motion on the RK4 half-step grid t_i = i·dt/2 (rows `ShipRow`, with
 cos φ). A still ship needs no grid; harmonic channels (heave, roll, pitch, each
 A·sin(ωt + phase)) are filled into the grid by `fill_harmonic_grid` inside the loop (in
 parallel in a batch); every other motion (a recorded record, a spectral sea, a scaled or
-selected motion) is sampled in numpy by its own ``kinematics``. A realisation never depends
-on the integrator step, and each grid point's sines and cosines are computed once.
+selected motion) is sampled by its own ``kinematics`` (a spectral sea through its faster
+``grid_kinematics``, equal to it within the rounding of the phases ω·t: about 1e-14 of the
+amplitude). A realisation does not depend on the integrator step beyond that rounding,
+and each grid point's sines and cosines are computed once.
 
 Planar case: with δ(0) = 0, no pitch and a constant rope the δ row decouples (δ̈ = 0), and
 the generated `planar_mass_matrix_and_forcing` is used; it takes sin φ and cos φ.

@@ -43,6 +43,7 @@ __all__ = [
     "ScaledMotion",
     "harmonic_channel",
     "deck_height",
+    "grid_kinematics",
 ]
 
 
@@ -100,6 +101,15 @@ class ShipMotion(Protocol):
     def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
         """Ship motion at time(s) ``t`` [s]; fields have the shape of ``t``."""
         ...
+
+
+def grid_kinematics(motion: ShipMotion, t: np.ndarray) -> ShipKinematics:
+    """The motion on a simulation's time grid ``t`` [s]: the motion's own
+    ``grid_kinematics(t)`` where it has one (a faster evaluation on a uniform grid, equal
+    to ``kinematics(t)`` to rounding: `seacrane.plant.vessel.WaveInducedMotion`),
+    otherwise ``kinematics(t)``."""
+    fast = getattr(motion, "grid_kinematics", None)
+    return fast(t) if fast is not None else motion.kinematics(t)
 
 
 def _zeros(t: float | np.ndarray) -> float | np.ndarray:
@@ -561,7 +571,14 @@ class SelectedMotion:
 
     def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
         """The kept motions at ``t`` [s]; the others zero."""
-        k = self.base.kinematics(t)
+        return self._select(self.base.kinematics(t), t)
+
+    def grid_kinematics(self, t: np.ndarray) -> ShipKinematics:
+        """`kinematics` on a simulation's time grid (the base motion's `grid_kinematics`
+        where it has one, see `grid_kinematics`)."""
+        return self._select(grid_kinematics(self.base, t), t)
+
+    def _select(self, k: ShipKinematics, t: float | np.ndarray) -> ShipKinematics:
         z = _zeros(t)
         return ShipKinematics(
             **{
@@ -592,7 +609,17 @@ class ScaledMotion:
     def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
         """Motion at scaled time ``t`` [s]."""
         c = math.sqrt(self.factor)
-        k = self.base.kinematics(np.asarray(t, dtype=float) / c if np.ndim(t) else t / c)
+        return self._scale(self.base.kinematics(np.asarray(t, dtype=float) / c
+                                                if np.ndim(t) else t / c))  # fmt: skip
+
+    def grid_kinematics(self, t: np.ndarray) -> ShipKinematics:
+        """`kinematics` on a simulation's time grid (the base motion's `grid_kinematics`
+        where it has one, see `grid_kinematics`)."""
+        return self._scale(grid_kinematics(self.base, np.asarray(t, dtype=float)
+                                           / math.sqrt(self.factor)))  # fmt: skip
+
+    def _scale(self, k: ShipKinematics) -> ShipKinematics:
+        c = math.sqrt(self.factor)
         lam = self.factor
         return ShipKinematics(
             heave=k.heave * lam,

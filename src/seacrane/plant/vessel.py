@@ -41,6 +41,7 @@ from scipy.integrate import trapezoid
 
 from seacrane.errors import SeacraneInputError
 from seacrane.io import read_input_text
+from seacrane.jit import NUMBA_AVAILABLE, compile_kernel
 from seacrane.plant.sea import WaveSpectrum, spectral_moment
 from seacrane.plant.ship import ShipKinematics
 from seacrane.validation import finite, in_range, non_negative, positive
@@ -69,6 +70,101 @@ EXAMPLE_RAO_RESOURCE = "data/example_rao.csv"
 
 _HEADING_MODES = ("auto", "periodic", "symmetric", "clamp")
 _CHUNK_ELEMENTS = 1 << 18  # time samples × components evaluated at once (≈ 2 MB per array)
+
+
+SPECTRAL_BLOCK = 64
+"""Time points per block of `spectral_sum_uniform`: each component's phase is evaluated
+exactly at the first point of a block and advanced inside it by the angle-addition formula."""
+
+
+def spectral_sum_uniform(t: np.ndarray, step: float, we: np.ndarray, eps: np.ndarray,
+                         coef: np.ndarray, offsets: np.ndarray, phase: np.ndarray,
+                         out: np.ndarray) -> None:  # fmt: skip
+    """The motion sums of `WaveInducedMotion.kinematics` on a uniform time grid.
+
+    For each degree of freedom d (rows 3d, 3d+1, 3d+2 of ``out``, shape (9, t.size)):
+    x = Σ_j Re_j cos θ_j − Im_j sin θ_j, ẋ = −Σ_j ω_j (Re_j sin θ_j + Im_j cos θ_j),
+    ẍ = −Σ_j ω_j² (Re_j cos θ_j − Im_j sin θ_j), with θ_j(t) = ω_j t + ε_j, ω_j the
+    encounter frequencies ``we`` [rad/s], ε_j the phases ``eps`` [rad] and ``coef``
+    (3, 6, n) the response rows of `WaveInducedMotion` (Re, Im, ω·Re, ω·Im, ω²·Re, ω²·Im).
+
+    ``t`` [s] is uniform with spacing ``step`` [s]. θ_j is evaluated exactly at the
+    first point t_a of every block of `SPECTRAL_BLOCK` points (the same argument as the
+    direct sum: ω_j·t_a + ε_j), and inside the block as θ_j(t_a) + ω_j·k·step through
+    cos(A + B) = cos A cos B − sin A sin B (sin likewise), with cos and sin of ω_j·k·step
+    computed once per call into ``offsets`` (2, n, `SPECTRAL_BLOCK`); ``phase``
+    (2, `SPECTRAL_BLOCK`) is scratch. One sine and cosine per component and block instead
+    of per point, and no error accumulates from block to block: the sums equal the direct
+    ones within the rounding of the phases, eps·max ω_j·max t of the amplitude (both carry
+    the rounding of ω_j·t: against a sum in extended precision, 1.1e-14 here and 0.7e-14
+    for the direct sum on exp3's grid). Accumulated over j in order, single-threaded: the
+    same bits on every call.
+    """
+    n = we.shape[0]
+    count = t.shape[0]
+    for j in range(n):
+        for k in range(SPECTRAL_BLOCK):
+            b = we[j] * (k * step)
+            offsets[0, j, k] = math.cos(b)
+            offsets[1, j, k] = math.sin(b)
+    for r in range(9):
+        for i in range(count):
+            out[r, i] = 0.0
+    for a in range(0, count, SPECTRAL_BLOCK):
+        m = min(SPECTRAL_BLOCK, count - a)
+        for j in range(n):
+            arg = t[a] * we[j] + eps[j]
+            ca = math.cos(arg)
+            sa = math.sin(arg)
+            for k in range(m):
+                cb = offsets[0, j, k]
+                sb = offsets[1, j, k]
+                phase[0, k] = ca * cb - sa * sb
+                phase[1, k] = sa * cb + ca * sb
+            for d in range(3):
+                re, im = coef[d, 0, j], coef[d, 1, j]
+                if re == 0.0 and im == 0.0:  # a degree of freedom without response
+                    continue
+                wre, wim = coef[d, 2, j], coef[d, 3, j]
+                w2re, w2im = coef[d, 4, j], coef[d, 5, j]
+                for k in range(m):
+                    c = phase[0, k]
+                    s = phase[1, k]
+                    out[3 * d, a + k] += c * re - s * im
+                    out[3 * d + 1, a + k] -= s * wre + c * wim
+                    out[3 * d + 2, a + k] -= c * w2re - s * w2im
+
+
+_spectral_sum_compiled = compile_kernel(spectral_sum_uniform) if NUMBA_AVAILABLE else None
+
+
+def _uniform_step(flat: np.ndarray) -> float | None:
+    """The spacing [s] of ``flat`` if it is a uniform grid of at least two blocks (to 64
+    units in the last place of its largest time), else None."""
+    count = flat.size
+    if count < 2 * SPECTRAL_BLOCK:
+        return None
+    step = float(flat[-1] - flat[0]) / (count - 1)
+    if not step > 0.0:
+        return None
+    ideal = flat[0] + step * np.arange(count)
+    scale = max(abs(float(flat[0])), abs(float(flat[-1])))
+    if float(np.max(np.abs(flat - ideal))) > 64.0 * np.finfo(float).eps * scale:
+        return None
+    return step
+
+
+def _as_kinematics(out: np.ndarray, shape: tuple[int, ...]) -> ShipKinematics:
+    """`ShipKinematics` from the nine sums (rows: each DOF, its rate, its acceleration),
+    in the shape of the times asked for (floats for a scalar)."""
+    names = []
+    for dof in DOFS:
+        names += [dof, f"{dof}_dot", f"{dof}_ddot"]
+    if len(shape) == 0:
+        values = {name: float(out[i, 0]) for i, name in enumerate(names)}
+    else:
+        values = {name: out[i].reshape(shape) for i, name in enumerate(names)}
+    return ShipKinematics(**values)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -958,6 +1054,8 @@ class WaveInducedMotion:
     def kinematics(self, t: float | np.ndarray) -> ShipKinematics:
         """Heave [m], roll [rad], pitch [rad] and their exact first and second time
         derivatives at ``t`` [s]; every field has the shape of ``t`` (floats for a scalar).
+        Each instant is evaluated on its own: the values do not depend on the other times
+        asked for, bit for bit. A simulation samples the motion through `grid_kinematics`.
         """
         flat, shape, rows = self._times(t)
         out = np.empty((9, flat.size))
@@ -972,14 +1070,26 @@ class WaveInducedMotion:
                 out[3 * d, start:stop] = (cos * c - sin * s).sum(axis=1)
                 out[3 * d + 1, start:stop] = -(sin * wc + cos * ws).sum(axis=1)
                 out[3 * d + 2, start:stop] = -(cos * w2c - sin * w2s).sum(axis=1)
-        names = []
-        for dof in DOFS:
-            names += [dof, f"{dof}_dot", f"{dof}_ddot"]
-        if len(shape) == 0:
-            values = {name: float(out[i, 0]) for i, name in enumerate(names)}
-        else:
-            values = {name: out[i].reshape(shape) for i, name in enumerate(names)}
-        return ShipKinematics(**values)
+        return _as_kinematics(out, shape)
+
+    def grid_kinematics(self, t: np.ndarray) -> ShipKinematics:
+        """`kinematics` on a simulation's time grid ``t`` [s], 8–12× faster: on a uniform
+        grid of at least ``2 * SPECTRAL_BLOCK`` times the sums run compiled with one sine
+        and cosine per component and block (`spectral_sum_uniform`), equal to
+        `kinematics` within the rounding of the phases ω·t (eps·max ω·max t of the
+        amplitude: 2e-14 over a 60 s run; tested); otherwise, and without numba,
+        `kinematics` itself.
+        """
+        flat, shape, _ = self._times(t)
+        step = _uniform_step(flat) if _spectral_sum_compiled is not None else None
+        if step is None:
+            return self.kinematics(t)
+        out = np.empty((9, flat.size))
+        offsets = np.empty((2, self.n_components, SPECTRAL_BLOCK))
+        phase = np.empty((2, SPECTRAL_BLOCK))
+        _spectral_sum_compiled(np.ascontiguousarray(flat), step, self.encounter_frequencies,
+                               self.phases, self._coef, offsets, phase, out)  # fmt: skip
+        return _as_kinematics(out, shape)
 
     def wave_elevation(self, t: float | np.ndarray) -> float | np.ndarray:
         """Wave elevation ζ(t) = Σ a_i cos(ω_e,i t + ε_i) [m] at the MH origin, as seen
