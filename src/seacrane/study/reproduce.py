@@ -471,7 +471,8 @@ def _ensemble(sid: str, engine: str, tick: Callable[[str], None] | None = None) 
 
     runs = []
     for k in range(ENSEMBLE_SEEDS):
-        runs.append(compute_all(simulate(parse_scenario(realisation(k)), engine=engine)))
+        runs.append(compute_all(simulate(parse_scenario(realisation(k)), engine=engine),
+                                compiled=engine != "interpreted"))
         if tick is not None:
             tick(f"{sid}@{k}")
 
@@ -543,11 +544,12 @@ def reproduce(
 
 def _compile_kernels(ids: list[str]) -> None:
     """Compile (or load from numba's cache) every kernel the runs of ``ids`` use, by
-    running each scenario (and the planar FSMC beside a 3-D one) for two control periods."""
+    running each scenario (and the planar FSMC beside a 3-D one) for two control periods
+    and taking its metrics with the compiled accumulator."""
     for sid in ids:
         sc = load_scenario(sid)
         short = sc.with_simulation(duration=2 * sc.simulation.control_period)
-        simulate(short, engine="compiled")
+        compute_all(simulate(short, engine="compiled"), compiled=True)
         if sid in SIDE_BY_SIDE:
             simulate(short, "fsmc", engine="compiled")
 
@@ -590,7 +592,7 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
         scenario = load_scenario(sid)
         result = simulate(scenario, engine=engine)
         results[sid] = result
-        metrics[sid] = compute_all(result)
+        metrics[sid] = compute_all(result, compiled=engine != "interpreted")
         result.to_csv(folder / f"{sid}.csv")
         figure = three_d_figure if _is_three_d(scenario) else scenario_figure
         save_figure(figure(result, f"{sid}: {scenario.title}"), folder / f"{sid}.png")
@@ -608,14 +610,14 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
             data = builtin_data(sid)
             for k in range(ENSEMBLE_SEEDS):
                 run = simulate(parse_scenario({**data, "seed": k}), engine=engine)
-                metrics[_seed_key(sid, k)] = compute_all(run)
+                metrics[_seed_key(sid, k)] = compute_all(run, compiled=engine != "interpreted")
                 tick(f"{sid}#{k}")
     for sid in FULL_SCALE:  # (e): the Froude-scaled full-scale versions
         if sid in results:
             scaled = froude_scale(load_scenario(sid), FULL_SCALE_FACTOR, f"{sid}-full-scale")
             result = simulate(scaled, engine=engine)
             results[scaled.id] = result
-            metrics[scaled.id] = compute_all(result)
+            metrics[scaled.id] = compute_all(result, compiled=engine != "interpreted")
             result.to_csv(folder / f"{scaled.id}.csv")
             save_figure(three_d_figure(result, f"{scaled.id}: {scaled.title}"),
                         folder / f"{scaled.id}.png")  # bands: the scaled criteria
