@@ -1,8 +1,8 @@
 """The package's layers: no import cycle, and no lower layer imports a higher one.
 
-core (errors, validation, seeding, io, jit, progress) ← plant ← control ← loop ← study ← campaign ←
-cli. Every ``import``/``from … import`` in the source counts, including deferred imports
-inside functions and imports under ``if TYPE_CHECKING``.
+core (errors, validation, seeding, io, jit, progress, workers) ← plant ← control ← loop ←
+study ← campaign ← cli. Every ``import``/``from … import`` in the source counts, including
+deferred imports inside functions and imports under ``if TYPE_CHECKING``.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "seacrane"
 LAYERS = ("core", "plant", "control", "loop", "study", "campaign", "cli")
-CORE = {"errors", "validation", "seeding", "io", "jit", "progress", "__init__"}
+CORE = {"errors", "validation", "seeding", "io", "jit", "progress", "workers", "__init__"}
 
 
 def _module(path: Path) -> str:

@@ -12,6 +12,8 @@ from seacrane.study.reproduce import (
     PAPER_CLAIMS,
     SEED_ENSEMBLES,
     THREE_D_CLAIMS,
+    _plan,
+    builtin_ids,
     claims_markdown,
     reproduce,
 )
@@ -38,6 +40,19 @@ def test_files_are_written(reproduced):
     for sid in ("harmonic-3d", "hoist-transfer", "landing"):
         assert (out / f"{sid}-planar-vs-3d.png").stat().st_size > 0
     assert "| paper | claim |" in (out / "claims.md").read_text()
+
+
+def test_figures_drawn_in_workers_are_those_drawn_here_and_all_are_planned(reproduced,
+                                                                          tmp_path):  # fmt: skip
+    # the fixture drew its figures in worker processes (two or more cores), beside the
+    # runs; drawn in this process they are the same bytes. Every figure written is in
+    # the progress plan (its cost counted in the ETA).
+    out, _, _ = reproduced
+    reproduce(tmp_path, ["fig4", "fig5", "fig5-nocomp"], figure_workers=0)
+    for name in ("fig4.png", "fig5.png", "fig5-nocomp.png", "compensation.png"):
+        assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
+    planned = {key for key, _ in _plan(builtin_ids())}
+    assert {p.name for p in out.glob("*.png")} <= planned
 
 
 def test_acceptance_numbers(reproduced):

@@ -75,6 +75,7 @@ from seacrane.io import atomic_write_bytes, atomic_write_text
 from seacrane.loop.metrics import METRICS
 from seacrane.progress import ProgressBar
 from seacrane.validation import shown
+from seacrane.workers import SINGLE_THREAD_ENV, process_pool
 
 __all__ = [
     "MANIFEST",
@@ -106,8 +107,6 @@ _META_KEY = b"seacrane"
 LOCK = ".seacrane.lock"
 _OWN_TEMP_RE = re.compile(r"^\.(?:chunk-\d{6,}\.parquet|manifest\.json|results\.parquet|"
                           r"[\w.-]+\.(?:json|md|csv|png|html|parquet))\.[\w-]+\.tmp$")
-_SINGLE_THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
-                      "NUMBA_NUM_THREADS")
 
 
 def _pyarrow() -> tuple[Any, Any]:
@@ -656,7 +655,7 @@ class CampaignStore:
 # Execution
 
 
-DASK_WORKER_ENV = {k: "1" for k in _SINGLE_THREAD_ENV}
+DASK_WORKER_ENV = {k: "1" for k in SINGLE_THREAD_ENV}
 """Environment of the workers of a local Dask cluster: one BLAS/OpenMP/numba thread each
 (Dask gives the parallelism; numba's pool would otherwise take every core per worker)."""
 
@@ -790,59 +789,28 @@ def execute(
     return executed
 
 
-def _worker_init(parent: int) -> None:
-    """A pool worker: die with the parent (Linux ``PR_SET_PDEATHSIG``: the kernel sends
-    SIGKILL when the parent exits or is killed), and exit at once if it is already gone."""
-    if sys.platform.startswith("linux"):
-        import ctypes
-        import signal
-
-        with contextlib.suppress(OSError, AttributeError):
-            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)
-    if os.getppid() != parent:
-        os._exit(1)
-
-
 def _execute_pool(campaign: Campaign, todo: list[int], n_workers: int, runner: Any,
                   done: Callable[[int, Any], None]) -> None:
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures import FIRST_COMPLETED, wait
 
-    ctx = multiprocessing.get_context("spawn")
     pending: dict[Any, int] = {}
     queue = iter(todo)
-    # one BLAS/OpenMP/numba thread per worker process (as Dask workers do for BLAS): no
-    # oversubscription.
-    # Workers are spawned on demand, so the variables stay set while the pool lives.
-    saved = {k: os.environ.get(k) for k in _SINGLE_THREAD_ENV}
-    for k in _SINGLE_THREAD_ENV:
-        os.environ.setdefault(k, "1")
-    try:
-        with ProcessPoolExecutor(max_workers=min(n_workers, len(todo)), mp_context=ctx,
-                                 initializer=_worker_init, initargs=(os.getpid(),)) as pool:
-            try:
-                def submit() -> None:
-                    cid = next(queue, None)
-                    if cid is not None:
-                        pending[pool.submit(run_chunk, campaign, cid, runner)] = cid
+    # spawned workers that die with this process, one BLAS/OpenMP/numba thread each
+    with process_pool(min(n_workers, len(todo))) as pool:
 
-                for _ in range(2 * n_workers):
-                    submit()
-                while pending:
-                    finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in sorted(finished, key=lambda f: pending[f]):
-                        cid = pending.pop(fut)
-                        done(cid, fut.result())
-                        submit()
-            except BaseException:
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+        def submit() -> None:
+            cid = next(queue, None)
+            if cid is not None:
+                pending[pool.submit(run_chunk, campaign, cid, runner)] = cid
+
+        for _ in range(2 * n_workers):
+            submit()
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in sorted(finished, key=lambda f: pending[f]):
+                cid = pending.pop(fut)
+                done(cid, fut.result())
+                submit()
 
 
 def _execute_dask(campaign: Campaign, todo: list[int], scheduler: Any, n_workers: int,

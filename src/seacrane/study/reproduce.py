@@ -14,14 +14,18 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import operator
+import os
 import statistics
 import time
 from collections.abc import Callable, Iterable
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from seacrane import __version__
 from seacrane.io import atomic_write_text
@@ -40,6 +44,7 @@ from seacrane.study.plots import (
 from seacrane.study.report import write_reproduce_report
 from seacrane.study.scaling import froude_scale
 from seacrane.study.scenarios import builtin_data, builtin_ids, load_scenario, parse_scenario
+from seacrane.workers import process_pool
 
 __all__ = ["Claim", "CLAIMS", "PAPER_CLAIMS", "THREE_D_CLAIMS", "SEED_ENSEMBLES",
            "evaluate_claims", "claims_markdown", "over_seeds", "reproduce"]
@@ -495,6 +500,7 @@ def reproduce(
     progress: Callable[[str], None] | None = None,
     engine: str = "compiled",
     bar: bool = False,
+    figure_workers: int | None = None,
 ) -> tuple[Metrics, dict[str, SimulationResult]]:
     """Run the built-in scenarios and write results.json, claims.md, CSVs and figures.
 
@@ -513,6 +519,10 @@ def reproduce(
     bar : bool
         Show a progress bar on stderr when it is a terminal (`seacrane.progress`), each
         run weighted by its cost (`run_cost`).
+    figure_workers : int, optional
+        Processes that draw the figures while the runs go on (default
+        `default_figure_workers`;
+        0 draws them here, in turn with the runs). The figures are the same either way.
     """
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
@@ -525,15 +535,26 @@ def reproduce(
     meter.shows_notes = bar  # a divergence is printed by the command, not by the API
     costs = dict(plan)
 
-    def tick(key: str) -> None:
-        meter.advance(1, costs.get(key, 1.0), key)
+    def tick(key: str) -> None:  # the counter counts runs; a figure adds its cost only
+        meter.advance(0 if key.endswith(".png") else 1, costs.get(key, 1.0), key)
 
+    workers = default_figure_workers() if figure_workers is None else int(figure_workers)
     try:
-        if engine == "compiled":
-            meter.status("compiling the kernels (once: numba caches them on disk)")
-            _compile_kernels(ids)  # before the clock: the ETA then measures runs only
-            meter.restart()
-        _run_all(folder, ids, metrics, results, progress, engine, tick, meter)
+        with contextlib.ExitStack() as stack:
+            pool = stack.enter_context(process_pool(workers)) if workers > 0 else None
+            figures = _Figures(pool, tick)
+
+            def run_tick(key: str) -> None:  # a run done: and the figures finished since
+                tick(key)
+                figures.collect()
+
+            if engine == "compiled":
+                meter.status("compiling the kernels (once: numba caches them on disk)")
+                _compile_kernels(ids)  # before the clock: the ETA then measures runs only
+                meter.restart()
+            _run_all(folder, ids, metrics, results, progress, engine, run_tick, meter,
+                     figures)  # fmt: skip
+            figures.collect(wait=True)
     finally:
         meter.close()
     claims_md = claims_markdown(metrics)
@@ -570,23 +591,74 @@ def run_cost(sid: str) -> float:
 
 
 def _plan(ids: list[str]) -> list[tuple[str, float]]:
-    """Every run reproduce makes for ``ids``, with its cost, in order (keys as `tick`)."""
+    """Every run and figure reproduce makes for ``ids``, with its cost, in order (keys as
+    `tick`; a figure's key is its file name)."""
     cost = {sid: run_cost(sid) for sid in ids}
-    plan = [(sid, cost[sid] + FIGURE_COST) for sid in ids]
+    plan = [(sid, cost[sid]) for sid in ids] + [(f"{sid}.png", FIGURE_COST) for sid in ids]
     plan += [(f"{sid}@{k}", cost[sid]) for sid in ENSEMBLES if sid in cost
              for k in range(ENSEMBLE_SEEDS)]  # fmt: skip
     plan += [(f"{sid}#{k}", cost[sid]) for sid in SEED_ENSEMBLES if sid in cost
              for k in range(ENSEMBLE_SEEDS)]  # fmt: skip
-    plan += [(f"{sid}-full-scale", cost[sid] + FIGURE_COST) for sid in FULL_SCALE
-             if sid in cost]  # fmt: skip
-    plan += [(f"{sid}:planar", cost[sid] + FIGURE_COST) for sid in SIDE_BY_SIDE if sid in cost]
+    plan += [(key, c) for sid in FULL_SCALE if sid in cost
+             for key, c in ((f"{sid}-full-scale", cost[sid]),
+                            (f"{sid}-full-scale.png", FIGURE_COST))]  # fmt: skip
+    plan += [(key, c) for sid in SIDE_BY_SIDE if sid in cost
+             for key, c in ((f"{sid}:planar", cost[sid]),
+                            (f"{sid}-planar-vs-3d.png", FIGURE_COST))]  # fmt: skip
+    pairs = {"compensation.png": ("fig5", "fig5-nocomp"),
+             "oblique.png": ("sea-oblique", "sea-oblique-planar"), "roll_record.png": ("exp3",)}
+    plan += [(name, FIGURE_COST) for name, need in pairs.items()
+             if all(sid in cost for sid in need)]  # fmt: skip
     return plan
+
+
+def default_figure_workers() -> int:
+    """Processes that draw reproduce's figures beside its runs: one per core where there
+    are two or more (drawing a figure costs more than most runs), none on one core (the
+    figures are then drawn in the main process, in turn with the runs)."""
+    cores = os.cpu_count() or 1
+    return cores if cores > 1 else 0
+
+
+def _draw(figure: Callable[..., Any], args: tuple, path: Path) -> Path:
+    """Draw ``figure(*args)`` (a `seacrane.study.plots` function) and write the PNG."""
+    return save_figure(figure(*args), path)
+
+
+class _Figures:
+    """The figures of a reproduce: drawn in the worker ``pool`` while the runs go on
+    (each result is sent to a worker; the PNG is written there, atomically), or here when
+    there is no pool. ``tick(name)`` is called in this process for each finished figure."""
+
+    def __init__(self, pool: Executor | None, tick: Callable[[str], None]) -> None:
+        self.pool = pool
+        self.tick = tick
+        self.pending: dict[Future, str] = {}
+
+    def add(self, figure: Callable[..., Any], args: tuple, path: Path) -> None:
+        """Draw ``figure(*args)`` into ``path`` (now, or in a worker)."""
+        if self.pool is None:
+            _draw(figure, args, path)
+            self.tick(path.name)
+            return
+        self.pending[self.pool.submit(_draw, figure, args, path)] = path.name
+        self.collect()
+
+    def collect(self, wait: bool = False) -> None:
+        """Count the finished figures (all of them with ``wait``); a figure that failed
+        raises its error here."""
+        for fut in list(self.pending):
+            if wait or fut.done():
+                fut.result()
+                self.tick(self.pending.pop(fut))
 
 
 def _run_all(folder: Path, ids: list[str], metrics: Metrics,
              results: dict[str, SimulationResult], progress: Callable[[str], None] | None,
-             engine: str, tick: Callable[[str], None], meter: ProgressBar) -> None:  # fmt: skip
-    """The runs and figures of `reproduce`, into ``metrics``, ``results`` and ``folder``."""
+             engine: str, tick: Callable[[str], None], meter: ProgressBar,
+             figures: _Figures) -> None:  # fmt: skip
+    """The runs and figures of `reproduce`, into ``metrics``, ``results`` and ``folder``
+    (the figures through ``figures``: drawn beside the runs)."""
     for i, sid in enumerate(ids, start=1):
         start = time.perf_counter()
         scenario = load_scenario(sid)
@@ -595,7 +667,7 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
         metrics[sid] = compute_all(result, compiled=engine != "interpreted")
         result.to_csv(folder / f"{sid}.csv")
         figure = three_d_figure if _is_three_d(scenario) else scenario_figure
-        save_figure(figure(result, f"{sid}: {scenario.title}"), folder / f"{sid}.png")
+        figures.add(figure, (result, f"{sid}: {scenario.title}"), folder / f"{sid}.png")
         if not result.ok and meter.shows_notes:
             meter.write(f"{sid}: DIVERGED: {result.message}")
         if progress is not None:
@@ -619,32 +691,30 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
             results[scaled.id] = result
             metrics[scaled.id] = compute_all(result, compiled=engine != "interpreted")
             result.to_csv(folder / f"{scaled.id}.csv")
-            save_figure(three_d_figure(result, f"{scaled.id}: {scaled.title}"),
+            figures.add(three_d_figure, (result, f"{scaled.id}: {scaled.title}"),
                         folder / f"{scaled.id}.png")  # bands: the scaled criteria
             tick(f"{sid}-full-scale")
     if "fig5" in results and "fig5-nocomp" in results:
-        fig = comparison_figure(
+        figures.add(comparison_figure, (
             [results["fig5-nocomp"], results["fig5"]],
             ["FSMC, no roll compensation (y_d = Y_d)", "FSMC with Kalman roll compensation"],
             "Roll 0.02 sin(1.25 t): payload error with and without eq. (4)",
-        )
-        save_figure(fig, folder / "compensation.png")
+        ), folder / "compensation.png")
     for sid in SIDE_BY_SIDE:  # the 3-D scenarios with the paper's planar FSMC beside them
         if sid in results:
             planar = simulate(load_scenario(sid), "fsmc", engine=engine)
-            fig = three_d_comparison_figure(
+            figures.add(three_d_comparison_figure, (
                 [planar, results[sid]],
                 ["the paper's planar FSMC (gantry held)", "3-D FSMC"],
-                f"{sid}: planar and 3-D FSMC side by side")  # fmt: skip
-            save_figure(fig, folder / f"{sid}-planar-vs-3d.png")
+                f"{sid}: planar and 3-D FSMC side by side"),
+                folder / f"{sid}-planar-vs-3d.png")  # fmt: skip
             tick(f"{sid}:planar")
     if "sea-oblique" in results and "sea-oblique-planar" in results:
-        fig = three_d_comparison_figure(
+        figures.add(three_d_comparison_figure, (
             [results["sea-oblique-planar"], results["sea-oblique"]],
             ["the paper's planar FSMC (gantry held)", "3-D FSMC (trolley and gantry channels)"],
             "Oblique sea (Hs 4 m, Tp 10 s, heading 135°, 1:25): planar and 3-D FSMC",
-        )
-        save_figure(fig, folder / "oblique.png")
+        ), folder / "oblique.png")
     if "exp3" in results:
-        save_figure(roll_record_figure(results["exp3"]), folder / "roll_record.png")
+        figures.add(roll_record_figure, (results["exp3"],), folder / "roll_record.png")
     atomic_write_text(folder / "results.json", json.dumps(_json_safe(metrics), indent=2) + "\n")
