@@ -22,7 +22,7 @@ from seacrane.study.reproduce import (
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory):
     out = tmp_path_factory.mktemp("out")
-    metrics, results = reproduce(out)
+    metrics, results = reproduce(out, workers=2)  # as `seacrane reproduce` on 2 cores
     return out, metrics, results
 
 
@@ -44,11 +44,11 @@ def test_files_are_written(reproduced):
 
 def test_figures_drawn_in_workers_are_those_drawn_here_and_all_are_planned(reproduced,
                                                                           tmp_path):  # fmt: skip
-    # the fixture drew its figures in worker processes (two or more cores), beside the
-    # runs; drawn in this process they are the same bytes. Every figure written is in
-    # the progress plan (its cost counted in the ETA).
+    # the fixture compiled its kernels and drew its figures in two worker processes,
+    # beside the runs; drawn in this process they are the same bytes. Every figure
+    # written is in the progress plan (its cost counted in the ETA).
     out, _, _ = reproduced
-    reproduce(tmp_path, ["fig4", "fig5", "fig5-nocomp"], figure_workers=0)
+    reproduce(tmp_path, ["fig4", "fig5", "fig5-nocomp"])
     for name in ("fig4.png", "fig5.png", "fig5-nocomp.png", "compensation.png"):
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
     planned = {key for key, _ in _plan(builtin_ids())}

@@ -34,7 +34,7 @@ def _progress(line: str) -> None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from seacrane.study.reproduce import evaluate_claims, reproduce
+    from seacrane.study.reproduce import default_workers, evaluate_claims, reproduce
 
     start = time.perf_counter()
     ids = args.only.split(",") if args.only else None
@@ -49,7 +49,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     check_output_folder(args.out)
     _progress(f"seacrane {__version__}: reproducing {len(ids) if ids else 'all'} scenarios "
               f"into {args.out}/")
-    metrics, results = reproduce(args.out, ids, engine=args.engine, bar=True)
+    metrics, results = reproduce(args.out, ids, engine=args.engine, bar=True,
+                                 workers=default_workers())
     from seacrane.study.reproduce import THREE_D_CLAIMS
 
     for what, group in (("of the paper", False), ("of 3-D operation", True)):

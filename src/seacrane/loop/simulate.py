@@ -400,9 +400,12 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
                                            scenario.controller_3d)  # fmt: skip
         cs = cs0.copy()
     elif isinstance(ctl, KernelController):
-        kind, cp, cs = int(ctl.kind), ctl.parameter_vector, ctl.initial_state.copy()
+        kind, cp, cs = int(ctl.kind), ctl.parameter_vector.view(), ctl.initial_state.copy()
     else:
         kind, cp, cs = -1, np.zeros(1), np.zeros(1)
+    # the parameters read-only, as the scenario's own packed controller's: numba types a
+    # read-only array apart, and one kernel would otherwise compile twice
+    cp.flags.writeable = False
     return Prepared(
         scenario=scenario, controller=ctl, kind=kind, cp=cp, cs=cs, x=x, rp=rp, pp=pp,
         sp=sp, grid=grid, sens=pack_sensors(scenario.sensors, rig, 1.0 / ts),

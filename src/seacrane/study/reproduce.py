@@ -29,9 +29,12 @@ from typing import Any
 
 from seacrane import __version__
 from seacrane.io import atomic_write_text
+from seacrane.jit import NUMBA_AVAILABLE
+from seacrane.loop.kernel import RunParam
 from seacrane.loop.metrics import compute_all
 from seacrane.loop.result import SimulationResult
-from seacrane.loop.simulate import simulate
+from seacrane.loop.simulate import prepare, simulate
+from seacrane.plant.dynamics import Mode
 from seacrane.progress import ProgressBar
 from seacrane.study.plots import (
     comparison_figure,
@@ -500,7 +503,7 @@ def reproduce(
     progress: Callable[[str], None] | None = None,
     engine: str = "compiled",
     bar: bool = False,
-    figure_workers: int | None = None,
+    workers: int = 0,
 ) -> tuple[Metrics, dict[str, SimulationResult]]:
     """Run the built-in scenarios and write results.json, claims.md, CSVs and figures.
 
@@ -519,10 +522,13 @@ def reproduce(
     bar : bool
         Show a progress bar on stderr when it is a terminal (`seacrane.progress`), each
         run weighted by its cost (`run_cost`).
-    figure_workers : int, optional
-        Processes that draw the figures while the runs go on (default
-        `default_figure_workers`;
-        0 draws them here, in turn with the runs). The figures are the same either way.
+    workers : int
+        Worker processes (`seacrane.workers.process_pool`) that compile the distinct
+        kernels in parallel and then draw the figures while the runs go on; 0 (default)
+        does everything in this process. ``seacrane reproduce`` uses one per core
+        (`default_workers`). The results and figures are the same bytes either way. The
+        workers are spawned: a script that passes ``workers`` must call reproduce under
+        ``if __name__ == "__main__":``.
     """
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
@@ -538,7 +544,6 @@ def reproduce(
     def tick(key: str) -> None:  # the counter counts runs; a figure adds its cost only
         meter.advance(0 if key.endswith(".png") else 1, costs.get(key, 1.0), key)
 
-    workers = default_figure_workers() if figure_workers is None else int(figure_workers)
     try:
         with contextlib.ExitStack() as stack:
             pool = stack.enter_context(process_pool(workers)) if workers > 0 else None
@@ -550,7 +555,7 @@ def reproduce(
 
             if engine == "compiled":
                 meter.status("compiling the kernels (once: numba caches them on disk)")
-                _compile_kernels(ids)  # before the clock: the ETA then measures runs only
+                _compile_kernels(ids, pool)  # before the clock: the ETA measures runs only
                 meter.restart()
             _run_all(folder, ids, metrics, results, progress, engine, run_tick, meter,
                      figures)  # fmt: skip
@@ -563,16 +568,49 @@ def reproduce(
     return metrics, results
 
 
-def _compile_kernels(ids: list[str]) -> None:
+def _compile_kernels(ids: list[str], pool: Executor | None = None) -> None:
     """Compile (or load from numba's cache) every kernel the runs of ``ids`` use, by
     running each scenario (and the planar FSMC beside a 3-D one) for two control periods
-    and taking its metrics with the compiled accumulator."""
+    and taking its metrics with the compiled accumulator.
+
+    With a worker ``pool`` the distinct kernels are first compiled there in parallel, the
+    largest first, each worker writing numba's on-disk cache; this process then loads
+    them (where numba has no cache location it compiles them again here: correct, only
+    slower)."""
+    tasks = _compile_tasks(ids)
+    if pool is not None and NUMBA_AVAILABLE and len(tasks) > 1:
+        last = len(tasks) - 1  # the metric accumulator with the shortest kernel
+        for fut in [pool.submit(_compile_one, sid, name, i == last)
+                    for i, (sid, name) in enumerate(tasks)]:  # fmt: skip
+            fut.result()
     for sid in ids:
-        sc = load_scenario(sid)
-        short = sc.with_simulation(duration=2 * sc.simulation.control_period)
-        compute_all(simulate(short, engine="compiled"), compiled=True)
+        _compile_one(sid, None, True)
         if sid in SIDE_BY_SIDE:
-            simulate(short, "fsmc", engine="compiled")
+            _compile_one(sid, "fsmc", False)
+
+
+def _short(sid: str) -> Any:
+    sc = load_scenario(sid)
+    return sc.with_simulation(duration=2 * sc.simulation.control_period)
+
+
+def _compile_tasks(ids: list[str]) -> list[tuple[str, str | None]]:
+    """One (scenario, controller) per distinct run kernel (control law and plant model)
+    the runs of ``ids`` use, 3-D kernels first (they compile longest)."""
+    seen: dict[tuple[int, int], tuple[str, str | None]] = {}
+    for sid in ids:
+        for name in (None, "fsmc") if sid in SIDE_BY_SIDE else (None,):
+            p = prepare(_short(sid), name)
+            seen.setdefault((int(p.kind), int(p.rp[RunParam.MODE])), (sid, name))
+    return [seen[key] for key in sorted(seen, key=lambda k: (k[1] == int(Mode.PLANAR), k))]
+
+
+def _compile_one(sid: str, controller: str | None, metrics: bool) -> None:
+    """Compile the kernels of a short run of ``sid`` with ``controller`` (None: the
+    scenario's own), and with ``metrics`` the compiled metric accumulator."""
+    result = simulate(_short(sid), controller, engine="compiled")
+    if metrics:
+        compute_all(result, compiled=True)
 
 
 SEA_COST = 4e5
@@ -612,10 +650,10 @@ def _plan(ids: list[str]) -> list[tuple[str, float]]:
     return plan
 
 
-def default_figure_workers() -> int:
-    """Processes that draw reproduce's figures beside its runs: one per core where there
-    are two or more (drawing a figure costs more than most runs), none on one core (the
-    figures are then drawn in the main process, in turn with the runs)."""
+def default_workers() -> int:
+    """The worker processes of ``seacrane reproduce``: one per core where there are two or
+    more (drawing a figure costs more than most runs), none on one core (everything then
+    runs in the main process)."""
     cores = os.cpu_count() or 1
     return cores if cores > 1 else 0
 
