@@ -697,12 +697,13 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
              figures: _Figures) -> None:  # fmt: skip
     """The runs and figures of `reproduce`, into ``metrics``, ``results`` and ``folder``
     (the figures through ``figures``: drawn beside the runs)."""
+    fast = engine != "interpreted"  # the metrics by the compiled accumulator
     for i, sid in enumerate(ids, start=1):
         start = time.perf_counter()
         scenario = load_scenario(sid)
         result = simulate(scenario, engine=engine)
         results[sid] = result
-        metrics[sid] = compute_all(result, compiled=engine != "interpreted")
+        metrics[sid] = compute_all(result, compiled=fast)
         result.to_csv(folder / f"{sid}.csv")
         figure = three_d_figure if _is_three_d(scenario) else scenario_figure
         figures.add(figure, (result, f"{sid}: {scenario.title}"), folder / f"{sid}.png")
@@ -720,14 +721,14 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
             data = builtin_data(sid)
             for k in range(ENSEMBLE_SEEDS):
                 run = simulate(parse_scenario({**data, "seed": k}), engine=engine)
-                metrics[_seed_key(sid, k)] = compute_all(run, compiled=engine != "interpreted")
+                metrics[_seed_key(sid, k)] = compute_all(run, compiled=fast)
                 tick(f"{sid}#{k}")
     for sid in FULL_SCALE:  # (e): the Froude-scaled full-scale versions
         if sid in results:
             scaled = froude_scale(load_scenario(sid), FULL_SCALE_FACTOR, f"{sid}-full-scale")
             result = simulate(scaled, engine=engine)
             results[scaled.id] = result
-            metrics[scaled.id] = compute_all(result, compiled=engine != "interpreted")
+            metrics[scaled.id] = compute_all(result, compiled=fast)
             result.to_csv(folder / f"{scaled.id}.csv")
             figures.add(three_d_figure, (result, f"{scaled.id}: {scaled.title}"),
                         folder / f"{scaled.id}.png")  # bands: the scaled criteria
