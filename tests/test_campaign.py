@@ -409,6 +409,8 @@ def test_provenance_in_manifest_and_every_result_file(small_reference):
     names = [m["name"] for m in prov["metrics"]]
     assert "payload_band_m" in names and all(m["unit"] and m["definition"]
                                              for m in prov["metrics"])
+    band = next(m for m in prov["metrics"] if m["name"] == "payload_band_m")
+    assert band["unit"] == "m" and band["definition"].startswith("max |Y_p − Y_d|")
     for f in [folder / "results.parquet", *sorted((folder / "chunks").glob("*.parquet"))]:
         meta = json.loads(pq.read_schema(f).metadata[b"seacrane"])
         assert meta["provenance"] == prov

@@ -15,6 +15,7 @@ import contextlib
 import multiprocessing
 import os
 import sys
+import time
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 
@@ -39,30 +40,53 @@ def die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
+def _settle(seconds: float) -> None:
+    """A first task for every worker: long enough that none is idle (and reused) before
+    the next worker is started."""
+    time.sleep(seconds)
+
+
 @contextlib.contextmanager
 def process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
     """A pool of ``workers`` (>= 1) spawned processes that die with this one, each with one
-    BLAS/OpenMP/numba thread. On any exception in the block (Ctrl-C included) the queued
-    work is cancelled and the block's exception propagates."""
+    BLAS/OpenMP/numba thread.
+
+    Every worker is started when the pool opens, with `SINGLE_THREAD_ENV` set to 1 in its
+    environment; this process's environment is restored at once (numba reads
+    ``NUMBA_NUM_THREADS`` at every compilation and refuses a change once its threads run,
+    so it must not see the workers' value). On any exception in the block (Ctrl-C
+    included) the queued work is cancelled, the workers are terminated rather than waited
+    for, and the block's exception propagates."""
     if workers < 1:
         raise ValueError(f"workers: must be >= 1, got {workers}")
     ctx = multiprocessing.get_context("spawn")
-    # workers are spawned on demand, so the variables stay set while the pool lives
     saved = {k: os.environ.get(k) for k in SINGLE_THREAD_ENV}
+
+    def restore() -> None:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
     for k in SINGLE_THREAD_ENV:
         os.environ.setdefault(k, "1")
     try:
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
                                  initializer=die_with_parent,
                                  initargs=(os.getpid(),)) as pool:  # fmt: skip
+            # the pool starts a worker per submitted task while none is idle: start them
+            # all now, in the environment above
+            for _ in range(workers):
+                pool.submit(_settle, 0.2)
+            restore()
             try:
                 yield pool
             except BaseException:
                 pool.shutdown(wait=False, cancel_futures=True)
+                for proc in list(getattr(pool, "_processes", {}).values()):
+                    with contextlib.suppress(Exception):
+                        proc.terminate()
                 raise
     finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+        restore()

@@ -258,11 +258,9 @@ def git_commit() -> str | None:
 
 
 def _metric_definitions() -> list[dict[str, str]]:
-    defs = []
-    for name, (fn, unit) in METRICS.items():
-        doc = (fn.__doc__ or "").strip().splitlines()
-        defs.append({"name": name, "unit": unit, "definition": doc[0] if doc else ""})
-    return defs
+    """Each metric's name, unit and definition (`seacrane.loop.metrics.METRICS`)."""
+    return [{"name": name, "unit": unit, "definition": text}
+            for name, (unit, text) in METRICS.items()]
 
 
 def provenance(campaign: Campaign, runner: str) -> dict[str, Any]:

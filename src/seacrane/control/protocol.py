@@ -189,6 +189,7 @@ class KernelController:
                  kind: ControllerKind = ControllerKind.USER) -> None:  # fmt: skip
         self.step_function = step_function
         self.parameter_vector = np.ascontiguousarray(params, dtype=float).copy()
+        self.parameter_vector.flags.writeable = False  # what changes lives in the state
         self.initial_state = np.ascontiguousarray(state, dtype=float).copy()
         if self.parameter_vector.ndim != 1 or self.initial_state.ndim != 1:
             raise ValueError(f"{name}: params and state must be 1-D float vectors")

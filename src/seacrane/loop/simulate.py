@@ -609,10 +609,12 @@ def _user_failure(p: Prepared, ctl: Any, exc: Exception, log: np.ndarray,
 
         if isinstance(exc, NumbaError):
             first = text.split("During:")[0].strip()[:300]
+            hint = ("the parameter vector is read-only: keep what changes in the state "
+                    "vector" if "readonly" in text and "setitem" in text else
+                    "fix it, or give a Python controller with reset() and step() instead")
             raise SeacraneInputError(
                 f"controller {name!r}: the step function does not compile with numba "
-                f"({type(exc).__name__}: {first}); fix it, or give a Python controller with "
-                f"reset() and step() instead"
+                f"({type(exc).__name__}: {first}); {hint}"
             ) from None
     ts = float(p.rp[RunParam.SAMPLE_PERIOD])
     message = (f"controller {name!r} failed at t={k * ts:.4g} s: raised "

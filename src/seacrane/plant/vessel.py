@@ -95,7 +95,8 @@ def spectral_sum_uniform(t: np.ndarray, step: float, we: np.ndarray, eps: np.nda
     computed once per call into ``offsets`` (2, n, `SPECTRAL_BLOCK`); ``phase``
     (2, `SPECTRAL_BLOCK`) is scratch. One sine and cosine per component and block instead
     of per point, and no error accumulates from block to block: the sums equal the direct
-    ones within the rounding of the phases, eps·max ω_j·max t of the amplitude (both carry
+    ones within the rounding of the phases, about eps·max ω_j·max t of the amplitude on a
+    simulation's grid and a few 1e-15 at least (both carry
     the rounding of ω_j·t: against a sum in extended precision, 1.1e-14 here and 0.7e-14
     for the direct sum on exp3's grid). Accumulated over j in order, single-threaded: the
     same bits on every call.
@@ -1076,7 +1077,7 @@ class WaveInducedMotion:
         """`kinematics` on a simulation's time grid ``t`` [s], 8–12× faster: on a uniform
         grid of at least ``2 * SPECTRAL_BLOCK`` times the sums run compiled with one sine
         and cosine per component and block (`spectral_sum_uniform`), equal to
-        `kinematics` within the rounding of the phases ω·t (eps·max ω·max t of the
+        `kinematics` within the rounding of the phases ω·t (about eps·max ω·max t of the
         amplitude: 2e-14 over a 60 s run; tested); otherwise, and without numba,
         `kinematics` itself.
         """
@@ -1087,8 +1088,10 @@ class WaveInducedMotion:
         out = np.empty((9, flat.size))
         offsets = np.empty((2, self.n_components, SPECTRAL_BLOCK))
         phase = np.empty((2, SPECTRAL_BLOCK))
-        _spectral_sum_compiled(np.ascontiguousarray(flat), step, self.encounter_frequencies,
-                               self.phases, self._coef, offsets, phase, out)  # fmt: skip
+        times = np.ascontiguousarray(flat).view()
+        times.flags.writeable = False  # one compiled signature, whoever made the times
+        _spectral_sum_compiled(times, step, self.encounter_frequencies, self.phases,
+                               self._coef, offsets, phase, out)  # fmt: skip
         return _as_kinematics(out, shape)
 
     def wave_elevation(self, t: float | np.ndarray) -> float | np.ndarray:

@@ -35,6 +35,7 @@ from seacrane.loop.metrics import compute_all
 from seacrane.loop.result import SimulationResult
 from seacrane.loop.simulate import prepare, simulate
 from seacrane.plant.dynamics import Mode
+from seacrane.plant.vessel import SPECTRAL_BLOCK
 from seacrane.progress import ProgressBar
 from seacrane.study.plots import (
     comparison_figure,
@@ -536,7 +537,8 @@ def reproduce(
     metrics: Metrics = {}
     results: dict[str, SimulationResult] = {}
     plan = _plan(ids)
-    meter = ProgressBar(sum(c for _, c in plan), "reproduce", "runs", items=len(plan),
+    runs = sum(not key.endswith(".png") for key, _ in plan)  # the counter counts runs
+    meter = ProgressBar(sum(c for _, c in plan), "reproduce", "runs", items=runs,
                         enabled=None if bar else False)  # fmt: skip
     meter.shows_notes = bar  # a divergence is printed by the command, not by the API
     costs = dict(plan)
@@ -590,8 +592,12 @@ def _compile_kernels(ids: list[str], pool: Executor | None = None) -> None:
 
 
 def _short(sid: str) -> Any:
+    """``sid`` cut to two control periods, or to the `SPECTRAL_BLOCK` RK4 steps that an
+    irregular sea needs to be sampled on the compiled path (`grid_kinematics`)."""
     sc = load_scenario(sid)
-    return sc.with_simulation(duration=2 * sc.simulation.control_period)
+    sim = sc.simulation
+    periods = max(2, math.ceil(SPECTRAL_BLOCK * sim.integrator_step / sim.control_period))
+    return sc.with_simulation(duration=periods * sim.control_period)
 
 
 def _compile_tasks(ids: list[str]) -> list[tuple[str, str | None]]:
@@ -650,12 +656,20 @@ def _plan(ids: list[str]) -> list[tuple[str, float]]:
     return plan
 
 
+MAX_WORKERS = 8
+"""At most this many reproduce workers (each holds numba, matplotlib and a few results)."""
+
+
 def default_workers() -> int:
-    """The worker processes of ``seacrane reproduce``: one per core where there are two or
-    more (drawing a figure costs more than most runs), none on one core (everything then
-    runs in the main process)."""
-    cores = os.cpu_count() or 1
-    return cores if cores > 1 else 0
+    """The worker processes of ``seacrane reproduce``: one per core this process may use
+    (its CPU affinity), at most `MAX_WORKERS`, where there are two or more (drawing a
+    figure costs more than most runs); none on one core (everything then runs in the main
+    process)."""
+    try:
+        cores = len(os.sched_getaffinity(0))  # the cores this process may run on
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    return min(cores, MAX_WORKERS) if cores > 1 else 0
 
 
 def _draw(figure: Callable[..., Any], args: tuple, path: Path) -> Path:
