@@ -83,8 +83,9 @@ def process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
             try:
                 yield pool
             except BaseException:
-                pool.shutdown(wait=False, cancel_futures=True)
-                for proc in list(getattr(pool, "_processes", {}).values()):
+                procs = list((getattr(pool, "_processes", None) or {}).values())
+                pool.shutdown(wait=False, cancel_futures=True)  # (forgets its processes)
+                for proc in procs:
                     with contextlib.suppress(Exception):
                         proc.terminate()
                 raise
