@@ -71,7 +71,8 @@ class StepRunner:
         return out
 
     def reset(self) -> np.ndarray:
-        """Start every run again; return the measurements at t = 0, shape (N, 4)."""
+        """Start every run again; return the measurements at t = 0, shape (N, 10), ordered as
+        `seacrane.control.measurement.Meas`."""
         n = self.size
         self.k = np.zeros(n, dtype=np.int64)
         self.status = np.full(n, int(Status.RUNNING), dtype=np.int64)
@@ -114,8 +115,9 @@ class StepRunner:
         Returns
         -------
         (measurements, state, status) : tuple of ndarray
-            Measurements (N, 4) for the next period, the plant state (N, 6) ordered as
-            `seacrane.plant.model.STATE_NAMES`, and the status per run.
+            Measurements (N, 10) for the next period (`seacrane.control.measurement.Meas`),
+            the plant state (N, 10) ordered as `seacrane.plant.dynamics.PlantState`, and the
+            status per run.
         """
         f = np.asarray(force, dtype=float).reshape(-1)
         if f.shape != (self.size,):
