@@ -8,6 +8,7 @@ import json
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -144,6 +145,76 @@ class SimulationResult:
         )
         return atomic_write_bytes(path, buf.getvalue())
 
+    def to_mat(
+        self,
+        path: str | Path,
+        metrics: Mapping[str, float] | None = None,
+        scenario: Mapping[str, Any] | None = None,
+    ) -> Path:
+        """Write the run as a MATLAB ``.mat`` file (level 5, compressed), atomically.
+
+        The file holds four variables that MATLAB (``load``) and MSS users read directly:
+
+        * ``signals`` — a struct of column vectors, one field per series (SI units);
+        * ``units`` — a struct of the same fields, each the unit of its series (``"rad"``);
+        * ``metrics`` — a struct of the run's metrics (NaN where undefined), when given;
+        * ``info`` — ``scenario_id``, ``status``, ``message``, ``target_payload_y`` [m],
+          ``meta`` (the provenance as JSON text) and ``scenario``, the scenario's TOML
+          tables as nested structs, when given.
+
+        Parameters
+        ----------
+        path : str or Path
+            The ``.mat`` file to write.
+        metrics : mapping of str to float, optional
+            Metric name → value (`seacrane.loop.metrics.compute_all`).
+        scenario : mapping, optional
+            The scenario file's tables (as read from its TOML).
+        """
+        from scipy.io import savemat
+
+        info: dict[str, Any] = {
+            "scenario_id": self.scenario_id,
+            "status": self.status,
+            "message": self.message,
+            "target_payload_y": float(self.target_payload_y),
+            "meta": json.dumps(self.meta, sort_keys=True, default=str),
+        }
+        if scenario is not None:
+            info["scenario"] = _matlab_struct(scenario)
+        content: dict[str, Any] = {
+            "signals": {k: np.asarray(v, dtype=float) for k, v in self.signals.items()},
+            "units": {k: SIGNALS[k][0] for k in self.signals},
+            "info": info,
+        }
+        if metrics is not None:
+            content["metrics"] = {k: float(v) for k, v in metrics.items()}
+        buf = io.BytesIO()
+        savemat(buf, content, do_compression=True, oned_as="column")
+        return atomic_write_bytes(path, buf.getvalue())
+
+    @classmethod
+    def from_mat(cls, path: str | Path) -> SimulationResult:
+        """Read a result written by `to_mat` (the series, status, message and metadata)."""
+        from scipy.io import loadmat
+        from scipy.io.matlab import MatReadError
+
+        try:
+            data = loadmat(path, simplify_cells=True)
+            info, signals = data["info"], data["signals"]
+            return cls(
+                scenario_id=str(info["scenario_id"]),
+                signals={k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in
+                         signals.items()},
+                target_payload_y=float(info["target_payload_y"]),
+                status=str(info["status"]),
+                message=str(info["message"]) if len(info["message"]) else "",
+                meta=json.loads(str(info["meta"])),
+            )
+        except (KeyError, TypeError, ValueError, OSError, MatReadError) as exc:
+            raise SeacraneInputError(f"{path}: not a seacrane result .mat file ({exc})"
+                                     ) from None  # fmt: skip
+
     @classmethod
     def from_npz(cls, path: str | Path) -> SimulationResult:
         """Read a result written by `to_npz`."""
@@ -151,3 +222,29 @@ class SimulationResult:
             header = json.loads(str(data["__header__"]))
             signals = {k: data[k] for k in data.files if k != "__header__"}
         return cls(signals=signals, **header)
+
+
+def _matlab_struct(table: Mapping[str, Any]) -> dict[str, Any]:
+    """A TOML table as a MATLAB struct: nested tables become structs, lists of numbers
+    vectors, other lists cell arrays; keys that are not MATLAB names are made so
+    (``a-b`` → ``a_b``)."""
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        name = "".join(c if c.isalnum() else "_" for c in str(key))
+        if not name[:1].isalpha():
+            name = "x" + name
+        if isinstance(value, Mapping):
+            out[name[:63]] = _matlab_struct(value)
+        elif isinstance(value, list):
+            if all(isinstance(v, int | float) and not isinstance(v, bool) for v in value):
+                out[name[:63]] = np.asarray(value, dtype=float)
+            else:
+                cells = np.empty(len(value), dtype=object)
+                for i, v in enumerate(value):
+                    cells[i] = _matlab_struct(v) if isinstance(v, Mapping) else str(v)
+                out[name[:63]] = cells
+        elif isinstance(value, bool | int | float | str):
+            out[name[:63]] = value
+        else:
+            out[name[:63]] = str(value)
+    return out
