@@ -1,8 +1,9 @@
 """The package's layers: no import cycle, and no lower layer imports a higher one.
 
 core (errors, validation, seeding, io, jit, progress, workers) ← plant ← control ← loop ←
-study ← campaign ← cli. Every ``import``/``from … import`` in the source counts, including
-deferred imports inside functions and imports under ``if TYPE_CHECKING``.
+study ← interop (gym: the tools of the field) ← campaign ← cli. Every ``import``/``from …
+import`` in the source counts, including deferred imports inside functions and imports
+under ``if TYPE_CHECKING``.
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ import networkx as nx
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "seacrane"
-LAYERS = ("core", "plant", "control", "loop", "study", "campaign", "cli")
+LAYERS = ("core", "plant", "control", "loop", "study", "interop", "campaign", "cli")
+INTEROP = {"gym"}
 CORE = {"errors", "validation", "seeding", "io", "jit", "progress", "workers", "__init__"}
 
 
@@ -33,6 +35,8 @@ def _layer(module: str) -> str:
     head = parts[1]
     if head in LAYERS:
         return head
+    if head in INTEROP:
+        return "interop"
     if head in ("cli", "__main__"):  # python -m seacrane is the command line
         return "cli"
     if head in CORE:
@@ -97,4 +101,5 @@ def test_no_import_cycles():
 
 @pytest.mark.parametrize("layer", LAYERS[1:-1])
 def test_each_layer_is_a_folder(layer):
-    assert (SRC / layer / "__init__.py").exists()
+    for folder in INTEROP if layer == "interop" else (layer,):  # interop: one per tool
+        assert (SRC / folder / "__init__.py").exists()

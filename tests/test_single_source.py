@@ -26,7 +26,7 @@ from seacrane.control.measurement import Measurement
 from seacrane.jit import NUMBA_AVAILABLE
 from seacrane.loop.metrics import compute_all
 from seacrane.loop.simulate import run_batch, scenario_controller, simulate, simulate_batch
-from seacrane.loop.step import StepRunner
+from seacrane.loop.step import PARALLEL_MIN_RUNS, StepRunner
 from seacrane.study.scenarios import builtin_ids, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -121,20 +121,22 @@ def test_same_seed_same_run_bit_for_bit_compiled_and_batch():
             np.testing.assert_array_equal(a[name], r[name], err_msg=name)
 
 
-@pytest.mark.parametrize("engine", ["compiled", "interpreted"])
-def test_step_api_driven_by_the_fsmc_is_the_whole_run_kernel(engine):
+@pytest.mark.parametrize(("engine", "size"), [("compiled", 2), ("interpreted", 2),
+                                              ("compiled", PARALLEL_MIN_RUNS)])
+def test_step_api_driven_by_the_fsmc_is_the_whole_run_kernel(engine, size):
+    # size 2: the runs one after the other; PARALLEL_MIN_RUNS: the parallel kernel
     sc = load_scenario("exp3").with_simulation(duration=8.0)
     ref = simulate(sc)
-    runs = StepRunner([sc, sc.with_simulation(duration=4.0)], engine=engine)
+    runs = StepRunner([sc] + [sc.with_simulation(duration=4.0)] * (size - 1), engine=engine)
     meas = runs.reset()
-    ctls = [scenario_controller(sc), scenario_controller(sc)]
+    ctls = [scenario_controller(sc) for _ in range(size)]
     states = []
     while not runs.done[0]:
         states.append(runs.x[0].copy())
         force = [c.step(Measurement(*m)).force for c, m in zip(ctls, meas, strict=True)]
         meas, _, status = runs.step(force)
     s = np.array(states)
-    assert len(s) == len(ref.time) and list(status) == [0, 0]
+    assert len(s) == len(ref.time) and list(status) == [0] * size
     for j, name in enumerate(("trolley_y", "sway_theta", "sway_delta", "trolley_y_dot",
                               "sway_theta_dot")):
         np.testing.assert_allclose(s[:, j], ref[name], rtol=0, atol=1e-12, err_msg=name)

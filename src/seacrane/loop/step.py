@@ -22,13 +22,21 @@ import numpy as np
 from seacrane.control.measurement import MEAS_SIZE
 from seacrane.control.protocol import OUT_SIZE, Out
 from seacrane.errors import SeacraneInputError
+from seacrane.jit import interpreted
 from seacrane.loop.config import Scenario
 from seacrane.loop.kernel import LOG_ROWS, RunParam, Status
 from seacrane.loop.metrics import METRIC_ACC, METRICS, N_METRICS
 from seacrane.loop.simulate import _check_engine, _compiled, _plain, prepare
+from seacrane.plant import dynamics
 from seacrane.plant.dynamics import GRID_ROWS
 
-__all__ = ["StepRunner"]
+__all__ = ["PARALLEL_MIN_RUNS", "StepRunner"]
+
+PARALLEL_MIN_RUNS = 4
+"""From this many runs on, `StepRunner.step` advances them in parallel (numba ``prange``);
+fewer are advanced one after the other by the compiled `advance`: launching the threads
+costs more than one period of a few runs (measured on the 2-core VM under load: a period
+of one fig5 run 0.03 ms serial against 0.6-16 ms through the parallel kernel)."""
 
 
 class StepRunner:
@@ -126,11 +134,19 @@ class StepRunner:
         out = np.full((self.size, OUT_SIZE), math.nan) if outputs is None else np.array(
             outputs, dtype=float)
         out[:, Out.FORCE] = f
-        kernel = _compiled("advance_runs") if self._compiled else _plain("advance_runs")
+        args = (self._rp, self._pp, self._sp, self._grid, self._sens, self._draws, self._ap,
+                self._ast, self._mp, self._acc, self._log)
         with np.errstate(all="ignore"):
-            kernel(out, self.x, self.meas, self._ship_now, self.k, self._rp, self._pp,
-                   self._sp, self._grid, self._sens, self._draws, self._ap, self._ast,
-                   self._mp, self._acc, self._log, self.status)  # fmt: skip
+            if self.size >= PARALLEL_MIN_RUNS or not self._compiled:
+                kernel = _compiled("advance_runs") if self._compiled else _plain("advance_runs")
+                kernel(out, self.x, self.meas, self._ship_now, self.k, *args, self.status)
+            else:  # the same `advance`, one run after the other (no thread launch)
+                advance = _compiled("advance")
+                for r in np.flatnonzero(self.status == int(Status.RUNNING)):
+                    self.status[r] = advance(int(self.k[r]), out[r], self.x[r], self.meas[r],
+                                             self._ship_now[r], *(a[r] for a in args))
+                    if self.status[r] == int(Status.RUNNING):
+                        self.k[r] += 1
         return self.meas.copy(), self.x.copy(), self.status.copy()
 
     @property
@@ -147,6 +163,23 @@ class StepRunner:
             finish(self._acc[i], self._mp[i], m)
             out.append(dict(zip(METRICS, (float(v) for v in m), strict=True)))
         return out
+
+    def payload_position(self) -> np.ndarray:
+        """The payload's position (X, Y, Z) [m] in the reference frame at each run's current
+        measurement instant, shape (N, 3): `seacrane.plant.dynamics.sample`, the function
+        that gives the runs' logged ``payload_*`` series."""
+        sample = interpreted(dynamics.sample)
+        out = np.empty((self.size, 3))
+        for i in range(self.size):
+            mode = int(self._rp[i, RunParam.MODE])
+            px, py, pz, _, _ = sample(self.x[i], self._ship_now[i], 0.0, 0.0, self._pp[i], mode)
+            out[i] = px, py, pz
+        return out
+
+    @property
+    def samples(self) -> np.ndarray:
+        """n of every run: its measurements are for t_k = k·T_s, k = 0…n (int array)."""
+        return self._rp[:, RunParam.SAMPLES].astype(np.int64)
 
     def sample_period(self, i: int = 0) -> float:
         """T_s of run ``i`` [s]."""

@@ -745,6 +745,14 @@ def builtin_data(sid: str) -> dict[str, Any]:
     return tomllib.loads(builtins[sid].read_text(encoding="utf-8"))
 
 
+def scenario_source(id_or_path: str | Path) -> tuple[dict[str, Any], Path | None]:
+    """The parsed TOML document of a built-in scenario or a scenario file, and the folder
+    its relative file names are read from (None for a built-in): what `parse_scenario`
+    takes, e.g. with another seed."""
+    data, folder, _ = _scenario_document(id_or_path)
+    return data, folder
+
+
 def load_scenario(id_or_path: str | Path) -> Scenario:
     """Load a built-in scenario by id, or a scenario TOML file by path.
 
@@ -754,6 +762,14 @@ def load_scenario(id_or_path: str | Path) -> Scenario:
         Unknown id, unreadable file, malformed TOML, unknown key or out-of-range value;
         the message starts with the file name and names the field.
     """
+    data, folder, source = _scenario_document(id_or_path)
+    try:
+        return parse_scenario(data, folder=folder)
+    except SeacraneInputError as exc:
+        raise SeacraneInputError(f"{source}: {exc}") from None
+
+
+def _scenario_document(id_or_path: str | Path) -> tuple[dict[str, Any], Path | None, str]:
     text_id = str(id_or_path)
     builtins = _builtin_files()
     if text_id in builtins:
@@ -776,7 +792,4 @@ def load_scenario(id_or_path: str | Path) -> Scenario:
         raise SeacraneInputError(f"{source}: malformed TOML: {exc}") from None
     except RecursionError:
         raise SeacraneInputError(f"{source}: malformed TOML: nested too deeply") from None
-    try:
-        return parse_scenario(data, folder=folder)
-    except SeacraneInputError as exc:
-        raise SeacraneInputError(f"{source}: {exc}") from None
+    return data, folder, source

@@ -1,0 +1,114 @@
+"""`seacrane.gym`: the Gymnasium environment is the same loop as `seacrane run`."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium")
+
+import seacrane.gym  # noqa: E402,F401  (registers the environments)
+from seacrane.errors import SeacraneInputError  # noqa: E402
+from seacrane.gym import CraneEnv, RewardWeights  # noqa: E402
+from seacrane.loop.simulate import simulate  # noqa: E402
+from seacrane.study.scenarios import load_scenario, parse_scenario, scenario_source  # noqa: E402
+
+
+def test_check_env_passes():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make("seacrane/Crane-v0", scenario="fig5")
+    check_env(env.unwrapped, skip_render_check=True)
+
+
+def _episode(env, seed, actions):
+    obs, info = env.reset(seed=seed)
+    out = [obs]
+    rewards = []
+    for a in actions:
+        obs, r, term, trunc, info = env.step(a)
+        out.append(obs)
+        rewards.append(r)
+        if term or trunc:
+            break
+    return np.array(out), np.array(rewards), info
+
+
+def test_the_same_seed_gives_the_same_episode_bit_for_bit():
+    env = CraneEnv("exp3")
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-0.02, 0.02, size=(300, 1))
+    a = _episode(env, 7, actions)
+    b = _episode(CraneEnv("exp3"), 7, actions)
+    c = _episode(env, 8, actions)
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])
+    assert not np.array_equal(a[0], c[0])  # another seed: another sea and other noise
+
+
+def test_reset_without_a_seed_draws_the_next_one_from_the_last_given():
+    env = CraneEnv("fig6")
+    env.reset(seed=3)
+    first = [env.reset()[1]["seed"] for _ in range(3)]
+    env.reset(seed=3)
+    assert [env.reset()[1]["seed"] for _ in range(3)] == first
+    assert len(set(first)) == 3
+
+
+@pytest.mark.parametrize("sid", ["fig5", "exp3"])
+def test_the_episode_is_the_scenario_run_with_its_seed(sid):
+    # replaying the scenario's own controller's commands reproduces that run
+    env = CraneEnv(sid)
+    data, folder = scenario_source(sid)
+    ref = simulate(parse_scenario({**data, "seed": 11}, folder=folder))
+    actions = (ref["force_command"] / env.force_scale)[:, None]
+    assert np.abs(actions).max() < 1.0
+    obs, rewards, info = _episode(env, 11, actions)
+    assert env.scenario.seed == 11
+    sc = env.scenario
+    assert len(obs) == len(ref.time)  # one observation per sample, t_0 … t_n
+    err = ref["payload_y"] - sc.target_payload_y
+    scale = np.abs(err).max()
+    np.testing.assert_allclose(obs[1:, 1], np.remainder(ref["sway_theta"] - ref["ship_roll"]
+                                                        + np.pi, 2 * np.pi)[1:] - np.pi,
+                               atol=2e-3)  # the rope encoder: θ − φ to its resolution
+    cost = ((err[1:] / sc.criteria.payload_band) ** 2
+            + (ref["sway_theta"][1:] / sc.criteria.sway_band) ** 2
+            + 0.1 * (ref["force_command"][:-1] / env.force_scale) ** 2)
+    assert info["payload_error_m"] == pytest.approx(err[-1], abs=1e-9 * scale)
+    assert rewards.sum() == pytest.approx(-cost.sum() * sc.simulation.control_period
+                                          / sc.simulation.duration, rel=1e-6)
+
+
+def test_a_diverging_run_terminates_with_the_penalty():
+    env = CraneEnv("fig4", reward=RewardWeights(divergence_penalty=50.0))
+    env.reset(seed=0)
+    for _ in range(20000):
+        obs, r, term, trunc, _ = env.step(np.array([1.0 if env._runner.k[0] % 200 < 100
+                                                    else -1.0]))
+        if term or trunc:
+            break
+    assert term and not trunc
+    assert r <= -50.0 and np.all(np.isfinite(obs))
+
+
+def test_make_vec_steps_eight_cranes():
+    envs = gymnasium.make_vec("seacrane/Crane-v0", num_envs=8, vectorization_mode="sync",
+                              scenario="exp3")
+    obs, _ = envs.reset(seed=1)
+    assert obs.shape == (8, 4)
+    for _ in range(10):
+        obs, r, term, trunc, _ = envs.step(np.zeros((8, 1), dtype=np.float32))
+    assert obs.shape == (8, 4) and r.shape == (8,)
+    assert len({tuple(o) for o in obs}) == 8  # seeds 1…8: eight seas
+    envs.close()
+
+
+def test_bad_arguments_are_input_errors():
+    with pytest.raises(SeacraneInputError, match="3-D"):
+        CraneEnv("landing")
+    with pytest.raises(SeacraneInputError, match="reward.force"):
+        RewardWeights(force=-1.0)
+    with pytest.raises(SeacraneInputError, match="step"):
+        CraneEnv("fig5").step(np.zeros(1))
+    assert load_scenario("fig5").simulation.force_limit is None
