@@ -1,7 +1,7 @@
 """The package's layers: no import cycle, and no lower layer imports a higher one.
 
 core (errors, validation, seeding, io, jit, progress, workers) ← plant ← control ← loop ←
-study ← interop (gym: the tools of the field) ← campaign ← cli. Every ``import``/``from …
+study ← interop (gym, fmu: the tools of the field) ← campaign ← cli. Every ``import``/``from …
 import`` in the source counts, including deferred imports inside functions and imports
 under ``if TYPE_CHECKING``.
 """
@@ -16,7 +16,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "seacrane"
 LAYERS = ("core", "plant", "control", "loop", "study", "interop", "campaign", "cli")
-INTEROP = {"gym"}
+INTEROP = {"gym", "fmu"}
 CORE = {"errors", "validation", "seeding", "io", "jit", "progress", "workers", "__init__"}
 
 
