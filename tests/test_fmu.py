@@ -25,7 +25,11 @@ from seacrane.errors import SeacraneInputError  # noqa: E402
 from seacrane.fmu import export_fmu  # noqa: E402
 from seacrane.fmu.slave import COMMANDS, LOOP_OUTPUTS, MEAS_NAMES  # noqa: E402
 from seacrane.loop.simulate import simulate  # noqa: E402
-from seacrane.study.scenarios import load_scenario  # noqa: E402
+from seacrane.study.scenarios import (  # noqa: E402
+    load_scenario,
+    parse_scenario,
+    scenario_source,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -61,6 +65,21 @@ def test_the_seed_is_an_fmu_parameter(tmp_path):
     b = simulate_fmu(str(path), **kw)
     _close(b["ship_roll"], ref["ship_roll"], "ship_roll")  # the scenario's own seed
     assert not np.allclose(a["ship_roll"], b["ship_roll"])  # seed 5: another sea
+
+
+def test_the_scenario_fields_are_fmu_parameters(tmp_path):
+    path = export_fmu("fig5", tmp_path / "fig5.fmu")
+    names = {v.name for v in read_model_description(str(path)).modelVariables
+             if v.causality == "parameter"}
+    assert {"crane.rope_length", "controller.k1", "ship.roll_amplitude", "seed"} <= names
+    kw = {"stop_time": 6.0, "step_size": 0.01, "output_interval": 0.01}
+    got = simulate_fmu(str(path), start_values={"crane.rope_length": 0.5}, **kw)
+    data, folder = scenario_source("fig5")
+    data["crane"]["rope_length"] = 0.5
+    ref = simulate(parse_scenario(data, folder=folder).with_simulation(duration=6.0))
+    _close(got["sway_theta"], ref["sway_theta"], "sway_theta")
+    with pytest.raises(Exception, match="ExitInitializationMode"):  # refused as in a file
+        simulate_fmu(str(path), start_values={"crane.rope_length": -1.0}, **kw)
 
 
 def _slave(path: Path, name: str, ints: dict[str, int] | None = None):

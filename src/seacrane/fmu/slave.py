@@ -126,13 +126,43 @@ class _Part(Fmi2Slave):
             "seed", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
             description="root of the scenario's random streams (sea, noise)", start=self.seed,
             getter=lambda: self.seed, setter=lambda v: setattr(self, "seed", int(v))))
+        self._parameters = dict(_numeric_leaves(self._data))
+        for name, value in self._parameters.items():
+            self.register_variable(Real(
+                name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                start=value, description=f"scenario field {name} (SI units; docs/inputs.md)",
+                getter=lambda n=name: self._parameters[n],
+                setter=lambda v, n=name: self._parameters.__setitem__(n, float(v))))
         self.scenario = parse_scenario(self._data, folder=self._folder)
         self._values = dict.fromkeys(LOOP_OUTPUTS, 0.0)
         self._runner: StepRunner | None = None
         self._k = 0
 
     def _build(self, data: dict[str, Any]) -> None:
-        self.scenario = parse_scenario({**data, "seed": self.seed}, folder=self._folder)
+        """The scenario with the parameters' values (validated as a scenario file is)."""
+        data = json.loads(json.dumps(data))
+        for name, value in self._parameters.items():
+            *tables, key = name.split(".")
+            table = data
+            for t in tables:
+                table = table[t]
+            table[key] = value
+        data["seed"] = self.seed
+        self.scenario = parse_scenario(data, folder=self._folder)
+
+    def _initialise(self) -> bool:
+        """`_start`; a parameter value a scenario file could not hold is logged (error
+        level, naming the field and its range) and ends the initialisation (pythonfmu
+        reports an exception as fmi2Fatal: returning False there is not seen)."""
+        try:
+            self._start()
+        except SeacraneInputError as exc:
+            self.log(f"parameter: {exc}", Fmi2Status.error)
+            raise
+        return True
+
+    def exit_initialization_mode(self) -> bool:
+        return self._initialise()
 
     def _periods(self, current_time: float, step_size: float) -> int | None:
         """Control periods in this step, or None (logged) when the step breaks the
@@ -179,6 +209,16 @@ class _Part(Fmi2Slave):
         self._values.update(payload_x=float(px), payload_y=float(py), payload_z=float(pz))
 
 
+def _numeric_leaves(table: dict[str, Any], prefix: str = ""):
+    """(dotted name, value) of every real-valued field of a scenario document: the FMU's
+    parameters (integers, such as a seed or a delay in samples, and strings are left)."""
+    for key, value in table.items():
+        if isinstance(value, dict):
+            yield from _numeric_leaves(value, f"{prefix}{key}.")
+        elif isinstance(value, float):
+            yield f"{prefix}{key}", value
+
+
 def _register_outputs(slave: _Part, names: dict[str, str]) -> None:
     for name, text in names.items():
         slave.register_variable(_out(name, text, getter=lambda n=name: slave._values[n]))
@@ -193,7 +233,7 @@ class LoopSlave(_Part):
                                  "trolley force commanded for the coming period [N]"})
         self._values["force_command"] = 0.0
 
-    def exit_initialization_mode(self) -> bool:
+    def _start(self) -> None:
         self._build(self._data)
         sc = self.scenario
         self._controller = (make_controller(sc.user_controller, sc) if sc.user_controller
@@ -204,7 +244,6 @@ class LoopSlave(_Part):
         self._command = np.empty(OUT_SIZE)
         self._control()
         self._publish()
-        return True
 
     def _control(self) -> None:
         self._command[:] = math.nan
@@ -254,7 +293,7 @@ class PlantSlave(_Part):
             self.register_variable(_out(name, f"sensor reading {name[5:]} (SI units)",
                                         getter=lambda n=name: self._values[n]))
 
-    def exit_initialization_mode(self) -> bool:
+    def _start(self) -> None:
         data = json.loads(json.dumps(self._data))
         rig = data.get("rig")
         if isinstance(rig, dict):
@@ -264,7 +303,6 @@ class PlantSlave(_Part):
         self._runner = StepRunner([self.scenario])
         self._meas = self._runner.reset()[0]
         self._publish()
-        return True
 
     def _publish(self) -> None:
         super()._publish()
@@ -301,14 +339,13 @@ class ControllerSlave(_Part):
         _register_outputs(self, {"force": "trolley force command [N]",
                                  "force_x": "gantry force command [N] (3-D controllers)"})
 
-    def exit_initialization_mode(self) -> bool:
+    def _start(self) -> None:
         self._build(self._data)
         sc = self.scenario
         self._controller = (make_controller(sc.user_controller, sc) if sc.user_controller
                             else scenario_controller(sc))  # fmt: skip
         self._controller.reset()
         self._k = 0
-        return True
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         n = self._periods(current_time, step_size)
