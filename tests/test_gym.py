@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 gymnasium = pytest.importorskip("gymnasium")
 
+import seacrane  # noqa: E402
 import seacrane.gym  # noqa: E402,F401  (registers the environments)
 from seacrane.errors import SeacraneInputError  # noqa: E402
-from seacrane.gym import CraneEnv, RewardWeights  # noqa: E402
+from seacrane.gym import CraneEnv, CraneVectorEnv, RewardWeights  # noqa: E402
 from seacrane.loop.simulate import simulate  # noqa: E402
 from seacrane.study.scenarios import load_scenario, parse_scenario, scenario_source  # noqa: E402
 
@@ -112,3 +115,30 @@ def test_bad_arguments_are_input_errors():
     with pytest.raises(SeacraneInputError, match="step"):
         CraneEnv("fig5").step(np.zeros(1))
     assert load_scenario("fig5").simulation.force_limit is None
+
+
+def test_the_native_vector_env_is_n_single_envs_with_autoreset(tmp_path):
+    # exp3 cut to 0.3 s (30 steps): every crane ends and is reset on its next step
+    text = (Path(seacrane.__file__).parent / "builtin_scenarios" / "exp3.toml").read_text()
+    short = tmp_path / "exp3-short.toml"
+    short.write_text(text.replace("duration = 30.0", "duration = 0.3"))
+    n = 5  # >= PARALLEL_MIN_RUNS: the parallel kernel, against one run at a time
+    native = gymnasium.make_vec("seacrane/Crane-v0", num_envs=n, scenario=str(short),
+                                vectorization_mode="vector_entry_point")
+    sync = gymnasium.make_vec("seacrane/Crane-v0", num_envs=n, scenario=str(short),
+                              vectorization_mode="sync")
+    assert isinstance(native.unwrapped, CraneVectorEnv)
+    a, _ = native.reset(seed=21)
+    b, _ = sync.reset(seed=21)
+    np.testing.assert_array_equal(a, b)
+    rng = np.random.default_rng(1)
+    ends = 0
+    for _ in range(75):
+        act = rng.uniform(-0.01, 0.01, size=(n, 1)).astype(np.float32)
+        ra, rb = native.step(act), sync.step(act)
+        for x, y in zip(ra[:4], rb[:4], strict=True):
+            np.testing.assert_array_equal(x, y)
+        ends += int(ra[3].sum())
+    assert ends == 2 * n  # two episodes of 30 steps each in 75 steps (one autoreset step)
+    native.close()
+    sync.close()

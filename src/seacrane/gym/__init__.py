@@ -5,15 +5,18 @@
     import gymnasium
     import seacrane.gym  # noqa: F401
     env = gymnasium.make("seacrane/Crane-v0", scenario="fig5")
+    envs = gymnasium.make_vec("seacrane/Crane-v0", num_envs=64, scenario="exp3",
+                              vectorization_mode="vector_entry_point")  # one StepRunner
 """
 
 from __future__ import annotations
 
 import gymnasium
 
-from seacrane.gym.env import CraneEnv, RewardWeights
+from seacrane.gym.env import CraneEnv, CraneVectorEnv, RewardWeights
 
-__all__ = ["CraneEnv", "RewardWeights"]
+__all__ = ["CraneEnv", "CraneVectorEnv", "RewardWeights"]
 
 if "seacrane/Crane-v0" not in gymnasium.registry:
-    gymnasium.register(id="seacrane/Crane-v0", entry_point="seacrane.gym.env:CraneEnv")
+    gymnasium.register(id="seacrane/Crane-v0", entry_point="seacrane.gym.env:CraneEnv",
+                       vector_entry_point="seacrane.gym.env:CraneVectorEnv")

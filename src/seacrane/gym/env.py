@@ -59,12 +59,13 @@ import numpy as np
 
 from seacrane.control.measurement import Meas
 from seacrane.errors import SeacraneInputError
+from seacrane.loop.config import Scenario
 from seacrane.loop.kernel import Status
 from seacrane.loop.step import StepRunner
 from seacrane.study.scenarios import load_scenario, parse_scenario, scenario_source
 from seacrane.validation import finite, non_negative
 
-__all__ = ["CraneEnv", "RewardWeights"]
+__all__ = ["CraneEnv", "CraneVectorEnv", "RewardWeights"]
 
 
 @dataclass(frozen=True)
@@ -137,29 +138,58 @@ class CraneEnv(gym.Env):
         self._runner: StepRunner | None = None
         self._roll = 0.0
 
-    def _observe(self, meas: np.ndarray) -> np.ndarray:
-        roll = meas[Meas.ROLL]
-        if math.isfinite(roll):
-            self._roll = float(roll)
+    def _observe(self, meas: np.ndarray, roll: np.ndarray | None = None) -> np.ndarray:
+        """Observations of the measurements ``meas`` ((N, 10) or (10,)) with the roll held
+        through dropouts in ``roll`` (N,) (this environment's own by default)."""
+        meas = np.atleast_2d(meas)
+        held = np.array([self._roll]) if roll is None else roll
+        valid = np.isfinite(meas[:, Meas.ROLL])
+        held[valid] = meas[valid, Meas.ROLL]
+        if roll is None:
+            self._roll = float(held[0])
         duration = self.scenario.simulation.duration
-        return np.array([
-            meas[Meas.TROLLEY_Y] - self.scenario.target_payload_y,
-            math.remainder(meas[Meas.ROPE_ANGLE_REL], 2.0 * math.pi),
-            math.remainder(self._roll, 2.0 * math.pi),
-            min(max(meas[Meas.TIME] / duration, 0.0), 1.0),
+        obs = np.column_stack([
+            meas[:, Meas.TROLLEY_Y] - self.scenario.target_payload_y,
+            np.remainder(meas[:, Meas.ROPE_ANGLE_REL] + math.pi, 2.0 * math.pi) - math.pi,
+            np.remainder(held + math.pi, 2.0 * math.pi) - math.pi,
+            np.clip(meas[:, Meas.TIME] / duration, 0.0, 1.0),
         ])
+        return obs[0] if roll is None else obs
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:  # fmt: skip
         """Start an episode: the scenario with seed ``seed`` (or the next drawn one)."""
         super().reset(seed=seed)
-        run_seed = seed if seed is not None else int(self.np_random.integers(0, 2**31))
-        data, folder = scenario_source(self._source)
-        self.scenario = parse_scenario({**data, "seed": run_seed}, folder=folder)
+        self.scenario = self._scenario_for(seed)
         self._runner = StepRunner([self.scenario])
         self._roll = 0.0
         meas = self._runner.reset()[0]
-        return self._observe(meas), {"seed": run_seed, "time": float(meas[Meas.TIME])}
+        return self._observe(meas), {"seed": self.scenario.seed, "time": float(meas[Meas.TIME])}
+
+    def _scenario_for(self, seed: int | None) -> Scenario:
+        """The scenario with seed ``seed``, or with the next seed of the generator."""
+        run_seed = seed if seed is not None else int(self.np_random.integers(0, 2**31))
+        data, folder = scenario_source(self._source)
+        return parse_scenario({**data, "seed": run_seed}, folder=folder)
+
+    def _judge(self, force: np.ndarray, sway: np.ndarray, payload_y: np.ndarray,
+               status: np.ndarray, k: np.ndarray, samples: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+        """(reward, terminated, truncated) of N steps that ended on sway θ [rad] and payload
+        Y_p [m] under the commands ``force`` [N], with the runs' status and clock k."""
+        sc, w = self.scenario, self.reward_weights
+        error = payload_y - sc.target_payload_y
+        with np.errstate(all="ignore"):
+            cost = (w.payload * (error / sc.criteria.payload_band) ** 2
+                    + w.sway * (sway / sc.criteria.sway_band) ** 2
+                    + w.force * (force / self.force_scale) ** 2)  # fmt: skip
+        reward = -cost * sc.simulation.control_period / sc.simulation.duration
+        terminated = (status > int(Status.OK)) & (status != int(Status.LANDED))
+        # the last observation is the sample at the end of the duration (t_n)
+        truncated = ~terminated & ((status != int(Status.RUNNING)) | (k >= samples))
+        bad = terminated | ~np.isfinite(reward)
+        reward[bad] = np.where(np.isfinite(reward[bad]), reward[bad], 0.0) - w.divergence_penalty
+        return reward, terminated, truncated
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         """One control period with the force ``action[0] · force_scale`` [N]."""
@@ -167,25 +197,93 @@ class CraneEnv(gym.Env):
             raise SeacraneInputError("step: call reset() first")
         a = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1.0, 1.0))
         force = a * self.force_scale
-        meas, state, status = self._runner.step([force])
-        meas, state, status = meas[0], state[0], int(status[0])
-        _, payload_y, _ = self._runner.payload_position()[0]
-        sc, w = self.scenario, self.reward_weights
-        error = payload_y - sc.target_payload_y
-        cost = (w.payload * (error / sc.criteria.payload_band) ** 2
-                + w.sway * (state[1] / sc.criteria.sway_band) ** 2
-                + w.force * (force / self.force_scale) ** 2)  # fmt: skip
-        reward = -cost * sc.simulation.control_period / sc.simulation.duration
-        terminated = bool(status > int(Status.OK) and status != int(Status.LANDED))
-        # the last observation is the sample at the end of the duration (t_n)
-        truncated = bool(not terminated and (status != int(Status.RUNNING)
-                                             or self._runner.k[0] >= self._runner.samples[0]))
+        runner = self._runner
+        meas, state, status = runner.step([force])
+        meas, status = meas[0], int(status[0])
+        _, payload_y, _ = runner.payload_position()[0]
+        reward, terminated, truncated = (float(v[0]) if v.dtype.kind == "f" else bool(v[0])
+                                         for v in self._judge(
+            np.array([force]), state[:, 1], np.array([payload_y]), np.array([status]),
+            runner.k, runner.samples))  # fmt: skip
         obs = self._observe(meas)
         if terminated:
-            reward -= w.divergence_penalty
             obs = np.nan_to_num(obs, nan=0.0, posinf=1e6, neginf=-1e6)
-        if not math.isfinite(reward):
-            reward = -w.divergence_penalty
-        info = {"time": float(meas[Meas.TIME]), "payload_error_m": float(error),
+        info = {"time": float(meas[Meas.TIME]),
+                "payload_error_m": float(payload_y - self.scenario.target_payload_y),
                 "force_N": force, "status": status}  # fmt: skip
-        return obs, float(reward), terminated, truncated, info
+        return obs, reward, terminated, truncated, info
+
+
+class CraneVectorEnv(gym.vector.VectorEnv):
+    """``num_envs`` cranes of one scenario stepped together through one `StepRunner`
+    (the parallel kernel from `seacrane.loop.step.PARALLEL_MIN_RUNS` runs on): the
+    environment of `CraneEnv`, vectorised natively. Sub-environment i of
+    ``reset(seed=s)`` is `CraneEnv` reset with seed s + i; a sub-environment that ends is
+    reset on its next step (Gymnasium's next-step autoreset: that step returns its first
+    observation, reward 0, neither terminated nor truncated) with the next seed of its own
+    generator.
+
+    Parameters
+    ----------
+    num_envs : int
+        Number of cranes, >= 1.
+    scenario, reward, force_scale
+        As `CraneEnv`.
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": gym.vector.AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 8, scenario: str | Path = "fig5",
+                 reward: RewardWeights | None = None,
+                 force_scale: float | None = None) -> None:  # fmt: skip
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
+            raise SeacraneInputError(f"num_envs: must be an integer >= 1, got {num_envs!r}")
+        self.num_envs = num_envs
+        self._envs = [CraneEnv(scenario, reward, force_scale) for _ in range(num_envs)]
+        first = self._envs[0]
+        self.single_observation_space = first.observation_space
+        self.single_action_space = first.action_space
+        self.observation_space = gym.vector.utils.batch_space(first.observation_space, num_envs)
+        self.action_space = gym.vector.utils.batch_space(first.action_space, num_envs)
+        self._runner: StepRunner | None = None
+        self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._roll = np.zeros(num_envs)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[np.ndarray, dict[str, Any]]:  # fmt: skip
+        """Reset every crane (crane i with seed ``seed + i`` when a seed is given)."""
+        seeds = [None if seed is None else seed + i for i in range(self.num_envs)]
+        for env, s in zip(self._envs, seeds, strict=True):
+            gym.Env.reset(env, seed=s)
+            env.scenario = env._scenario_for(s)
+        self._runner = StepRunner([env.scenario for env in self._envs])
+        meas = self._runner.reset()
+        self._autoreset[:] = False
+        self._roll = np.zeros(self.num_envs)
+        obs = self._envs[0]._observe(meas, self._roll)
+        return obs, {"seed": np.array([env.scenario.seed for env in self._envs])}
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                 np.ndarray, dict[str, Any]]:  # fmt: skip
+        """One control period of every crane."""
+        if self._runner is None:
+            raise SeacraneInputError("step: call reset() first")
+        runner, n = self._runner, self.num_envs
+        a = np.clip(np.asarray(actions, dtype=float).reshape(n, -1)[:, 0], -1.0, 1.0)
+        force = a * np.array([env.force_scale for env in self._envs])
+        meas, state, status = runner.step(force)
+        payload = runner.payload_position()
+        first = self._envs[0]
+        reward, terminated, truncated = first._judge(force, state[:, 1], payload[:, 1], status,
+                                                     runner.k, runner.samples)
+        obs = first._observe(meas, self._roll)
+        ended = terminated.copy()
+        for i in np.flatnonzero(self._autoreset):  # ended on the last step: start again
+            env = self._envs[i]
+            env.scenario = env._scenario_for(None)
+            self._roll[i] = 0.0
+            obs[i] = first._observe(runner.restart(i, env.scenario)[None], self._roll[i:i + 1])
+            reward[i], terminated[i], truncated[i], ended[i] = 0.0, False, False, False
+        obs[ended] = np.nan_to_num(obs[ended], nan=0.0, posinf=1e6, neginf=-1e6)
+        self._autoreset = terminated | truncated
+        return obs, reward, terminated, truncated, {}

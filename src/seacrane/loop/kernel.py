@@ -509,9 +509,21 @@ def _make_entries() -> tuple[Callable[..., Any], ...]:
             if status[r] == _RUNNING:
                 k[r] += 1
 
-    return prepare_entry, sense_entry, advance_entry, advance_runs
+    def payload_runs(x: np.ndarray, ship_now: np.ndarray, rp: np.ndarray, pp: np.ndarray,
+                     out: np.ndarray) -> None:  # fmt: skip
+        """The payload position (X, Y, Z) [m] of N runs at their current samples into
+        ``out`` (N, 3): `sample`, as `advance` records it."""
+        _ = fingerprint
+        for r in range(x.shape[0]):
+            px, py, pz, _, _ = sample_plant(x[r], ship_now[r], 0.0, 0.0, pp[r],
+                                            int(rp[r, RunParam.MODE]))  # fmt: skip
+            out[r, 0] = px
+            out[r, 1] = py
+            out[r, 2] = pz
+
+    return prepare_entry, sense_entry, advance_entry, advance_runs, payload_runs
 
 
-prepare_entry, sense_entry, advance_entry, advance_runs = _make_entries()
+prepare_entry, sense_entry, advance_entry, advance_runs, payload_runs = _make_entries()
 
 

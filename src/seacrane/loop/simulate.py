@@ -62,6 +62,7 @@ from seacrane.loop.kernel import (
     advance_entry,
     advance_runs,
     batch_for,
+    payload_runs,
     prepare_entry,
     run_for,
     sense_entry,
@@ -423,7 +424,8 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
 
 _COMPOSITIONS = {"advance": advance_entry,
                  "sense": sense_entry, "prepare_ship": prepare_entry,
-                 "advance_runs": advance_runs, "initial_metrics": initial_metrics,
+                 "advance_runs": advance_runs, "payload_runs": payload_runs,
+                 "initial_metrics": initial_metrics,
                  "metrics_finish": metrics_finish}  # fmt: skip
 
 

@@ -22,12 +22,10 @@ import numpy as np
 from seacrane.control.measurement import MEAS_SIZE
 from seacrane.control.protocol import OUT_SIZE, Out
 from seacrane.errors import SeacraneInputError
-from seacrane.jit import interpreted
 from seacrane.loop.config import Scenario
 from seacrane.loop.kernel import LOG_ROWS, RunParam, Status
 from seacrane.loop.metrics import METRIC_ACC, METRICS, N_METRICS
 from seacrane.loop.simulate import _check_engine, _compiled, _plain, prepare
-from seacrane.plant import dynamics
 from seacrane.plant.dynamics import GRID_ROWS
 
 __all__ = ["PARALLEL_MIN_RUNS", "StepRunner"]
@@ -97,15 +95,53 @@ class StepRunner:
         self._log = np.zeros((n, LOG_ROWS, 1))
         self.meas = np.zeros((n, MEAS_SIZE))
         self._ship_now = np.zeros((n, GRID_ROWS))
+        for i in range(n):
+            self._start_row(i)
+        return self.meas.copy()
+
+    def _start_row(self, i: int) -> None:
+        """Run i at t = 0: metrics, ship grid and the first measurement."""
         prep = _compiled("prepare_ship") if self._compiled else _plain("prepare_ship")
         sense = _compiled("sense") if self._compiled else _plain("sense")
-        init = _plain("initial_metrics")
-        for i in range(n):
-            init(self._acc[i])
-            prep(self._sp[i], self._rp[i], self._grid[i])
-            sense(0, self.x[i], self._rp[i], self._sp[i], self._grid[i], self._sens[i],
-                  self._draws[i], self.meas[i], self._ship_now[i])  # fmt: skip
-        return self.meas.copy()
+        _plain("initial_metrics")(self._acc[i])
+        prep(self._sp[i], self._rp[i], self._grid[i])
+        sense(0, self.x[i], self._rp[i], self._sp[i], self._grid[i], self._sens[i],
+              self._draws[i], self.meas[i], self._ship_now[i])  # fmt: skip
+
+    def restart(self, i: int, scenario: Scenario) -> np.ndarray:
+        """Start run ``i`` again as ``scenario`` (another seed of the same scenario, say),
+        leaving the other runs where they are; return its measurement at t = 0.
+
+        The new run's packed vectors must fit the rows of the first ones (the same
+        scenario with another seed always does); otherwise `SeacraneInputError`.
+        """
+        p = prepare(scenario, traces=False)
+        rows = {"rp": self._rp, "pp": self._pp, "sp": self._sp, "sens": self._sens,
+                "ap": self._ap, "mp": self._mp, "ast": self._ast, "draws": self._draws}
+        for name, array in rows.items():
+            value = getattr(p, name)
+            if value.shape[-1] > array.shape[-1]:
+                raise SeacraneInputError(
+                    f"scenario: run {i} cannot be restarted as {scenario.id!r}: its {name} "
+                    f"vector ({value.shape[-1]}) is longer than the runner's "
+                    f"({array.shape[-1]}); build a new StepRunner")
+        if p.grid.shape[1] > self._grid.shape[2]:
+            raise SeacraneInputError(
+                f"scenario: run {i} cannot be restarted as {scenario.id!r}: its ship grid "
+                "is longer than the runner's; build a new StepRunner")
+        for name, array in rows.items():
+            value = getattr(p, name)
+            array[i] = 0.0
+            array[i, ..., : value.shape[-1]] = value
+        self._grid[i] = 0.0
+        self._grid[i, :, : p.grid.shape[1]] = p.grid
+        self._prepared[i] = p
+        self.scenarios[i] = scenario
+        self.x[i] = p.x
+        self.k[i] = 0
+        self.status[i] = int(Status.RUNNING)
+        self._start_row(i)
+        return self.meas[i].copy()
 
     def step(
         self, force: np.ndarray | Sequence[float], outputs: np.ndarray | None = None
@@ -167,13 +203,11 @@ class StepRunner:
     def payload_position(self) -> np.ndarray:
         """The payload's position (X, Y, Z) [m] in the reference frame at each run's current
         measurement instant, shape (N, 3): `seacrane.plant.dynamics.sample`, the function
-        that gives the runs' logged ``payload_*`` series."""
-        sample = interpreted(dynamics.sample)
+        that gives the runs' logged ``payload_*`` series (`seacrane.loop.kernel`'s
+        ``payload_runs``)."""
         out = np.empty((self.size, 3))
-        for i in range(self.size):
-            mode = int(self._rp[i, RunParam.MODE])
-            px, py, pz, _, _ = sample(self.x[i], self._ship_now[i], 0.0, 0.0, self._pp[i], mode)
-            out[i] = px, py, pz
+        kernel = _compiled("payload_runs") if self._compiled else _plain("payload_runs")
+        kernel(self.x, self._ship_now, self._rp, self._pp, out)
         return out
 
     @property
