@@ -58,14 +58,17 @@ METRICS: dict[str, tuple[str, str]] = {
                           "(a chattering measure)"),
     "payload_band_x_m": ("m", "max |X_p − X_d| for t ≥ band_start (X_d: the gantry position "
                               "x, where the payload hangs on a ship at rest)"),
-    "payload_band_z_m": ("m", "max |Z_p − Z_d| for t ≥ band_start (Z_d = h − l_ref: the "
-                              "height of the payload hanging on a ship at rest from the "
-                              "planned rope, the hoist profile's or the constant one)"),
+    "payload_band_z_m": ("m", "max |Z_p − Z_d| for t ≥ band_start, Z_d the planned payload "
+                              "height: h − l_ref (the payload hanging on a ship at rest from "
+                              "the planned rope, the hoist profile's or the constant one), "
+                              "plus, in a landing, the deck's displacement Z_deck − Z_deck,rest "
+                              "(the error of the clearance above the moving deck)"),
     "payload_band_radius_m": ("m", "max √((X_p − X_d)² + (Y_p − Y_d)²) for t ≥ band_start: "
                                    "the horizontal payload error"),
     "payload_rms_x_m": ("m", "root mean square of X_p − X_d for t ≥ band_start"),
     "payload_rms_y_m": ("m", "root mean square of Y_p − Y_d for t ≥ band_start"),
-    "payload_rms_z_m": ("m", "root mean square of Z_p − Z_d for t ≥ band_start"),
+    "payload_rms_z_m": ("m", "root mean square of Z_p − Z_d for t ≥ band_start (Z_d as in "
+                             "payload_band_z_m)"),
     "payload_rms_radius_m": ("m", "root mean square of the horizontal payload error for "
                                   "t ≥ band_start"),
     "delta_band_rad": ("rad", "max |δ| for t ≥ band_start (the out-of-plane sway)"),
@@ -112,6 +115,8 @@ class MetricParam(enum.IntEnum):
     """X of the landing spot [m]."""
     DECK_Y = 9
     """Y of the landing spot [m]."""
+    DECK_HEIGHT = 10
+    """Z of the landing spot with its vessel at rest [m] (NaN: no deck)."""
 
 
 METRIC_PARAMS = len(MetricParam)
@@ -157,10 +162,11 @@ def metric_parameters(target_payload_y: float, band_start: float, sample_period:
                       settle_tolerance: float = 0.02, trolley_fraction: float = 0.02, *,
                       target_payload_x: float = 0.0, target_payload_z: float = math.nan,
                       static_tension: float = math.nan, deck_x: float = math.nan,
-                      deck_y: float = math.nan) -> np.ndarray:  # fmt: skip
+                      deck_y: float = math.nan, deck_height: float = math.nan,
+                      ) -> np.ndarray:  # fmt: skip
     """The `MetricParam` vector: Y_d [m], band start [s], T_s [s], tolerance [m], fraction
     [-], X_d [m], Z_d [m] and the static tension m_p g [N] (NaN: the Z and tension metrics
-    are NaN)."""
+    are NaN), the landing spot's X, Y [m] and its height at rest [m] (NaN: no deck)."""
     out = np.zeros(METRIC_PARAMS)
     out[MetricParam.TARGET_PAYLOAD_Y] = target_payload_y
     out[MetricParam.BAND_START] = band_start
@@ -172,6 +178,7 @@ def metric_parameters(target_payload_y: float, band_start: float, sample_period:
     out[MetricParam.STATIC_TENSION] = static_tension
     out[MetricParam.DECK_X] = deck_x
     out[MetricParam.DECK_Y] = deck_y
+    out[MetricParam.DECK_HEIGHT] = deck_height
     return out
 
 
@@ -215,7 +222,8 @@ def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
                    tension: float, force_x: float, rope_dot: float, payload_z_dot: float,
                    deck_z: float, deck_z_dot: float) -> None:  # fmt: skip
     """Add control instant ``k`` to the accumulator: θ, δ [rad], the payload position
-    X_p, Y_p, Z_p [m] and the planned height Z_d [m], trolley y [m], the true ship roll,
+    X_p, Y_p, Z_p [m] and the planned height h − l_ref [m] (in a landing the Z error is
+    taken against it plus the deck's displacement from rest), trolley y [m], the true ship roll,
     pitch [rad] and heave [m], the applied force and the command [N], the rope tension [N],
     the applied gantry force [N], the hoisting rate l̇ [m/s], the payload's vertical
     velocity [m/s] and the landing deck's height [m] and velocity [m/s] (−inf, 0: none)."""
@@ -223,7 +231,9 @@ def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
     err = payload_y - target
     if k * mp[MetricParam.SAMPLE_PERIOD] >= mp[MetricParam.BAND_START] - 1e-9:
         err_x = payload_x - mp[MetricParam.TARGET_PAYLOAD_X]
-        err_z = payload_z - payload_z_ref
+        err_z = payload_z - payload_z_ref  # the plan: with a deck, relative to it
+        if deck_z > -math.inf and mp[MetricParam.DECK_HEIGHT] == mp[MetricParam.DECK_HEIGHT]:
+            err_z -= deck_z - mp[MetricParam.DECK_HEIGHT]
         radius_sq = err_x * err_x + err * err
         _max_abs(acc, MetricAcc.PAYLOAD_BAND, err)
         _max_abs(acc, MetricAcc.SWAY_BAND, sway_theta)
@@ -364,7 +374,8 @@ def compute_all(result: SimulationResult, *, band_start: float | None = None,
                            target_payload_z=float(meta.get("target_payload_z_m", math.nan)),
                            static_tension=float(meta.get("static_tension_N", math.nan)),
                            deck_x=float(meta.get("deck_x_m", math.nan)),
-                           deck_y=float(meta.get("deck_y_m", math.nan)))  # fmt: skip
+                           deck_y=float(meta.get("deck_y_m", math.nan)),
+                           deck_height=float(meta.get("deck_z_m", math.nan)))  # fmt: skip
 
     def sig(name: str, missing: float = math.nan) -> np.ndarray:
         if name not in result.signals:  # a result written before the signal existed

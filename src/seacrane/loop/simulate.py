@@ -290,6 +290,7 @@ def _metric_targets(scenario: Scenario) -> dict[str, float]:
            "criteria_sway_band_rad": float(scenario.criteria.sway_band)}  # fmt: skip
     if deck is not None:
         out["deck_x_m"], out["deck_y_m"] = float(deck.target_x), float(deck.target_y)
+        out["deck_z_m"] = float(deck.height)  # at rest: the Z metrics' deck reference
     return out
 
 
@@ -301,7 +302,8 @@ def _metric_parameters(scenario: Scenario) -> np.ndarray:
                              target_payload_z=t["target_payload_z_m"],
                              static_tension=t["static_tension_N"],
                              deck_x=t.get("deck_x_m", math.nan),
-                             deck_y=t.get("deck_y_m", math.nan))  # fmt: skip
+                             deck_y=t.get("deck_y_m", math.nan),
+                             deck_height=t.get("deck_z_m", math.nan))  # fmt: skip
 
 
 def _drives_gantry(scenario: Scenario, ctl: Any) -> bool:
