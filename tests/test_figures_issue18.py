@@ -62,3 +62,190 @@ class TestLandingHeightMetric:
                        .read_text(encoding="utf-8").split())  # fmt: skip
         assert (f"the band is {1e3 * on['payload_band_z_m']:.1f} mm with compensation and "
                 f"{1e3 * off['payload_band_z_m']:.0f} mm without") in doc
+
+
+@pytest.fixture(scope="module")
+def landing_runs():
+    from seacrane.loop.simulate import simulate
+    from seacrane.study.scenarios import load_scenario
+
+    sc = load_scenario("landing")
+    return simulate(sc), simulate(sc, "fsmc")
+
+
+def _texts(fig) -> str:
+    parts = [fig._suptitle.get_text() if fig._suptitle else ""]
+    for ax in fig.axes:
+        parts.append(ax.get_title())
+        parts.append(ax.get_ylabel())
+        parts += [t.get_text() for t in ax.texts]
+        legend = ax.get_legend()
+        if legend is not None:
+            parts += [t.get_text() for t in legend.get_texts()]
+    return "\n".join(parts)
+
+
+class TestLandingFigure:
+    """landing.png shows Z_p − Z_deck, its rate, the touchdown with its velocity, and the
+    rope length."""
+
+    def test_touchdown_and_clearance_are_drawn(self, landing_runs):
+        import matplotlib.pyplot as plt
+
+        from seacrane.study.plots import three_d_figure
+
+        run, _ = landing_runs
+        m = metrics.compute_all(run)
+        fig = three_d_figure(run)
+        try:
+            text = _texts(fig)
+            assert "height above deck [m]" in text and "rope length [m]" in text
+            assert f"v = {m['touchdown_velocity_m_per_s']:+.3g} m/s" in text
+            gap = next(ax for ax in fig.axes if ax.get_ylabel() == "height above deck [m]")
+            drawn = [ln for ln in gap.get_lines() if ln.get_label() == "$Z_p - Z_{deck}$"]
+            assert np.allclose(drawn[0].get_ydata(), run["payload_z"] - run["deck_z"])
+            marker = [ln for ln in gap.get_lines() if ln.get_label() == "touchdown"]
+            assert marker[0].get_xdata()[0] == pytest.approx(m["touchdown_time_s"])
+        finally:
+            plt.close(fig)
+
+    def test_run_draws_the_landing_figure_for_a_3d_run(self, landing_runs):
+        """`seacrane run landing` draws `scenario_figure`: a 3-D run gets the 3-D panels."""
+        import matplotlib.pyplot as plt
+
+        from seacrane.study.plots import scenario_figure
+
+        fig = scenario_figure(landing_runs[0])
+        try:
+            assert "height above deck [m]" in _texts(fig)
+        finally:
+            plt.close(fig)
+
+
+class TestPlanarVersus3dFigure:
+    def test_landing_side_by_side_shows_what_differs(self, landing_runs):
+        import matplotlib.pyplot as plt
+
+        from seacrane.study.plots import three_d_comparison_figure
+
+        three_d, planar = landing_runs
+        fig = three_d_comparison_figure([planar, three_d], ["planar", "3-D"])
+        try:
+            for ax in fig.axes:  # no panel of a signal that is 0 in every run
+                for ln in ax.get_lines():
+                    y = np.asarray(ln.get_ydata(), dtype=float)
+                    if y.size > 2:
+                        assert np.ptp(y[np.isfinite(y)]) > 0, ax.get_title()
+            text = _texts(fig)
+            for r in (planar, three_d):
+                v = metrics.compute_all(r)["touchdown_velocity_m_per_s"]
+                assert f"touchdown: {v:+.3g} m/s" in text
+        finally:
+            plt.close(fig)
+
+    def test_oblique_zoom_is_set_by_the_runs_that_fit(self):
+        import matplotlib.pyplot as plt
+
+        from seacrane.loop.simulate import simulate
+        from seacrane.study.plots import three_d_comparison_figure
+        from seacrane.study.scenarios import load_scenario
+
+        planar = simulate(load_scenario("sea-oblique-planar"))
+        three_d = simulate(load_scenario("sea-oblique"))
+        fig = three_d_comparison_figure([planar, three_d], ["planar", "3-D"])
+        try:
+            zoomed = [ax for ax in fig.axes if "zoomed" in ax.get_title()]
+            assert len(zoomed) == 2
+            for ax in zoomed:
+                labels = {ln.get_label() for ln in ax.get_lines()}
+                assert "planar" not in labels and "3-D" in labels  # no wall of lines
+                assert any("planar: peak" in t.get_text() for t in ax.texts)
+        finally:
+            plt.close(fig)
+
+
+class TestShipMotionUnits:
+    def test_angles_and_heave_on_separate_axes(self, landing_runs):
+        import matplotlib.pyplot as plt
+
+        from seacrane.study.plots import three_d_figure
+
+        fig = three_d_figure(landing_runs[0])
+        try:
+            labels = {ax.get_ylabel() for ax in fig.axes}
+            assert "roll, pitch [mrad]" in labels and "heave z [m]" in labels
+            assert "ship motion" not in labels
+            for ax in fig.axes:  # no axis holds both an angle and the heave
+                names = " ".join(ln.get_label() for ln in ax.get_lines())
+                assert not ("heave" in names and "roll" in names), ax.get_ylabel()
+        finally:
+            plt.close(fig)
+
+
+class TestForceAnnotation:
+    def test_full_scale_peak_force_is_named_in_g_with_no_limit(self):
+        import dataclasses
+
+        import matplotlib.pyplot as plt
+
+        from seacrane.loop.simulate import simulate
+        from seacrane.study.plots import three_d_figure
+        from seacrane.study.scaling import froude_scale
+        from seacrane.study.scenarios import load_scenario
+
+        sc = froude_scale(load_scenario("sea-oblique"), 25.0, "sea-oblique-full-scale")
+        run = simulate(dataclasses.replace(sc, simulation=dataclasses.replace(
+            sc.simulation, duration=10.0)))  # fmt: skip
+        peak = float(np.max(np.abs(run["force"])))
+        g = peak / sc.crane.trolley_mass / sc.crane.gravity
+        fig = three_d_figure(run)
+        try:
+            text = _texts(fig)
+            assert f"≈ {g:.2g} g × m_t" in text and "no force limit set" in text
+        finally:
+            plt.close(fig)
+
+
+class TestSeedSpread:
+    """A multi-seed claim's figure says which seed it draws and shades the spread."""
+
+    def test_envelope_is_the_min_max_over_the_runs(self, landing_runs):
+        from seacrane.study.plots import Envelope
+
+        a, b = landing_runs
+        env = Envelope("2 runs", "run a")
+        env.add(a)
+        env.add(b)
+        s = env.spread()
+        n = min(a.time.size, b.time.size)
+        low, high = s.band("sway_theta")
+        assert np.array_equal(low[:n], np.minimum(a["sway_theta"][:n], b["sway_theta"][:n]))
+        assert np.array_equal(high[:n], np.maximum(a["sway_theta"][:n], b["sway_theta"][:n]))
+        assert s.time.size == max(a.time.size, b.time.size) and s.count == 2
+
+    def test_reproduce_figures_name_the_seed_and_shade_the_spread(self, tmp_path,
+                                                                   monkeypatch):  # fmt: skip
+        import matplotlib.pyplot as plt
+
+        from seacrane.study import plots, reproduce
+
+        seen = {}
+        real = plots.three_d_figure
+
+        def spy(result, title="", band_m=None, band_rad=None, spread=None):
+            seen[result.scenario_id] = spread
+            fig = real(result, title, band_m, band_rad, spread)
+            seen[result.scenario_id + ".text"] = _texts(fig)
+            seen[result.scenario_id + ".bands"] = sum(
+                len(ax.collections) for ax in fig.axes)
+            return fig
+
+        monkeypatch.setattr(reproduce, "three_d_figure", spy)
+        monkeypatch.setattr(reproduce, "ENSEMBLE_SEEDS", 3)
+        reproduce.reproduce(tmp_path, ["sea-oblique"])
+        plt.close("all")
+        spread = seen["sea-oblique"]
+        assert spread is not None and spread.count == 3
+        assert "curves: seed 7" in seen["sea-oblique.text"]
+        assert "min–max over seeds 0–2" in seen["sea-oblique.text"]
+        assert (tmp_path / "sea-oblique.png").stat().st_size > 0

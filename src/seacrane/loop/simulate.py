@@ -535,6 +535,13 @@ def _result(p: Prepared, log: np.ndarray, count: int, status: str, message: str
             "duration_s": sc.simulation.duration,
             "band_start_s": sc.band_start,
             "crane_height_m": sc.crane.crane_height,
+            "trolley_mass_kg": sc.crane.trolley_mass,
+            "gantry_mass_kg": sc.crane.gantry_mass,
+            "gravity_m_per_s2": sc.crane.gravity,
+            **({} if sc.simulation.force_limit is None
+               else {"force_limit_N": sc.simulation.force_limit}),
+            **({} if sc.simulation.gantry_force_limit is None
+               else {"gantry_force_limit_N": sc.simulation.gantry_force_limit}),
             **_metric_targets(sc),
             "controller": _controller_name(p.controller),
             "seacrane_version": __version__,

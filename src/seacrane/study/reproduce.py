@@ -38,6 +38,8 @@ from seacrane.plant.dynamics import Mode
 from seacrane.plant.vessel import SPECTRAL_BLOCK
 from seacrane.progress import ProgressBar
 from seacrane.study.plots import (
+    Envelope,
+    Spread,
     comparison_figure,
     roll_record_figure,
     save_figure,
@@ -465,9 +467,40 @@ def _is_three_d(scenario: object) -> bool:
     return bool(getattr(scenario, "paper", "").startswith("beyond the paper: 3-D"))
 
 
-def _ensemble(sid: str, engine: str, tick: Callable[[str], None] | None = None) -> Metrics:
+def _envelope(sid: str) -> Envelope:
+    """An empty `Envelope` for the realisations reproduce runs of ``sid`` (`ENSEMBLES`,
+    `SEED_ENSEMBLES`), naming the one its figure draws."""
+    data = builtin_data(sid)
+    if ENSEMBLES.get(sid) == "deck phase":
+        deck = data.get("landing", {})
+
+        def deg(key: str) -> float:
+            if f"{key}_deg" in deck:
+                return float(deck[f"{key}_deg"])
+            return math.degrees(float(deck.get(key, 0.0)))
+
+        return Envelope(f"{ENSEMBLE_SEEDS} deck phases",
+                        f"the scenario's deck phases (heave {deg('heave_phase'):g}°, roll "
+                        f"{deg('roll_phase'):g}°)",
+                        f"heave 18°·k, roll 47°·k, k = 0–{ENSEMBLE_SEEDS - 1}; the claims "
+                        "judge their mean and worst")  # fmt: skip
+    judged = ("the claims judge the worst" if sid in ENSEMBLES
+              else "claims.md gives each claim over them")  # fmt: skip
+    return Envelope(f"seeds 0–{ENSEMBLE_SEEDS - 1}", f"seed {data.get('seed', 0)}",
+                    f"new seas and noise; {judged}")
+
+
+def _add(envelope: Envelope | None, run: SimulationResult, m: dict[str, float]) -> None:
+    """Add ``run`` (its metrics ``m``) to ``envelope``."""
+    if envelope is not None:
+        envelope.add(run, (m["touchdown_time_s"], m["touchdown_velocity_m_per_s"]))
+
+
+def _ensemble(sid: str, engine: str, tick: Callable[[str], None] | None = None,
+              envelope: Envelope | None = None) -> Metrics:  # fmt: skip
     """``<sid>:worst``, ``<sid>:best`` and ``<sid>:mean_abs`` of every metric over the
-    scenario's `ENSEMBLE_SEEDS` realisations (`ENSEMBLES`)."""
+    scenario's `ENSEMBLE_SEEDS` realisations (`ENSEMBLES`); each run is added to
+    ``envelope`` (its figure's spread)."""
     data = builtin_data(sid)
 
     def realisation(k: int) -> dict:
@@ -480,8 +513,9 @@ def _ensemble(sid: str, engine: str, tick: Callable[[str], None] | None = None) 
 
     runs = []
     for k in range(ENSEMBLE_SEEDS):
-        runs.append(compute_all(simulate(parse_scenario(realisation(k)), engine=engine),
-                                compiled=engine != "interpreted"))
+        run = simulate(parse_scenario(realisation(k)), engine=engine)
+        runs.append(compute_all(run, compiled=engine != "interpreted"))
+        _add(envelope, run, runs[-1])
         if tick is not None:
             tick(f"{sid}@{k}")
 
@@ -712,6 +746,8 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
     """The runs and figures of `reproduce`, into ``metrics``, ``results`` and ``folder``
     (the figures through ``figures``: drawn beside the runs)."""
     fast = engine != "interpreted"  # the metrics by the compiled accumulator
+    later: dict[str, tuple[Callable[..., Any], tuple, Path]] = {}  # drawn with their spread
+    spreads: dict[str, Spread] = {}
     for i, sid in enumerate(ids, start=1):
         start = time.perf_counter()
         scenario = load_scenario(sid)
@@ -720,23 +756,38 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
         metrics[sid] = compute_all(result, compiled=fast)
         result.to_csv(folder / f"{sid}.csv")
         figure = three_d_figure if _is_three_d(scenario) else scenario_figure
-        figures.add(figure, (result, f"{sid}: {scenario.title}"), folder / f"{sid}.png")
+        if sid in ENSEMBLES or sid in SEED_ENSEMBLES:  # once its realisations have run
+            later[sid] = (figure, (result, f"{sid}: {scenario.title}"), folder / f"{sid}.png")
+        else:
+            figures.add(figure, (result, f"{sid}: {scenario.title}"), folder / f"{sid}.png")
         if not result.ok and meter.shows_notes:
             meter.write(f"{sid}: DIVERGED: {result.message}")
         if progress is not None:
             status = "" if result.ok else f"  DIVERGED: {result.message}"
             progress(f"[{i}/{len(ids)}] {sid:<14} {time.perf_counter() - start:6.2f} s{status}")
         tick(sid)
+
+    def spread_figure(sid: str, envelope: Envelope) -> None:
+        spreads[sid] = envelope.spread()
+        figure, args, path = later.pop(sid)
+        figures.add(figure, (*args, spreads[sid]) if figure is scenario_figure
+                    else (*args, None, None, spreads[sid]), path)  # fmt: skip
+
     for sid in ENSEMBLES:
         if sid in results:
-            metrics.update(_ensemble(sid, engine, tick))
+            envelope = _envelope(sid)
+            metrics.update(_ensemble(sid, engine, tick, envelope))
+            spread_figure(sid, envelope)
     for sid in SEED_ENSEMBLES:  # the paper's random scenarios over seeds 0 … 19
         if sid in results:
             data = builtin_data(sid)
+            envelope = _envelope(sid)
             for k in range(ENSEMBLE_SEEDS):
                 run = simulate(parse_scenario({**data, "seed": k}), engine=engine)
                 metrics[_seed_key(sid, k)] = compute_all(run, compiled=fast)
+                _add(envelope, run, metrics[_seed_key(sid, k)])
                 tick(f"{sid}#{k}")
+            spread_figure(sid, envelope)
     for sid in FULL_SCALE:  # (e): the Froude-scaled full-scale versions
         if sid in results:
             scaled = froude_scale(load_scenario(sid), FULL_SCALE_FACTOR, f"{sid}-full-scale")
@@ -759,7 +810,8 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
             figures.add(three_d_comparison_figure, (
                 [planar, results[sid]],
                 ["the paper's planar FSMC (gantry held)", "3-D FSMC"],
-                f"{sid}: planar and 3-D FSMC side by side"),
+                f"{sid}: planar and 3-D FSMC side by side", None, None,
+                [None, spreads.get(sid)]),
                 folder / f"{sid}-planar-vs-3d.png")  # fmt: skip
             tick(f"{sid}:planar")
     if "sea-oblique" in results and "sea-oblique-planar" in results:
@@ -767,6 +819,7 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
             [results["sea-oblique-planar"], results["sea-oblique"]],
             ["the paper's planar FSMC (gantry held)", "3-D FSMC (trolley and gantry channels)"],
             "Oblique sea (Hs 4 m, Tp 10 s, heading 135°, 1:25): planar and 3-D FSMC",
+            None, None, [spreads.get("sea-oblique-planar"), spreads.get("sea-oblique")],
         ), folder / "oblique.png")
     if "exp3" in results:
         figures.add(roll_record_figure, (results["exp3"],), folder / "roll_record.png")
