@@ -249,3 +249,27 @@ class TestSeedSpread:
         assert "curves: seed 7" in seen["sea-oblique.text"]
         assert "min–max over seeds 0–2" in seen["sea-oblique.text"]
         assert (tmp_path / "sea-oblique.png").stat().st_size > 0
+
+
+class TestSeedNamed:
+    def test_a_figure_seed_outside_the_ensemble_says_so(self):
+        from seacrane.study.reproduce import _envelope
+
+        assert _envelope("sea-oblique").own == "seed 7"
+        assert "not one of them" in _envelope("exp3").own  # seed 102
+        assert "heave 40°" in _envelope("landing").own
+
+    def test_a_rig_run_does_not_claim_an_ideal_drive(self):
+        import matplotlib.pyplot as plt
+
+        from seacrane.loop.simulate import simulate
+        from seacrane.study.plots import scenario_figure
+        from seacrane.study.scenarios import load_scenario
+
+        sc = load_scenario("exp3")
+        fig = scenario_figure(simulate(sc.with_simulation(duration=6.0)))
+        try:
+            text = _texts(fig)
+            assert "voltage clipped" in text and "ideal drive" not in text
+        finally:
+            plt.close(fig)

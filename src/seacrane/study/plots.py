@@ -324,7 +324,9 @@ def _force_note(ax: plt.Axes, result: SimulationResult, gantry: bool) -> None:
         limits.append(f"{sym} ≤ {_si(float(meta[limit]), 'N')}" if limit in meta else None)
     if not parts:
         return
-    if all(x is None for x in limits):
+    if "voltage" in result.signals:  # the rig's DC-motor drive
+        tail = "the rig's DC-motor drive: its voltage clipped to the supply limit"
+    elif all(x is None for x in limits):
         tail = "no force limit set: an ideal drive (actuator limits not modelled)"
     else:
         tail = "limit: " + ", ".join(x for x in limits if x is not None)

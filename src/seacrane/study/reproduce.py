@@ -486,8 +486,10 @@ def _envelope(sid: str) -> Envelope:
                         "judge their mean and worst")  # fmt: skip
     judged = ("the claims judge the worst" if sid in ENSEMBLES
               else "claims.md gives each claim over them")  # fmt: skip
-    return Envelope(f"seeds 0–{ENSEMBLE_SEEDS - 1}", f"seed {data.get('seed', 0)}",
-                    f"new seas and noise; {judged}")
+    seed = int(data.get("seed", 0))
+    own = (f"seed {seed}" if 0 <= seed < ENSEMBLE_SEEDS
+           else f"seed {seed} (the scenario's own, not one of them)")  # fmt: skip
+    return Envelope(f"seeds 0–{ENSEMBLE_SEEDS - 1}", own, f"new seas and noise; {judged}")
 
 
 def _add(envelope: Envelope | None, run: SimulationResult, m: dict[str, float]) -> None:
