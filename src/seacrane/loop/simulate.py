@@ -291,6 +291,7 @@ def _metric_targets(scenario: Scenario) -> dict[str, float]:
            "criteria_sway_band_rad": float(scenario.criteria.sway_band)}  # fmt: skip
     if deck is not None:
         out["deck_x_m"], out["deck_y_m"] = float(deck.target_x), float(deck.target_y)
+        out["deck_z_m"] = float(deck.height)  # at rest: the Z metrics' deck reference
     return out
 
 
@@ -302,7 +303,8 @@ def _metric_parameters(scenario: Scenario) -> np.ndarray:
                              target_payload_z=t["target_payload_z_m"],
                              static_tension=t["static_tension_N"],
                              deck_x=t.get("deck_x_m", math.nan),
-                             deck_y=t.get("deck_y_m", math.nan))  # fmt: skip
+                             deck_y=t.get("deck_y_m", math.nan),
+                             deck_height=t.get("deck_z_m", math.nan))  # fmt: skip
 
 
 def _drives_gantry(scenario: Scenario, ctl: Any) -> bool:
@@ -535,6 +537,13 @@ def _result(p: Prepared, log: np.ndarray, count: int, status: str, message: str
             "duration_s": sc.simulation.duration,
             "band_start_s": sc.band_start,
             "crane_height_m": sc.crane.crane_height,
+            "trolley_mass_kg": sc.crane.trolley_mass,
+            "gantry_mass_kg": sc.crane.gantry_mass,
+            "gravity_m_per_s2": sc.crane.gravity,
+            **({} if sc.simulation.force_limit is None
+               else {"force_limit_N": sc.simulation.force_limit}),
+            **({} if sc.simulation.gantry_force_limit is None
+               else {"gantry_force_limit_N": sc.simulation.gantry_force_limit}),
             **_metric_targets(sc),
             "controller": _controller_name(p.controller),
             "seacrane_version": __version__,
