@@ -240,11 +240,9 @@ def _load_run(source: str) -> object:
 
 
 def _cmd_animate(args: argparse.Namespace) -> int:
-    from seacrane.study.animation import FORMATS, animate
+    from seacrane.study.animation import animate, check_output, plan_animation
 
-    out = Path(args.out)
-    if out.suffix.lower() not in FORMATS:
-        raise SeacraneInputError(f"--out: must end in {', '.join(FORMATS)}, got {out.name!r}")
+    out = check_output(args.out)  # the format, and ffmpeg for .mp4, before any work
     check_output_folder(out.parent if str(out.parent) else ".")
     for name, value, lo, hi in (("--fps", args.fps, 0.0, 60.0), ("--speed", args.speed, 0.0,
                                                                   100.0)):
@@ -252,8 +250,12 @@ def _cmd_animate(args: argparse.Namespace) -> int:
             raise SeacraneInputError(f"{name}: must be in ({lo:g}, {hi:g}], got {value:g}")
     if not 30 <= args.dpi <= 300:
         raise SeacraneInputError(f"--dpi: must be in [30, 300], got {args.dpi}")
-    result = _load_run(args.run)
-    _progress(f"animating {result.scenario_id} ({result.time[-1]:.4g} s) into {out}")
+    if args.until is not None and not (math.isfinite(args.until) and args.until > 0.0):
+        raise SeacraneInputError(f"--until: must be a time > 0 s, got {args.until:g}")
+    result, frames = plan_animation(_load_run(args.run), args.fps, args.speed, args.dpi,
+                                    args.until, Path(args.run).name)
+    _progress(f"animating {result.scenario_id} ({result.time[-1]:.4g} s, {frames.size} "
+              f"frames) into {out}")
     start = time.perf_counter()
     animate(result, out, fps=args.fps, speed=args.speed, dpi=args.dpi)
     print(f"wrote {out} ({time.perf_counter() - start:.1f} s)")
@@ -321,6 +323,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--speed", type=float, default=1.0,
                    help="screen time per simulated time (default 1: real time)")
     p.add_argument("--dpi", type=int, default=72, help="frame resolution (default 72)")
+    p.add_argument("--until", type=float, metavar="SECONDS",
+                   help="animate the run up to this time only (default: the whole run)")
     p.set_defaults(func=_cmd_animate)
 
     p = sub.add_parser("check", help="validate scenario or campaign files without running",

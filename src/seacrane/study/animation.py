@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import io
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,8 +38,10 @@ from seacrane.io import atomic_write_bytes, atomic_write_text  # noqa: E402
 from seacrane.loop.result import SimulationResult  # noqa: E402
 from seacrane.plant import _model_generated as gen  # noqa: E402
 from seacrane.study.plots import OKABE_ITO, criteria  # noqa: E402
+from seacrane.study.report import fill_template, html_text, script_json  # noqa: E402
 
-__all__ = ["FORMATS", "Scene", "scene", "ship_to_reference", "animation_figure", "animate"]
+__all__ = ["FORMATS", "Scene", "scene", "ship_to_reference", "animation_figure", "animate",
+           "check_output", "check_run", "frame_budget", "plan_animation"]
 
 FORMATS = (".gif", ".html", ".mp4")
 """Output formats, by file suffix."""
@@ -47,6 +49,159 @@ FORMATS = (".gif", ".html", ".mp4")
 MAX_FRAMES = 600
 """At most this many frames per animation (a longer run is sampled more sparsely: it plays
 faster than asked); a GIF holds every frame in memory while it is written."""
+
+MAX_PIXELS = 400_000_000
+"""At most this many pixels over all frames (frames × width × height): a GIF keeps every
+frame (one byte a pixel after quantisation) and the HTML player every PNG until written.
+600 frames at the default 72 dpi are 246 million; at 300 dpi about 56 frames fit."""
+
+FIGSIZE_IN = (11.0, 7.2)
+"""The animation's figure size [inch]: the frame is ``dpi`` × this, in pixels."""
+
+MAX_TITLE = 200
+"""At most this many characters of title (one line above the views)."""
+
+_DRAWN: dict[str, tuple[str, float]] = {
+    "trolley_y": ("m", 1e5), "gantry_x": ("m", 1e5), "payload_x": ("m", 1e5),
+    "payload_y": ("m", 1e5), "payload_z": ("m", 1e5), "ship_heave": ("m", 1e5),
+    "ship_roll": ("rad", 2 * math.pi), "ship_pitch": ("rad", 2 * math.pi),
+    "sway_theta": ("rad", 2 * math.pi), "sway_delta": ("rad", 2 * math.pi),
+}
+"""The signals a frame draws: (unit, the largest magnitude drawn). Each must be finite."""
+
+_META: dict[str, tuple[float, float, bool]] = {
+    "crane_height_m": (0.0, 1e4, True), "target_payload_x_m": (-1e5, 1e5, False),
+    "target_payload_z_m": (-1e5, 1e5, False), "deck_x_m": (-1e5, 1e5, False),
+    "deck_y_m": (-1e5, 1e5, False), "band_start_s": (0.0, 1e7, False),
+    "criteria_payload_band_m": (0.0, 1e5, False), "criteria_sway_band_rad": (0.0, 10.0, False),
+}
+"""Metadata a frame reads: (low, high, required); each a finite number in (low, high]
+(band_start in [0, high])."""
+
+
+def _clean_title(title: str, field: str = "title") -> str:
+    """``title`` as one printable line of at most `MAX_TITLE` characters, or
+    `SeacraneInputError` naming ``field``."""
+    if not isinstance(title, str):
+        raise SeacraneInputError(f"{field}: must be a string, got {type(title).__name__}")
+    if len(title) > MAX_TITLE:
+        raise SeacraneInputError(f"{field}: at most {MAX_TITLE} characters, got {len(title)}")
+    if not title.isprintable():
+        bad = next(c for c in title if not c.isprintable())
+        raise SeacraneInputError(f"{field}: must be printable text (no control characters), "
+                                 f"has {bad!r}")
+    return title
+
+
+def check_run(result: SimulationResult, source: str = "run") -> SimulationResult:
+    """Refuse, before any work, a run the animation cannot draw truthfully: every array
+    one-dimensional, real and of the run's length; ``time`` finite, strictly increasing and
+    evenly spaced; every drawn signal (`_DRAWN`) present and finite; the metadata it reads
+    (`_META`) finite numbers in range. Raises `SeacraneInputError` naming ``source`` and the
+    array (or header field); returns ``result``."""
+    where = f"{source}: " if source else ""
+    if not isinstance(result.scenario_id, str):
+        raise SeacraneInputError(f"{where}__header__.scenario_id: must be a string")
+    _clean_title(result.scenario_id, f"{where}__header__.scenario_id")
+    if not isinstance(result.meta, Mapping):
+        raise SeacraneInputError(f"{where}__header__.meta: must be a JSON object, got "
+                                 f"{type(result.meta).__name__}")
+    if not isinstance(result.message, str) or not isinstance(result.status, str):
+        raise SeacraneInputError(f"{where}__header__.status/message: must be strings")
+    y_d = result.target_payload_y
+    if isinstance(y_d, bool) or not isinstance(y_d, (int, float)) or not (
+            math.isfinite(y_d) and abs(y_d) <= 1e5):
+        raise SeacraneInputError(f"{where}__header__.target_payload_y: must be a finite "
+                                 f"number of at most 1e5 m, got {str(y_d)[:40]}")
+    for name, values in result.signals.items():
+        a = np.asarray(values)
+        if a.ndim != 1:
+            raise SeacraneInputError(f"{where}{name}: must be a 1-D array, has shape {a.shape}")
+        if a.dtype.kind not in "fiu":
+            raise SeacraneInputError(f"{where}{name}: must hold real numbers, has dtype "
+                                     f"{a.dtype}")
+    t = np.asarray(result.time, dtype=float)
+    if t.size < 2:
+        raise SeacraneInputError(f"{where}time: at least 2 samples needed (nothing moves), "
+                                 f"has {t.size}")
+    bad = ~np.isfinite(t)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise SeacraneInputError(f"{where}time: must be finite, sample {k} is {t[k]}")
+    step = np.diff(t)
+    if not np.all(step > 0.0):
+        k = int(np.argmax(~(step > 0.0)))
+        raise SeacraneInputError(f"{where}time: must increase strictly, sample {k + 1} "
+                                 f"({t[k + 1]:.6g} s) is not after sample {k} ({t[k]:.6g} s)")
+    dt = float(t[1] - t[0])
+    if not np.allclose(step, dt, rtol=1e-6, atol=1e-9 * max(1.0, abs(float(t[-1])))):
+        k = int(np.argmax(np.abs(step - dt) > 1e-6 * dt))
+        raise SeacraneInputError(f"{where}time: must be evenly spaced (the control instants), "
+                                 f"step {k} is {step[k]:.6g} s against {dt:.6g} s")
+    for name, (unit, limit) in _DRAWN.items():
+        if name not in result.signals:
+            raise SeacraneInputError(f"{where}{name}: missing; the animation draws it "
+                                     f"(a run written by seacrane run has it)")
+        v = np.asarray(result.signals[name], dtype=float)
+        bad = ~(np.abs(v) <= limit)  # NaN and ±inf too
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise SeacraneInputError(f"{where}{name}: must be finite and within ±{limit:g} "
+                                     f"{unit}, sample {k} is {v[k]}")
+    if "deck_z" in result.signals:  # -inf: no deck at that sample
+        v = np.asarray(result.signals["deck_z"], dtype=float)
+        bad = ~((np.abs(v) <= 1e5) | (v == -np.inf))
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise SeacraneInputError(f"{where}deck_z: must be within ±1e5 m or -inf (no "
+                                     f"deck), sample {k} is {v[k]}")
+    for key, (lo, hi, required) in _META.items():
+        if key not in result.meta:
+            if required:
+                raise SeacraneInputError(
+                    f"{where}__header__.meta.{key}: missing (written by seacrane before the "
+                    f"animation existed); rerun the scenario")
+            continue
+        x = result.meta[key]
+        ok = (not isinstance(x, bool) and isinstance(x, (int, float)) and math.isfinite(x)
+              and (lo < x <= hi or (key == "band_start_s" and x == 0.0)))
+        if not ok and key in ("deck_x_m", "deck_y_m") and isinstance(x, float) and (
+                math.isnan(x)):
+            continue  # NaN: no landing spot
+        if not ok:
+            raise SeacraneInputError(f"{where}__header__.meta.{key}: must be a number in "
+                                     f"({lo:g}, {hi:g}], got {str(x)[:40]}")
+    return result
+
+
+def check_output(out: str | Path) -> Path:
+    """The output file's format, checked before any work: its suffix one of `FORMATS`, and
+    ffmpeg installed for ``.mp4``. Raises `SeacraneInputError` naming ``--out``."""
+    path = Path(out)
+    suffix = path.suffix.lower()
+    if suffix not in FORMATS:
+        raise SeacraneInputError(f"--out: must end in {', '.join(FORMATS)}, got {path.name!r}")
+    if suffix == ".mp4":
+        import shutil
+
+        if shutil.which("ffmpeg") is None:
+            raise SeacraneInputError("--out: MP4 needs ffmpeg, which is not installed here; "
+                                     "write a .gif or .html instead")
+    return path
+
+
+def frame_budget(frames: int, dpi: int) -> int:
+    """The pixels of ``frames`` frames at ``dpi``; `SeacraneInputError` naming ``--dpi`` when
+    they exceed `MAX_PIXELS`."""
+    w, h = (int(FIGSIZE_IN[0] * dpi), int(FIGSIZE_IN[1] * dpi))
+    total = frames * w * h
+    if total > MAX_PIXELS:
+        fit = int(math.sqrt(MAX_PIXELS / (frames * FIGSIZE_IN[0] * FIGSIZE_IN[1])))
+        raise SeacraneInputError(
+            f"--dpi: {frames} frames of {w}×{h} pixels are {total / 1e6:.0f} million pixels, "
+            f"more than the {MAX_PIXELS / 1e6:.0f} million allowed; use --dpi {fit} or less, "
+            f"or fewer frames (--fps, --until)")
+    return total
 
 
 def ship_to_reference(x_s: np.ndarray, y_s: np.ndarray, z_s: np.ndarray, roll: float,
@@ -148,15 +303,36 @@ def scene(result: SimulationResult, k: int,
 
 def _frames(result: SimulationResult, fps: float, speed: float) -> np.ndarray:
     """Sample indices of the frames: one every 1/(fps) s of screen time at ``speed``× real
-    time, at most `MAX_FRAMES`."""
+    time, and the run's last sample (the animation ends where the run ends); at most
+    `MAX_FRAMES`."""
     t = result.time
     if t.size < 2:
         return np.arange(t.size)
     step = max(1, round(speed / (fps * float(t[1] - t[0]))))
     idx = np.arange(0, t.size, step)
+    if idx[-1] != t.size - 1:
+        idx = np.append(idx, t.size - 1)
     if idx.size > MAX_FRAMES:
         idx = np.linspace(0, t.size - 1, MAX_FRAMES).round().astype(int)
     return idx
+
+
+def _until(result: SimulationResult, until: float | None) -> SimulationResult:
+    """The run up to ``until`` seconds (all of it for None); `SeacraneInputError` naming
+    ``--until`` when that leaves fewer than two samples."""
+    if until is None:
+        return result
+    if not (isinstance(until, (int, float)) and math.isfinite(until)):
+        raise SeacraneInputError(f"--until: must be a finite time [s], got {until}")
+    keep = int(np.searchsorted(result.time, until, side="right"))
+    if keep < 2:
+        raise SeacraneInputError(f"--until: must be after the run's second sample "
+                                 f"({float(result.time[1]):.4g} s), got {until:g} s")
+    if keep == result.time.size:
+        return result
+    from dataclasses import replace
+
+    return replace(result, signals={k: v[:keep] for k, v in result.signals.items()})
 
 
 class _Animator:
@@ -169,7 +345,7 @@ class _Animator:
         band_m, band_rad = criteria(result)
         col = OKABE_ITO
         h = float(result.meta["crane_height_m"])
-        self.fig = plt.figure(figsize=(11, 7.2), dpi=dpi)
+        self.fig = plt.figure(figsize=FIGSIZE_IN, dpi=dpi)
         grid = self.fig.add_gridspec(3, 2, height_ratios=[3, 3, 1.6])
         self.front = self.fig.add_subplot(grid[0:2, 0])
         self.side = self.fig.add_subplot(grid[0:2, 1])
@@ -242,7 +418,7 @@ class _Animator:
         self.strip.grid(alpha=0.3)
         self.clock = self.fig.text(0.42, 0.925, "", ha="center", fontsize=10,
                                    family="monospace", animated=True)
-        self.fig.suptitle(title, fontsize=11, x=0.42, y=0.985)
+        self.fig.suptitle(title, fontsize=11, x=0.42, y=0.985, parse_math=False)
         self.fig.tight_layout(rect=(0, 0, 0.84, 0.9))
 
     def moving(self) -> list:
@@ -289,24 +465,34 @@ class _Animator:
 
 
 def animation_figure(result: SimulationResult, title: str = "", dpi: int = 72) -> _Animator:
-    """The animation's figure and artists, at sample 0 (``.draw(k)`` moves to sample k)."""
-    if result.time.size < 2:
-        raise SeacraneInputError(f"animate: the run of {result.scenario_id!r} has "
-                                 f"{result.time.size} samples; nothing moves ({result.message})")
-    need = ("crane_height_m",)
-    missing = [m for m in need if m not in result.meta]
-    if missing:
-        raise SeacraneInputError(
-            f"animate: the run has no {missing[0]} in its metadata (written by seacrane "
-            f"before the animation existed); rerun the scenario")
-    anim = _Animator(result, title or result.scenario_id, dpi)
+    """The animation's figure and artists, at sample 0 (``.draw(k)`` moves to sample k).
+    The run is checked first (`check_run`)."""
+    check_run(result)
+    title = _clean_title(title or result.scenario_id)
+    anim = _Animator(result, title, dpi)
     anim.draw(0)
     return anim
 
 
-def animate(result: SimulationResult, out: str | Path, *, fps: float = 15.0,
-            speed: float = 1.0, dpi: int = 72, title: str = "") -> Path:  # fmt: skip
+def plan_animation(result: SimulationResult, fps: float, speed: float, dpi: int,
+                   until: float | None = None, source: str = "run"
+                   ) -> tuple[SimulationResult, np.ndarray]:  # fmt: skip
+    """The run checked (`check_run`, errors naming ``source``), cut at ``until`` [s], and
+    the sample indices of its frames (`_frames`) within the pixel budget
+    (`frame_budget`): everything the animation refuses, refused before its first frame."""
+    result = _until(check_run(result, source), until)
+    indices = _frames(result, fps, speed)
+    frame_budget(indices.size, dpi)
+    return result, indices
+
+
+def animate(result: SimulationResult, out: str | Path, *, fps: float = 12.0,
+            speed: float = 1.0, dpi: int = 72, title: str = "",
+            until: float | None = None) -> Path:  # fmt: skip
     """Write the animation of ``result`` to ``out`` (.gif, .html or .mp4), atomically.
+
+    Everything is checked before the first frame is drawn: the options, the run
+    (`check_run`), ffmpeg for MP4 (`check_output`) and the frames' size (`frame_budget`).
 
     Parameters
     ----------
@@ -315,32 +501,28 @@ def animate(result: SimulationResult, out: str | Path, *, fps: float = 15.0,
     out : path
         The output file; its suffix picks the format (`FORMATS`).
     fps : float
-        Frames per second of the output, in (0, 60].
+        Frames per second of the output, in (0, 60] (the command's default, 12).
     speed : float
         Screen time per simulated time: 1 real time, 2 twice as fast; in (0, 100].
     dpi : int
         Resolution of the frames, in [30, 300].
     title : str
-        The figure title (default: the scenario id).
+        The figure title (default: the scenario id); printable, at most `MAX_TITLE`
+        characters.
+    until : float or None
+        Animate the run up to this time [s] only (None: the whole run).
     """
-    path = Path(out)
+    path = check_output(out)
     suffix = path.suffix.lower()
-    if suffix not in FORMATS:
-        raise SeacraneInputError(f"--out: must end in {', '.join(FORMATS)}, got {path.name!r}")
-    if not (0.0 < fps <= 60.0):
+    if not (math.isfinite(fps) and 0.0 < fps <= 60.0):
         raise SeacraneInputError(f"--fps: must be in (0, 60], got {fps:g}")
-    if not (0.0 < speed <= 100.0):
+    if not (math.isfinite(speed) and 0.0 < speed <= 100.0):
         raise SeacraneInputError(f"--speed: must be in (0, 100], got {speed:g}")
     if not (30 <= dpi <= 300):
         raise SeacraneInputError(f"--dpi: must be in [30, 300], got {dpi}")
-    if suffix == ".mp4":
-        import shutil
-
-        if shutil.which("ffmpeg") is None:
-            raise SeacraneInputError("--out: MP4 needs ffmpeg, which is not installed here; "
-                                     "write a .gif or .html instead")
+    result, indices = plan_animation(result, fps, speed, dpi, until)
+    title = _clean_title(title or result.scenario_id)
     anim = animation_figure(result, title, dpi=dpi)
-    indices = _frames(result, fps, speed)
     try:
         frames = anim.frames(indices)
         if suffix == ".gif":
@@ -369,10 +551,11 @@ def _gif(frames: Iterator[np.ndarray], fps: float) -> bytes:
 def _html_player(frames: Iterator[np.ndarray], fps: float, title: str,
                  times: list[float]) -> str:  # fmt: skip
     """A self-contained page: the frames as embedded PNG images (256 colours), a
-    play/pause button and a time slider (plain JavaScript, nothing fetched)."""
+    play/pause button and a time slider (plain JavaScript, nothing fetched). The slider
+    runs over 0 … n − 1, the label shows frame i + 1 of n; ``#frame=K`` (1 … n, or
+    ``last``) in the address opens it paused at frame K; keys ←/→ step, Home/End jump,
+    space plays/pauses."""
     import base64
-    import html
-    import json
 
     from PIL import Image
 
@@ -382,19 +565,20 @@ def _html_player(frames: Iterator[np.ndarray], fps: float, title: str,
         Image.fromarray(f).quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(
             buf, format="PNG", optimize=False)  # fmt: skip
         encoded.append("data:image/png;base64," + base64.b64encode(buf.getvalue()).decode())
-    return _PLAYER.replace("__TITLE__", html.escape(title)).replace(
-        "__FRAMES__", json.dumps(encoded)).replace("__FPS__", f"{fps:g}").replace(
-        "__COUNT__", str(len(encoded))).replace("__TIMES__", json.dumps(times))  # fmt: skip
+    return fill_template(_PLAYER, {
+        "TITLE": html_text(title), "FRAMES": script_json(encoded),
+        "TIMES": script_json(times), "FPS": f"{fps:g}", "LAST": str(len(encoded) - 1)})
 
 
 _PLAYER = """<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>__TITLE__</title>
 <style>body{font-family:sans-serif;margin:1em}#view{max-width:100%;border:1px solid #ccc}
-#bar{display:flex;gap:.6em;align-items:center;margin-top:.4em}#pos{flex:1}</style></head>
+#bar{display:flex;gap:.6em;align-items:center;margin-top:.4em}#pos{flex:1}
+#label{font-variant-numeric:tabular-nums;min-width:16em}</style></head>
 <body><h1 style="font-size:1.1em">__TITLE__</h1>
 <img id="view" alt="animation frame">
 <div id="bar"><button id="play" type="button">pause</button>
-<input id="pos" type="range" min="0" max="__COUNT__" value="0" step="1">
+<input id="pos" type="range" min="0" max="__LAST__" value="0" step="1" aria-label="frame">
 <span id="label"></span></div>
 <script>
 "use strict";
@@ -402,17 +586,25 @@ const frames = __FRAMES__;
 const times = __TIMES__;
 const view = document.getElementById("view"), pos = document.getElementById("pos");
 const label = document.getElementById("label"), play = document.getElementById("play");
-pos.max = frames.length - 1;
+const n = frames.length;
 let k = 0, running = true;
-function show(i) { k = i; view.src = frames[i]; pos.value = i;
-  label.textContent = "t = " + times[i].toFixed(2) + " s (frame " + (i + 1) + " / "
-    + frames.length + ")"; }
-pos.addEventListener("input", () => { running = false; play.textContent = "play";
-  show(Number(pos.value)); });
+function show(i) { k = Math.max(0, Math.min(n - 1, i)); view.src = frames[k]; pos.value = k;
+  label.textContent = "t = " + times[k].toFixed(2) + " s (frame " + (k + 1) + " / " + n + ")";
+  document.body.dataset.frame = String(k + 1); }
+function pause() { running = false; play.textContent = "play"; }
+pos.addEventListener("input", () => { pause(); show(Number(pos.value)); });
 play.addEventListener("click", () => { running = !running;
   play.textContent = running ? "pause" : "play"; });
-setInterval(() => { if (running) show((k + 1) % frames.length); }, 1000 / __FPS__);
-show(0);
+document.addEventListener("keydown", (e) => {
+  const step = {ArrowLeft: -1, ArrowRight: 1}[e.key];
+  if (step) { pause(); show(k + step); }
+  else if (e.key === "Home") { pause(); show(0); }
+  else if (e.key === "End") { pause(); show(n - 1); }
+  else if (e.key === " ") { play.click(); } else { return; }
+  e.preventDefault(); });
+setInterval(() => { if (running) { show((k + 1) % n); } }, 1000 / __FPS__);
+const want = /^#frame=(last|[0-9]+)$/.exec(location.hash);
+if (want) { pause(); show(want[1] === "last" ? n - 1 : Number(want[1]) - 1); } else { show(0); }
 document.body.dataset.ready = "1";
 </script></body></html>
 """

@@ -29,7 +29,8 @@ from seacrane.io import atomic_write_text
 from seacrane.loop.result import SimulationResult
 
 __all__ = ["markdown_html", "page", "timeseries_section", "heatmap_section",
-           "figures_section", "write_reproduce_report", "write_campaign_report", "SERIES"]
+           "figures_section", "write_reproduce_report", "write_campaign_report", "SERIES",
+           "html_text", "script_json", "fill_template"]
 
 SERIES = (
     ("payload error Y_p − Y_d", "m", lambda r: r["payload_y"] - r.target_payload_y),
@@ -134,7 +135,7 @@ def timeseries_section(results: Mapping[str, SimulationResult]) -> str:
         '<p>Pick a run; hover a chart for the values (every chart follows the cursor).</p>'
         f'<label>run <select id="run-select">{options}</select></label>'
         '<span id="run-status"></span><div id="charts"></div>'
-        f'<script id="series-data" type="application/json">{_json(data)}</script></section>'
+        f'<script id="series-data" type="application/json">{script_json(data)}</script></section>'
     )
 
 
@@ -153,8 +154,9 @@ def heatmap_section(operability: Mapping[str, Any]) -> str:
     for name, c in operability["controllers"].items():
         n_hs, n_t = len(hs) - 1, len(tp) - 1
         width, height = left + cw * n_t + 20, top + ch * n_hs + 50
-        svg = [f'<svg class="heatmap" data-controller="{html.escape(name)}" width="{width}" '
-               f'height="{height}" role="img" aria-label="success probability, {name}">']
+        label = html_text(name)  # a controller may be a user's path: text, never markup
+        svg = [f'<svg class="heatmap" data-controller="{label}" width="{width}" '
+               f'height="{height}" role="img" aria-label="success probability, {label}">']
         for i in range(n_hs):
             for j in range(n_t):
                 p = c["success"][i][j]
@@ -182,11 +184,11 @@ def heatmap_section(operability: Mapping[str, Any]) -> str:
             svg.append(f'<text x="{left + cw * j}" y="{top + ch * n_hs + 16}" '
                        f'text-anchor="middle" font-size="11">{tp[j]:g}</text>')
         svg.append(f'<text x="{left + cw * n_t / 2}" y="{top + ch * n_hs + 36}" '
-                   f'text-anchor="middle" font-size="12">{kind.upper()} [s]</text>')
+                   f'text-anchor="middle" font-size="12">{html.escape(kind.upper())} [s]</text>')
         svg.append(f'<text x="14" y="{top + ch * n_hs / 2}" font-size="12" '
                    f'transform="rotate(-90 14 {top + ch * n_hs / 2})" text-anchor="middle">'
                    'H_s [m]</text></svg>')
-        parts.append(f'<h3>{html.escape(name)}: operability {100 * c["operability"]:.1f} %, '
+        parts.append(f'<h3>{label}: operability {100 * c["operability"]:.1f} %, '
                      f'expected success {100 * c["expected_success"]:.1f} %</h3>'
                      + "".join(svg))
     parts.append('<div id="tip" role="tooltip"></div></section>')
@@ -212,9 +214,34 @@ def figures_section(paths: Iterable[Path], title: str = "Figures") -> str:
     return f'<section id="figures"><h2>{html.escape(title)}</h2>{"".join(items)}</section>'
 
 
-def _json(obj: Any) -> str:
-    """JSON safe inside a <script> element."""
-    return json.dumps(obj, separators=(",", ":")).replace("</", "<\\/")
+def html_text(text: str) -> str:
+    """``text`` escaped for HTML text and (quoted) attribute values: ``& < > " '``."""
+    return html.escape(str(text), quote=True)
+
+
+_SCRIPT_ESCAPES = (("<", "\\u003c"), (">", "\\u003e"), ("&", "\\u0026"),
+                   ("\u2028", "\\u2028"), ("\u2029", "\\u2029"))
+
+
+def script_json(obj: object) -> str:
+    """JSON to place inside a ``<script>`` element: ``<``, ``>`` and ``&`` written as
+    JSON escapes (``\\u003c`` …), so that no ``</script>`` or ``<!--`` can end or change
+    the element, and the line separators U+2028/2029 too; non-finite numbers refused
+    (ValueError: they are not JSON)."""
+    text = json.dumps(obj, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
+    for ch, esc in _SCRIPT_ESCAPES:
+        text = text.replace(ch, esc)
+    return text
+
+
+_PLACEHOLDER = re.compile(r"__([A-Z]+)__")
+
+
+def fill_template(template: str, values: Mapping[str, str]) -> str:
+    """``template`` with every ``__NAME__`` replaced by ``values[NAME]`` in one pass: what
+    is inserted is never scanned again (a title holding ``__FRAMES__`` stays that text).
+    A placeholder of the template with no value is a bug (KeyError)."""
+    return _PLACEHOLDER.sub(lambda m: values[m.group(1)], template)
 
 
 def page(title: str, sections: Sequence[str]) -> str:
