@@ -15,7 +15,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import shutil
 import sys
 import tempfile
@@ -67,10 +66,8 @@ def main(argv: list[str] | None = None) -> int:
     from seacrane.study.animation import animate
 
     sc = load_scenario("sea-oblique")
-    run = simulate(sc)
-    keep = run.time <= 12.0
-    short = dataclasses.replace(run, signals={k: v[keep] for k, v in run.signals.items()})
-    animate(short, DOCS / "oblique.gif", fps=10, dpi=56,
+    run = simulate(sc)  # the README's caption: --until 12 --fps 10 --dpi 56
+    animate(run, DOCS / "oblique.gif", fps=10, dpi=56, until=12.0,
             title="Oblique sea (Hs 4 m, Tp 10 s, 135°, 1:25): the 3-D FSMC")
     print("docs/figures/oblique.gif <- animate")
     return 0

@@ -34,11 +34,12 @@ def chromium() -> str:
                 "chromium)")
 
 
-def open_page(path: Path, width: int = 1300, height: int = 2000) -> Page:
+def open_page(path: Path, width: int = 1300, height: int = 2000, fragment: str = "") -> Page:
+    """``path`` (with ``#fragment`` when given) after its scripts ran."""
     import matplotlib.pyplot as plt
 
     exe = chromium()
-    url = Path(path).resolve().as_uri()
+    url = Path(path).resolve().as_uri() + (f"#{fragment}" if fragment else "")
     with tempfile.TemporaryDirectory() as profile:
         common = [exe, *FLAGS, f"--user-data-dir={profile}"]
         dom = subprocess.run([*common, "--dump-dom", url], capture_output=True, text=True,

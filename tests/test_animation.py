@@ -160,3 +160,80 @@ def test_mp4_with_ffmpeg(run3d, tmp_path):
     out = animate(short, tmp_path / "a.mp4", fps=10)
     assert out.stat().st_size > 1000
     assert b"ftyp" in out.read_bytes()[:64]
+
+
+def test_the_player_slider_reaches_every_frame(run3d, tmp_path):
+    """The slider runs over 0 … n − 1, the label counts 1 … n, and the last frame (the
+    run's last sample) is reachable: ``#frame=last`` opens it, paused."""
+    from browser import chromium, open_page
+
+    from seacrane.study.animation import _frames, animate
+
+    short = dataclasses.replace(run3d, signals={k: v[:196] for k, v in run3d.signals.items()})
+    frames = _frames(short, 10, 1.0)
+    assert frames[-1] == 195 and frames.size == 21  # 0, 10, …, 190 and the last, 195
+    page = animate(short, tmp_path / "p.html", fps=10)
+    text = page.read_text()
+    assert 'min="0" max="20"' in text
+    chromium()
+    for fragment, shown in (("frame=last", 21), ("frame=1", 1), ("frame=999", 21)):
+        dom = open_page(page, 900, 700, fragment).dom
+        assert f'data-frame="{shown}"' in dom, fragment
+        assert f"(frame {shown} / 21)" in dom, fragment
+        assert 'max="20"' in dom
+    last = open_page(page, 900, 700, "frame=last").dom
+    assert f"t = {short.time[-1]:.2f} s" in last  # the run's end
+
+
+def test_mp4_without_ffmpeg_is_refused_before_any_work(tmp_path):
+    import os
+
+    env = dict(os.environ, PATH=str(tmp_path))  # no ffmpeg on it
+    done = subprocess.run([sys.executable, "-m", "seacrane", "animate", "fig6", "--out",
+                           str(tmp_path / "x.mp4")], capture_output=True, text=True,
+                          timeout=120, env=env)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "ffmpeg" in lines[0] and "animating" not in done.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_until_and_the_readme_caption_agree_with_the_gif():
+    """The README's caption names the command that made docs/figures/oblique.gif: its
+    ``--until`` is the GIF's length, its ``--fps`` the GIF's frame rate; ``animate --help``
+    gives the same defaults as `animate`."""
+    import inspect
+    import re
+    from pathlib import Path
+
+    from PIL import Image
+
+    from seacrane.cli import build_parser
+    from seacrane.study.animation import animate
+
+    root = Path(__file__).resolve().parents[1]
+    readme = " ".join((root / "README.md").read_text(encoding="utf-8").split())
+    m = re.search(r"`seacrane animate sea-oblique --until (\S+) --fps (\S+) --dpi (\S+) "
+                  r"--out oblique\.gif`: the first (\S+) s of the oblique sea \(without "
+                  r"`--until`, the whole (\S+) s run; the defaults are (\S+) frames/s at "
+                  r"(\S+) dpi\)", readme)
+    assert m, "README: the oblique.gif caption"
+    until, fps, dpi, first, whole, d_fps, d_dpi = m.groups()
+    assert float(until) == float(first)
+    assert float(whole) == load_scenario("sea-oblique").simulation.duration
+    with Image.open(root / "docs" / "figures" / "oblique.gif") as im:
+        durations = []
+        for i in range(im.n_frames):
+            im.seek(i)
+            durations.append(im.info["duration"])
+    assert durations[0] == round(1000 / float(fps))
+    assert abs(sum(durations[:-1]) / 1000 - float(until)) < 1e-9  # first to last frame
+    sub = next(a for a in build_parser()._actions if a.dest == "command").choices["animate"]
+    defaults = {a.dest: a.default for a in sub._actions}
+    params = inspect.signature(animate).parameters
+    assert defaults["fps"] == params["fps"].default == float(d_fps)
+    assert defaults["dpi"] == params["dpi"].default == int(d_dpi)
+    assert defaults["until"] is params["until"].default is None
+    assert "(default 12)" in sub.format_help() and "--until" in sub.format_help()
+    script = (root / "scripts" / "docs_figures.py").read_text(encoding="utf-8")
+    assert f"fps={float(fps):g}, dpi={dpi}, until={float(until)}" in script
