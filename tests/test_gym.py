@@ -142,3 +142,25 @@ def test_the_native_vector_env_is_n_single_envs_with_autoreset(tmp_path):
     assert ends == 2 * n  # two episodes of 30 steps each in 75 steps (one autoreset step)
     native.close()
     sync.close()
+
+
+def test_crane3d_check_env_and_replay_of_the_3d_fsmc():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make("seacrane/Crane3D-v0", scenario="harmonic-3d").unwrapped
+    check_env(env, skip_render_check=True)
+    assert env.observation_space.shape == (7,) and env.action_space.shape == (2,)
+    data, folder = scenario_source("harmonic-3d")
+    ref = simulate(parse_scenario({**data, "seed": 3}, folder=folder))
+    actions = np.column_stack([ref["force_command"] / env.force_scales[0],
+                               ref["force_x"] / env.force_scales[1]])
+    assert np.abs(actions).max() < 1.0
+    obs, rewards, info = _episode(env, 3, actions)
+    assert len(obs) == len(ref.time)
+    scale = np.ptp(ref["payload_x"])
+    assert info["payload_error_x_m"] == pytest.approx(ref["payload_x"][-1] - env.target[0],
+                                                      abs=1e-9 * scale)
+    with pytest.raises(SeacraneInputError, match="Crane-v0"):
+        CraneEnv("harmonic-3d")
+    with pytest.raises(SeacraneInputError, match="controller_3d"):
+        gymnasium.make("seacrane/Crane3D-v0", scenario="fig5")

@@ -1,4 +1,5 @@
-"""A Gymnasium environment of the crane on its ship: ``seacrane/Crane-v0``.
+"""Gymnasium environments of the crane on its ship: ``seacrane/Crane-v0`` (planar, this
+docstring) and ``seacrane/Crane3D-v0`` (trolley and gantry, `Crane3DEnv`).
 
 The environment steps the same compiled loop as `seacrane run` through the step API
 (`seacrane.loop.step.StepRunner`): plant, ship motion, sea, sensors, actuator limit and
@@ -58,14 +59,16 @@ import gymnasium as gym
 import numpy as np
 
 from seacrane.control.measurement import Meas
+from seacrane.control.protocol import OUT_SIZE, Out
 from seacrane.errors import SeacraneInputError
 from seacrane.loop.config import Scenario
 from seacrane.loop.kernel import Status
 from seacrane.loop.step import StepRunner
+from seacrane.plant.dynamics import PlantState
 from seacrane.study.scenarios import load_scenario, parse_scenario, scenario_source
 from seacrane.validation import finite, non_negative
 
-__all__ = ["CraneEnv", "CraneVectorEnv", "RewardWeights"]
+__all__ = ["Crane3DEnv", "Crane3DVectorEnv", "CraneEnv", "CraneVectorEnv", "RewardWeights"]
 
 
 @dataclass(frozen=True)
@@ -106,37 +109,59 @@ class CraneEnv(gym.Env):
         The reward's weights.
     force_scale : float, optional
         F_s [N] of an action of 1 where the scenario has no force limit; default
-        10 (m_t + m_p) g.
+        10 (m_t + m_p) g (the gantry's, in `Crane3DEnv`: 10 (m_g + m_t + m_p) g).
     """
 
     metadata = {"render_modes": []}
+    three_d = False
+    """True for the trolley and gantry of a 3-D scenario (`Crane3DEnv`)."""
 
     def __init__(self, scenario: str | Path = "fig5", reward: RewardWeights | None = None,
                  force_scale: float | None = None) -> None:  # fmt: skip
         self._source = scenario
-        self.scenario = load_scenario(scenario)
-        if self.scenario.controller_3d is not None or self.scenario.landing is not None:
+        self.scenario = sc = load_scenario(scenario)
+        if self.three_d and sc.controller_3d is None:
             raise SeacraneInputError(
-                f"scenario: {self.scenario.id} is a 3-D scenario; seacrane/Crane-v0 drives the "
-                "trolley of a planar one")
+                f"scenario: {sc.id} has no [controller_3d]: seacrane/Crane3D-v0 drives the "
+                "trolley and the gantry of a 3-D scenario; use seacrane/Crane-v0")
+        if not self.three_d and (sc.controller_3d is not None or sc.landing is not None):
+            raise SeacraneInputError(
+                f"scenario: {sc.id} is a 3-D scenario; seacrane/Crane-v0 drives the trolley "
+                "of a planar one (seacrane/Crane3D-v0 drives this one)")
         self.reward_weights = reward if reward is not None else RewardWeights()
-        crane = self.scenario.crane
-        limit = self.scenario.simulation.force_limit
-        if limit is not None:
-            self.force_scale = float(limit)
-        elif force_scale is not None:
+        crane = sc.crane
+        if force_scale is not None:
             finite("force_scale", force_scale, "N")
             if force_scale <= 0:
                 raise SeacraneInputError(f"force_scale: must be > 0 N, got {force_scale!r}")
-            self.force_scale = float(force_scale)
-        else:
-            self.force_scale = 10.0 * (crane.trolley_mass + crane.payload_mass) * crane.gravity
-        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
-        high = np.array([np.inf, math.pi, math.pi, 1.0])
-        low = np.array([-np.inf, -math.pi, -math.pi, 0.0])
+        cart = crane.trolley_mass + crane.payload_mass
+        limits = [(sc.simulation.force_limit, cart)]
+        if self.three_d:
+            limits.append((sc.simulation.gantry_force_limit, crane.gantry_mass + cart))
+        self.force_scales = np.array([
+            float(limit) if limit is not None else float(force_scale) if force_scale
+            else 10.0 * mass * crane.gravity for limit, mass in limits])
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(len(limits),), dtype=np.float32)
+        angle = [-math.pi, math.pi]
+        bounds = [[-np.inf, np.inf], angle, angle]
+        if self.three_d:
+            bounds += [[-np.inf, np.inf], angle, angle]
+        low, high = np.array([*bounds, [0.0, 1.0]]).T
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float64)
         self._runner: StepRunner | None = None
         self._roll = 0.0
+
+    @property
+    def force_scale(self) -> float:
+        """F_s of the trolley [N] (`force_scales` [0])."""
+        return float(self.force_scales[0])
+
+    @property
+    def target(self) -> tuple[float, float]:
+        """(X_d, Y_d) [m]: the payload's targets, as the metrics take them."""
+        sc = self.scenario
+        x = sc.landing.target_x if sc.landing is not None else sc.crane.gantry_position
+        return float(x), float(sc.target_payload_y)
 
     def _observe(self, meas: np.ndarray, roll: np.ndarray | None = None) -> np.ndarray:
         """Observations of the measurements ``meas`` ((N, 10) or (10,)) with the roll held
@@ -147,13 +172,17 @@ class CraneEnv(gym.Env):
         held[valid] = meas[valid, Meas.ROLL]
         if roll is None:
             self._roll = float(held[0])
-        duration = self.scenario.simulation.duration
-        obs = np.column_stack([
-            meas[:, Meas.TROLLEY_Y] - self.scenario.target_payload_y,
-            np.remainder(meas[:, Meas.ROPE_ANGLE_REL] + math.pi, 2.0 * math.pi) - math.pi,
-            np.remainder(held + math.pi, 2.0 * math.pi) - math.pi,
-            np.clip(meas[:, Meas.TIME] / duration, 0.0, 1.0),
-        ])
+        x_d, y_d = self.target
+
+        def wrap(a: np.ndarray) -> np.ndarray:
+            return np.remainder(a + math.pi, 2.0 * math.pi) - math.pi
+
+        columns = [meas[:, Meas.TROLLEY_Y] - y_d, wrap(meas[:, Meas.ROPE_ANGLE_REL]), wrap(held)]
+        if self.three_d:
+            columns += [meas[:, Meas.GANTRY_X] - x_d, wrap(meas[:, Meas.ROPE_ANGLE_LAT]),
+                        wrap(meas[:, Meas.PITCH])]
+        columns.append(np.clip(meas[:, Meas.TIME] / self.scenario.simulation.duration, 0, 1))
+        obs = np.column_stack(columns)
         return obs[0] if roll is None else obs
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -172,17 +201,35 @@ class CraneEnv(gym.Env):
         data, folder = scenario_source(self._source)
         return parse_scenario({**data, "seed": run_seed}, folder=folder)
 
-    def _judge(self, force: np.ndarray, sway: np.ndarray, payload_y: np.ndarray,
+    def _commands(self, actions: np.ndarray) -> np.ndarray:
+        """Controller outputs (N, `OUT_SIZE`) of the actions (N, 1 or 2) in [−1, 1]."""
+        a = np.clip(np.asarray(actions, dtype=float).reshape(-1, self.force_scales.size),
+                    -1.0, 1.0)
+        out = np.full((a.shape[0], OUT_SIZE), math.nan)
+        out[:, Out.FORCE] = a[:, 0] * self.force_scales[0]
+        out[:, Out.HOIST_OFFSET] = out[:, Out.HOIST_OFFSET_RATE] = 0.0  # the hoist's profile
+        if self.three_d:
+            out[:, Out.FORCE_X] = a[:, 1] * self.force_scales[1]
+        return out
+
+    def _judge(self, out: np.ndarray, state: np.ndarray, payload: np.ndarray,
                status: np.ndarray, k: np.ndarray, samples: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
-        """(reward, terminated, truncated) of N steps that ended on sway θ [rad] and payload
-        Y_p [m] under the commands ``force`` [N], with the runs' status and clock k."""
+        """(reward, terminated, truncated) of N steps with the commands ``out``, that ended
+        on the plant states ``state`` (N, 10) and payload positions ``payload`` (N, 3) [m],
+        with the runs' status and clock k."""
         sc, w = self.scenario, self.reward_weights
-        error = payload_y - sc.target_payload_y
+        x_d, y_d = self.target
         with np.errstate(all="ignore"):
-            cost = (w.payload * (error / sc.criteria.payload_band) ** 2
-                    + w.sway * (sway / sc.criteria.sway_band) ** 2
-                    + w.force * (force / self.force_scale) ** 2)  # fmt: skip
+            error2 = (payload[:, 1] - y_d) ** 2
+            sway2 = state[:, PlantState.SWAY_THETA] ** 2
+            force2 = (out[:, Out.FORCE] / self.force_scales[0]) ** 2
+            if self.three_d:  # the horizontal radius, both sways, both drives
+                error2 = error2 + (payload[:, 0] - x_d) ** 2
+                sway2 = sway2 + state[:, PlantState.SWAY_DELTA] ** 2
+                force2 = force2 + (out[:, Out.FORCE_X] / self.force_scales[1]) ** 2
+            cost = (w.payload * error2 / sc.criteria.payload_band ** 2
+                    + w.sway * sway2 / sc.criteria.sway_band ** 2 + w.force * force2)
         reward = -cost * sc.simulation.control_period / sc.simulation.duration
         terminated = (status > int(Status.OK)) & (status != int(Status.LANDED))
         # the last observation is the sample at the end of the duration (t_n)
@@ -192,26 +239,42 @@ class CraneEnv(gym.Env):
         return reward, terminated, truncated
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
-        """One control period with the force ``action[0] · force_scale`` [N]."""
+        """One control period with the force ``action · force_scales`` [N]."""
         if self._runner is None:
             raise SeacraneInputError("step: call reset() first")
-        a = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1.0, 1.0))
-        force = a * self.force_scale
         runner = self._runner
-        meas, state, status = runner.step([force])
-        meas, status = meas[0], int(status[0])
-        _, payload_y, _ = runner.payload_position()[0]
-        reward, terminated, truncated = (float(v[0]) if v.dtype.kind == "f" else bool(v[0])
-                                         for v in self._judge(
-            np.array([force]), state[:, 1], np.array([payload_y]), np.array([status]),
-            runner.k, runner.samples))  # fmt: skip
-        obs = self._observe(meas)
-        if terminated:
+        out = self._commands(action)
+        meas, state, status = runner.step(out[:, Out.FORCE], outputs=out)
+        payload = runner.payload_position()
+        reward, terminated, truncated = self._judge(out, state, payload, status, runner.k,
+                                                    runner.samples)
+        obs = self._observe(meas[0])
+        if terminated[0]:
             obs = np.nan_to_num(obs, nan=0.0, posinf=1e6, neginf=-1e6)
-        info = {"time": float(meas[Meas.TIME]),
-                "payload_error_m": float(payload_y - self.scenario.target_payload_y),
-                "force_N": force, "status": status}  # fmt: skip
-        return obs, reward, terminated, truncated, info
+        x_d, y_d = self.target
+        info = {"time": float(meas[0, Meas.TIME]),
+                "payload_error_m": float(payload[0, 1] - y_d),
+                "force_N": float(out[0, Out.FORCE]), "status": int(status[0])}  # fmt: skip
+        if self.three_d:
+            info["payload_error_x_m"] = float(payload[0, 0] - x_d)
+            info["force_x_N"] = float(out[0, Out.FORCE_X])
+        return obs, float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+
+
+class Crane3DEnv(CraneEnv):
+    """`CraneEnv` of a 3-D scenario (one with ``[controller_3d]``): the agent drives the
+    trolley and the gantry; the hoist follows the scenario's profile.
+
+    Observation (shape (7,)): the trolley encoder minus Y_d [m], the rope encoder θ*
+    [rad], the roll measurement [rad], the gantry encoder minus X_d [m], the lateral rope
+    encoder δ* [rad], the pitch measurement [rad] and the elapsed fraction of the duration.
+    Action (shape (2,), in [−1, 1]): trolley and gantry force as fractions of their scales
+    (``simulation.force_limit`` and ``gantry_force_limit``, or 10 (m_t + m_p) g and
+    10 (m_g + m_t + m_p) g). Reward: as `CraneEnv` with the payload's horizontal error
+    radius, θ² + δ² and the sum of both drives' squared fractions.
+    """
+
+    three_d = True
 
 
 class CraneVectorEnv(gym.vector.VectorEnv):
@@ -232,6 +295,7 @@ class CraneVectorEnv(gym.vector.VectorEnv):
     """
 
     metadata = {"render_modes": [], "autoreset_mode": gym.vector.AutoresetMode.NEXT_STEP}
+    env_class: type[CraneEnv] = CraneEnv
 
     def __init__(self, num_envs: int = 8, scenario: str | Path = "fig5",
                  reward: RewardWeights | None = None,
@@ -239,7 +303,7 @@ class CraneVectorEnv(gym.vector.VectorEnv):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise SeacraneInputError(f"num_envs: must be an integer >= 1, got {num_envs!r}")
         self.num_envs = num_envs
-        self._envs = [CraneEnv(scenario, reward, force_scale) for _ in range(num_envs)]
+        self._envs = [self.env_class(scenario, reward, force_scale) for _ in range(num_envs)]
         first = self._envs[0]
         self.single_observation_space = first.observation_space
         self.single_action_space = first.action_space
@@ -268,14 +332,12 @@ class CraneVectorEnv(gym.vector.VectorEnv):
         """One control period of every crane."""
         if self._runner is None:
             raise SeacraneInputError("step: call reset() first")
-        runner, n = self._runner, self.num_envs
-        a = np.clip(np.asarray(actions, dtype=float).reshape(n, -1)[:, 0], -1.0, 1.0)
-        force = a * np.array([env.force_scale for env in self._envs])
-        meas, state, status = runner.step(force)
+        runner, first = self._runner, self._envs[0]
+        out = first._commands(actions)
+        meas, state, status = runner.step(out[:, Out.FORCE], outputs=out)
         payload = runner.payload_position()
-        first = self._envs[0]
-        reward, terminated, truncated = first._judge(force, state[:, 1], payload[:, 1], status,
-                                                     runner.k, runner.samples)
+        reward, terminated, truncated = first._judge(out, state, payload, status, runner.k,
+                                                     runner.samples)
         obs = first._observe(meas, self._roll)
         ended = terminated.copy()
         for i in np.flatnonzero(self._autoreset):  # ended on the last step: start again
@@ -287,3 +349,9 @@ class CraneVectorEnv(gym.vector.VectorEnv):
         obs[ended] = np.nan_to_num(obs[ended], nan=0.0, posinf=1e6, neginf=-1e6)
         self._autoreset = terminated | truncated
         return obs, reward, terminated, truncated, {}
+
+
+class Crane3DVectorEnv(CraneVectorEnv):
+    """`CraneVectorEnv` of `Crane3DEnv`."""
+
+    env_class = Crane3DEnv
