@@ -64,26 +64,29 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_OK if all(r.ok for r in results.values()) else EXIT_DIVERGED
 
 
+def _seed_option(seed: int | None) -> int | None:
+    """``--seed`` checked (an integer in [0, 2^63 - 1]); it replaces the scenario file's
+    seed before the sea is drawn from it (`load_scenario`)."""
+    from seacrane.loop.config import MAX_SEED
+
+    if seed is not None and not 0 <= seed <= MAX_SEED:
+        raise SeacraneInputError(f"--seed: must be an integer in [0, 2^63 - 1], got {seed}")
+    return seed
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from seacrane.loop.metrics import METRICS, compute_all
     from seacrane.loop.simulate import simulate
     from seacrane.study.plots import save_figure, scenario_figure
     from seacrane.study.scenarios import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, seed=_seed_option(args.seed))
     out = check_output_folder(args.out)
     if args.integrator_step is not None:
         try:
             scenario = scenario.with_simulation(integrator_step=args.integrator_step)
         except SeacraneInputError as exc:
             raise SeacraneInputError(f"--integrator-step: {exc}") from None
-    if args.seed is not None:
-        from dataclasses import replace
-
-        try:
-            scenario = replace(scenario, seed=args.seed)
-        except SeacraneInputError as exc:
-            raise SeacraneInputError(f"--seed: {exc}") from None
     start = time.perf_counter()
     controller = None
     if args.controller is not None:
@@ -125,7 +128,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     from seacrane.study.scenarios import load_scenario
 
     names = parse_controller_list(args.controllers)
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, seed=_seed_option(args.seed))
     check_output_folder(args.out)
     from seacrane.control.dispatch import make_controller
 
@@ -287,7 +290,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run one scenario and write its CSV, NPZ, PNG and metrics.")
     p.add_argument("scenario", metavar="SCENARIO_ID_OR_TOML")
     p.add_argument("--out", default="out", help="output folder (default: out)")
-    p.add_argument("--seed", type=int, help="override the scenario's seed")
+    p.add_argument("--seed", type=int, help="override the scenario's seed (the sea and the "
+                   "sensor noise are drawn from it)")
     p.add_argument("--integrator-step", type=float, metavar="SECONDS",
                    help="override the RK4 step (must divide the control period)")
     p.add_argument("--controller", metavar="NAME",
@@ -304,6 +308,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--controllers", default="fsmc,smc,lqr,zvd",
                    help="comma-separated: fsmc, smc, smc-sign, bl-smc, lqr, pd, zvd or "
                    "path/to/file.py:name (default: fsmc,smc,lqr,zvd)")
+    p.add_argument("--seed", type=int, help="override the scenario's seed (the sea and the "
+                   "sensor noise are drawn from it)")
     p.add_argument("--out", default="out", help="output folder (default: out)")
     _engine_option(p)
     p.set_defaults(func=_cmd_compare)

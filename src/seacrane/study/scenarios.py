@@ -745,8 +745,17 @@ def builtin_data(sid: str) -> dict[str, Any]:
     return tomllib.loads(builtins[sid].read_text(encoding="utf-8"))
 
 
-def load_scenario(id_or_path: str | Path) -> Scenario:
+def load_scenario(id_or_path: str | Path, *, seed: int | None = None) -> Scenario:
     """Load a built-in scenario by id, or a scenario TOML file by path.
+
+    Parameters
+    ----------
+    id_or_path : str or Path
+        Built-in id (``fig5``) or path to a scenario TOML file.
+    seed : int, optional
+        Replaces the file's ``seed`` *before* anything is drawn from it (the sea's phases
+        and frequencies as well as the sensor noise), so the whole run follows it; a
+        ``dataclasses.replace`` of a loaded scenario's seed would keep the file's sea.
 
     Raises
     ------
@@ -776,6 +785,8 @@ def load_scenario(id_or_path: str | Path) -> Scenario:
         raise SeacraneInputError(f"{source}: malformed TOML: {exc}") from None
     except RecursionError:
         raise SeacraneInputError(f"{source}: malformed TOML: nested too deeply") from None
+    if seed is not None:
+        data["seed"] = seed
     try:
         return parse_scenario(data, folder=folder)
     except SeacraneInputError as exc:

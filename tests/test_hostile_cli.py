@@ -1,0 +1,74 @@
+"""Hostile and rough-edge inputs of the command line (issue 18): seeds, ids, titles,
+scenario bounds, user controllers given as classes, outputs over inputs, help and hints.
+
+Each case ends in exit 2 with one line naming the field, or in the documented result.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from seacrane.cli import main
+from seacrane.loop.result import SimulationResult
+
+
+def _one_line(err: str) -> str:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def _short_sea(tmp_path, seed_line: str = "seed = 7\n") -> str:
+    """sea-oblique's sea, 2 s long, planar (fast)."""
+    p = tmp_path / "sea.toml"
+    p.write_text('id = "sea"\n' + seed_line + 'duration = 2.0\n'
+                 '[ship]\nkind = "sea"\nhs = 4.0\ntp = 10.0\nheading_deg = 135.0\n'
+                 'model_scale = 25.0\n[ship.hull]\nlength = 120.0\nbeam = 40.0\n'
+                 'draught = 6.0\nblock_coefficient = 0.8\nmetacentric_height = 5.0\n'
+                 '[simulation]\nintegrator_step = 0.005\n')
+    return str(p)
+
+
+class TestSeeds:
+    """``--seed`` replaces the file's seed before the sea is drawn from it."""
+
+    def _run(self, scenario, out, *extra):
+        assert main(["run", scenario, "--out", str(out), *extra]) == 0
+        return SimulationResult.from_npz(out / "sea.npz")
+
+    def test_seed_changes_the_sea_and_is_recorded(self, tmp_path, capsys):
+        sc = _short_sea(tmp_path)
+        a = self._run(sc, tmp_path / "a", "--seed", "1")
+        b = self._run(sc, tmp_path / "b", "--seed", "2")
+        again = self._run(sc, tmp_path / "c", "--seed", "1")
+        assert not np.array_equal(a["ship_roll"], b["ship_roll"]), "seeds 1, 2: same sea"
+        for k in a:
+            assert np.array_equal(a[k], again[k], equal_nan=True), k
+        assert (a.meta["seed"], b.meta["seed"]) == (1, 2)
+
+    def test_seed_equal_to_the_files_is_the_files_run(self, tmp_path, capsys):
+        sc = _short_sea(tmp_path)
+        a = self._run(sc, tmp_path / "a")
+        b = self._run(sc, tmp_path / "b", "--seed", "7")
+        for k in a:
+            assert np.array_equal(a[k], b[k], equal_nan=True), k
+
+    def test_compare_seed_changes_the_sea(self, tmp_path, capsys):
+        sc = _short_sea(tmp_path)
+        rows = []
+        for seed in ("1", "2"):
+            out = tmp_path / seed
+            assert main(["compare", sc, "--controllers", "fsmc", "--seed", seed,
+                         "--out", str(out)]) == 0
+            rows.append((out / "sea.compare.csv").read_text())
+        assert rows[0] != rows[1]
+        assert "same seed (2)" in (tmp_path / "2" / "sea.compare.md").read_text()
+
+    @pytest.mark.parametrize("seed", ["-1", str(2**63)])
+    def test_bad_seed_one_line(self, tmp_path, capsys, seed):
+        assert main(["run", _short_sea(tmp_path), "--seed", seed,
+                     "--out", str(tmp_path / "o")]) == 2
+        assert _one_line(capsys.readouterr().err).startswith("seacrane: error: --seed:")
+
