@@ -6,11 +6,15 @@ Each case ends in exit 2 with one line naming the field, or in the documented re
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from seacrane.cli import main
 from seacrane.loop.result import SimulationResult
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _one_line(err: str) -> str:
@@ -72,3 +76,73 @@ class TestSeeds:
                      "--out", str(tmp_path / "o")]) == 2
         assert _one_line(capsys.readouterr().err).startswith("seacrane: error: --seed:")
 
+
+
+_CLASSES = '''
+class Idle:
+    """No force at all (a constructor without arguments)."""
+
+    def reset(self):
+        pass
+
+    def step(self, m):
+        return 0.0
+
+
+class Tuned:
+    """No force, built for the scenario."""
+
+    def __init__(self, scenario):
+        self.target = scenario.target_payload_y
+
+    def reset(self):
+        pass
+
+    def step(self, m):
+        return 0.0
+
+
+class Picky:
+    def __init__(self, scenario, gains):
+        pass
+
+    def reset(self):
+        pass
+
+    def step(self, m):
+        return 0.0
+'''
+
+
+class TestUserControllerClasses:
+    """A controller class named as ``file.py:Class`` is a factory (issue 18: exit 3)."""
+
+    def _scenario(self, tmp_path):
+        p = tmp_path / "short.toml"
+        p.write_text('id = "short"\nduration = 0.5\n[ship]\nkind = "harmonic"\n')
+        return str(p)
+
+    @pytest.mark.parametrize("name", ["Idle", "Tuned"])
+    def test_class_runs(self, tmp_path, capsys, name):
+        (tmp_path / "ctl.py").write_text(_CLASSES)
+        assert main(["run", self._scenario(tmp_path), "--controller",
+                     f"{tmp_path / 'ctl.py'}:{name}", "--out", str(tmp_path / "o")]) == 0
+        result = SimulationResult.from_npz(tmp_path / "o" / "short.npz")
+        assert np.all(result["force_command"][1:] == 0.0)
+
+    def test_example_class_equals_its_factory(self, tmp_path, capsys):
+        from seacrane.loop.simulate import simulate
+        from seacrane.study.scenarios import load_scenario
+
+        example = ROOT / "examples" / "user_controller.py"
+        sc = load_scenario(self._scenario(tmp_path))
+        a = simulate(sc, f"{example}:PythonPd")
+        b = simulate(sc, f"{example}:make_python_pd")
+        assert a.ok and np.array_equal(a["payload_y"], b["payload_y"])
+
+    def test_class_with_other_constructor_one_line(self, tmp_path, capsys):
+        (tmp_path / "ctl.py").write_text(_CLASSES)
+        assert main(["run", self._scenario(tmp_path), "--controller",
+                     f"{tmp_path / 'ctl.py'}:Picky", "--out", str(tmp_path / "o")]) == 2
+        line = _one_line(capsys.readouterr().err)
+        assert line.startswith("seacrane: error: --controller:") and "constructor" in line

@@ -2,7 +2,9 @@
 
 ``name`` in the file is either a controller (a `KernelController` or a Python controller
 with ``reset``/``step``) or a factory ``name(scenario) -> controller`` that builds one for
-the scenario (its nominal model, target, estimator). The file is user code: seacrane
+the scenario (its nominal model, target, estimator). A controller *class* is a factory:
+its constructor is called with the scenario when it takes one argument, with nothing when
+it takes none. The file is user code: seacrane
 imports it as the user asked, the way a plugin is loaded (``docs/controllers.md``).
 """
 
@@ -11,6 +13,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import importlib.util
+import inspect
 import sys
 import types
 from collections.abc import Callable
@@ -58,6 +61,30 @@ def _load(path: str, field: str = "controller") -> Any:
     return module
 
 
+def _factory_arguments(factory: Any, scenario: Any, spec: str, field: str) -> tuple:
+    """``(scenario,)`` or ``()``: what ``factory`` (a function or a class) is called with.
+
+    A function is called with the scenario; a class with the scenario when its constructor
+    takes one argument, with nothing when it takes none.
+    """
+    if not isinstance(factory, type):
+        return (scenario,)
+    try:
+        signature = inspect.signature(factory)
+    except (TypeError, ValueError):  # a builtin or extension type: try the documented form
+        return (scenario,)
+    for args in ((scenario,), ()):
+        try:
+            signature.bind(*args)
+        except TypeError:
+            continue
+        return args
+    raise SeacraneInputError(
+        f"{field}: {spec!r} is a class whose constructor takes neither the scenario nor "
+        f"no argument (signature {signature}); give it __init__(self, scenario) or "
+        f"__init__(self), or name a factory function")
+
+
 def user_controller(spec: str, scenario: Any, field: str = "controller") -> Any:
     """The controller ``file.py:name`` builds for ``scenario`` (named after the spec)."""
     path, name = split_spec(spec, field)
@@ -67,17 +94,21 @@ def user_controller(spec: str, scenario: Any, field: str = "controller") -> Any:
     obj: Any = getattr(module, name, None)
     if obj is None:
         raise SeacraneInputError(f"{field}: {str(path)!r} has no {name!r}")
-    if hasattr(obj, "step") and hasattr(obj, "reset"):
-        ctl = obj
-    elif callable(obj):
+    if isinstance(obj, type) or not (hasattr(obj, "step") and hasattr(obj, "reset")) and (
+            callable(obj)):
+        # a factory: a function of the scenario, or a class whose constructor takes the
+        # scenario or nothing (the class itself has step and reset, but unbound)
+        args = _factory_arguments(obj, scenario, spec, field)
         try:
-            ctl = obj(scenario)
+            ctl = obj(*args)
         except (SeacraneInputError, KeyboardInterrupt):
             raise
         except BaseException as exc:  # noqa: BLE001 - user code (SystemExit too)
             raise SeacraneInputError(
                 f"{field}: {spec!r} failed to build a controller: {type(exc).__name__}: {exc}"
             ) from None
+    elif hasattr(obj, "step") and hasattr(obj, "reset"):
+        ctl = obj
     else:
         raise SeacraneInputError(f"{field}: {spec!r} is neither a controller nor a factory")
     step_function = getattr(ctl, "step_function", None)
