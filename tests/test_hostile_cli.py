@@ -146,3 +146,23 @@ class TestUserControllerClasses:
                      f"{tmp_path / 'ctl.py'}:Picky", "--out", str(tmp_path / "o")]) == 2
         line = _one_line(capsys.readouterr().err)
         assert line.startswith("seacrane: error: --controller:") and "constructor" in line
+
+
+class TestCliRoughEdges:
+    """Empty lists, hints for near-miss names, the help texts."""
+
+    @pytest.mark.parametrize("argv, field", [
+        (["reproduce", "--only", ""], "--only"),
+        (["reproduce", "--only", " , "], "--only"),
+        (["compare", "fig5", "--controllers", ""], "--controllers"),
+        (["compare", "fig5", "--controllers", ","], "--controllers"),
+        (["run", "fig5", "--controller", ""], "--controller"),
+    ])
+    def test_empty_list_is_refused(self, tmp_path, capsys, argv, field):
+        assert main([*argv, "--out", str(tmp_path / "o")]) == 2
+        assert _one_line(capsys.readouterr().err).startswith(f"seacrane: error: {field}:")
+        assert not (tmp_path / "o").exists()
+
+    def test_only_unknown_id_hints(self, tmp_path, capsys):
+        assert main(["reproduce", "--only", "fig5,fig-5x", "--out", str(tmp_path / "o")]) == 2
+        assert "did you mean" in _one_line(capsys.readouterr().err)

@@ -18,6 +18,7 @@ from pathlib import Path
 from seacrane import __version__
 from seacrane.errors import SeacraneInputError
 from seacrane.io import check_output_folder
+from seacrane.validation import did_you_mean
 
 EXIT_OK, EXIT_DIVERGED, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
@@ -37,15 +38,22 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from seacrane.study.reproduce import default_workers, evaluate_claims, reproduce
 
     start = time.perf_counter()
-    ids = args.only.split(",") if args.only else None
-    if ids:
+    ids = None
+    if args.only is not None:
         from seacrane.study.scenarios import builtin_ids
 
+        ids = [i.strip() for i in args.only.split(",") if i.strip()]
+        if not ids:
+            raise SeacraneInputError(f"--only: give at least one scenario id (built-ins: "
+                                     f"{', '.join(builtin_ids())}), got {args.only!r}")
         unknown = [i for i in ids if i not in builtin_ids()]
         if unknown:
             raise SeacraneInputError(
-                f"--only: unknown scenario id {unknown[0]!r}; built-ins: {', '.join(builtin_ids())}"
+                f"--only: unknown scenario id {unknown[0]!r}"
+                f"{did_you_mean(unknown[0], builtin_ids())}; built-ins: {', '.join(builtin_ids())}"
             )
+        if len(set(ids)) != len(ids):
+            raise SeacraneInputError(f"--only: a scenario id is named twice in {args.only!r}")
     check_output_folder(args.out)
     _progress(f"seacrane {__version__}: reproducing {len(ids) if ids else 'all'} scenarios "
               f"into {args.out}/")
@@ -80,6 +88,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from seacrane.study.plots import save_figure, scenario_figure
     from seacrane.study.scenarios import load_scenario
 
+    if args.controller is not None:  # the name's syntax before any output is made
+        from seacrane.control.dispatch import parse_controller_list
+
+        parse_controller_list(args.controller, "--controller")
     scenario = load_scenario(args.scenario, seed=_seed_option(args.seed))
     out = check_output_folder(args.out)
     if args.integrator_step is not None:
@@ -90,9 +102,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     controller = None
     if args.controller is not None:
-        from seacrane.control.dispatch import make_controller, parse_controller_list
+        from seacrane.control.dispatch import make_controller
 
-        parse_controller_list(args.controller, "--controller")
         try:
             controller = make_controller(args.controller, scenario)
         except SeacraneInputError as exc:
