@@ -69,7 +69,7 @@ def test_help_everywhere():
 
 def test_run_writes_files(tmp_path, capsys):
     p = tmp_path / "short.toml"
-    p.write_text('id = "short"\nduration = 2.0\n[ship]\nkind = "harmonic"\n')
+    p.write_text('id = "short"\nduration = 2.0\nband_start = 1.0\n[ship]\nkind = "harmonic"\n')
     assert main(["run", str(p), "--out", str(tmp_path)]) == 0
     for ext in ("csv", "npz", "png", "metrics.json"):
         assert (tmp_path / f"short.{ext}").exists()
@@ -79,8 +79,8 @@ def test_run_writes_files(tmp_path, capsys):
 
 def test_diverging_run_exit_1_keeps_results(tmp_path):
     p = tmp_path / "wild.toml"
-    p.write_text('id = "wild"\nduration = 5.0\n[controller]\nk1 = 200.0\nk2 = 400.0\n'
-                 'switching_gain = 5000.0\n')
+    p.write_text('id = "wild"\nduration = 5.0\nband_start = 1.0\n[controller]\nk1 = 200.0\n'
+                 'k2 = 400.0\nswitching_gain = 5000.0\n')
     code, out, err = run_cli("run", str(p), "--out", str(tmp_path))
     assert code == 1
     assert "diverged" in err and "Traceback" not in err

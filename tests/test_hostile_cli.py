@@ -6,6 +6,7 @@ Each case ends in exit 2 with one line naming the field, or in the documented re
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +28,7 @@ def _one_line(err: str) -> str:
 def _short_sea(tmp_path, seed_line: str = "seed = 7\n") -> str:
     """sea-oblique's sea, 2 s long, planar (fast)."""
     p = tmp_path / "sea.toml"
-    p.write_text('id = "sea"\n' + seed_line + 'duration = 2.0\n'
+    p.write_text('id = "sea"\n' + seed_line + 'duration = 2.0\nband_start = 1.0\n'
                  '[ship]\nkind = "sea"\nhs = 4.0\ntp = 10.0\nheading_deg = 135.0\n'
                  'model_scale = 25.0\n[ship.hull]\nlength = 120.0\nbeam = 40.0\n'
                  'draught = 6.0\nblock_coefficient = 0.8\nmetacentric_height = 5.0\n'
@@ -119,7 +120,7 @@ class TestUserControllerClasses:
 
     def _scenario(self, tmp_path):
         p = tmp_path / "short.toml"
-        p.write_text('id = "short"\nduration = 0.5\n[ship]\nkind = "harmonic"\n')
+        p.write_text('id = "short"\nduration = 0.5\nband_start = 0.2\n[ship]\nkind = "harmonic"\n')
         return str(p)
 
     @pytest.mark.parametrize("name", ["Idle", "Tuned"])
@@ -166,3 +167,24 @@ class TestCliRoughEdges:
     def test_only_unknown_id_hints(self, tmp_path, capsys):
         assert main(["reproduce", "--only", "fig5,fig-5x", "--out", str(tmp_path / "o")]) == 2
         assert "did you mean" in _one_line(capsys.readouterr().err)
+
+
+class TestScenarioBounds:
+    """Values valid alone, meaningless together or beyond what the docs say."""
+
+    @pytest.mark.parametrize("extra", ["", "band_start = 5.0\n", "band_start = 3.0\n"])
+    def test_run_not_longer_than_band_start(self, tmp_path, capsys, extra):
+        p = tmp_path / "s.toml"
+        p.write_text('id = "s"\nduration = 3.0\n' + extra)
+        assert main(["run", str(p), "--out", str(tmp_path / "o")]) == 2
+        line = _one_line(capsys.readouterr().err)
+        assert "band_start: must be below duration (3 s)" in line
+        assert ("default 5 s" in line) == (not extra)
+        assert not (tmp_path / "o").exists()
+
+    def test_band_start_below_a_short_duration_runs(self, tmp_path, capsys):
+        p = tmp_path / "s.toml"
+        p.write_text('id = "s"\nduration = 3.0\nband_start = 2.0\n')
+        assert main(["run", str(p), "--out", str(tmp_path / "o")]) == 0
+        metrics = json.loads((tmp_path / "o" / "s.metrics.json").read_text())
+        assert metrics["payload_band_m"] is not None

@@ -19,7 +19,7 @@ metacentric_height = 5.0
 
 def write(tmp_path, ship_lines, hull=HULL, name="sea.toml"):
     p = tmp_path / name
-    p.write_text('id = "sea"\nseed = 3\nduration = 5.0\n[ship]\nkind = "sea"\n'
+    p.write_text('id = "sea"\nseed = 3\nduration = 5.0\nband_start = 1.0\n[ship]\nkind = "sea"\n'
                  + ship_lines + hull)
     return p
 

@@ -14,7 +14,7 @@ Schema (all keys optional unless marked; units in brackets)::
     seed = 0                      # integer >= 0
     duration = 20.0               # [s]
     target_payload_y = 0.5        # Y_d [m]
-    band_start = 5.0              # window start of the band metrics [s]
+    band_start = 5.0              # window start of the band metrics [s], below duration
 
     [crane]                       # the plant
     trolley_mass = 4.5            # [kg]
@@ -132,6 +132,8 @@ __all__ = [
 # ---------------------------------------------------------------------------------------
 # Plausibility bounds of the scenario schema
 
+DEFAULT_BAND_START = 5.0
+"""``band_start`` when a scenario file does not give it [s] (the paper's figures)."""
 MAX_SEA_ATTITUDE = 0.5
 """Largest significant roll or pitch amplitude (2√m0) of a sea state [rad]."""
 MAX_SEA_HEAVE = 30.0
@@ -676,12 +678,14 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     if landing is not None and controller_3d is not None and (
             controller_3d.target_payload_x is None):
         controller_3d = replace(controller_3d, target_payload_x=landing.target_x)
-    band_start = _typed("band_start", data.get("band_start", 5.0), float)
-    if "band_start" in data and band_start >= simulation.duration:
+    band_start = _typed("band_start", data.get("band_start", DEFAULT_BAND_START), float)
+    if band_start >= simulation.duration:
+        given = (f"got {band_start:g} s" if "band_start" in data else
+                 f"not given, so the default {DEFAULT_BAND_START:g} s")
         raise SeacraneInputError(
-            f"band_start: must be below the duration ({simulation.duration:g} s): the band "
-            f"metrics start there, got {band_start:g} s (without band_start, a run shorter "
-            f"than 5 s has no band metrics)")
+            f"band_start: must be below duration ({simulation.duration:g} s), where the band "
+            f"metrics start, {given}; set band_start below duration (e.g. band_start = 0) "
+            f"or make duration longer")
     return Scenario(
         id=_typed("id", data["id"], str),
         title=_typed("title", data.get("title", ""), str),
