@@ -188,3 +188,60 @@ class TestScenarioBounds:
         assert main(["run", str(p), "--out", str(tmp_path / "o")]) == 0
         metrics = json.loads((tmp_path / "o" / "s.metrics.json").read_text())
         assert metrics["payload_band_m"] is not None
+
+    def test_every_documented_bound_is_the_fields_own(self, tmp_path):
+        """Both ends of each `BOUNDS` row (the docs/inputs.md table) are accepted, or refused
+        only for a relation to another field: never by the field's own narrower range
+        (``hoist.time_constant`` was documented as [0, 100] s and refused above 10 s)."""
+        import copy
+        import re
+
+        from seacrane.errors import SeacraneInputError
+        from seacrane.study.scenarios import BOUNDS, builtin_data, parse_scenario
+
+        t = np.arange(0.0, 30.0, 0.01)
+        (tmp_path / "roll.csv").write_text("time,roll\n" + "".join(
+            f"{a:.2f},{0.02 * np.sin(1.25 * a):.6f}\n" for a in t))
+        bases = [builtin_data(b) for b in ("fig5", "exp3", "sea-oblique", "landing",
+                                           "harmonic-3d", "hoist-transfer", "fig4")]
+        bases.append({"id": "rec", "ship": {"kind": "recorded", "file": "roll.csv",
+                                            "smoothing": 0.0}})
+        integers = {"ship.n_components"}
+
+        def value(path, end, old):
+            if path.endswith("prediction_steps") or path in integers:
+                end = int(end)
+            if path.endswith("_range"):
+                return [end, end + abs(end) + 1.0] if end == old[0] or end < 0 or (
+                    end == BOUNDS[path][0]) else [end / 2, end]
+            if isinstance(old, list) or path.endswith(("process_noise", "initial_covariance")):
+                return [end] * 3
+            return end
+
+        mismatches = []
+        for path, (lo, hi, _) in BOUNDS.items():
+            own = re.compile(rf"^{re.escape(path)}(\[\d+\])?: must be (an integer )?"
+                             rf"(in [\[(]|[<>]=? ?-?\d)")
+            for end in (lo, hi):
+                refusals = []
+                for base in bases:
+                    data = copy.deepcopy(base)
+                    *parents, key = path.split(".")
+                    node = data
+                    for part in parents:
+                        node = node.setdefault(part, {})
+                    old = node.get(key, [lo, hi] if path.endswith("_range") else None)
+                    node[key] = value(path, end, old)
+                    try:
+                        parse_scenario(data, folder=tmp_path)
+                    except SeacraneInputError as exc:
+                        refusals.append(str(exc))
+                    else:
+                        break
+                else:
+                    mine = [m for m in refusals if own.match(m)]
+                    if mine:
+                        mismatches.append(mine[0])
+                    elif all("unknown key" in m for m in refusals):
+                        mismatches.append(f"{path} = {end:g}: no base scenario takes it")
+        assert not mismatches, "\n".join(mismatches)
