@@ -245,3 +245,87 @@ class TestScenarioBounds:
                     elif all("unknown key" in m for m in refusals):
                         mismatches.append(f"{path} = {end:g}: no base scenario takes it")
         assert not mismatches, "\n".join(mismatches)
+
+
+def _scenario_file(tmp_path, body: str, name: str = "s.toml") -> str:
+    p = tmp_path / name
+    p.write_text(body, encoding="utf-8")
+    return str(p)
+
+
+class TestIds:
+    """Ids name files: the whole string must be letters, digits, '-' or '_'."""
+
+    @pytest.mark.parametrize("sid", ["fz\n", "fz\r", "a b", "\u00e9t\u00e9", "x" * 65, "-x",
+                                     "a/b", ""])
+    def test_bad_scenario_id_one_line_no_files(self, tmp_path, capsys, sid):
+        sc = _scenario_file(tmp_path, f"id = {json.dumps(sid)}\nduration = 6.0\n")
+        out = tmp_path / "o"
+        assert main(["run", sc, "--out", str(out)]) == 2
+        assert _one_line(capsys.readouterr().err).startswith("seacrane: error: s.toml: id:")
+        assert not out.exists() or not any(out.iterdir())
+
+    def test_api_refuses_a_newline_id(self):
+        from dataclasses import replace
+
+        from seacrane.errors import SeacraneInputError
+        from seacrane.study.scenarios import load_scenario
+
+        with pytest.raises(SeacraneInputError, match="^id:"):
+            replace(load_scenario("fig5"), id="fz\n")
+
+    def test_campaign_id_with_newline(self, tmp_path, capsys):
+        camp = _scenario_file(tmp_path, '[campaign]\nid = "fz\\n"\nbase = "fig5"\nsamples = 2\n'
+                              'controllers = ["fsmc"]\ncriterion = "payload_band_m <= 0.02"\n',
+                              "c.toml")
+        assert main(["check", camp]) == 2
+        assert "campaign.id" in _one_line(capsys.readouterr().err)
+
+
+class TestTitles:
+    """Titles reach terminals and figures: one bounded line of printable text."""
+
+    @pytest.mark.parametrize("title, what", [
+        ("red \u001b[31malert", "U+001B"),
+        ("bell \u0007", "U+0007"),
+        ("two\nlines", "U+000A"),
+        ("rtl \u202eoverride", "U+202E"),
+        ("x" * 201, "at most 200 characters"),
+    ])
+    def test_bad_title_one_line(self, tmp_path, capsys, title, what):
+        sc = _scenario_file(tmp_path, f'id = "s"\nduration = 6.0\ntitle = {json.dumps(title)}\n')
+        assert main(["run", sc, "--out", str(tmp_path / "o")]) == 2
+        line = _one_line(capsys.readouterr().err)
+        assert line.startswith("seacrane: error: s.toml: title:") and what in line
+        assert "\u001b" not in line and "\u0007" not in line
+
+    def test_paper_note_too(self, tmp_path, capsys):
+        sc = _scenario_file(tmp_path, 'id = "s"\npaper = "Fig. \\u001b[2J5"\n')
+        assert main(["check", sc]) == 2
+        assert "s.toml: paper:" in _one_line(capsys.readouterr().err)
+
+    def test_unicode_title_of_200_characters_is_fine(self, tmp_path, capsys):
+        sc = _scenario_file(tmp_path, f'id = "s"\nduration = 6.0\ntitle = "{"δ≈" * 100}"\n')
+        assert main(["check", sc]) == 0
+
+    def test_huge_title_refused_at_once(self, tmp_path, capsys):
+        import time
+
+        sc = _scenario_file(tmp_path, 'id = "s"\ntitle = "' + "a" * 500_000 + '"\n')
+        start = time.perf_counter()
+        assert main(["run", sc, "--out", str(tmp_path / "o")]) == 2
+        assert time.perf_counter() - start < 5.0
+        assert "title: must be at most 200 characters" in _one_line(capsys.readouterr().err)
+
+    def test_scenario_file_size_bound(self, tmp_path, capsys):
+        sc = _scenario_file(tmp_path, 'id = "s"\n' + "# padding\n" * 120_000)
+        assert main(["check", sc]) == 2
+        line = _one_line(capsys.readouterr().err)
+        assert "scenario" in line and "1048576" in line
+
+    def test_campaign_title_with_escape(self, tmp_path, capsys):
+        camp = _scenario_file(tmp_path, '[campaign]\nid = "c"\ntitle = "\\u001b]0;pwned\\u0007"'
+                              '\nbase = "fig5"\nsamples = 2\ncontrollers = ["fsmc"]\n'
+                              'criterion = "payload_band_m <= 0.02"\n', "c.toml")
+        assert main(["check", camp]) == 2
+        assert "campaign.title" in _one_line(capsys.readouterr().err)

@@ -86,7 +86,7 @@ from seacrane.io import read_input_text
 from seacrane.loop.config import Scenario
 from seacrane.loop.metrics import METRICS
 from seacrane.study.scenarios import parse_scenario
-from seacrane.validation import shown
+from seacrane.validation import shown, text_line
 
 __all__ = [
     "DISTRIBUTIONS",
@@ -941,12 +941,10 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         if key not in _CAMPAIGN_KEYS:
             raise _unknown("campaign: ", key, _CAMPAIGN_KEYS)
     cid = camp.get("id")
-    if not isinstance(cid, str) or not _ID_RE.match(cid):
+    if not isinstance(cid, str) or not _ID_RE.fullmatch(cid):  # "fz\n" too
         raise SeacraneInputError(f"campaign.id: required, letters, digits, '-' or '_', got "
                                  f"{cid!r}")
-    title = camp.get("title", "")
-    if not isinstance(title, str):
-        raise SeacraneInputError(f"campaign.title: must be a string, got {title!r}")
+    title = text_line("campaign.title", camp.get("title", ""))
     if "base" not in camp or not isinstance(camp["base"], str):
         raise SeacraneInputError("campaign.base: required, a built-in scenario id or a scenario "
                                  "TOML path")

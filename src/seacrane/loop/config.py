@@ -7,7 +7,6 @@ These are the loop's inputs; the study layer builds them from scenario files
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -21,12 +20,9 @@ from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import RigParameters
 from seacrane.plant.sensors import SensorParameters
 from seacrane.plant.ship import LandingDeck, RecordedMotion, ShipMotion
-from seacrane.validation import finite, non_negative, positive, shown
+from seacrane.validation import finite, identifier, non_negative, positive, shown, text_line
 
 __all__ = ["SimulationSettings", "Scenario", "MAX_ID_LENGTH", "MEMORY_BUDGET_BYTES"]
-
-_ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
-
 
 MAX_SEED = 2**63 - 1
 """The largest seed: numpy seeds take any integer, but stores and manifests keep int64."""
@@ -225,12 +221,9 @@ class Scenario:
     criteria: Criteria = Criteria()
 
     def __post_init__(self) -> None:
-        if not isinstance(self.id, str) or not _ID_RE.match(self.id) or len(
-                self.id) > MAX_ID_LENGTH:
-            raise SeacraneInputError(
-                f"id: must be 1 to {MAX_ID_LENGTH} letters, digits, '-' or '_' (starting with "
-                f"a letter or digit; it names the output files), got {shown(self.id)}"
-            )
+        identifier("id", self.id, MAX_ID_LENGTH)
+        text_line("title", self.title)
+        text_line("paper", self.paper)
         positive("crane.rope_length", self.rope_length, "m")
         finite("target_payload_y", self.target_payload_y, "m")
         non_negative("band_start", self.band_start, "s")

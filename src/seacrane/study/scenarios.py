@@ -8,8 +8,8 @@ TOML file; every problem is reported as one `SeacraneInputError` naming the fiel
 
 Schema (all keys optional unless marked; units in brackets)::
 
-    id = "my-run"                 # required, letters, digits, '-', '_'
-    title = "..."                 # free text
+    id = "my-run"                 # required, 1 to 64 letters, digits, '-', '_'
+    title = "..."                 # one line of text, at most 200 characters
     paper = "Fig. 5"              # which figure of the paper it reproduces
     seed = 0                      # integer >= 0
     duration = 20.0               # [s]
@@ -101,7 +101,7 @@ from seacrane.control.smc3d import Smc3dParameters
 from seacrane.control.user import split_spec
 from seacrane.errors import SeacraneInputError
 from seacrane.io import read_input_text
-from seacrane.loop.config import Criteria, Scenario, SimulationSettings
+from seacrane.loop.config import MAX_ID_LENGTH, Criteria, Scenario, SimulationSettings
 from seacrane.plant.actuator import HoistParameters
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
@@ -116,7 +116,7 @@ from seacrane.plant.ship import (
     ShipMotion,
     StillShip,
 )
-from seacrane.validation import in_range, non_negative, positive, shown
+from seacrane.validation import identifier, in_range, non_negative, positive, shown, text_line
 
 __all__ = [
     "BOUNDS",
@@ -132,6 +132,9 @@ __all__ = [
 # ---------------------------------------------------------------------------------------
 # Plausibility bounds of the scenario schema
 
+MAX_SCENARIO_BYTES = 2**20
+"""The largest scenario TOML file [bytes] (1 MiB; real ones are a few KiB; data such as a
+roll record lives in its own file)."""
 DEFAULT_BAND_START = 5.0
 """``band_start`` when a scenario file does not give it [s] (the paper's figures)."""
 MAX_SEA_ATTITUDE = 0.5
@@ -608,6 +611,9 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     _check_keys("", data, _TOP_KEYS | _SECTIONS)
     if "id" not in data:
         raise SeacraneInputError("id: required (a short name for the scenario)")
+    identifier("id", data["id"], MAX_ID_LENGTH)  # the names and texts before any work
+    for key in ("title", "paper"):
+        text_line(key, data.get(key, ""))
     _check_bounds(data)
     crane, rope, crane_table = _build_crane(
         "crane", data.get("crane", {}), dict(_CRANE_DEFAULTS)
@@ -781,7 +787,7 @@ def load_scenario(id_or_path: str | Path, *, seed: int | None = None) -> Scenari
                 f"scenario: unknown scenario id {text_id!r}{hint}; built-ins: "
                 f"{', '.join(builtin_ids())}; or give a path to a .toml file"
             )
-        raw = read_input_text(path, "scenario")
+        raw = read_input_text(path, "scenario", MAX_SCENARIO_BYTES)
         source, folder = path.name, path.parent
     try:
         data = tomllib.loads(raw)
