@@ -329,3 +329,49 @@ class TestTitles:
                               'criterion = "payload_band_m <= 0.02"\n', "c.toml")
         assert main(["check", camp]) == 2
         assert "campaign.title" in _one_line(capsys.readouterr().err)
+
+
+class TestOutputsOverInputs:
+    """An output file must never replace a file the run reads."""
+
+    def _record(self, folder, name="roll.csv"):
+        t = np.arange(0.0, 8.0, 0.01)
+        text = "time,roll\n" + "".join(f"{a:.2f},{0.02 * np.sin(1.25 * a):.6f}\n" for a in t)
+        (folder / name).write_text(text)
+        return text
+
+    def test_run_into_the_input_folder_keeps_the_record(self, tmp_path, capsys):
+        text = self._record(tmp_path)
+        sc = _scenario_file(tmp_path, 'id = "roll"\nduration = 6.0\n[ship]\nkind = "recorded"\n'
+                            'file = "roll.csv"\nsmoothing = 0.0\n')
+        for out in (tmp_path, tmp_path / "link"):
+            if out.name == "link":
+                out.symlink_to(tmp_path, target_is_directory=True)
+            assert main(["run", sc, "--out", str(out)]) == 2
+            line = _one_line(capsys.readouterr().err)
+            assert line.startswith("seacrane: error: --out:") and "ship.file" in line
+            assert (tmp_path / "roll.csv").read_text() == text
+        assert not (tmp_path / "roll.npz").exists()
+
+    def test_run_elsewhere_or_other_id_is_fine(self, tmp_path, capsys):
+        self._record(tmp_path)
+        sc = _scenario_file(tmp_path, 'id = "rec"\nduration = 6.0\n[ship]\nkind = "recorded"\n'
+                            'file = "roll.csv"\nsmoothing = 0.0\n')
+        assert main(["run", sc, "--out", str(tmp_path)]) == 0
+        assert (tmp_path / "rec.csv").exists()
+
+    def test_compare_keeps_the_record(self, tmp_path, capsys):
+        text = self._record(tmp_path, "x.compare.csv")
+        sc = _scenario_file(tmp_path, 'id = "x"\nduration = 6.0\n[ship]\nkind = "recorded"\n'
+                            'file = "x.compare.csv"\nsmoothing = 0.0\n')
+        assert main(["compare", sc, "--controllers", "fsmc", "--out", str(tmp_path)]) == 2
+        assert "ship.file" in _one_line(capsys.readouterr().err)
+        assert (tmp_path / "x.compare.csv").read_text() == text
+
+    def test_run_keeps_the_scenario_file(self, tmp_path, capsys):
+        sc = _scenario_file(tmp_path, 'id = "s"\nduration = 6.0\n', "s.metrics.json")
+        body = (tmp_path / "s.metrics.json").read_text()
+        # a scenario given by path need not end in .toml when the file exists
+        assert main(["run", sc, "--out", str(tmp_path)]) == 2
+        assert "--out:" in _one_line(capsys.readouterr().err)
+        assert (tmp_path / "s.metrics.json").read_text() == body

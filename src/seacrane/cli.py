@@ -82,6 +82,33 @@ def _seed_option(seed: int | None) -> int | None:
     return seed
 
 
+def _keep_inputs(folder: Path, names: list[str], scenario: str,
+                 controllers: tuple[str, ...] = ()) -> None:
+    """Refuse to write ``names`` into ``folder`` when one of them is a file the scenario
+    ``scenario`` (or a user controller of ``controllers``) reads: writing would destroy it
+    (``--out`` the scenario's folder with ``id = "roll"`` beside ``roll.csv``)."""
+    import os
+
+    from seacrane.control.user import is_user_spec, split_spec
+    from seacrane.study.scenarios import scenario_inputs
+
+    inputs = scenario_inputs(scenario)
+    inputs.update({f"controller {c}": split_spec(c)[0] for c in controllers if is_user_spec(c)})
+    for name in names:
+        target = folder / name
+        if not target.exists():
+            continue
+        for field, path in inputs.items():
+            try:
+                same = os.path.samefile(target, path)
+            except OSError:
+                continue
+            if same:
+                raise SeacraneInputError(
+                    f"--out: writing {name} into {folder} would overwrite {field} "
+                    f"({str(path)!r}), an input of the run; choose another --out folder")
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from seacrane.loop.metrics import METRICS, compute_all
     from seacrane.loop.simulate import simulate
@@ -99,6 +126,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
             scenario = scenario.with_simulation(integrator_step=args.integrator_step)
         except SeacraneInputError as exc:
             raise SeacraneInputError(f"--integrator-step: {exc}") from None
+    _keep_inputs(out, [f"{scenario.id}.{ext}" for ext in ("csv", "npz", "png", "metrics.json")],
+                 args.scenario, () if args.controller is None else (args.controller,))
     start = time.perf_counter()
     controller = None
     if args.controller is not None:
@@ -141,6 +170,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     names = parse_controller_list(args.controllers)
     scenario = load_scenario(args.scenario, seed=_seed_option(args.seed))
     check_output_folder(args.out)
+    _keep_inputs(Path(args.out), [f"{scenario.id}.compare.{ext}" for ext in ("csv", "md", "png")],
+                 args.scenario, tuple(names))
     from seacrane.control.dispatch import make_controller
 
     for name in names:  # every controller builds before the first run starts

@@ -125,6 +125,7 @@ __all__ = [
     "builtin_data",
     "load_scenario",
     "parse_scenario",
+    "scenario_inputs",
 ]
 
 
@@ -801,3 +802,26 @@ def load_scenario(id_or_path: str | Path, *, seed: int | None = None) -> Scenari
         return parse_scenario(data, folder=folder)
     except SeacraneInputError as exc:
         raise SeacraneInputError(f"{source}: {exc}") from None
+
+
+def scenario_inputs(id_or_path: str | Path) -> dict[str, Path]:
+    """The files a scenario reads, by the field that names them: ``scenario`` (the TOML
+    file; none for a built-in), ``ship.file``, ``ship.rao_file`` and ``controller.user``
+    (relative paths resolved against the scenario's folder), so that outputs can be kept
+    from overwriting them. Call it on a scenario that `load_scenario` accepted."""
+    text_id = str(id_or_path)
+    if text_id in _builtin_files():
+        return {}
+    path = Path(text_id)
+    data = tomllib.loads(read_input_text(path, "scenario", MAX_SCENARIO_BYTES))
+    folder = path.parent
+    found = {"scenario": path}
+    ship = data.get("ship", {})
+    for key in ("file", "rao_file"):
+        if isinstance(ship, dict) and isinstance(ship.get(key), str):
+            found[f"ship.{key}"] = folder / ship[key]
+    user = data.get("controller", {}).get("user") if isinstance(data.get("controller"),
+                                                                dict) else None
+    if isinstance(user, str):
+        found["controller.user"] = folder / split_spec(user, "controller.user")[0]
+    return found
