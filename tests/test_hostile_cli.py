@@ -28,12 +28,16 @@ def _one_line(err: str) -> str:
 def _short_sea(tmp_path, seed_line: str = "seed = 7\n") -> str:
     """sea-oblique's sea, 2 s long, planar (fast)."""
     p = tmp_path / "sea.toml"
-    p.write_text('id = "sea"\n' + seed_line + 'duration = 2.0\nband_start = 1.0\n'
-                 '[ship]\nkind = "sea"\nhs = 4.0\ntp = 10.0\nheading_deg = 135.0\n'
-                 'model_scale = 25.0\n[ship.hull]\nlength = 120.0\nbeam = 40.0\n'
-                 'draught = 6.0\nblock_coefficient = 0.8\nmetacentric_height = 5.0\n'
-                 '[simulation]\nintegrator_step = 0.005\n')
+    p.write_text(_short_sea_text(seed_line))
     return str(p)
+
+
+def _short_sea_text(seed_line: str = "seed = 7\n") -> str:
+    return ('id = "sea"\n' + seed_line + 'duration = 2.0\nband_start = 1.0\n'
+            '[ship]\nkind = "sea"\nhs = 4.0\ntp = 10.0\nheading_deg = 135.0\n'
+            'model_scale = 25.0\n[ship.hull]\nlength = 120.0\nbeam = 40.0\n'
+            'draught = 6.0\nblock_coefficient = 0.8\nmetacentric_height = 5.0\n'
+            '[simulation]\nintegrator_step = 0.005\n')
 
 
 class TestSeeds:
@@ -188,6 +192,31 @@ class TestScenarioBounds:
         assert main(["run", str(p), "--out", str(tmp_path / "o")]) == 0
         metrics = json.loads((tmp_path / "o" / "s.metrics.json").read_text())
         assert metrics["payload_band_m"] is not None
+
+    @pytest.mark.parametrize("heading, code", [(400.0, 2), (-361.0, 2), (360.0, 0),
+                                               (-90.0, 0)])
+    def test_heading_range(self, tmp_path, capsys, heading, code):
+        sc = _scenario_file(tmp_path, _short_sea_text().replace("heading_deg = 135.0",
+                                                                f"heading_deg = {heading}"))
+        assert main(["check", sc]) == code
+        if code:
+            line = _one_line(capsys.readouterr().err)
+            assert "ship.heading_deg: must be in [-360, 360] deg" in line
+
+    @pytest.mark.parametrize("body, field", [
+        ("[crane]\ncrane_height = 1.0\nrope_length = 1.2\n", "crane.rope_length"),
+        ("[crane]\ncrane_height = 0.5\n", "crane.rope_length"),
+        ("[controller.nominal]\nrope_length = 1.5\n", "controller.nominal.rope_length"),
+    ])
+    def test_rope_longer_than_the_crane_is_refused(self, tmp_path, capsys, body, field):
+        sc = _scenario_file(tmp_path, 'id = "s"\nduration = 6.0\n' + body)
+        assert main(["check", sc]) == 2
+        line = _one_line(capsys.readouterr().err)
+        assert f"s.toml: {field}: must be at most" in line and "crane_height" in line
+
+    def test_rope_as_long_as_the_crane_is_fine(self, tmp_path, capsys):
+        sc = _scenario_file(tmp_path, 'id = "s"\nduration = 6.0\n[crane]\nrope_length = 1.0\n')
+        assert main(["check", sc]) == 0
 
     def test_every_documented_bound_is_the_fields_own(self, tmp_path):
         """Both ends of each `BOUNDS` row (the docs/inputs.md table) are accepted, or refused
@@ -375,3 +404,33 @@ class TestOutputsOverInputs:
         assert main(["run", sc, "--out", str(tmp_path)]) == 2
         assert "--out:" in _one_line(capsys.readouterr().err)
         assert (tmp_path / "s.metrics.json").read_text() == body
+
+
+class TestRaoUnits:
+    """A roll RAO table in deg/m is refused naming the table and the likely cause."""
+
+    def _table(self, tmp_path, per_degree: bool) -> None:
+        from importlib import resources
+
+        text = (resources.files("seacrane") / "data" / "example_rao.csv").read_text()
+        rows = []
+        for line in text.splitlines():
+            parts = line.split(",")
+            if per_degree and len(parts) == 5 and parts[2] in ("roll", "pitch"):
+                parts[3] = repr(float(parts[3]) * 180.0 / np.pi)
+            rows.append(",".join(parts))
+        (tmp_path / "rao.csv").write_text("\n".join(rows) + "\n")
+
+    @pytest.mark.parametrize("per_degree", [True, False])
+    def test_deg_per_m_table(self, tmp_path, capsys, per_degree):
+        self._table(tmp_path, per_degree)
+        sc = _scenario_file(tmp_path, 'id = "s"\nduration = 6.0\n[ship]\nkind = "sea"\n'
+                            'hs = 2.0\ntp = 10.0\nheading_deg = 90.0\nrao_file = "rao.csv"\n')
+        code = main(["check", sc])
+        if not per_degree:
+            assert code == 0
+            return
+        assert code == 2
+        line = _one_line(capsys.readouterr().err)
+        assert "s.toml: ship.rao_file: 'rao.csv'" in line and "deg/m" in line
+        assert "hull" not in line

@@ -225,6 +225,14 @@ class Scenario:
         text_line("title", self.title)
         text_line("paper", self.paper)
         positive("crane.rope_length", self.rope_length, "m")
+        for where, rope, crane in (("crane", self.rope_length, self.crane),
+                                   ("controller.nominal", self.nominal.rope_length,
+                                    self.nominal.crane)):
+            if rope > crane.crane_height:
+                raise SeacraneInputError(
+                    f"{where}.rope_length: must be at most {where}.crane_height "
+                    f"({crane.crane_height:g} m; a longer rope hangs the payload below the "
+                    f"rail base), got {rope:g} m")
         finite("target_payload_y", self.target_payload_y, "m")
         non_negative("band_start", self.band_start, "s")
         if (isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0

@@ -19,8 +19,8 @@ Schema (all keys optional unless marked; units in brackets)::
     [crane]                       # the plant
     trolley_mass = 4.5            # [kg]
     payload_mass = 1.0            # [kg]
-    crane_height = 1.0            # h [m]
-    rope_length = 0.7             # l [m]
+    crane_height = 1.0            # h [m], rail height above the deck
+    rope_length = 0.7             # l [m], at most crane_height
     gantry_position = 0.0         # x [m]
     gravity = 9.81                # [m/s^2]
 
@@ -223,7 +223,7 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "landing.roll_amplitude_deg": (0.0, 28.6, "deg"),
     "landing.roll_frequency": (1e-3, 100.0, "rad/s"),
     "landing.roll_lever": (-1e3, 1e3, "m"),
-    "ship.heading_deg": (-720.0, 720.0, "deg"),
+    "ship.heading_deg": (-360.0, 360.0, "deg"),
     **{f"{where}.{channel}_phase": (-100.0, 100.0, "rad") for where, channels in
        (("ship", ("heave", "roll", "pitch")), ("landing", ("heave", "roll")))
        for channel in channels},
@@ -445,6 +445,14 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
                                                                    "rad"),
                              ("heave", MAX_SEA_HEAVE, "m")):  # fmt: skip
         amplitude = motion.significant_amplitude(dof)
+        if not amplitude <= limit and "rao_file" in table:
+            per = "rad/m, not deg/m (a table in deg/m reads 57.3 times too large)" if (
+                dof != "heave") else "m/m"
+            raise SeacraneInputError(
+                f"ship.rao_file: {table['rao_file']!r} gives a significant {dof} amplitude of "
+                f"{amplitude:.3g} {unit} in this sea (more than {limit:g} {unit}: no ship "
+                f"works, or floats, there); its {dof} RAO must be in {per}; else check "
+                f"ship.hs and ship.tp")
         if not amplitude <= limit:
             raise SeacraneInputError(
                 f"ship: hs, tp and the hull give a significant {dof} amplitude of "
