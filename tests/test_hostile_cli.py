@@ -168,6 +168,33 @@ class TestCliRoughEdges:
         assert _one_line(capsys.readouterr().err).startswith(f"seacrane: error: {field}:")
         assert not (tmp_path / "o").exists()
 
+    @pytest.mark.parametrize("command", ["run", "compare"])
+    def test_help_lists_every_builtin_controller(self, capsys, command):
+        from seacrane.control.dispatch import CONTROLLERS
+
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        text = " ".join(capsys.readouterr().out.split())
+        for name in CONTROLLERS:
+            assert f" {name}," in text or f" {name} " in text, name
+
+    def test_scenarios_lists_the_full_scale_runs(self, capsys):
+        from seacrane.study.reproduce import FULL_SCALE
+
+        assert main(["scenarios"]) == 0
+        out = capsys.readouterr().out
+        for sid in FULL_SCALE:
+            assert f"{sid}-full-scale " in out and "reproduce only" in out
+
+    @pytest.mark.parametrize("argv, hint", [
+        (["run", "fig5", "--controller", "lqr3d"], "'lqr-3d'"),
+        (["compare", "fig5", "--controllers", "fsmc,fsmc3d"], "'fsmc-3d'"),
+        (["run", "fig55"], "'fig5'"),
+    ])
+    def test_near_miss_names_hint(self, tmp_path, capsys, argv, hint):
+        assert main([*argv, "--out", str(tmp_path / "o")]) == 2
+        assert f"(did you mean {hint}?)" in _one_line(capsys.readouterr().err)
+
     def test_only_unknown_id_hints(self, tmp_path, capsys):
         assert main(["reproduce", "--only", "fig5,fig-5x", "--out", str(tmp_path / "o")]) == 2
         assert "did you mean" in _one_line(capsys.readouterr().err)

@@ -197,11 +197,18 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from seacrane.study.reproduce import FULL_SCALE, FULL_SCALE_FACTOR
     from seacrane.study.scenarios import builtin_ids, load_scenario
 
+    full = [f"{sid}-full-scale" for sid in FULL_SCALE]
+    width = max(len(sid) for sid in [*builtin_ids(), *full])
     for sid in builtin_ids():
         sc = load_scenario(sid)
-        print(f"{sid:<14} {sc.paper:<22} {sc.title}")
+        print(f"{sid:<{width}} {sc.paper:<22} {sc.title}")
+    for sid, name in zip(FULL_SCALE, full, strict=True):
+        print(f"{name:<{width}} {'(reproduce only)':<22} {sid} Froude-scaled "
+              f"x{FULL_SCALE_FACTOR:g} to the full-scale ship, made by 'seacrane reproduce' "
+              f"(not an id for run)")
     return EXIT_OK
 
 
@@ -319,6 +326,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true",
                         help="on an internal error, print the Python traceback")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    from seacrane.control.dispatch import CONTROLLERS
+
+    builtin_controllers = ", ".join(CONTROLLERS)  # the registry, not a list kept by hand
 
     p = sub.add_parser("reproduce", help="run every built-in scenario and check the claims",
                        description="Run every built-in scenario; write results.json, "
@@ -337,8 +347,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--integrator-step", type=float, metavar="SECONDS",
                    help="override the RK4 step (must divide the control period)")
     p.add_argument("--controller", metavar="NAME",
-                   help="run another controller: fsmc, smc, smc-sign, bl-smc, lqr, pd, zvd, "
-                   "or a user controller path/to/file.py:name (docs/controllers.md)")
+                   help=f"run another controller: {builtin_controllers}, or a user controller "
+                   "path/to/file.py:name (docs/controllers.md)")
     _engine_option(p)
     p.set_defaults(func=_cmd_run)
 
@@ -348,8 +358,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "overlay figure.")
     p.add_argument("scenario", metavar="SCENARIO_ID_OR_TOML")
     p.add_argument("--controllers", default="fsmc,smc,lqr,zvd",
-                   help="comma-separated: fsmc, smc, smc-sign, bl-smc, lqr, pd, zvd or "
-                   "path/to/file.py:name (default: fsmc,smc,lqr,zvd)")
+                   help=f"comma-separated: {builtin_controllers} or path/to/file.py:name "
+                   "(default: fsmc,smc,lqr,zvd)")
     p.add_argument("--seed", type=int, help="override the scenario's seed (the sea and the "
                    "sensor noise are drawn from it)")
     p.add_argument("--out", default="out", help="output folder (default: out)")

@@ -32,6 +32,7 @@ from seacrane.control.smc3d import Fsmc3dController, Smc3dParameters, smc3d_step
 from seacrane.control.user import is_user_spec, split_spec, user_controller
 from seacrane.errors import SeacraneInputError
 from seacrane.jit import jitable
+from seacrane.validation import did_you_mean
 
 __all__ = ["CONTROL_BY_KIND", "CONTROLLERS", "make_controller", "parse_controller_list",
            "is_builtin"]  # fmt: skip
@@ -171,7 +172,8 @@ def parse_controller_list(text: str, field: str = "--controllers") -> list[str]:
             continue
         if n not in CONTROLLERS:
             raise SeacraneInputError(
-                f"{field}: unknown controller {n!r}; allowed: {', '.join(CONTROLLERS)}"
+                f"{field}: unknown controller {n!r}{did_you_mean(n, CONTROLLERS)}; allowed: "
+                f"{', '.join(CONTROLLERS)} or path/to/file.py:name"
             )
     if len(set(names)) != len(names):
         raise SeacraneInputError(f"{field}: a controller is named twice in {text!r}")
@@ -185,7 +187,8 @@ def make_controller(name: str, scenario: Any) -> Any:
         return user_controller(name, scenario)
     if name not in CONTROLLERS:
         raise SeacraneInputError(
-            f"controller: unknown controller {name!r}; allowed: {', '.join(CONTROLLERS)}"
+            f"controller: unknown controller {name!r}{did_you_mean(name, CONTROLLERS)}; "
+            f"allowed: {', '.join(CONTROLLERS)}"
         )
     ctl = CONTROLLERS[name][1](scenario)
     ctl.name = name
