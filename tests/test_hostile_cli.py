@@ -195,6 +195,17 @@ class TestCliRoughEdges:
         assert main([*argv, "--out", str(tmp_path / "o")]) == 2
         assert f"(did you mean {hint}?)" in _one_line(capsys.readouterr().err)
 
+    def test_run_names_the_controller_it_used(self, tmp_path, capsys):
+        sc = _scenario_file(tmp_path, 'id = "s"\nduration = 6.0\ntitle = "FSMC on a '
+                            'harmonic roll"\n[ship]\nkind = "harmonic"\n')
+        assert main(["run", sc, "--controller", "lqr", "--out", str(tmp_path / "o")]) == 0
+        first, second = capsys.readouterr().out.splitlines()[:2]
+        assert first.startswith("s with controller lqr (instead of the scenario's own)")
+        assert second.split() == ["controller:", "lqr", "(recorded", "in", "s.npz)"]
+        assert SimulationResult.from_npz(tmp_path / "o" / "s.npz").meta["controller"] == "lqr"
+        assert main(["run", sc, "--out", str(tmp_path / "p")]) == 0
+        assert "instead" not in capsys.readouterr().out
+
     def test_only_unknown_id_hints(self, tmp_path, capsys):
         assert main(["reproduce", "--only", "fig5,fig-5x", "--out", str(tmp_path / "o")]) == 2
         assert "did you mean" in _one_line(capsys.readouterr().err)

@@ -143,8 +143,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     metrics = compute_all(result)
     result.to_csv(out / f"{scenario.id}.csv")
     result.to_npz(out / f"{scenario.id}.npz")
-    save_figure(scenario_figure(result, f"{scenario.id}: {scenario.title}"),
-                out / f"{scenario.id}.png")
+    heading = f"{scenario.id}: {scenario.title}"
+    if args.controller is not None:  # the title names the scenario's own controller
+        heading = (f"{scenario.id} with controller {args.controller} (instead of the "
+                   f"scenario's own): {scenario.title}")
+    save_figure(scenario_figure(result, heading), out / f"{scenario.id}.png")
     from seacrane.io import atomic_write_text
 
     atomic_write_text(
@@ -152,7 +155,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         json.dumps({k: (v if math.isfinite(v) else None) for k, v in metrics.items()}, indent=2)
         + "\n",
     )
-    print(f"{scenario.id}: {scenario.title} ({wall:.2f} s wall)")
+    print(f"{heading} ({wall:.2f} s wall)")
+    print(f"  controller: {result.meta.get('controller', args.controller)} (recorded in "
+          f"{scenario.id}.npz)")
     for name, value in metrics.items():
         print(f"  {name:<24} {value:12.6g} {METRICS[name][0]}")
     print(f"wrote {out / scenario.id}.{{csv,npz,png,metrics.json}}")
