@@ -472,3 +472,44 @@ class TestRaoUnits:
         line = _one_line(capsys.readouterr().err)
         assert "s.toml: ship.rao_file: 'rao.csv'" in line and "deg/m" in line
         assert "hull" not in line
+
+
+class TestCompareMetrics:
+    """``compare --metrics`` picks the table's columns; the default is a readable subset."""
+
+    def _columns(self, md_path):
+        header = next(line for line in md_path.read_text().splitlines()
+                      if line.startswith("| controller |"))
+        return [c.strip().split(" [")[0] for c in header.strip("|").split("|")][1:]
+
+    @pytest.mark.parametrize("flag, expect", [
+        (None, ["payload_band_m", "sway_band_rad", "settle_time_s", "peak_sway_rad",
+                "peak_force_N", "control_tv_N"]),
+        ("peak_force_N, payload_band_m", ["peak_force_N", "payload_band_m"]),
+        ("all", None),
+    ])
+    def test_columns(self, tmp_path, capsys, flag, expect):
+        from seacrane.loop.metrics import METRICS
+
+        sc = _scenario_file(tmp_path, 'id = "s"\nduration = 6.0\n')
+        argv = ["compare", sc, "--controllers", "fsmc,lqr", "--out", str(tmp_path / "o")]
+        assert main(argv + ([] if flag is None else ["--metrics", flag])) == 0
+        assert self._columns(tmp_path / "o" / "s.compare.md") == (expect or list(METRICS))
+        csv_header = (tmp_path / "o" / "s.compare.csv").read_text().splitlines()[0]
+        assert csv_header.count(",") == len(METRICS)  # the CSV keeps every metric
+
+    def test_landing_default_has_the_touchdown(self):
+        from seacrane.study.compare import default_metrics
+        from seacrane.study.scenarios import load_scenario
+
+        chosen = default_metrics(load_scenario("landing"), ["fsmc-3d"])
+        assert {"touchdown_velocity_m_per_s", "hoist_travel_m", "delta_band_rad"} <= set(chosen)
+
+    @pytest.mark.parametrize("flag, what", [("peak_forse_N", "did you mean 'peak_force_N'?"),
+                                            ("", "give at least one metric"),
+                                            ("peak_force_N,peak_force_N", "named twice")])
+    def test_bad_metrics_one_line(self, tmp_path, capsys, flag, what):
+        assert main(["compare", "fig4", "--metrics", flag, "--out", str(tmp_path / "o")]) == 2
+        line = _one_line(capsys.readouterr().err)
+        assert line.startswith("seacrane: error: --metrics:") and what in line
+        assert not (tmp_path / "o").exists()

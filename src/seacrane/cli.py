@@ -169,10 +169,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from seacrane.study.compare import compare, parse_controller_list
+    from seacrane.study.compare import compare, parse_controller_list, parse_metric_list
     from seacrane.study.scenarios import load_scenario
 
     names = parse_controller_list(args.controllers)
+    columns = None if args.metrics is None else parse_metric_list(args.metrics)
     scenario = load_scenario(args.scenario, seed=_seed_option(args.seed))
     check_output_folder(args.out)
     _keep_inputs(Path(args.out), [f"{scenario.id}.compare.{ext}" for ext in ("csv", "md", "png")],
@@ -194,7 +195,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                 meter.write(line)
             meter.advance(1, note=line.split("]", 1)[-1].split()[0])
 
-        _, results = compare(scenario, names, args.out, progress=advance, engine=args.engine)
+        _, results = compare(scenario, names, args.out, progress=advance, engine=args.engine,
+                             columns=columns)
     out = Path(args.out) / f"{scenario.id}.compare"
     print((Path(f"{out}.md")).read_text(), end="")
     print(f"wrote {out}.{{csv,md,png}}")
@@ -365,6 +367,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--controllers", default="fsmc,smc,lqr,zvd",
                    help=f"comma-separated: {builtin_controllers} or path/to/file.py:name "
                    "(default: fsmc,smc,lqr,zvd)")
+    p.add_argument("--metrics", metavar="NAMES",
+                   help="comma-separated metrics for the table (or 'all'; the CSV has every "
+                   "metric); default: the band, settling, sway and effort metrics, plus the "
+                   "3-D, hoist and touchdown ones where the scenario has them")
     p.add_argument("--seed", type=int, help="override the scenario's seed (the sea and the "
                    "sensor noise are drawn from it)")
     p.add_argument("--out", default="out", help="output folder (default: out)")
