@@ -513,3 +513,36 @@ class TestCompareMetrics:
         line = _one_line(capsys.readouterr().err)
         assert line.startswith("seacrane: error: --metrics:") and what in line
         assert not (tmp_path / "o").exists()
+
+
+class TestSchemaDoc:
+    """The scenario schema the README points to names every key the loader accepts."""
+
+    def test_every_accepted_key_is_in_the_schema_docstring(self):
+        import re
+        from dataclasses import fields
+
+        import seacrane.study.scenarios as sc
+        from seacrane.plant.vessel import ParametricHull
+
+        doc = sc.__doc__
+        schema = doc[doc.index("Schema"):]
+        words = set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", schema))
+        sections = set(re.findall(r"^\s*\[([a-z_.0-9]+)\]", schema, re.MULTILINE))
+        accepted = {
+            "": sc._TOP_KEYS, "crane": sc._CRANE_KEYS,
+            "ship": set().union(*sc._SHIP_KEYS.values()),
+            "ship.hull": {f.name for f in fields(ParametricHull) if f.init} - {"speed",
+                                                                                "gravity"},
+            "controller": sc._CONTROLLER_KEYS, "hoist": sc._HOIST_KEYS,
+            "landing": sc._LANDING_KEYS, "controller_3d": sc._CONTROLLER_3D_KEYS,
+            "estimator": sc._ESTIMATOR_KEYS, "sensors": sc._SENSOR_KEYS,
+            "simulation": sc._SIM_KEYS, "criteria": {"payload_band", "sway_band"},
+            "rig": set(sc._RIG_PARTS) | {"delay_samples"},
+            **{f"rig.{part}": {f.name for f in fields(cls)} for part, cls in
+               sc._RIG_PARTS.items()},
+        }
+        missing = [f"{sec}.{key}".strip(".") for sec, keys in accepted.items()
+                   for key in sorted(keys) if key not in words]
+        missing += [f"[{sec}]" for sec in sorted(sc._SECTIONS) if sec not in sections]
+        assert not missing, f"not in the schema of seacrane.study.scenarios: {missing}"

@@ -22,6 +22,7 @@ Schema (all keys optional unless marked; units in brackets)::
     crane_height = 1.0            # h [m], rail height above the deck
     rope_length = 0.7             # l [m], at most crane_height
     gantry_position = 0.0         # x [m]
+    gantry_mass = 0.0             # m_g [kg], the gantry bridge (where the gantry is actuated)
     gravity = 9.81                # [m/s^2]
 
     [ship]
@@ -29,16 +30,22 @@ Schema (all keys optional unless marked; units in brackets)::
     roll_amplitude = 0.02         # [rad]  (or roll_amplitude_deg [deg])
     roll_frequency = 1.25         # [rad/s]
     roll_phase = 0.0              # [rad]
+    # roll_phase_deg [deg] instead of roll_phase; roll_amplitude_deg instead of roll_amplitude
     # with any heave_* or pitch_* key: deterministic heave, roll and pitch, each with
     #   *_amplitude (heave [m]; roll, pitch [rad] or *_amplitude_deg, at most 0.5 rad),
-    #   *_frequency [rad/s] (default 1.0) and *_phase [rad] (or *_phase_deg)
+    #   *_frequency [rad/s] (default 1.0) and *_phase [rad] (or *_phase_deg):
+    #   heave_amplitude, heave_frequency, heave_phase, heave_phase_deg,
+    #   pitch_amplitude, pitch_amplitude_deg, pitch_frequency, pitch_phase, pitch_phase_deg
     # kind = "recorded": file = "roll.csv" (relative to the scenario file), smoothing
     # kind = "sea": a seeded irregular sea through RAOs (seacrane.plant.sea, seacrane.plant.vessel):
-    #   spectrum = "jonswap" | "pierson-moskowitz", hs [m], tp [s], gamma, heading_deg,
+    #   spectrum = "jonswap" | "pierson-moskowitz", hs [m], tp [s], gamma,
+    #   heading_deg [deg] in [-360, 360] (180 head, 90 beam, 0 following seas),
     #   speed [m/s], n_components, omega_min/omega_max [rad/s], motions = ["roll", ...],
-    #   model_scale (Froude scale of a model, e.g. 25), and rao_file = "rao.csv" or
+    #   model_scale (Froude scale of a model, e.g. 25), and rao_file = "rao.csv" (heave
+    #   [m/m], roll and pitch [rad/m], not deg/m) or
     #   [ship.hull] length, beam, draught [m], block_coefficient, metacentric_height [m],
-    #   roll_period [s], roll_damping_ratio
+    #   roll_period [s], roll_damping_ratio, effective_slope_factor (r, IMO),
+    #   vertical_centre_of_gravity (KG [m], for the IMO r)
 
     [controller]                  # see seacrane.control.smc.SlidingModeParameters
     fuzzy = true                  # FSMC (true) or SMC (false)
@@ -49,6 +56,11 @@ Schema (all keys optional unless marked; units in brackets)::
     switching = "sat"             # "sat" | "sign"
     saturation_width = 0.5        # lambda [m/s]
     roll_compensation = true
+    velocity_filter_tau = 0.0     # [s], 0: plain backward differences
+    sliding_rate_filter_tau = 0.0 # [s]
+    sliding_range = [-0.3, 0.3]   # fuzzy input s [m/s]
+    sliding_rate_range = [-2.0, 2.0]  # fuzzy input ds/dt [m/s^2]
+    fuzzy_gain_range = [10.0, 40.0]   # fuzzy output kappa [m/s^2]
 
     user = "my_ctl.py:make"       # a user controller instead of the SMC (docs/controllers.md)
 
@@ -58,6 +70,7 @@ Schema (all keys optional unless marked; units in brackets)::
     [estimator]                   # see seacrane.control.estimation.RollKalmanParameters
     process_noise = [0.1, 20.0, 10000.0]
     measurement_noise = 1.0
+    initial_covariance = [1.0, 1.0, 1.0]
     prediction_steps = 1
 
     [sensors]
@@ -67,6 +80,7 @@ Schema (all keys optional unless marked; units in brackets)::
     control_period = 0.01         # T_s [s]
     integrator_step = 0.002       # RK4 step [s], divides T_s
     force_limit = 200.0           # [N]; omit for none
+    gantry_force_limit = 2000.0   # [N] on an actuated gantry; omit for none
     initial_trolley_y = 0.0       # [m]
     initial_sway_theta = 0.0      # [rad]
     initial_sway_delta = 0.0      # [rad]
@@ -78,9 +92,37 @@ Schema (all keys optional unless marked; units in brackets)::
     [rig]                         # the simulated test rig (seacrane.plant.rig); omit for ideal
     delay_samples = 1             # computation delay [samples]
     [rig.drive]                   # torque_constant, resistance, pulley_radius, gear_ratio,
-    voltage_limit = 24.0          # voltage_limit, viscous_friction, coulomb_friction, ...
+    voltage_limit = 24.0          # voltage_limit, viscous_friction, coulomb_friction,
+                                  # friction_velocity
     [rig.encoders]                # trolley_resolution [m], rope_angle_resolution [rad]
     [rig.imu]                     # noise_density [rad/sqrt(Hz)], bias [rad], quantisation
+
+    [hoist]                       # a hoist changing the rope length (plant.actuator)
+    profile = [[0.0, 0.7], [4.0, 0.9]]  # required: [time [s], rope length [m]] pairs,
+                                  # starting at crane.rope_length, at most crane_height
+    speed_max = 0.5               # [m/s]
+    accel_max = 1.0               # [m/s^2]
+    gain = 5.0                    # tracking gain [1/s]
+    min_length = 0.1              # [m]
+    time_constant = 0.0           # servo lag tau [s], in [0, 10]; 0 for none
+
+    [landing]                     # a landing spot on a second vessel (needs [hoist])
+    target_x = 0.3                # required, X of the spot [m]
+    target_y = 0.5                # required, must equal target_payload_y [m]
+    height = 0.2                  # required, the spot's mean height [m]
+    heave_amplitude = 0.0         # [m]; heave_frequency [rad/s], heave_phase [rad]
+    roll_amplitude = 0.0          # [rad] (or roll_amplitude_deg); roll_frequency [rad/s],
+                                  # roll_phase [rad]; heave_phase_deg, roll_phase_deg
+    roll_lever = 0.0              # the spot's distance from the vessel's roll axis [m]
+
+    [controller_3d]               # the 3-D FSMC's gantry and hoist channels (control.smc3d)
+    k1 = 1.83                     # k1, k2, switching_gain, boundary_layer,
+                                  # saturation_width: default the trolley channel's
+    target_payload_x = 0.3        # X_d [m] (default: landing.target_x, else gantry_position)
+    pitch_compensation = true
+    heave_compensation = false
+    deck_compensation = false     # follow the [landing] deck
+    [controller_3d.pitch_estimator]  # heave_estimator, deck_estimator: keys as [estimator]
 """
 
 from __future__ import annotations
