@@ -220,7 +220,7 @@ class TestScenarioBounds:
         p.write_text('id = "s"\nduration = 3.0\n' + extra)
         assert main(["run", str(p), "--out", str(tmp_path / "o")]) == 2
         line = _one_line(capsys.readouterr().err)
-        assert "band_start: must be below duration (3 s)" in line
+        assert "band_start: must be below the duration (3 s)" in line
         assert ("default 5 s" in line) == (not extra)
         assert not (tmp_path / "o").exists()
 

@@ -740,7 +740,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         given = (f"got {band_start:g} s" if "band_start" in data else
                  f"not given, so the default {DEFAULT_BAND_START:g} s")
         raise SeacraneInputError(
-            f"band_start: must be below duration ({simulation.duration:g} s), where the band "
+            f"band_start: must be below the duration ({simulation.duration:g} s), where the band "
             f"metrics start, {given}; set band_start below duration (e.g. band_start = 0) "
             f"or make duration longer")
     return Scenario(
