@@ -18,6 +18,7 @@ from pathlib import Path
 from seacrane import __version__
 from seacrane.errors import SeacraneInputError
 from seacrane.io import check_output_folder
+from seacrane.validation import did_you_mean
 
 EXIT_OK, EXIT_DIVERGED, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
@@ -37,15 +38,22 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from seacrane.study.reproduce import default_workers, evaluate_claims, reproduce
 
     start = time.perf_counter()
-    ids = args.only.split(",") if args.only else None
-    if ids:
+    ids = None
+    if args.only is not None:
         from seacrane.study.scenarios import builtin_ids
 
+        ids = [i.strip() for i in args.only.split(",") if i.strip()]
+        if not ids:
+            raise SeacraneInputError(f"--only: give at least one scenario id (built-ins: "
+                                     f"{', '.join(builtin_ids())}), got {args.only!r}")
         unknown = [i for i in ids if i not in builtin_ids()]
         if unknown:
             raise SeacraneInputError(
-                f"--only: unknown scenario id {unknown[0]!r}; built-ins: {', '.join(builtin_ids())}"
+                f"--only: unknown scenario id {unknown[0]!r}"
+                f"{did_you_mean(unknown[0], builtin_ids())}; built-ins: {', '.join(builtin_ids())}"
             )
+        if len(set(ids)) != len(ids):
+            raise SeacraneInputError(f"--only: a scenario id is named twice in {args.only!r}")
     check_output_folder(args.out)
     _progress(f"seacrane {__version__}: reproducing {len(ids) if ids else 'all'} scenarios "
               f"into {args.out}/")
@@ -64,32 +72,67 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_OK if all(r.ok for r in results.values()) else EXIT_DIVERGED
 
 
+def _seed_option(seed: int | None) -> int | None:
+    """``--seed`` checked (an integer in [0, 2^63 - 1]); it replaces the scenario file's
+    seed before the sea is drawn from it (`load_scenario`)."""
+    from seacrane.loop.config import MAX_SEED
+
+    if seed is not None and not 0 <= seed <= MAX_SEED:
+        raise SeacraneInputError(f"--seed: must be an integer in [0, 2^63 - 1], got {seed}")
+    return seed
+
+
+def _keep_inputs(folder: Path, names: list[str], scenario: str,
+                 controllers: tuple[str, ...] = ()) -> None:
+    """Refuse to write ``names`` into ``folder`` when one of them is a file the scenario
+    ``scenario`` (or a user controller of ``controllers``) reads: writing would destroy it
+    (``--out`` the scenario's folder with ``id = "roll"`` beside ``roll.csv``)."""
+    import os
+
+    from seacrane.control.user import is_user_spec, split_spec
+    from seacrane.study.scenarios import scenario_inputs
+
+    inputs = scenario_inputs(scenario)
+    inputs.update({f"controller {c}": split_spec(c)[0] for c in controllers if is_user_spec(c)})
+    for name in names:
+        target = folder / name
+        if not target.exists():
+            continue
+        for field, path in inputs.items():
+            try:
+                same = os.path.samefile(target, path)
+            except OSError:
+                continue
+            if same:
+                raise SeacraneInputError(
+                    f"--out: writing {name} into {folder} would overwrite {field} "
+                    f"({str(path)!r}), an input of the run; choose another --out folder")
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from seacrane.loop.metrics import METRICS, compute_all
     from seacrane.loop.simulate import simulate
     from seacrane.study.plots import save_figure, scenario_figure
     from seacrane.study.scenarios import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    if args.controller is not None:  # the name's syntax before any output is made
+        from seacrane.control.dispatch import parse_controller_list
+
+        parse_controller_list(args.controller, "--controller")
+    scenario = load_scenario(args.scenario, seed=_seed_option(args.seed))
     out = check_output_folder(args.out)
     if args.integrator_step is not None:
         try:
             scenario = scenario.with_simulation(integrator_step=args.integrator_step)
         except SeacraneInputError as exc:
             raise SeacraneInputError(f"--integrator-step: {exc}") from None
-    if args.seed is not None:
-        from dataclasses import replace
-
-        try:
-            scenario = replace(scenario, seed=args.seed)
-        except SeacraneInputError as exc:
-            raise SeacraneInputError(f"--seed: {exc}") from None
+    _keep_inputs(out, [f"{scenario.id}.{ext}" for ext in ("csv", "npz", "png", "metrics.json")],
+                 args.scenario, () if args.controller is None else (args.controller,))
     start = time.perf_counter()
     controller = None
     if args.controller is not None:
-        from seacrane.control.dispatch import make_controller, parse_controller_list
+        from seacrane.control.dispatch import make_controller
 
-        parse_controller_list(args.controller, "--controller")
         try:
             controller = make_controller(args.controller, scenario)
         except SeacraneInputError as exc:
@@ -100,8 +143,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     metrics = compute_all(result)
     result.to_csv(out / f"{scenario.id}.csv")
     result.to_npz(out / f"{scenario.id}.npz")
-    save_figure(scenario_figure(result, f"{scenario.id}: {scenario.title}"),
-                out / f"{scenario.id}.png")
+    heading = f"{scenario.id}: {scenario.title}"
+    if args.controller is not None:  # the title names the scenario's own controller
+        heading = (f"{scenario.id} with controller {args.controller} (instead of the "
+                   f"scenario's own): {scenario.title}")
+    save_figure(scenario_figure(result, heading), out / f"{scenario.id}.png")
     from seacrane.io import atomic_write_text
 
     atomic_write_text(
@@ -109,7 +155,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         json.dumps({k: (v if math.isfinite(v) else None) for k, v in metrics.items()}, indent=2)
         + "\n",
     )
-    print(f"{scenario.id}: {scenario.title} ({wall:.2f} s wall)")
+    print(f"{heading} ({wall:.2f} s wall)")
+    print(f"  controller: {result.meta.get('controller', args.controller)} (recorded in "
+          f"{scenario.id}.npz)")
     for name, value in metrics.items():
         print(f"  {name:<24} {value:12.6g} {METRICS[name][0]}")
     print(f"wrote {out / scenario.id}.{{csv,npz,png,metrics.json}}")
@@ -121,12 +169,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from seacrane.study.compare import compare, parse_controller_list
+    from seacrane.study.compare import compare, parse_controller_list, parse_metric_list
     from seacrane.study.scenarios import load_scenario
 
     names = parse_controller_list(args.controllers)
-    scenario = load_scenario(args.scenario)
+    columns = None if args.metrics is None else parse_metric_list(args.metrics)
+    scenario = load_scenario(args.scenario, seed=_seed_option(args.seed))
     check_output_folder(args.out)
+    _keep_inputs(Path(args.out), [f"{scenario.id}.compare.{ext}" for ext in ("csv", "md", "png")],
+                 args.scenario, tuple(names))
     from seacrane.control.dispatch import make_controller
 
     for name in names:  # every controller builds before the first run starts
@@ -144,7 +195,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                 meter.write(line)
             meter.advance(1, note=line.split("]", 1)[-1].split()[0])
 
-        _, results = compare(scenario, names, args.out, progress=advance, engine=args.engine)
+        _, results = compare(scenario, names, args.out, progress=advance, engine=args.engine,
+                             columns=columns)
     out = Path(args.out) / f"{scenario.id}.compare"
     print((Path(f"{out}.md")).read_text(), end="")
     print(f"wrote {out}.{{csv,md,png}}")
@@ -152,11 +204,18 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from seacrane.study.reproduce import FULL_SCALE, FULL_SCALE_FACTOR
     from seacrane.study.scenarios import builtin_ids, load_scenario
 
+    full = [f"{sid}-full-scale" for sid in FULL_SCALE]
+    width = max(len(sid) for sid in [*builtin_ids(), *full])
     for sid in builtin_ids():
         sc = load_scenario(sid)
-        print(f"{sid:<14} {sc.paper:<22} {sc.title}")
+        print(f"{sid:<{width}} {sc.paper:<22} {sc.title}")
+    for sid, name in zip(FULL_SCALE, full, strict=True):
+        print(f"{name:<{width}} {'(reproduce only)':<22} {sid} Froude-scaled "
+              f"x{FULL_SCALE_FACTOR:g} to the full-scale ship, made by 'seacrane reproduce' "
+              f"(not an id for run)")
     return EXIT_OK
 
 
@@ -276,6 +335,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true",
                         help="on an internal error, print the Python traceback")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    from seacrane.control.dispatch import CONTROLLERS
+
+    builtin_controllers = ", ".join(CONTROLLERS)  # the registry, not a list kept by hand
 
     p = sub.add_parser("reproduce", help="run every built-in scenario and check the claims",
                        description="Run every built-in scenario; write results.json, "
@@ -289,12 +351,13 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run one scenario and write its CSV, NPZ, PNG and metrics.")
     p.add_argument("scenario", metavar="SCENARIO_ID_OR_TOML")
     p.add_argument("--out", default="out", help="output folder (default: out)")
-    p.add_argument("--seed", type=int, help="override the scenario's seed")
+    p.add_argument("--seed", type=int, help="override the scenario's seed (the sea and the "
+                   "sensor noise are drawn from it)")
     p.add_argument("--integrator-step", type=float, metavar="SECONDS",
                    help="override the RK4 step (must divide the control period)")
     p.add_argument("--controller", metavar="NAME",
-                   help="run another controller: fsmc, smc, smc-sign, bl-smc, lqr, pd, zvd, "
-                   "or a user controller path/to/file.py:name (docs/controllers.md)")
+                   help=f"run another controller: {builtin_controllers}, or a user controller "
+                   "path/to/file.py:name (docs/controllers.md)")
     _engine_option(p)
     p.set_defaults(func=_cmd_run)
 
@@ -304,8 +367,14 @@ def build_parser() -> argparse.ArgumentParser:
                        "overlay figure.")
     p.add_argument("scenario", metavar="SCENARIO_ID_OR_TOML")
     p.add_argument("--controllers", default="fsmc,smc,lqr,zvd",
-                   help="comma-separated: fsmc, smc, smc-sign, bl-smc, lqr, pd, zvd or "
-                   "path/to/file.py:name (default: fsmc,smc,lqr,zvd)")
+                   help=f"comma-separated: {builtin_controllers} or path/to/file.py:name "
+                   "(default: fsmc,smc,lqr,zvd)")
+    p.add_argument("--metrics", metavar="NAMES",
+                   help="comma-separated metrics for the table (or 'all'; the CSV has every "
+                   "metric); default: the band, settling, sway and effort metrics, plus the "
+                   "3-D, hoist and touchdown ones where the scenario has them")
+    p.add_argument("--seed", type=int, help="override the scenario's seed (the sea and the "
+                   "sensor noise are drawn from it)")
     p.add_argument("--out", default="out", help="output folder (default: out)")
     _engine_option(p)
     p.set_defaults(func=_cmd_compare)

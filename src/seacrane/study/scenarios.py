@@ -8,20 +8,21 @@ TOML file; every problem is reported as one `SeacraneInputError` naming the fiel
 
 Schema (all keys optional unless marked; units in brackets)::
 
-    id = "my-run"                 # required, letters, digits, '-', '_'
-    title = "..."                 # free text
+    id = "my-run"                 # required, 1 to 64 letters, digits, '-', '_'
+    title = "..."                 # one line of text, at most 200 characters
     paper = "Fig. 5"              # which figure of the paper it reproduces
     seed = 0                      # integer >= 0
     duration = 20.0               # [s]
     target_payload_y = 0.5        # Y_d [m]
-    band_start = 5.0              # window start of the band metrics [s]
+    band_start = 5.0              # window start of the band metrics [s], below duration
 
     [crane]                       # the plant
     trolley_mass = 4.5            # [kg]
     payload_mass = 1.0            # [kg]
-    crane_height = 1.0            # h [m]
-    rope_length = 0.7             # l [m]
+    crane_height = 1.0            # h [m], rail height above the deck
+    rope_length = 0.7             # l [m], at most crane_height
     gantry_position = 0.0         # x [m]
+    gantry_mass = 0.0             # m_g [kg], the gantry bridge (where the gantry is actuated)
     gravity = 9.81                # [m/s^2]
 
     [ship]
@@ -29,16 +30,22 @@ Schema (all keys optional unless marked; units in brackets)::
     roll_amplitude = 0.02         # [rad]  (or roll_amplitude_deg [deg])
     roll_frequency = 1.25         # [rad/s]
     roll_phase = 0.0              # [rad]
+    # roll_phase_deg [deg] instead of roll_phase; roll_amplitude_deg instead of roll_amplitude
     # with any heave_* or pitch_* key: deterministic heave, roll and pitch, each with
     #   *_amplitude (heave [m]; roll, pitch [rad] or *_amplitude_deg, at most 0.5 rad),
-    #   *_frequency [rad/s] (default 1.0) and *_phase [rad] (or *_phase_deg)
+    #   *_frequency [rad/s] (default 1.0) and *_phase [rad] (or *_phase_deg):
+    #   heave_amplitude, heave_frequency, heave_phase, heave_phase_deg,
+    #   pitch_amplitude, pitch_amplitude_deg, pitch_frequency, pitch_phase, pitch_phase_deg
     # kind = "recorded": file = "roll.csv" (relative to the scenario file), smoothing
     # kind = "sea": a seeded irregular sea through RAOs (seacrane.plant.sea, seacrane.plant.vessel):
-    #   spectrum = "jonswap" | "pierson-moskowitz", hs [m], tp [s], gamma, heading_deg,
+    #   spectrum = "jonswap" | "pierson-moskowitz", hs [m], tp [s], gamma,
+    #   heading_deg [deg] in [-360, 360] (180 head, 90 beam, 0 following seas),
     #   speed [m/s], n_components, omega_min/omega_max [rad/s], motions = ["roll", ...],
-    #   model_scale (Froude scale of a model, e.g. 25), and rao_file = "rao.csv" or
+    #   model_scale (Froude scale of a model, e.g. 25), and rao_file = "rao.csv" (heave
+    #   [m/m], roll and pitch [rad/m], not deg/m) or
     #   [ship.hull] length, beam, draught [m], block_coefficient, metacentric_height [m],
-    #   roll_period [s], roll_damping_ratio
+    #   roll_period [s], roll_damping_ratio, effective_slope_factor (r, IMO),
+    #   vertical_centre_of_gravity (KG [m], for the IMO r)
 
     [controller]                  # see seacrane.control.smc.SlidingModeParameters
     fuzzy = true                  # FSMC (true) or SMC (false)
@@ -49,6 +56,11 @@ Schema (all keys optional unless marked; units in brackets)::
     switching = "sat"             # "sat" | "sign"
     saturation_width = 0.5        # lambda [m/s]
     roll_compensation = true
+    velocity_filter_tau = 0.0     # [s], 0: plain backward differences
+    sliding_rate_filter_tau = 0.0 # [s]
+    sliding_range = [-0.3, 0.3]   # fuzzy input s [m/s]
+    sliding_rate_range = [-2.0, 2.0]  # fuzzy input ds/dt [m/s^2]
+    fuzzy_gain_range = [10.0, 40.0]   # fuzzy output kappa [m/s^2]
 
     user = "my_ctl.py:make"       # a user controller instead of the SMC (docs/controllers.md)
 
@@ -58,6 +70,7 @@ Schema (all keys optional unless marked; units in brackets)::
     [estimator]                   # see seacrane.control.estimation.RollKalmanParameters
     process_noise = [0.1, 20.0, 10000.0]
     measurement_noise = 1.0
+    initial_covariance = [1.0, 1.0, 1.0]
     prediction_steps = 1
 
     [sensors]
@@ -67,6 +80,7 @@ Schema (all keys optional unless marked; units in brackets)::
     control_period = 0.01         # T_s [s]
     integrator_step = 0.002       # RK4 step [s], divides T_s
     force_limit = 200.0           # [N]; omit for none
+    gantry_force_limit = 2000.0   # [N] on an actuated gantry; omit for none
     initial_trolley_y = 0.0       # [m]
     initial_sway_theta = 0.0      # [rad]
     initial_sway_delta = 0.0      # [rad]
@@ -78,9 +92,37 @@ Schema (all keys optional unless marked; units in brackets)::
     [rig]                         # the simulated test rig (seacrane.plant.rig); omit for ideal
     delay_samples = 1             # computation delay [samples]
     [rig.drive]                   # torque_constant, resistance, pulley_radius, gear_ratio,
-    voltage_limit = 24.0          # voltage_limit, viscous_friction, coulomb_friction, ...
+    voltage_limit = 24.0          # voltage_limit, viscous_friction, coulomb_friction,
+                                  # friction_velocity
     [rig.encoders]                # trolley_resolution [m], rope_angle_resolution [rad]
     [rig.imu]                     # noise_density [rad/sqrt(Hz)], bias [rad], quantisation
+
+    [hoist]                       # a hoist changing the rope length (plant.actuator)
+    profile = [[0.0, 0.7], [4.0, 0.9]]  # required: [time [s], rope length [m]] pairs,
+                                  # starting at crane.rope_length, at most crane_height
+    speed_max = 0.5               # [m/s]
+    accel_max = 1.0               # [m/s^2]
+    gain = 5.0                    # tracking gain [1/s]
+    min_length = 0.1              # [m]
+    time_constant = 0.0           # servo lag tau [s], in [0, 10]; 0 for none
+
+    [landing]                     # a landing spot on a second vessel (needs [hoist])
+    target_x = 0.3                # required, X of the spot [m]
+    target_y = 0.5                # required, must equal target_payload_y [m]
+    height = 0.2                  # required, the spot's mean height [m]
+    heave_amplitude = 0.0         # [m]; heave_frequency [rad/s], heave_phase [rad]
+    roll_amplitude = 0.0          # [rad] (or roll_amplitude_deg); roll_frequency [rad/s],
+                                  # roll_phase [rad]; heave_phase_deg, roll_phase_deg
+    roll_lever = 0.0              # the spot's distance from the vessel's roll axis [m]
+
+    [controller_3d]               # the 3-D FSMC's gantry and hoist channels (control.smc3d)
+    k1 = 1.83                     # k1, k2, switching_gain, boundary_layer,
+                                  # saturation_width: default the trolley channel's
+    target_payload_x = 0.3        # X_d [m] (default: landing.target_x, else gantry_position)
+    pitch_compensation = true
+    heave_compensation = false
+    deck_compensation = false     # follow the [landing] deck
+    [controller_3d.pitch_estimator]  # heave_estimator, deck_estimator: keys as [estimator]
 """
 
 from __future__ import annotations
@@ -101,7 +143,7 @@ from seacrane.control.smc3d import Smc3dParameters
 from seacrane.control.user import split_spec
 from seacrane.errors import SeacraneInputError
 from seacrane.io import read_input_text
-from seacrane.loop.config import Criteria, Scenario, SimulationSettings
+from seacrane.loop.config import MAX_ID_LENGTH, Criteria, Scenario, SimulationSettings
 from seacrane.plant.actuator import HoistParameters
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
@@ -116,7 +158,7 @@ from seacrane.plant.ship import (
     ShipMotion,
     StillShip,
 )
-from seacrane.validation import in_range, non_negative, positive, shown
+from seacrane.validation import identifier, in_range, non_negative, positive, shown, text_line
 
 __all__ = [
     "BOUNDS",
@@ -125,6 +167,7 @@ __all__ = [
     "builtin_data",
     "load_scenario",
     "parse_scenario",
+    "scenario_inputs",
 ]
 
 
@@ -132,6 +175,11 @@ __all__ = [
 # ---------------------------------------------------------------------------------------
 # Plausibility bounds of the scenario schema
 
+MAX_SCENARIO_BYTES = 2**20
+"""The largest scenario TOML file [bytes] (1 MiB; real ones are a few KiB; data such as a
+roll record lives in its own file)."""
+DEFAULT_BAND_START = 5.0
+"""``band_start`` when a scenario file does not give it [s] (the paper's figures)."""
 MAX_SEA_ATTITUDE = 0.5
 """Largest significant roll or pitch amplitude (2√m0) of a sea state [rad]."""
 MAX_SEA_HEAVE = 30.0
@@ -207,17 +255,17 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "hoist.accel_max": (1e-6, 100.0, "m/s^2"),
     "hoist.gain": (1e-6, 1e4, "1/s"),
     "hoist.min_length": (1e-3, 200.0, "m"),
-    "hoist.time_constant": (0.0, 100.0, "s"),
+    "hoist.time_constant": (0.0, 10.0, "s"),
     "landing.target_x": _POSITION,
     "landing.target_y": _POSITION,
     "landing.height": (-200.0, 200.0, "m"),
     "landing.heave_amplitude": (0.0, 30.0, "m"),
-    "landing.heave_frequency": (0.0, 100.0, "rad/s"),
+    "landing.heave_frequency": (1e-3, 100.0, "rad/s"),
     "landing.roll_amplitude": (0.0, 0.5, "rad"),
     "landing.roll_amplitude_deg": (0.0, 28.6, "deg"),
-    "landing.roll_frequency": (0.0, 100.0, "rad/s"),
+    "landing.roll_frequency": (1e-3, 100.0, "rad/s"),
     "landing.roll_lever": (-1e3, 1e3, "m"),
-    "ship.heading_deg": (-720.0, 720.0, "deg"),
+    "ship.heading_deg": (-360.0, 360.0, "deg"),
     **{f"{where}.{channel}_phase": (-100.0, 100.0, "rad") for where, channels in
        (("ship", ("heave", "roll", "pitch")), ("landing", ("heave", "roll")))
        for channel in channels},
@@ -439,6 +487,14 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
                                                                    "rad"),
                              ("heave", MAX_SEA_HEAVE, "m")):  # fmt: skip
         amplitude = motion.significant_amplitude(dof)
+        if not amplitude <= limit and "rao_file" in table:
+            per = "rad/m, not deg/m (a table in deg/m reads 57.3 times too large)" if (
+                dof != "heave") else "m/m"
+            raise SeacraneInputError(
+                f"ship.rao_file: {table['rao_file']!r} gives a significant {dof} amplitude of "
+                f"{amplitude:.3g} {unit} in this sea (more than {limit:g} {unit}: no ship "
+                f"works, or floats, there); its {dof} RAO must be in {per}; else check "
+                f"ship.hs and ship.tp")
         if not amplitude <= limit:
             raise SeacraneInputError(
                 f"ship: hs, tp and the hull give a significant {dof} amplitude of "
@@ -606,6 +662,9 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     _check_keys("", data, _TOP_KEYS | _SECTIONS)
     if "id" not in data:
         raise SeacraneInputError("id: required (a short name for the scenario)")
+    identifier("id", data["id"], MAX_ID_LENGTH)  # the names and texts before any work
+    for key in ("title", "paper"):
+        text_line(key, data.get(key, ""))
     _check_bounds(data)
     crane, rope, crane_table = _build_crane(
         "crane", data.get("crane", {}), dict(_CRANE_DEFAULTS)
@@ -676,12 +735,14 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     if landing is not None and controller_3d is not None and (
             controller_3d.target_payload_x is None):
         controller_3d = replace(controller_3d, target_payload_x=landing.target_x)
-    band_start = _typed("band_start", data.get("band_start", 5.0), float)
-    if "band_start" in data and band_start >= simulation.duration:
+    band_start = _typed("band_start", data.get("band_start", DEFAULT_BAND_START), float)
+    if band_start >= simulation.duration:
+        given = (f"got {band_start:g} s" if "band_start" in data else
+                 f"not given, so the default {DEFAULT_BAND_START:g} s")
         raise SeacraneInputError(
-            f"band_start: must be below the duration ({simulation.duration:g} s): the band "
-            f"metrics start there, got {band_start:g} s (without band_start, a run shorter "
-            f"than 5 s has no band metrics)")
+            f"band_start: must be below the duration ({simulation.duration:g} s), where the band "
+            f"metrics start, {given}; set band_start below duration (e.g. band_start = 0) "
+            f"or make duration longer")
     return Scenario(
         id=_typed("id", data["id"], str),
         title=_typed("title", data.get("title", ""), str),
@@ -753,8 +814,17 @@ def scenario_source(id_or_path: str | Path) -> tuple[dict[str, Any], Path | None
     return data, folder
 
 
-def load_scenario(id_or_path: str | Path) -> Scenario:
+def load_scenario(id_or_path: str | Path, *, seed: int | None = None) -> Scenario:
     """Load a built-in scenario by id, or a scenario TOML file by path.
+
+    Parameters
+    ----------
+    id_or_path : str or Path
+        Built-in id (``fig5``) or path to a scenario TOML file.
+    seed : int, optional
+        Replaces the file's ``seed`` *before* anything is drawn from it (the sea's phases
+        and frequencies as well as the sensor noise), so the whole run follows it; a
+        ``dataclasses.replace`` of a loaded scenario's seed would keep the file's sea.
 
     Raises
     ------
@@ -763,6 +833,8 @@ def load_scenario(id_or_path: str | Path) -> Scenario:
         the message starts with the file name and names the field.
     """
     data, folder, source = _scenario_document(id_or_path)
+    if seed is not None:
+        data["seed"] = seed
     try:
         return parse_scenario(data, folder=folder)
     except SeacraneInputError as exc:
@@ -784,7 +856,7 @@ def _scenario_document(id_or_path: str | Path) -> tuple[dict[str, Any], Path | N
                 f"scenario: unknown scenario id {text_id!r}{hint}; built-ins: "
                 f"{', '.join(builtin_ids())}; or give a path to a .toml file"
             )
-        raw = read_input_text(path, "scenario")
+        raw = read_input_text(path, "scenario", MAX_SCENARIO_BYTES)
         source, folder = path.name, path.parent
     try:
         data = tomllib.loads(raw)
@@ -793,3 +865,26 @@ def _scenario_document(id_or_path: str | Path) -> tuple[dict[str, Any], Path | N
     except RecursionError:
         raise SeacraneInputError(f"{source}: malformed TOML: nested too deeply") from None
     return data, folder, source
+
+
+def scenario_inputs(id_or_path: str | Path) -> dict[str, Path]:
+    """The files a scenario reads, by the field that names them: ``scenario`` (the TOML
+    file; none for a built-in), ``ship.file``, ``ship.rao_file`` and ``controller.user``
+    (relative paths resolved against the scenario's folder), so that outputs can be kept
+    from overwriting them. Call it on a scenario that `load_scenario` accepted."""
+    text_id = str(id_or_path)
+    if text_id in _builtin_files():
+        return {}
+    path = Path(text_id)
+    data = tomllib.loads(read_input_text(path, "scenario", MAX_SCENARIO_BYTES))
+    folder = path.parent
+    found = {"scenario": path}
+    ship = data.get("ship", {})
+    for key in ("file", "rao_file"):
+        if isinstance(ship, dict) and isinstance(ship.get(key), str):
+            found[f"ship.{key}"] = folder / ship[key]
+    user = data.get("controller", {}).get("user") if isinstance(data.get("controller"),
+                                                                dict) else None
+    if isinstance(user, str):
+        found["controller.user"] = folder / split_spec(user, "controller.user")[0]
+    return found
