@@ -114,7 +114,13 @@ DEFAULT_REPORT_METRICS = ("payload_band_m", "sway_band_rad", "peak_force_N", "co
 STATUSES = ("ok", "diverged", "invalid", "error")
 """Run status: completed, diverged (NaN metrics), scenario invalid, unexpected exception."""
 
-_ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
+_ID_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_\-]*")
+"""A campaign id (``re.fullmatch``: a trailing newline is not accepted)."""
+_ID_MAX = 64
+"""Longest campaign id [characters] (it names the default results folder)."""
+_TITLE_MAX = 300
+"""Longest campaign title [characters] (it heads summary.md and report.html)."""
+_CONTROL_RE = re.compile(r"[\x00-\x1f\x7f-\x9f]")
 _SECTIONS = {"campaign", "parameters", "operability"}
 _CAMPAIGN_KEYS = {"id", "title", "base", "seed", "samples", "controllers", "criterion",
                   "metrics", "chunk_size", "bootstrap", "confidence"}
@@ -880,6 +886,24 @@ def _base_text(base: str, folder: Path | None) -> tuple[str, str | None, str]:
     return text, str(path.resolve().parent), path.name
 
 
+def _check_id_title(cid: Any, title: Any) -> None:
+    """Refuse a campaign id that is not 1-64 letters, digits, '-' or '_' (the whole string:
+    no trailing newline) and a title that is not a string of at most `_TITLE_MAX`
+    characters without control characters (ESC, BEL, ... would reach the terminal raw)."""
+    if not isinstance(cid, str) or len(cid) > _ID_MAX or not _ID_RE.fullmatch(cid):
+        raise SeacraneInputError(f"campaign.id: required, 1 to {_ID_MAX} letters, digits, '-' "
+                                 f"or '_' (starting with a letter or digit), got {shown(cid)}")
+    if not isinstance(title, str):
+        raise SeacraneInputError(f"campaign.title: must be a string, got {shown(title)}")
+    if len(title) > _TITLE_MAX:
+        raise SeacraneInputError(f"campaign.title: at most {_TITLE_MAX} characters, got "
+                                 f"{len(title)}")
+    bad = _CONTROL_RE.search(title)
+    if bad is not None:
+        raise SeacraneInputError(f"campaign.title: must not hold control characters (got "
+                                 f"{bad.group()!r} at {bad.start()}); write plain text")
+
+
 def _default_chunk_size(samples: int) -> int:
     return max(1, min(50, -(-samples // 100)))
 
@@ -941,12 +965,8 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         if key not in _CAMPAIGN_KEYS:
             raise _unknown("campaign: ", key, _CAMPAIGN_KEYS)
     cid = camp.get("id")
-    if not isinstance(cid, str) or not _ID_RE.match(cid):
-        raise SeacraneInputError(f"campaign.id: required, letters, digits, '-' or '_', got "
-                                 f"{cid!r}")
+    _check_id_title(cid, camp.get("title", ""))
     title = camp.get("title", "")
-    if not isinstance(title, str):
-        raise SeacraneInputError(f"campaign.title: must be a string, got {title!r}")
     if "base" not in camp or not isinstance(camp["base"], str):
         raise SeacraneInputError("campaign.base: required, a built-in scenario id or a scenario "
                                  "TOML path")
@@ -977,6 +997,10 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         raise SeacraneInputError(f"campaign.controllers: required, a non-empty list of "
                                  f"{', '.join(CONTROLLERS)}")
     for i, c in enumerate(ctls):
+        if not isinstance(c, str):
+            raise SeacraneInputError(f"campaign.controllers[{i}]: must be a controller name "
+                                     f"(a string: {', '.join(CONTROLLERS)} or 'file.py:name'), "
+                                     f"got {shown(c)}")
         if is_user_spec(c):  # a user controller file, relative to the campaign file
             path, name = split_spec(c, "campaign.controllers")
             if not path.is_absolute() and folder is not None:
