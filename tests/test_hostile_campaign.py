@@ -116,3 +116,42 @@ class TestCampaignIdsAndTitles:
         assert _run(path, tmp_path / "out") == 2
         _one_error(capsys, field)
         assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+class TestResultsFolderTampering:
+    """A results folder is data: damaged chunks are recomputed, a tampered table, manifest
+    or input is refused in one line naming the file, and nothing in it runs as code."""
+
+    def test_a_damaged_chunk_footer_is_recomputed(self, tmp_path, store, capsys):
+        _, ref = store
+        out = _copy(ref, tmp_path / "footer", keep_results=False)
+        chunk = out / "chunks" / "chunk-000001.parquet"
+        data = bytearray(chunk.read_bytes())
+        footer = len(data) - 8 - int.from_bytes(data[-8:-4], "little")
+        at = data.index(b"sample_id", footer)  # a column name in the footer's schema
+        data[at + 1] ^= 0x80  # no longer UTF-8: pyarrow raised UnicodeDecodeError
+        chunk.write_bytes(bytes(data))
+        capsys.readouterr()
+        assert _resume(out) == 0
+        err = capsys.readouterr().err
+        assert "chunk 1 of" in err and "is damaged" in err and "Traceback" not in err
+        from seacrane.campaign.store import tables_identical
+
+        assert tables_identical(pq.read_table(out / "results.parquet"),
+                                pq.read_table(ref / "results.parquet"))
+
+    def test_no_flip_in_a_chunk_footer_is_an_error(self, tmp_path, store):
+        from seacrane.campaign.store import CampaignStore
+
+        _, ref = store
+        out = _copy(ref, tmp_path / "flips")
+        st = CampaignStore.open(out)
+        chunk = st.chunk_path(0)
+        data = chunk.read_bytes()
+        footer = len(data) - 8 - int.from_bytes(data[-8:-4], "little")
+        for at in range(footer, len(data) - 8, 5):
+            damaged = bytearray(data)
+            damaged[at] ^= 0x80
+            chunk.write_bytes(bytes(damaged))
+            problem = st._check_chunk(chunk, 0, pq)  # never raises
+            assert problem is None or isinstance(problem, str)

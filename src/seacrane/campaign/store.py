@@ -105,6 +105,8 @@ CHUNKS = "chunks"
 _CHUNK_RE = re.compile(r"^chunk-(\d{6,})\.parquet$")
 _META_KEY = b"seacrane"
 LOCK = ".seacrane.lock"
+_ARROW_NAMES = {"float64": "double", "bool": "bool", "int64": "int64", "string": "string"}
+"""Arrow's names of the column types a manifest lists."""
 _OWN_TEMP_RE = re.compile(r"^\.(?:chunk-\d{6,}\.parquet|manifest\.json|results\.parquet|"
                           r"[\w.-]+\.(?:json|md|csv|png|html|parquet))\.[\w-]+\.tmp$")
 
@@ -549,16 +551,27 @@ class CampaignStore:
         return done
 
     def _check_chunk(self, path: Path, cid: int, pq: Any) -> str | None:
-        """Why chunk file ``path`` is not chunk ``cid`` of this campaign, or None."""
-        sha = self.manifest["provenance"]["campaign_sha256"]
+        """Why chunk file ``path`` is not chunk ``cid`` of this campaign, or None. Any
+        failure to read or decode it (a damaged footer gives undecodable column names)
+        makes it a damaged chunk, never an error."""
         try:
-            table = pq.read_table(path)
-            meta = json.loads((table.schema.metadata or {}).get(_META_KEY, b"{}"))
-        except Exception as exc:  # noqa: BLE001 - any unreadable file is redone
+            return self._chunk_problem(path, cid, pq)
+        except Exception as exc:  # noqa: BLE001 - any undecodable file is redone
             return f"unreadable ({type(exc).__name__})"
-        if meta.get("provenance", {}).get("campaign_sha256") != sha or meta.get(
-                "chunk_id") != cid:
+
+    def _chunk_problem(self, path: Path, cid: int, pq: Any) -> str | None:
+        sha = self.manifest["provenance"]["campaign_sha256"]
+        table = pq.read_table(path)
+        meta = json.loads((table.schema.metadata or {}).get(_META_KEY, b"{}"))
+        if not isinstance(meta, dict) or not isinstance(meta.get("provenance"), dict):
+            return "no seacrane metadata"
+        if meta["provenance"].get("campaign_sha256") != sha or meta.get("chunk_id") != cid:
             return "another campaign's or chunk's file"
+        columns = self.manifest.get("columns")
+        if isinstance(columns, list) and [(f.name, str(f.type)) for f in table.schema] != [
+                (c.get("name"), _ARROW_NAMES.get(c.get("type"), c.get("type")))
+                for c in columns if isinstance(c, dict)]:
+            return "columns differ from the campaign's"
         if table.num_rows != self.expected_rows(cid):
             return f"{table.num_rows} rows, expected {self.expected_rows(cid)}"
         digest = meta.get("digest")
