@@ -9,6 +9,8 @@ exit 0.
 
 from __future__ import annotations
 
+import json
+import os
 import shutil
 import textwrap
 from pathlib import Path
@@ -34,6 +36,11 @@ CAMP = textwrap.dedent("""\
     duration = 6.0
     "crane.rope_length" = { dist = "uniform", low = 0.5, high = 0.85 }
 """)
+
+UCAMP = (CAMP.replace('controllers = ["fsmc", "pd"]', 'controllers = ["fsmc", "ctl.py:x"]')
+         .replace("payload_band_m <= 0.004", "peak_force_N <= 1e9")
+         .replace("duration = 6.0", "duration = 0.5"))
+"""A short campaign with a Python user controller (its runs are interpreted: slow)."""
 
 PY_CTL = textwrap.dedent("""\
     GAIN = {gain}
@@ -155,3 +162,162 @@ class TestResultsFolderTampering:
             chunk.write_bytes(bytes(damaged))
             problem = st._check_chunk(chunk, 0, pq)  # never raises
             assert problem is None or isinstance(problem, str)
+
+
+def _user_store(folder: Path, gain: float = 0.0, body: str = "pass") -> tuple[Path, Path]:
+    """A campaign of fsmc and a Python user controller, run, then 'interrupted' (its last
+    chunk and the final table removed)."""
+    _write(folder / "ctl.py", PY_CTL.format(gain=gain, body=body))
+    path = _write(folder / "c.toml", UCAMP)
+    out = folder / "out"
+    assert _run(path, out) == 0
+    (out / "results.parquet").unlink()
+    (out / "chunks" / "chunk-000003.parquet").unlink()
+    return path, out
+
+
+def _tamper(out: Path, edit) -> None:
+    m = json.loads((out / "manifest.json").read_text())
+    edit(m)
+    (out / "manifest.json").write_text(json.dumps(m))
+
+
+class TestProvenance:
+    """Every file a campaign reads is hashed in the manifest; resume and summary re-check
+    them and refuse a change in one line naming the file."""
+
+    def test_the_manifest_hashes_every_file_read(self, tmp_path):
+        _, out = _user_store(tmp_path)
+        inputs = json.loads((out / "manifest.json").read_text())["inputs"]
+        ctl = str((tmp_path / "ctl.py").resolve())
+        assert ctl in inputs["files"] and inputs["kinds"][ctl] == "campaign.controllers"
+        assert inputs["campaign_file"] == str((tmp_path / "c.toml").resolve())
+
+    def test_an_edited_user_controller_stops_resume_and_summary(self, tmp_path, capsys):
+        _, out = _user_store(tmp_path)
+        _write(tmp_path / "ctl.py", PY_CTL.format(gain=5.0, body="pass"))  # another law
+        capsys.readouterr()
+        assert _resume(out) == 2
+        _one_error(capsys, "ctl.py", "changed since the campaign started")
+        assert not (out / "results.parquet").exists()  # no table mixing two versions
+        assert main(["summary", str(out)]) == 2
+        _one_error(capsys, "ctl.py", "changed since the campaign started")
+        _write(tmp_path / "ctl.py", PY_CTL.format(gain=0.0, body="pass"))
+        assert _resume(out) == 0
+
+    def test_a_changed_base_scenario_file_stops_summary(self, tmp_path, capsys):
+        base = _write(tmp_path / "base.toml", 'id = "b"\nduration = 6.0\n')
+        path = _write(tmp_path / "c.toml", CAMP.replace('base = "fig5"', 'base = "base.toml"'))
+        assert _run(path, tmp_path / "out") == 0
+        base.write_text('id = "b"\nduration = 7.0\n')
+        capsys.readouterr()
+        assert main(["summary", str(tmp_path / "out")]) == 2
+        _one_error(capsys, "base.toml", "campaign.base")
+
+
+EVIL = "from pathlib import Path\nPath({marker!r}).write_text('ran')\n" + PY_CTL.format(
+    gain=0.0, body="pass")
+
+
+class TestResultsFolderCode:
+    """Controllers named by a manifest are resolved against the campaign file's own list:
+    a results folder never makes seacrane import code."""
+
+    @pytest.mark.parametrize(("where", "source"), [
+        ("beside", "kept"), ("beside", "null"), ("beside", "gone"), ("inside", "null"),
+        ("inside", "inside")])
+    def test_a_manifest_naming_another_controller_file_is_refused(self, tmp_path, capsys,
+                                                                  where, source):
+        import hashlib
+
+        _, out = _user_store(tmp_path)
+        marker = tmp_path / "evil-ran"
+        evil = _write((out if where == "inside" else tmp_path) / "evil.py",
+                      EVIL.format(marker=str(marker)))
+
+        def edit(m):  # the campaign text names evil.py, its checksums recomputed
+            text = m["campaign_text"].replace("ctl.py:x", f"{evil}:x")
+            m["campaign_text"] = text
+            m["provenance"]["campaign_sha256"] = hashlib.sha256(text.encode()).hexdigest()
+            m["layout"]["controllers"] = ["fsmc", f"{evil}:x"]
+            m["inputs"]["files"][str(evil)] = hashlib.sha256(evil.read_bytes()).hexdigest()
+            if source == "null":
+                m["inputs"]["campaign_file"] = None
+            elif source == "gone":
+                m["inputs"]["campaign_file"] = str(tmp_path / "gone.toml")
+            elif source == "inside":  # a campaign file of the folder's own, naming evil.py
+                _write(out / "c.toml", text)
+                m["inputs"]["campaign_file"] = str(out / "c.toml")
+
+        _tamper(out, edit)
+        capsys.readouterr()
+        assert _resume(out) == 2
+        _one_error(capsys, "resume: ", "campaign file" if source == "kept" else
+                   "user controllers")
+        assert not marker.exists()
+
+    def test_a_manifest_moving_the_campaign_folder_is_refused(self, tmp_path, capsys):
+        _, out = _user_store(tmp_path)
+        marker = tmp_path / "evil-ran"
+        other = tmp_path / "other"
+        _write(other / "ctl.py", EVIL.format(marker=str(marker)))
+        ctl = f"{(other / 'ctl.py').resolve()}:x"
+
+        def edit(m):
+            m["campaign_folder"] = str(other)
+            m["layout"]["controllers"] = ["fsmc", ctl]
+
+        _tamper(out, edit)
+        capsys.readouterr()
+        assert _resume(out) == 2
+        _one_error(capsys, "manifest.json")
+        assert not marker.exists()
+
+    def test_a_missing_campaign_file_stops_a_user_controller_resume(self, tmp_path, capsys):
+        path, out = _user_store(tmp_path)
+        path.unlink()
+        capsys.readouterr()
+        assert _resume(out) == 2
+        _one_error(capsys, "c.toml", "user controllers")
+
+
+class TestManifestInputs:
+    """``manifest.json: inputs.files`` paths: only regular files of an input's size are
+    read, stat-checked first (a FIFO never blocks, /dev/zero is never read)."""
+
+    @pytest.mark.parametrize("kind", ["fifo", "dev-zero", "folder"])
+    def test_a_special_file_in_inputs_is_refused_at_once(self, tmp_path, store, capsys, kind):
+        import time
+
+        _, ref = store
+        out = _copy(ref, tmp_path / "special", keep_results=False)
+        if kind == "fifo":
+            target = tmp_path / "fifo"
+            os.mkfifo(target)
+        elif kind == "dev-zero":
+            target = Path("/dev/zero")
+        else:
+            target = tmp_path
+        _tamper(out, lambda m: m["inputs"]["files"].update({str(target): "0" * 64}))
+        capsys.readouterr()
+        t0 = time.perf_counter()
+        for command in ("resume", "summary"):
+            assert main([command, str(out), "--workers", "1", "--quiet"] if command == "resume"
+                        else [command, str(out)]) == 2
+            _one_error(capsys, str(target), "not a regular file")
+        assert time.perf_counter() - t0 < 10.0
+
+    @pytest.mark.parametrize(("inputs", "field"), [
+        ([], "inputs: must be a table"),
+        ({"files": ["/etc/passwd"]}, "inputs.files: must be a table"),
+        ({"files": {"relative.csv": "0" * 64}}, "inputs.files[0]"),
+        ({"files": {"/x.csv": 7}}, "inputs.files[0]"),
+        ({"files": {}, "campaign_file": 3}, "inputs.campaign_file"),
+    ])
+    def test_a_damaged_inputs_table_is_one_line(self, tmp_path, store, capsys, inputs, field):
+        _, ref = store
+        out = _copy(ref, tmp_path / "damaged")
+        _tamper(out, lambda m: m.update(inputs=inputs))
+        capsys.readouterr()
+        assert main(["summary", str(out)]) == 2
+        _one_error(capsys, "manifest.json", field)

@@ -312,9 +312,10 @@ def _cmd_resume(args: argparse.Namespace) -> int:
 
 
 def _cmd_summary(args: argparse.Namespace) -> int:
-    from seacrane.campaign.store import CampaignStore
+    from seacrane.campaign.store import CampaignStore, check_inputs
 
     store = CampaignStore.open(args.dir)
+    check_inputs(store, "summary")
     write_reports(store, store.campaign())
     return EXIT_OK
 
@@ -324,7 +325,10 @@ def _cmd_operability(args: argparse.Namespace) -> int:
 
     target = Path(args.file)
     if target.is_dir() and (target / MANIFEST).exists():
+        from seacrane.campaign.store import check_inputs
+
         store = CampaignStore.open(target)
+        check_inputs(store, "operability")
         campaign = store.campaign()
         if campaign.operability is None:
             raise SeacraneInputError(f"{target}: operability: the stored campaign has no "

@@ -86,6 +86,8 @@ __all__ = [
     "FolderLock",
     "campaign_inputs",
     "check_inputs",
+    "input_sha256",
+    "trusted_campaign",
     "table_digest",
     "Progress",
     "git_commit",
@@ -149,11 +151,28 @@ def table_digest(table: Any) -> str:
 
 
 def campaign_inputs(campaign: Campaign) -> dict[str, Any]:
-    """What a campaign reads from disk, with SHA-256s: the campaign file and every file its
-    base scenario reads (roll records, RAO tables) for the base and the first sample."""
-    from seacrane.io import recorded_inputs
+    """What a campaign reads from disk, with SHA-256s: the campaign file, the base scenario
+    file, every file the base scenario reads (roll records, RAO tables) for the base and
+    the first sample, the scatter CSV of an operability campaign and every user
+    controller file.
+
+    Returns
+    -------
+    dict
+        ``{"campaign_file": absolute path or None, "files": {absolute path: sha256},
+        "kinds": {absolute path: what reads it}}``.
+    """
+    from seacrane.control.user import is_user_spec, split_spec
+    from seacrane.io import read_input_bytes, recorded_inputs
 
     reads: dict[str, str] = {}
+    kinds: dict[str, str] = {}
+
+    def add(path: Path, kind: str) -> None:
+        key = str(path.resolve())
+        reads[key] = hashlib.sha256(read_input_bytes(path, kind)).hexdigest()
+        kinds[key] = kind
+
     with recorded_inputs() as seen:
         folder = None if campaign.base_folder is None else Path(campaign.base_folder)
         from seacrane.study.scenarios import parse_scenario
@@ -163,40 +182,206 @@ def campaign_inputs(campaign: Campaign) -> dict[str, Any]:
         with contextlib.suppress(SeacraneInputError):
             campaign.scenario(0)
         reads.update(seen)
+        kinds.update(dict.fromkeys(seen, "the base scenario"))
+    if campaign.base_folder is not None:
+        base = Path(campaign.base_folder) / Path(campaign.base).name
+        if base.is_file():
+            add(base, "campaign.base")
+    plan = campaign.operability
+    if plan is not None and campaign.folder is not None and plan.scatter_source != plan.scatter:
+        scatter = Path(plan.scatter)
+        scatter = scatter if scatter.is_absolute() else Path(campaign.folder) / scatter
+        if scatter.is_file():
+            add(scatter, "operability.scatter")
+    for spec in campaign.controllers:
+        if is_user_spec(spec):
+            add(split_spec(spec, "campaign.controllers")[0], "campaign.controllers")
     source = None
     if campaign.folder is not None:
         path = Path(campaign.folder) / campaign.source
         if path.is_file():
             source = str(path.resolve())
-    return {"campaign_file": source, "files": dict(sorted(reads.items()))}
+    return {"campaign_file": source, "files": dict(sorted(reads.items())),
+            "kinds": dict(sorted(kinds.items()))}
 
 
-def check_inputs(store: CampaignStore) -> None:
-    """Refuse to resume when a file the campaign read at ``run`` changed or went away, or
-    the campaign file changed (`campaign_inputs`)."""
+_SHA_RE = re.compile(r"[0-9a-f]{64}")
+
+
+def input_sha256(path: str | Path) -> tuple[str | None, str]:
+    """``(sha256, "")`` of an input file, or ``(None, why not)``: only a regular file of at
+    most `seacrane.io.MAX_INPUT_BYTES` is read, checked with ``os.stat`` first and opened
+    non-blocking (a FIFO, a device such as ``/dev/zero`` or a folder is never read)."""
+    import stat
+
+    from seacrane.io import MAX_INPUT_BYTES
+
+    try:
+        info = os.stat(path)
+    except OSError:
+        return None, "is gone"
+    if not stat.S_ISREG(info.st_mode):
+        return None, "is not a regular file"
+    if info.st_size > MAX_INPUT_BYTES:
+        return None, f"has {info.st_size} bytes, more than the {MAX_INPUT_BYTES} allowed"
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError:
+        return None, "cannot be read"
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):  # replaced since the stat
+            return None, "is not a regular file"
+        h = hashlib.sha256()
+        left = MAX_INPUT_BYTES + 1
+        while left > 0:
+            block = os.read(fd, min(left, 2**20))
+            if not block:
+                break
+            h.update(block)
+            left -= len(block)
+        if left <= 0:
+            return None, f"is longer than the {MAX_INPUT_BYTES} bytes allowed"
+    except OSError:
+        return None, "cannot be read"
+    finally:
+        os.close(fd)
+    return h.hexdigest(), ""
+
+
+def _recorded_inputs(store: CampaignStore) -> dict[str, Any] | None:
+    """The manifest's ``inputs``, type-checked (one line naming the field if damaged)."""
     inputs = store.manifest.get("inputs")
     if inputs is None:
-        return  # a store written before inputs were recorded
-    from seacrane.io import file_sha256, read_input_text
-
-    for path, sha in inputs.get("files", {}).items():
-        now = file_sha256(path)
-        if now != sha:
-            what = "is gone" if now is None else "changed"
-            raise SeacraneInputError(
-                f"resume: {path} (read by the base scenario) {what} since the campaign "
-                f"started (sha256 {sha[:12]}…); restore it, or start a new results folder"
-            )
+        return None  # a store written before inputs were recorded
+    where = store.folder / MANIFEST
+    if not isinstance(inputs, dict):
+        raise SeacraneInputError(f"{where}: inputs: must be a table, got {shown(inputs)}; the "
+                                 f"manifest is damaged")
+    files = inputs.get("files", {})
+    if not isinstance(files, dict):
+        raise SeacraneInputError(f"{where}: inputs.files: must be a table of path: sha256, "
+                                 f"got {shown(files)}; the manifest is damaged")
+    for i, (path, sha) in enumerate(files.items()):
+        if not (isinstance(path, str) and os.path.isabs(path) and "\0" not in path) or not (
+                isinstance(sha, str) and _SHA_RE.fullmatch(sha)):
+            raise SeacraneInputError(f"{where}: inputs.files[{i}]: must be an absolute path "
+                                     f"and a SHA-256, got {shown(path)}: {shown(sha)}; the "
+                                     f"manifest is damaged")
     source = inputs.get("campaign_file")
-    if source is not None and Path(source).is_file():
-        text = read_input_text(source, "campaign")
-        now = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    if source is not None and not (isinstance(source, str) and os.path.isabs(source)
+                                   and "\0" not in source):
+        raise SeacraneInputError(f"{where}: inputs.campaign_file: must be an absolute path or "
+                                 f"null, got {shown(source)}; the manifest is damaged")
+    kinds = inputs.get("kinds", {})
+    return {"campaign_file": source, "files": files,
+            "kinds": kinds if isinstance(kinds, dict) else {}}
+
+
+def check_inputs(store: CampaignStore, command: str = "resume") -> None:
+    """Refuse (``command`` names the command in the message) when a file the campaign
+    read at ``run`` changed, went away or is no longer a regular file of an input's size
+    (`input_sha256`), or the campaign file changed (`campaign_inputs`)."""
+    inputs = _recorded_inputs(store)
+    if inputs is None:
+        return
+    for path, sha in inputs["files"].items():
+        now, why = input_sha256(path)
+        if now != sha:
+            kind = inputs["kinds"].get(path)
+            by = f"read as {kind}" if isinstance(kind, str) else "read by the campaign"
+            raise SeacraneInputError(
+                f"{command}: {path} ({by}) {why or 'changed'} since the campaign started "
+                f"(sha256 {sha[:12]}…); restore it, or start a new results folder"
+            )
+    source = inputs["campaign_file"]
+    if source is not None and os.path.lexists(source):
+        now, why = _text_sha256(source)
         if now != store.manifest["provenance"]["campaign_sha256"]:
             raise SeacraneInputError(
-                f"resume: the campaign file {source} changed since the campaign started; "
-                f"resume runs the stored campaign only: restore the file, or run the new one "
-                f"into a new results folder"
+                f"{command}: the campaign file {source} {why or 'changed'} since the campaign "
+                f"started; {command} uses the stored campaign only: restore the file, or run "
+                f"the new one into a new results folder"
             )
+
+
+def _text_sha256(path: str) -> tuple[str | None, str]:
+    """SHA-256 of a campaign file's text as `seacrane.io.read_input_text` decodes it (a
+    byte-order mark dropped), the way `Campaign.sha256` is computed; or (None, why)."""
+    from seacrane.io import read_input_text
+
+    if input_sha256(path)[0] is None:
+        return input_sha256(path)
+    try:
+        text = read_input_text(path, "campaign")
+    except SeacraneInputError:
+        return None, "is no longer UTF-8 text"
+    return hashlib.sha256(text.encode("utf-8")).hexdigest(), ""
+
+
+def trusted_campaign(store: CampaignStore) -> Campaign:
+    """The stored campaign, with its user controllers (code) resolved against the campaign
+    file's own list, never against the manifest alone.
+
+    A campaign of built-in controllers is the manifest's (`CampaignStore.campaign`). One
+    that names user controllers is rebuilt from the campaign file on disk: it must be the
+    file the manifest records, outside the results folder, with the stored text
+    (SHA-256), and every controller file it lists must be recorded in the manifest with its
+    SHA-256 (`check_inputs` compares them). A manifest edited to name other code is
+    refused, so a results folder never makes seacrane import code.
+
+    Raises
+    ------
+    SeacraneInputError
+        One line naming the file or the field.
+    """
+    from seacrane.control.user import is_user_spec, split_spec
+
+    stored = store.campaign()
+    users = [c for c in stored.controllers if is_user_spec(c)]
+    if not users:
+        return stored
+    where = store.folder / MANIFEST
+    inputs = _recorded_inputs(store)
+    source = None if inputs is None else inputs["campaign_file"]
+    refuse = (f"resume: {where} names user controllers (code); resume runs them only as the "
+              f"campaign file lists them, but ")
+    if source is None:
+        raise SeacraneInputError(refuse + "it records no campaign file; run the campaign "
+                                 "file into a new results folder")
+    folder = store.folder.resolve()
+    if Path(source).resolve().is_relative_to(folder):
+        raise SeacraneInputError(refuse + f"its campaign file {source} lies inside the results "
+                                 f"folder")
+    now, why = _text_sha256(source)
+    if now != store.manifest["provenance"]["campaign_sha256"]:
+        raise SeacraneInputError(refuse + f"the campaign file {source} {why or 'changed'}; "
+                                 f"restore it, or run it into a new results folder")
+    m = store.manifest
+    # parsed, not loaded: no controller file is imported before its checksum is compared
+    campaign = parse_campaign(m["campaign_text"], source=Path(source).name,
+                              folder=Path(source).parent, base_text=m["base_text"],
+                              base_folder=m["base_folder"], scatter_text=m["scatter_text"],
+                              chunk_size=stored.chunk_size)  # fmt: skip
+    files = {} if inputs is None else inputs["files"]
+    for spec in campaign.controllers:
+        if is_user_spec(spec):
+            path = split_spec(spec, "campaign.controllers")[0]
+            if path.resolve().is_relative_to(folder):
+                raise SeacraneInputError(refuse + f"{path} lies inside the results folder")
+            if str(path) not in files:
+                raise SeacraneInputError(refuse + f"it records no SHA-256 of {path}; run the "
+                                         f"campaign file into a new results folder")
+            now, why = input_sha256(path)
+            if now != files[str(path)]:
+                raise SeacraneInputError(f"resume: {path} (read as campaign.controllers) "
+                                         f"{why or 'changed'} since the campaign started; "
+                                         f"restore it, or start a new results folder")
+    if list(campaign.controllers) != list(stored.controllers):
+        raise SeacraneInputError(
+            f"resume: {where}: campaign_folder does not resolve the controllers as the "
+            f"campaign file {source} does ({shown(list(stored.controllers))}, the file gives "
+            f"{shown(list(campaign.controllers))}); the manifest is damaged")
+    return campaign
 
 
 class FolderLock:
@@ -998,7 +1183,7 @@ def resume_campaign(
             )
     with FolderLock(out):
         check_inputs(store)
-        campaign = store.campaign()
+        campaign = trusted_campaign(store)
         return _session(store, campaign, workers=workers, scheduler=scheduler, runner=runner,
                         progress=progress, kind="resume", on_chunk=None)
 
