@@ -147,6 +147,50 @@ class TestResultsFolderTampering:
         assert tables_identical(pq.read_table(out / "results.parquet"),
                                 pq.read_table(ref / "results.parquet"))
 
+    @pytest.mark.parametrize("how", ["flipped-bit", "other-campaign", "hand-edited",
+                                     "truncated"])
+    def test_summary_rebuilds_a_tampered_table_from_the_chunks(self, tmp_path, store, capsys,
+                                                               how):  # fmt: skip
+        import pyarrow as pa
+
+        path, ref = store
+        out = _copy(ref, tmp_path / "table")
+        target = out / "results.parquet"
+        if how == "flipped-bit":
+            data = bytearray(target.read_bytes())
+            for i in range(8, len(data) // 2, 97):
+                data[i] ^= 0x10
+            target.write_bytes(bytes(data))
+        elif how == "other-campaign":  # same layout, another seed: plausible, wrong rows
+            other = _write(tmp_path / "o.toml", CAMP.replace("seed = 3", "seed = 4"))
+            assert _run(other, tmp_path / "other") == 0
+            shutil.copy(tmp_path / "other" / "results.parquet", target)
+        elif how == "hand-edited":
+            t = pq.read_table(target)
+            i = t.column_names.index("payload_band_m")
+            values = t.column(i).to_numpy().copy()
+            values[0] = 1e-6
+            pq.write_table(t.set_column(i, "payload_band_m", pa.array(values)), target)
+        else:
+            target.write_bytes(target.read_bytes()[:100])
+        capsys.readouterr()
+        assert main(["summary", str(out)]) == 0
+        err = capsys.readouterr().err
+        assert "did not match its chunks" in err and "rebuilt" in err
+        from seacrane.campaign.store import tables_identical
+
+        assert tables_identical(pq.read_table(target), pq.read_table(ref / "results.parquet"))
+        assert (json.loads((out / "summary.json").read_text())["controllers"]
+                == json.loads((ref / "summary.json").read_text())["controllers"])
+
+    def test_a_table_that_cannot_be_checked_is_refused(self, tmp_path, store, capsys):
+        _, ref = store
+        out = _copy(ref, tmp_path / "unchecked")
+        (out / "chunks" / "chunk-000002.parquet").unlink()
+        capsys.readouterr()
+        assert main(["summary", str(out)]) == 2
+        _one_error(capsys, "results.parquet", "chunk 2 of 4 is missing", "resume")
+
     def test_no_flip_in_a_chunk_footer_is_an_error(self, tmp_path, store):
         from seacrane.campaign.store import CampaignStore
 

@@ -311,11 +311,20 @@ def _cmd_resume(args: argparse.Namespace) -> int:
     return _finish(run, CampaignStore.open(args.dir), campaign)
 
 
+def _verify_results(store: Any) -> None:
+    """``results.parquet`` checked against the chunks (rebuilt from them, with a warning,
+    when it differs; `seacrane.campaign.store.CampaignStore.verify_results`)."""
+    note = store.verify_results()
+    if note is not None:
+        print(f"seacrane: warning: {note}", file=sys.stderr)
+
+
 def _cmd_summary(args: argparse.Namespace) -> int:
     from seacrane.campaign.store import CampaignStore, check_inputs
 
     store = CampaignStore.open(args.dir)
     check_inputs(store, "summary")
+    _verify_results(store)
     write_reports(store, store.campaign())
     return EXIT_OK
 
@@ -329,6 +338,7 @@ def _cmd_operability(args: argparse.Namespace) -> int:
 
         store = CampaignStore.open(target)
         check_inputs(store, "operability")
+        _verify_results(store)
         campaign = store.campaign()
         if campaign.operability is None:
             raise SeacraneInputError(f"{target}: operability: the stored campaign has no "

@@ -833,6 +833,52 @@ class CampaignStore:
             Path(tmp).unlink(missing_ok=True)
         return target
 
+    def verify_results(self) -> str | None:
+        """Check ``results.parquet`` against the chunks before it is summarised.
+
+        Every chunk is checked (`completed_chunks`, checksums; nothing is deleted) and the
+        table must hold exactly their rows, bit for bit (`tables_identical`). A table that
+        differs or cannot be read (a flipped bit, a table copied from another campaign, a
+        hand-edited value) is rebuilt from the verified chunks (`finalize`).
+
+        Returns
+        -------
+        str or None
+            What was done when the table was rebuilt (for a warning), else None.
+
+        Raises
+        ------
+        SeacraneInputError
+            The table differs and cannot be rebuilt (a chunk is missing or damaged).
+        """
+        pa, pq = _pyarrow()
+        target = self.folder / RESULTS
+        if not target.exists():
+            return None  # an incomplete campaign: its verified chunks are summarised
+        n_chunks = self.manifest["layout"]["n_chunks"]
+        done = self.completed_chunks(repair=False)
+        try:
+            table = pq.read_table(target).replace_schema_metadata(None)
+            why = None
+        except Exception as exc:  # noqa: BLE001 - any unreadable table is rebuilt
+            table, why = None, f"unreadable ({type(exc).__name__})"
+        if why is None and len(done) == n_chunks:
+            chunks = pa.concat_tables([pq.read_table(self.chunk_path(c)).replace_schema_metadata(
+                None) for c in range(n_chunks)])
+            if tables_identical(table, chunks):
+                return None
+            why = "its rows differ from the chunks'"
+        missing = sorted(set(range(n_chunks)) - done)
+        if missing:
+            what = "damaged" if self.chunk_path(missing[0]).exists() else "missing"
+            raise SeacraneInputError(
+                f"summary: {target} cannot be checked: chunk {missing[0]} of {n_chunks} is "
+                f"{what} ({len(missing)} in all); run 'seacrane campaign resume "
+                f"{self.folder}' to recompute them")
+        with FolderLock(self.folder):
+            self.finalize()
+        return f"{target} did not match its chunks ({why or 'unreadable'}); rebuilt from them"
+
     def read_results(self, columns: list[str] | None = None) -> Any:
         """The final table (`pyarrow.Table`), or the completed chunks if not finalised."""
         pa, pq = _pyarrow()
