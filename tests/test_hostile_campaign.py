@@ -365,3 +365,50 @@ class TestManifestInputs:
         capsys.readouterr()
         assert main(["summary", str(out)]) == 2
         _one_error(capsys, "manifest.json", field)
+
+
+class TestUserControllerMisbehaviour:
+    """A user controller that hangs or exits: a failed run of that controller with its
+    reason (the campaign goes on, exit 1), never a hang, a success or exit 0 with no
+    files."""
+
+    def test_a_hang_and_an_exit_are_failed_runs_and_the_campaign_goes_on(self, tmp_path,
+                                                                         capsys):  # fmt: skip
+        _write(tmp_path / "ctl.py", PY_CTL.format(gain=0.0, body="pass"))
+        _write(tmp_path / "hang.py", "import time\n" + PY_CTL.format(
+            gain=0.0, body="time.sleep(3600)"))
+        _write(tmp_path / "bye.py", "import os\n" + PY_CTL.format(gain=0.0, body="os._exit(0)"))
+        path = _write(tmp_path / "c.toml", UCAMP.replace(
+            'controllers = ["fsmc", "ctl.py:x"]',
+            'controllers = ["fsmc", "ctl.py:x", "hang.py:x", "bye.py:x"]\n'
+            'controller_timeout = 5').replace("samples = 4", "samples = 2"))
+        import time
+
+        t0 = time.perf_counter()
+        assert _run(path, tmp_path / "out") == 1
+        assert time.perf_counter() - t0 < 120
+        t = pq.read_table(tmp_path / "out" / "results.parquet").to_pydict()
+        rows = {(c.split("/")[-1], s): (st, msg) for c, s, st, msg in zip(
+            t["controller"], t["sample_id"], t["status"], t["message"], strict=True)}
+        for sample in (0, 1):
+            assert rows[("fsmc", sample)][0] == "ok"
+            assert rows[("ctl.py:x", sample)][0] == "ok"
+            status, message = rows[("hang.py:x", sample)]
+            assert status == "failed" and "wall-clock limit of 5 s" in message
+            status, message = rows[("bye.py:x", sample)]
+            assert status == "failed" and "exited (status 0) without reporting" in message
+        err = capsys.readouterr().err
+        assert "'failed': 4" in err and "Traceback" not in err
+
+    def test_a_controller_that_exits_at_import_is_bad_input(self, tmp_path, capsys):
+        _write(tmp_path / "ctl.py", "import os\nos._exit(0)\n")
+        path = _write(tmp_path / "c.toml", UCAMP)
+        assert _run(path, tmp_path / "out") == 2
+        _one_error(capsys, "campaign.controllers", "exited (status 0) without reporting")
+
+    @pytest.mark.parametrize("value", ["0.5", "1e9", '"x"'])
+    def test_the_limit_is_checked(self, tmp_path, capsys, value):
+        path = _write(tmp_path / "c.toml", CAMP.replace("seed = 3", "seed = 3\n"
+                                                        f"controller_timeout = {value}"))
+        assert _run(path, tmp_path / "out") == 2
+        _one_error(capsys, "campaign.controller_timeout")

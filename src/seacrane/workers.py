@@ -7,6 +7,11 @@ seacrane starts worker processes in two places: a campaign's chunks
 per worker (no oversubscription), and workers that die with the parent: on Linux each
 worker asks the kernel for ``SIGKILL`` when its parent exits or is killed
 (``PR_SET_PDEATHSIG``), so a ``kill -9`` of the command leaves no orphan behind.
+
+`guarded_map` runs calls into user code (user controllers) in a child process under a
+wall-clock watchdog: a call that overruns its limit is killed and reported as failed, a
+child that exits without reporting (``os._exit`` in user code, a crash) is a failed call,
+and the remaining calls go on in a fresh child.
 """
 
 from __future__ import annotations
@@ -14,12 +19,27 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import pickle
+import select
+import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["SINGLE_THREAD_ENV", "die_with_parent", "process_pool"]
+__all__ = ["DEFAULT_CONTROLLER_TIMEOUT_S", "MAX_CONTROLLER_TIMEOUT_S", "Guarded",
+           "SINGLE_THREAD_ENV", "die_with_parent", "guarded_map", "process_pool"]
+
+DEFAULT_CONTROLLER_TIMEOUT_S = 600.0
+"""Default wall-clock limit of one run of a user controller [s] (a run of the longest
+built-in scenario takes seconds; the first run in a process also compiles the user's step
+function)."""
+MAX_CONTROLLER_TIMEOUT_S = 86400.0
+"""Largest wall-clock limit of one run that may be set [s]."""
+STARTUP_LIMIT_S = 120.0
+"""Wall-clock limit of a guard process's start (Python, seacrane, the call's modules) [s]."""
 
 SINGLE_THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                      "NUMBA_NUM_THREADS")  # fmt: skip
@@ -91,3 +111,160 @@ def process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
                 raise
     finally:
         restore()
+
+
+@dataclass(frozen=True)
+class Guarded:
+    """The outcome of one guarded call.
+
+    Attributes
+    ----------
+    ok : bool
+        The call returned (its value is ``value``).
+    value : Any
+        What it returned (None unless ``ok``).
+    reason : str
+        Why it failed: it raised (type and message), overran its limit, or its process
+        exited without reporting.
+    """
+
+    ok: bool
+    value: Any = None
+    reason: str = ""
+
+
+def _send(fd: int, obj: Any) -> None:
+    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    view = memoryview(len(data).to_bytes(8, "little") + data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
+def _guard_main(fd: int) -> None:  # pragma: no cover - runs in the guard process
+    """The guard process: read ``(parent pid, func, items)`` from stdin, report
+    ``("ready",)`` and then ``("ok", value)`` or ``("raised", text)`` per item on ``fd``."""
+    parent, func, items = pickle.loads(sys.stdin.buffer.read())
+    die_with_parent(parent)
+    _send(fd, ("ready",))
+    for item in items:
+        try:
+            msg: tuple = ("ok", func(item))
+        except BaseException as exc:  # noqa: BLE001 - user code (SystemExit too): a failed call
+            msg = ("raised", f"{type(exc).__name__}: {' '.join(str(exc).split())[:300]}")
+        _send(fd, msg)
+    os.close(fd)
+
+
+class _Child:
+    """One guard process and the reading end of its report pipe."""
+
+    def __init__(self, func: Callable[[Any], Any], items: Sequence[Any]) -> None:
+        r, w = os.pipe()
+        env = {**os.environ, **{k: os.environ.get(k, "1") for k in SINGLE_THREAD_ENV}}
+        code = f"from seacrane.workers import _guard_main; _guard_main({w})"
+        try:
+            self.proc = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE,
+                                         pass_fds=(w,), env=env)  # fmt: skip
+        finally:
+            os.close(w)
+        self.fd = r
+        self.buf = b""
+        try:
+            assert self.proc.stdin is not None
+            self.proc.stdin.write(pickle.dumps((os.getpid(), func, list(items)),
+                                               protocol=pickle.HIGHEST_PROTOCOL))
+            self.proc.stdin.close()
+        except BrokenPipeError:
+            pass  # the child died at once: seen as an exit without a report
+
+    def receive(self, deadline: float) -> tuple | None:
+        """The next message, None when the child closed the pipe (it exited), or raise
+        TimeoutError at ``deadline`` (`time.monotonic`)."""
+        while True:
+            if len(self.buf) >= 8:
+                size = int.from_bytes(self.buf[:8], "little")
+                if len(self.buf) >= 8 + size:
+                    data, self.buf = self.buf[8:8 + size], self.buf[8 + size:]
+                    return pickle.loads(data)
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise TimeoutError
+            ready, _, _ = select.select([self.fd], [], [], left)
+            if ready:
+                block = os.read(self.fd, 1 << 20)
+                if not block:
+                    return None
+                self.buf += block
+
+    def close(self) -> int:
+        """Kill the child (if it still runs) and return its exit status."""
+        with contextlib.suppress(OSError):
+            os.close(self.fd)
+        if self.proc.poll() is None:
+            with contextlib.suppress(OSError):
+                self.proc.kill()
+        return self.proc.wait()
+
+
+def guarded_map(func: Callable[[Any], Any], items: Sequence[Any], limit_s: float, *,
+                what: str = "run") -> list[Guarded]:
+    """``func(item)`` for each item, in a child process, each call under a wall-clock
+    limit.
+
+    The calls run in order in one child process (spawned: a fresh interpreter with one
+    BLAS/OpenMP/numba thread, which dies with this process). A call that overruns
+    ``limit_s`` is killed; one whose process exits without reporting (``os._exit`` or a
+    crash in user code) is failed too; in both cases the remaining calls go on in a fresh
+    child. A call that raises is failed with the exception's type and message.
+
+    Parameters
+    ----------
+    func : callable
+        A module-level function (it is pickled by reference into the child).
+    items : sequence
+        Picklable arguments, one call each.
+    limit_s : float
+        Wall-clock limit of each call [s]; the child's start has its own limit,
+        `STARTUP_LIMIT_S` (or ``limit_s`` when longer).
+    what : str
+        What a call is, for the reasons (``"run"``).
+
+    Returns
+    -------
+    list of Guarded
+        One per item, in order.
+    """
+    out: list[Guarded] = []
+    todo = list(items)
+    while len(out) < len(todo):
+        child = _Child(func, todo[len(out):])
+        try:
+            try:
+                first = child.receive(time.monotonic() + max(STARTUP_LIMIT_S, limit_s))
+            except TimeoutError:
+                first = None
+            if first != ("ready",):
+                status = child.close()
+                raise RuntimeError(f"guard process did not start (exit status {status}); "
+                                   f"is seacrane importable by {sys.executable}?")
+            while len(out) < len(todo):
+                try:
+                    msg = child.receive(time.monotonic() + limit_s)
+                except TimeoutError:
+                    child.close()
+                    out.append(Guarded(False, reason=f"the {what} exceeded its wall-clock "
+                                                     f"limit of {limit_s:g} s and was stopped"))
+                    break
+                if msg is None:
+                    status = child.close()
+                    out.append(Guarded(False, reason=f"the {what}'s process exited (status "
+                                                     f"{status}) without reporting a result "
+                                                     f"(os._exit or a crash in user code)"))
+                    break
+                if msg[0] == "ok":
+                    out.append(Guarded(True, value=msg[1]))
+                else:
+                    out.append(Guarded(False, reason=str(msg[1])))
+        finally:
+            child.close()
+    return out

@@ -5,7 +5,9 @@
 on their own (the word ``campaign`` is implied).
 
 Exit status: 0 the campaign completed (diverged or invalid runs are results: they are
-counted in the summary), 1 some runs failed with an unexpected error (status ``"error"``),
+counted in the summary), 1 some runs failed with an unexpected error (status ``"error"``)
+or a user controller failed (status ``"failed"``: it overran ``controller_timeout`` or its
+process exited without reporting; the campaign still completes),
 2 bad input (one line naming the field and what is allowed), 130 interrupted (the chunks on
 disk are kept; ``seacrane campaign resume DIR`` finishes the campaign).
 
@@ -231,7 +233,8 @@ def _finish(run: Any, store: Any, campaign: Any) -> int:
           f"status {run.status}", file=sys.stderr)
     print(f"wrote {run.results} and {', '.join(p.name for p in files)} in {store.folder}",
           file=sys.stderr)
-    return EXIT_RUN_ERRORS if run.status.get("error", 0) else EXIT_OK
+    return EXIT_RUN_ERRORS if run.status.get("error", 0) or run.status.get("failed", 0) \
+        else EXIT_OK
 
 
 def _announce(campaign: Any, out: Path, args: argparse.Namespace, verb: str) -> None:

@@ -87,6 +87,7 @@ from seacrane.loop.config import Scenario
 from seacrane.loop.metrics import METRICS
 from seacrane.study.scenarios import parse_scenario
 from seacrane.validation import shown
+from seacrane.workers import DEFAULT_CONTROLLER_TIMEOUT_S, MAX_CONTROLLER_TIMEOUT_S, guarded_map
 
 __all__ = [
     "DISTRIBUTIONS",
@@ -111,8 +112,10 @@ __all__ = [
 
 DISTRIBUTIONS = ("fixed", "uniform", "normal", "loguniform", "choice", "integer", "seed")
 DEFAULT_REPORT_METRICS = ("payload_band_m", "sway_band_rad", "peak_force_N", "control_tv_N")
-STATUSES = ("ok", "diverged", "invalid", "error")
-"""Run status: completed, diverged (NaN metrics), scenario invalid, unexpected exception."""
+STATUSES = ("ok", "diverged", "invalid", "error", "failed")
+"""Run status: completed, diverged (NaN metrics), scenario invalid, unexpected exception,
+user controller failed (it overran the wall-clock limit per run, ``controller_timeout``, or
+its process exited without reporting)."""
 
 _ID_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_\-]*")
 """A campaign id (``re.fullmatch``: a trailing newline is not accepted)."""
@@ -123,7 +126,7 @@ _TITLE_MAX = 300
 _CONTROL_RE = re.compile(r"[\x00-\x1f\x7f-\x9f]")
 _SECTIONS = {"campaign", "parameters", "operability"}
 _CAMPAIGN_KEYS = {"id", "title", "base", "seed", "samples", "controllers", "criterion",
-                  "metrics", "chunk_size", "bootstrap", "confidence"}
+                  "metrics", "chunk_size", "bootstrap", "confidence", "controller_timeout"}
 _OPERABILITY_KEYS = {"scatter", "occurrence", "runs_per_cell", "hs_max", "min_occurrence",
                      "coarsen", "within_cell", "workable_probability"}
 _DIST_KEYS = {
@@ -730,6 +733,7 @@ class Campaign:
     source: str
     folder: str | None
     operability: OperabilityPlan | None = None
+    controller_timeout: float = DEFAULT_CONTROLLER_TIMEOUT_S
 
     # -- identity -----------------------------------------------------------------------
     @property
@@ -847,6 +851,7 @@ class Campaign:
             "controllers": list(self.controllers), "criterion": self.criterion.text,
             "parameters": {p.name: p.dist.describe() for p in self.parameters},
             "report_metrics": list(self.report_metrics), "chunk_size": self.chunk_size,
+            "controller_timeout_s": self.controller_timeout,
             "n_chunks": self.n_chunks, "runs": self.n_runs,
             "seeding": "parameter p of sample i: numpy SeedSequence(campaign seed, "
                        "spawn_key=(i, crc32(p))); run_id = sample_id * n_controllers + "
@@ -1030,6 +1035,11 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         twice = next(m for m in report if report.count(m) > 1)
         raise SeacraneInputError(f"campaign.metrics: {twice!r} is listed twice")
     n_boot = _integer("campaign.bootstrap", camp.get("bootstrap", 2000), 100, 10**6)
+    timeout = _number("campaign.controller_timeout",
+                      camp.get("controller_timeout", DEFAULT_CONTROLLER_TIMEOUT_S))
+    if not 1.0 <= timeout <= MAX_CONTROLLER_TIMEOUT_S:
+        raise SeacraneInputError(f"campaign.controller_timeout: must be in [1, "
+                                 f"{MAX_CONTROLLER_TIMEOUT_S:g}] s, got {timeout:g}")
     conf = _number("campaign.confidence", camp.get("confidence", 0.95))
     if not 0.5 <= conf < 1.0:
         raise SeacraneInputError(f"campaign.confidence: must be in [0.5, 1), got {conf:g}")
@@ -1123,6 +1133,7 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         id=cid, title=title, seed=seed, samples=samples, controllers=tuple(ctls),
         criterion=criterion, parameters=tuple(params), report_metrics=tuple(report),
         chunk_size=chunk_size, bootstrap=n_boot, confidence=conf, base=base,
+        controller_timeout=timeout,
         base_text=base_text, base_folder=base_folder, text=text, source=source,
         folder=None if folder is None else str(folder.resolve()), operability=plan,
     )
@@ -1140,18 +1151,49 @@ def load_campaign(path: str | Path, chunk_size: int | None = None) -> Campaign:
     text = read_input_text(p, "campaign")
     campaign = parse_campaign(text, source=p.name, folder=p.resolve().parent,
                               chunk_size=chunk_size)
-    from seacrane.control.user import is_user_spec, user_controller
+    from seacrane.control.user import is_user_spec
 
     users = [c for c in campaign.controllers if is_user_spec(c)]
     if users:  # the file's own controllers load now: bad input, not rows of "invalid" runs
         base = parse_scenario(campaign.base_data, folder=None if campaign.base_folder is None
                               else Path(campaign.base_folder))  # fmt: skip
-        for spec in users:
-            try:
-                user_controller(spec, base, "campaign.controllers")
-            except SeacraneInputError as exc:
-                raise SeacraneInputError(f"{p.name}: {exc}") from None
+        checks = guarded_map(_build_user_controller, [(spec, base) for spec in users],
+                             campaign.controller_timeout, what="controller's build")
+        for spec, got in zip(users, checks, strict=True):
+            problem = got.value if got.ok else f"campaign.controllers: {spec!r}: {got.reason}"
+            if problem:
+                raise SeacraneInputError(f"{p.name}: {problem}")
     return campaign
+
+
+def _build_user_controller(item: tuple[str, Scenario]) -> str:
+    """(In a guard process) build user controller ``spec`` for a scenario: the error
+    message, or "" when it builds."""
+    from seacrane.control.user import user_controller
+
+    spec, scenario = item
+    try:
+        user_controller(spec, scenario, "campaign.controllers")
+    except SeacraneInputError as exc:
+        return str(exc)
+    return ""
+
+
+def _guarded_outcome(item: tuple[Scenario, str, str]) -> RunOutcome:
+    """(In a guard process) one run of a user controller as a campaign outcome."""
+    scenario, controller, engine = item
+    return _outcomes([scenario], controller, engine)[0]
+
+
+def guarded_runner(scenarios: Sequence[Scenario], controller: str, engine: str,
+                   limit_s: float) -> list[RunOutcome]:
+    """The runs of a user controller, one by one in a guard process
+    (`seacrane.workers.guarded_map`): a run that overruns ``limit_s`` [s] or whose process
+    exits without reporting is ``"failed"`` with the reason; the others go on."""
+    got = guarded_map(_guarded_outcome, [(sc, controller, engine) for sc in scenarios],
+                      limit_s)
+    return [g.value if g.ok else RunOutcome("failed", _short(f"{controller}: {g.reason}"))
+            for g in got]
 
 
 # ---------------------------------------------------------------------------------------
@@ -1165,7 +1207,7 @@ class RunOutcome:
     Attributes
     ----------
     status : str
-        One of ``"ok"``, ``"diverged"``, ``"invalid"``, ``"error"``.
+        One of ``"ok"``, ``"diverged"``, ``"invalid"``, ``"error"``, ``"failed"``.
     message : str
         Why a run did not complete (empty when it did).
     metrics : dict
@@ -1266,7 +1308,10 @@ def run_chunk(campaign: Campaign, chunk_id: int, runner: str | Runner = "compile
     """
     import pyarrow as pa
 
+    from seacrane.control.user import is_user_spec
+
     run = resolve_runner(runner)
+    engine = next((k for k, v in RUNNERS.items() if v is run), None)
     samples = [campaign.sample(i) for i in campaign.chunk_samples(chunk_id)]
     scenarios: list[Scenario | None] = []
     invalid: dict[int, str] = {}
@@ -1280,7 +1325,14 @@ def run_chunk(campaign: Campaign, chunk_id: int, runner: str | Runner = "compile
     outcomes: dict[tuple[int, int], RunOutcome] = {}
     for ci, ctl in enumerate(campaign.controllers):
         try:
-            got = run([scenarios[k] for k in valid], ctl) if valid else []  # type: ignore[misc]
+            batch = [scenarios[k] for k in valid]
+            if not valid:
+                got = []
+            elif engine is not None and is_user_spec(ctl):  # user code: under the watchdog
+                got = guarded_runner(batch, ctl, engine,  # type: ignore[arg-type]
+                                     campaign.controller_timeout)
+            else:
+                got = run(batch, ctl)  # type: ignore[arg-type]
             if len(got) != len(valid):
                 raise RuntimeError(f"runner returned {len(got)} outcomes for {len(valid)} runs")
         except SeacraneInputError as exc:
