@@ -412,3 +412,21 @@ class TestUserControllerMisbehaviour:
                                                         f"controller_timeout = {value}"))
         assert _run(path, tmp_path / "out") == 2
         _one_error(capsys, "campaign.controller_timeout")
+
+    @pytest.mark.parametrize(("body", "extra", "message"), [
+        ("os._exit(0)", [], "exited (status 0) without reporting"),
+        ("time.sleep(3600)", ["--controller-timeout", "3"], "wall-clock limit of 3 s"),
+    ])
+    def test_seacrane_run_reports_a_failed_controller(self, tmp_path, capsys, body, extra,
+                                                      message):  # fmt: skip
+        from seacrane.cli import main as seacrane
+
+        ctl = _write(tmp_path / "ctl.py", "import os\nimport time\n" + PY_CTL.format(
+            gain=0.0, body=body))
+        scen = _write(tmp_path / "s.toml", 'id = "s"\nduration = 0.5\nband_start = 0.1\n')
+        out = tmp_path / "out"
+        assert seacrane(["run", str(scen), "--controller", f"{ctl}:x", "--out", str(out),
+                         *extra]) == 1
+        err = capsys.readouterr().err
+        assert "seacrane: controller failed: " in err and message in err, err
+        assert not list(out.glob("s.*"))

@@ -85,8 +85,23 @@ def _cmd_run(args: argparse.Namespace) -> int:
         except SeacraneInputError as exc:
             raise SeacraneInputError(f"--seed: {exc}") from None
     start = time.perf_counter()
+    from seacrane.loop.guarded import (
+        ControllerFailedError,
+        check_timeout,
+        simulate_guarded,
+        user_spec,
+    )
+
+    spec = user_spec(scenario, args.controller)  # user code: built and run under the watchdog
+    limit = check_timeout(getattr(args, "controller_timeout", None))
     controller = None
-    if args.controller is not None:
+    if spec is not None:
+        try:
+            result = simulate_guarded(scenario, spec, engine=args.engine, limit_s=limit)
+        except ControllerFailedError as exc:
+            print(f"seacrane: controller failed: {exc}; no result written", file=sys.stderr)
+            return EXIT_DIVERGED
+    elif args.controller is not None:
         from seacrane.control.dispatch import make_controller, parse_controller_list
 
         parse_controller_list(args.controller, "--controller")
@@ -95,7 +110,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         except SeacraneInputError as exc:
             raise SeacraneInputError(f"--controller: {str(exc).removeprefix('controller: ')}"
                                      ) from None  # fmt: skip
-    result = simulate(scenario, controller, engine=args.engine)
+    if spec is None:
+        result = simulate(scenario, controller, engine=args.engine)
     wall = time.perf_counter() - start
     metrics = compute_all(result)
     result.to_csv(out / f"{scenario.id}.csv")
@@ -208,6 +224,12 @@ def _engine_option(p: argparse.ArgumentParser, default: str = "auto") -> None:
                    f"results are the same bit for bit (default: {default})")
 
 
+def _controller_timeout_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--controller-timeout", type=float, metavar="SECONDS",
+                   help="wall-clock limit of each run of a user controller (default: 600 s); "
+                   "a run that overruns it is stopped: 'controller failed', exit 1")
+
+
 def _load_run(source: str) -> object:
     """A finished run (``.npz`` written by ``seacrane run``) or a scenario to run now."""
     path = Path(source)
@@ -294,6 +316,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run another controller: fsmc, smc, smc-sign, bl-smc, lqr, pd, zvd, "
                    "or a user controller path/to/file.py:name (docs/controllers.md)")
     _engine_option(p)
+    _controller_timeout_option(p)
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("compare", help="compare controllers on one scenario (paired runs)",
