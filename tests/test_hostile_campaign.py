@@ -430,3 +430,31 @@ class TestUserControllerMisbehaviour:
         err = capsys.readouterr().err
         assert "seacrane: controller failed: " in err and message in err, err
         assert not list(out.glob("s.*"))
+
+
+class TestCampaignBudget:
+    """A campaign's CPU-time estimate is printed before work starts; above the budget it is
+    refused unless --force; samples has a hard maximum."""
+
+    def test_samples_1e8_is_refused(self, tmp_path, capsys):
+        path = _write(tmp_path / "c.toml", CAMP.replace("samples = 4", "samples = 100000000"))
+        assert _run(path, tmp_path / "out") == 2
+        _one_error(capsys, "campaign.samples", "[1, 1000000]")
+        assert not (tmp_path / "out").exists()
+
+    def test_a_campaign_above_the_budget_is_refused_with_its_estimate(self, tmp_path, capsys):
+        import time
+
+        path = _write(tmp_path / "c.toml", CAMP.replace("samples = 4", "samples = 1000000")
+                      .replace("duration = 6.0", "duration = 600.0"))
+        t0 = time.perf_counter()
+        assert _run(path, tmp_path / "out") == 2
+        assert time.perf_counter() - t0 < 30
+        _one_error(capsys, "campaign.samples", "estimated CPU time", "days", "--force")
+        assert not (tmp_path / "out").exists()
+
+    def test_the_estimate_is_printed_before_a_run(self, store, capsys):
+        path, ref = store
+        assert _run(path, ref) == 0  # continues the complete store: nothing to run
+        err = capsys.readouterr().err
+        assert "estimated CPU time" in err and "8 runs of about" in err

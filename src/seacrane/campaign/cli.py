@@ -280,6 +280,7 @@ def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
     if need_operability and campaign.operability is None:
         raise SeacraneInputError(f"{Path(args.file).name}: operability: the campaign has no "
                                  f"[operability] section (a scatter diagram to run over)")
+    budget = campaign.check_budget(getattr(args, "force", False))  # before any work
     out = Path(args.out) if args.out else Path("out") / campaign.id
     check_output_folder(out, "--out")
     from seacrane.campaign.store import FolderLock
@@ -289,6 +290,7 @@ def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
     args.resume_hint = f"completed chunks are kept; resume with: seacrane campaign resume {out}"
     with _scheduler(args) as client:
         _announce(campaign, out, args, "running")
+        print(f"seacrane: {budget}", file=sys.stderr, flush=True)
         run = run_campaign(campaign, out, workers=workers, scheduler=client,
                            runner=args.runner, progress=not args.quiet,
                            force=getattr(args, "force", False))
@@ -406,7 +408,8 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
                    "is given from Python, to run_campaign)")
     p.add_argument("--force", action="store_true",
                    help="write into a non-empty folder that is not a campaign store (nothing "
-                   "there is deleted)")
+                   "there is deleted), and run a campaign estimated above the CPU-time "
+                   "budget (24 CPU-hours)")
     _execution_options(p)
     p.set_defaults(func=_cmd_run)
 
@@ -436,7 +439,8 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--runner", default="compiled", choices=("compiled", "interpreted"),
                    help=argparse.SUPPRESS)
     p.add_argument("--force", action="store_true",
-                   help="write into a non-empty folder that is not a campaign store")
+                   help="write into a non-empty folder that is not a campaign store, and run "
+                   "a campaign estimated above the CPU-time budget (24 CPU-hours)")
     _execution_options(p)
     p.set_defaults(func=_cmd_operability)
     return camp

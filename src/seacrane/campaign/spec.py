@@ -147,6 +147,16 @@ _BAND_METRICS = ("payload_band_m", "sway_band_rad", "payload_band_x_m", "payload
                  "payload_rms_z_m", "payload_rms_radius_m", "delta_band_rad")
 """Metrics over t >= band_start (NaN when the run ends before it)."""
 _MESSAGE_LIMIT = 300
+MAX_SAMPLES = 10**6
+"""Most realisations of a campaign (``samples``, or cells x runs_per_cell)."""
+CPU_BUDGET_S = 24 * 3600.0
+"""CPU time a campaign may be estimated to need without ``--force`` [s]: 24 CPU-hours."""
+COMPILED_STEP_S = 1e-5
+"""Estimated CPU time of one control period and RK4 step of a built-in (compiled) run [s]
+(measured: 2 µs planar, 8 µs 3-D, on a 2-core VM; taken above both)."""
+PYTHON_STEP_S = 1.5e-4
+"""The same for a user controller's run (Python or a user kernel in the loop; the upper
+end of the interpreted loop's cost, `seacrane.loop.simulate.interpreted_estimate_s`) [s]."""
 
 
 def _unknown(where: str, key: str, allowed: set[str]) -> SeacraneInputError:
@@ -823,6 +833,40 @@ class Campaign:
         folder = None if self.base_folder is None else Path(self.base_folder)
         return parse_scenario(self.scenario_data(s), folder=folder)
 
+    # -- cost -----------------------------------------------------------------------------
+    def cpu_estimate_s(self) -> tuple[float, float]:
+        """(estimated CPU time of the whole campaign [s], of one run on average [s]).
+
+        Each controller's run of the first realisation costs its control periods x
+        (1 + RK4 steps per period) x `COMPILED_STEP_S` (built-in controllers) or
+        `PYTHON_STEP_S` (user controllers); the campaign is that times ``samples``.
+        """
+        try:
+            sim = self.scenario(0).simulation
+        except SeacraneInputError:
+            sim = parse_scenario(self.base_data, folder=None if self.base_folder is None
+                                 else Path(self.base_folder)).simulation  # fmt: skip
+        periods = sim.duration / sim.control_period
+        units = periods * (1.0 + round(sim.control_period / sim.integrator_step))
+        from seacrane.control.user import is_user_spec
+
+        per_sample = sum(units * (PYTHON_STEP_S if is_user_spec(c) else COMPILED_STEP_S)
+                         for c in self.controllers)  # fmt: skip
+        return per_sample * self.samples, per_sample / len(self.controllers)
+
+    def check_budget(self, force: bool = False) -> str:
+        """The line that states the CPU-time estimate; refuse (`SeacraneInputError`) a
+        campaign estimated above `CPU_BUDGET_S` unless ``force``."""
+        total, per_run = self.cpu_estimate_s()
+        line = (f"estimated CPU time {_duration(total)} ({self.n_runs} runs of about "
+                f"{per_run:.3g} s)")
+        if total > CPU_BUDGET_S and not force:
+            raise SeacraneInputError(
+                f"campaign.samples: {self.samples} realisations x {len(self.controllers)} "
+                f"controllers: {line}, above the budget of {_duration(CPU_BUDGET_S)}; make "
+                f"samples smaller, or give --force to run it anyway")
+        return line
+
     # -- results schema -----------------------------------------------------------------
     def columns(self) -> list[tuple[str, str]]:
         """(name, arrow type) of the result columns, in order."""
@@ -889,6 +933,17 @@ def _base_text(base: str, folder: Path | None) -> tuple[str, str | None, str]:
         )
     text = read_input_text(path, "campaign.base")
     return text, str(path.resolve().parent), path.name
+
+
+def _duration(seconds: float) -> str:
+    """``"42 s"``, ``"3.5 min"``, ``"2.1 h"``, ``"12 days"``."""
+    if seconds < 90:
+        return f"{seconds:.3g} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.3g} min"
+    if seconds < 3 * 86400:
+        return f"{seconds / 3600:.3g} h"
+    return f"{seconds / 86400:.3g} days"
 
 
 def _check_id_title(cid: Any, title: Any) -> None:
@@ -1073,10 +1128,14 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
                 f"runs_per_cell = {len(plan.cells)} x {plan.runs_per_cell})"
             )
         samples = len(plan.cells) * plan.runs_per_cell
+        if samples > MAX_SAMPLES:
+            raise SeacraneInputError(
+                f"operability.runs_per_cell: {len(plan.cells)} cells x {plan.runs_per_cell} "
+                f"runs = {samples} realisations, more than the {MAX_SAMPLES} allowed")
     else:
         if "samples" not in camp:
             raise SeacraneInputError("campaign.samples: required, the number of realisations")
-        samples = _integer("campaign.samples", camp["samples"], 1, 10**8)
+        samples = _integer("campaign.samples", camp["samples"], 1, MAX_SAMPLES)
     params.sort(key=lambda p: p.name)
 
     # every parameter against the schema, at the ends of its range, the fixed ones applied
