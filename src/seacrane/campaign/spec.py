@@ -14,7 +14,7 @@ Campaign file (TOML)::
     base = "fig5"                      # required: built-in scenario id or a scenario TOML
                                        # path (relative to this file)
     seed = 2024                        # campaign seed, integer >= 0 (default 0)
-    samples = 70                       # realisations (not with [operability])
+    samples = 70                       # realisations, at most 10^6 (not with [operability])
     controllers = ["fsmc", "smc"]      # names of seacrane.control.dispatch.CONTROLLERS
     criterion = "payload_band_m <= 0.02"   # 'metric op number' joined by 'and'; op <, <=, >, >=
     metrics = ["payload_band_m"]       # metrics to summarise (default: the criterion's and
@@ -23,6 +23,7 @@ Campaign file (TOML)::
                                        # at most 50)
     bootstrap = 2000                   # bootstrap resamples of the summary
     confidence = 0.95                  # confidence level of the summary
+    controller_timeout = 600           # [s] wall-clock limit of one run of a user controller
 
     [parameters]                       # dotted paths of the scenario schema
     "crane.rope_length" = { dist = "uniform", low = 0.5, high = 0.9 }        # [m]

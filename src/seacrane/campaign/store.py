@@ -20,10 +20,14 @@ chunks.
 Integrity. A lock (``OUT/.seacrane.lock``, ``flock``: released by the kernel when the
 holder dies) keeps a second ``run``/``resume`` out of a folder in use; it names the
 holder's pid. ``run`` refuses a non-empty folder that is not a campaign store unless
-``force``. The manifest records the SHA-256 of every file the base scenario reads (roll
-records, RAO tables) and of the campaign file; ``resume`` refuses when one changed. A
+``force``. The manifest records the SHA-256 of every file the campaign reads (the base
+scenario file and the roll records and RAO tables it reads, the scatter CSV, every user
+controller file) and of the campaign file; ``resume`` and ``summary`` refuse when one
+changed (`check_inputs`; special files are never opened: `input_sha256`), and ``summary``
+checks ``results.parquet`` against the chunks (`CampaignStore.verify_results`). A
 manifest names its runner; only the registry's runners (`seacrane.campaign.spec.RUNNERS`)
-are accepted from it, so a results folder never makes seacrane import or run code. Worker
+are accepted from it, and user controllers are resolved against the campaign file's own
+list (`trusted_campaign`), so a results folder never makes seacrane import or run code. Worker
 processes die with the parent (``PR_SET_PDEATHSIG`` on Linux).
 
 Rows depend only on the campaign and the sample ids (`seacrane.campaign.spec`), so the
