@@ -5,7 +5,9 @@
 on their own (the word ``campaign`` is implied).
 
 Exit status: 0 the campaign completed (diverged or invalid runs are results: they are
-counted in the summary), 1 some runs failed with an unexpected error (status ``"error"``),
+counted in the summary), 1 some runs failed with an unexpected error (status ``"error"``)
+or a user controller failed (status ``"failed"``: it overran ``controller_timeout`` or its
+process exited without reporting; the campaign still completes),
 2 bad input (one line naming the field and what is allowed), 130 interrupted (the chunks on
 disk are kept; ``seacrane campaign resume DIR`` finishes the campaign).
 
@@ -231,7 +233,8 @@ def _finish(run: Any, store: Any, campaign: Any) -> int:
           f"status {run.status}", file=sys.stderr)
     print(f"wrote {run.results} and {', '.join(p.name for p in files)} in {store.folder}",
           file=sys.stderr)
-    return EXIT_RUN_ERRORS if run.status.get("error", 0) else EXIT_OK
+    return EXIT_RUN_ERRORS if run.status.get("error", 0) or run.status.get("failed", 0) \
+        else EXIT_OK
 
 
 def _announce(campaign: Any, out: Path, args: argparse.Namespace, verb: str) -> None:
@@ -277,6 +280,7 @@ def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
     if need_operability and campaign.operability is None:
         raise SeacraneInputError(f"{Path(args.file).name}: operability: the campaign has no "
                                  f"[operability] section (a scatter diagram to run over)")
+    budget = campaign.check_budget(getattr(args, "force", False))  # before any work
     out = Path(args.out) if args.out else Path("out") / campaign.id
     check_output_folder(out, "--out")
     from seacrane.campaign.store import FolderLock
@@ -286,6 +290,7 @@ def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
     args.resume_hint = f"completed chunks are kept; resume with: seacrane campaign resume {out}"
     with _scheduler(args) as client:
         _announce(campaign, out, args, "running")
+        print(f"seacrane: {budget}", file=sys.stderr, flush=True)
         run = run_campaign(campaign, out, workers=workers, scheduler=client,
                            runner=args.runner, progress=not args.quiet,
                            force=getattr(args, "force", False))
@@ -311,10 +316,20 @@ def _cmd_resume(args: argparse.Namespace) -> int:
     return _finish(run, CampaignStore.open(args.dir), campaign)
 
 
+def _verify_results(store: Any) -> None:
+    """``results.parquet`` checked against the chunks (rebuilt from them, with a warning,
+    when it differs; `seacrane.campaign.store.CampaignStore.verify_results`)."""
+    note = store.verify_results()
+    if note is not None:
+        print(f"seacrane: warning: {note}", file=sys.stderr)
+
+
 def _cmd_summary(args: argparse.Namespace) -> int:
-    from seacrane.campaign.store import CampaignStore
+    from seacrane.campaign.store import CampaignStore, check_inputs
 
     store = CampaignStore.open(args.dir)
+    check_inputs(store, "summary")
+    _verify_results(store)
     write_reports(store, store.campaign())
     return EXIT_OK
 
@@ -324,7 +339,11 @@ def _cmd_operability(args: argparse.Namespace) -> int:
 
     target = Path(args.file)
     if target.is_dir() and (target / MANIFEST).exists():
+        from seacrane.campaign.store import check_inputs
+
         store = CampaignStore.open(target)
+        check_inputs(store, "operability")
+        _verify_results(store)
         campaign = store.campaign()
         if campaign.operability is None:
             raise SeacraneInputError(f"{target}: operability: the stored campaign has no "
@@ -389,7 +408,8 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
                    "is given from Python, to run_campaign)")
     p.add_argument("--force", action="store_true",
                    help="write into a non-empty folder that is not a campaign store (nothing "
-                   "there is deleted)")
+                   "there is deleted), and run a campaign estimated above the CPU-time "
+                   "budget (24 CPU-hours)")
     _execution_options(p)
     p.set_defaults(func=_cmd_run)
 
@@ -419,7 +439,8 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--runner", default="compiled", choices=("compiled", "interpreted"),
                    help=argparse.SUPPRESS)
     p.add_argument("--force", action="store_true",
-                   help="write into a non-empty folder that is not a campaign store")
+                   help="write into a non-empty folder that is not a campaign store, and run "
+                   "a campaign estimated above the CPU-time budget (24 CPU-hours)")
     _execution_options(p)
     p.set_defaults(func=_cmd_operability)
     return camp

@@ -14,7 +14,7 @@ Campaign file (TOML)::
     base = "fig5"                      # required: built-in scenario id or a scenario TOML
                                        # path (relative to this file)
     seed = 2024                        # campaign seed, integer >= 0 (default 0)
-    samples = 70                       # realisations (not with [operability])
+    samples = 70                       # realisations, at most 10^6 (not with [operability])
     controllers = ["fsmc", "smc"]      # names of seacrane.control.dispatch.CONTROLLERS
     criterion = "payload_band_m <= 0.02"   # 'metric op number' joined by 'and'; op <, <=, >, >=
     metrics = ["payload_band_m"]       # metrics to summarise (default: the criterion's and
@@ -23,6 +23,7 @@ Campaign file (TOML)::
                                        # at most 50)
     bootstrap = 2000                   # bootstrap resamples of the summary
     confidence = 0.95                  # confidence level of the summary
+    controller_timeout = 600           # [s] wall-clock limit of one run of a user controller
 
     [parameters]                       # dotted paths of the scenario schema
     "crane.rope_length" = { dist = "uniform", low = 0.5, high = 0.9 }        # [m]
@@ -87,6 +88,7 @@ from seacrane.loop.config import Scenario
 from seacrane.loop.metrics import METRICS
 from seacrane.study.scenarios import parse_scenario
 from seacrane.validation import shown, text_line
+from seacrane.workers import DEFAULT_CONTROLLER_TIMEOUT_S, MAX_CONTROLLER_TIMEOUT_S, guarded_map
 
 __all__ = [
     "DISTRIBUTIONS",
@@ -111,13 +113,18 @@ __all__ = [
 
 DISTRIBUTIONS = ("fixed", "uniform", "normal", "loguniform", "choice", "integer", "seed")
 DEFAULT_REPORT_METRICS = ("payload_band_m", "sway_band_rad", "peak_force_N", "control_tv_N")
-STATUSES = ("ok", "diverged", "invalid", "error")
-"""Run status: completed, diverged (NaN metrics), scenario invalid, unexpected exception."""
+STATUSES = ("ok", "diverged", "invalid", "error", "failed")
+"""Run status: completed, diverged (NaN metrics), scenario invalid, unexpected exception,
+user controller failed (it overran the wall-clock limit per run, ``controller_timeout``, or
+its process exited without reporting)."""
 
-_ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
+_ID_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_\-]*")
+"""A campaign id (``re.fullmatch``: a trailing newline is not accepted)."""
+_ID_MAX = 64
+"""Longest campaign id [characters] (it names the default results folder)."""
 _SECTIONS = {"campaign", "parameters", "operability"}
 _CAMPAIGN_KEYS = {"id", "title", "base", "seed", "samples", "controllers", "criterion",
-                  "metrics", "chunk_size", "bootstrap", "confidence"}
+                  "metrics", "chunk_size", "bootstrap", "confidence", "controller_timeout"}
 _OPERABILITY_KEYS = {"scatter", "occurrence", "runs_per_cell", "hs_max", "min_occurrence",
                      "coarsen", "within_cell", "workable_probability"}
 _DIST_KEYS = {
@@ -138,6 +145,16 @@ _BAND_METRICS = ("payload_band_m", "sway_band_rad", "payload_band_x_m", "payload
                  "payload_rms_z_m", "payload_rms_radius_m", "delta_band_rad")
 """Metrics over t >= band_start (NaN when the run ends before it)."""
 _MESSAGE_LIMIT = 300
+MAX_SAMPLES = 10**6
+"""Most realisations of a campaign (``samples``, or cells x runs_per_cell)."""
+CPU_BUDGET_S = 24 * 3600.0
+"""CPU time a campaign may be estimated to need without ``--force`` [s]: 24 CPU-hours."""
+COMPILED_STEP_S = 1e-5
+"""Estimated CPU time of one control period and RK4 step of a built-in (compiled) run [s]
+(measured: 2 µs planar, 8 µs 3-D, on a 2-core VM; taken above both)."""
+PYTHON_STEP_S = 1.5e-4
+"""The same for a user controller's run (Python or a user kernel in the loop; the upper
+end of the interpreted loop's cost, `seacrane.loop.simulate.interpreted_estimate_s`) [s]."""
 
 
 def _unknown(where: str, key: str, allowed: set[str]) -> SeacraneInputError:
@@ -724,6 +741,7 @@ class Campaign:
     source: str
     folder: str | None
     operability: OperabilityPlan | None = None
+    controller_timeout: float = DEFAULT_CONTROLLER_TIMEOUT_S
 
     # -- identity -----------------------------------------------------------------------
     @property
@@ -813,6 +831,40 @@ class Campaign:
         folder = None if self.base_folder is None else Path(self.base_folder)
         return parse_scenario(self.scenario_data(s), folder=folder)
 
+    # -- cost -----------------------------------------------------------------------------
+    def cpu_estimate_s(self) -> tuple[float, float]:
+        """(estimated CPU time of the whole campaign [s], of one run on average [s]).
+
+        Each controller's run of the first realisation costs its control periods x
+        (1 + RK4 steps per period) x `COMPILED_STEP_S` (built-in controllers) or
+        `PYTHON_STEP_S` (user controllers); the campaign is that times ``samples``.
+        """
+        try:
+            sim = self.scenario(0).simulation
+        except SeacraneInputError:
+            sim = parse_scenario(self.base_data, folder=None if self.base_folder is None
+                                 else Path(self.base_folder)).simulation  # fmt: skip
+        periods = sim.duration / sim.control_period
+        units = periods * (1.0 + round(sim.control_period / sim.integrator_step))
+        from seacrane.control.user import is_user_spec
+
+        per_sample = sum(units * (PYTHON_STEP_S if is_user_spec(c) else COMPILED_STEP_S)
+                         for c in self.controllers)  # fmt: skip
+        return per_sample * self.samples, per_sample / len(self.controllers)
+
+    def check_budget(self, force: bool = False) -> str:
+        """The line that states the CPU-time estimate; refuse (`SeacraneInputError`) a
+        campaign estimated above `CPU_BUDGET_S` unless ``force``."""
+        total, per_run = self.cpu_estimate_s()
+        line = (f"estimated CPU time {_duration(total)} ({self.n_runs} runs of about "
+                f"{per_run:.3g} s)")
+        if total > CPU_BUDGET_S and not force:
+            raise SeacraneInputError(
+                f"campaign.samples: {self.samples} realisations x {len(self.controllers)} "
+                f"controllers: {line}, above the budget of {_duration(CPU_BUDGET_S)}; make "
+                f"samples smaller, or give --force to run it anyway")
+        return line
+
     # -- results schema -----------------------------------------------------------------
     def columns(self) -> list[tuple[str, str]]:
         """(name, arrow type) of the result columns, in order."""
@@ -841,6 +893,7 @@ class Campaign:
             "controllers": list(self.controllers), "criterion": self.criterion.text,
             "parameters": {p.name: p.dist.describe() for p in self.parameters},
             "report_metrics": list(self.report_metrics), "chunk_size": self.chunk_size,
+            "controller_timeout_s": self.controller_timeout,
             "n_chunks": self.n_chunks, "runs": self.n_runs,
             "seeding": "parameter p of sample i: numpy SeedSequence(campaign seed, "
                        "spawn_key=(i, crc32(p))); run_id = sample_id * n_controllers + "
@@ -878,6 +931,17 @@ def _base_text(base: str, folder: Path | None) -> tuple[str, str | None, str]:
         )
     text = read_input_text(path, "campaign.base")
     return text, str(path.resolve().parent), path.name
+
+
+def _duration(seconds: float) -> str:
+    """``"42 s"``, ``"3.5 min"``, ``"2.1 h"``, ``"12 days"``."""
+    if seconds < 90:
+        return f"{seconds:.3g} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.3g} min"
+    if seconds < 3 * 86400:
+        return f"{seconds / 3600:.3g} h"
+    return f"{seconds / 86400:.3g} days"
 
 
 def _default_chunk_size(samples: int) -> int:
@@ -941,9 +1005,9 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         if key not in _CAMPAIGN_KEYS:
             raise _unknown("campaign: ", key, _CAMPAIGN_KEYS)
     cid = camp.get("id")
-    if not isinstance(cid, str) or not _ID_RE.fullmatch(cid):  # "fz\n" too
-        raise SeacraneInputError(f"campaign.id: required, letters, digits, '-' or '_', got "
-                                 f"{cid!r}")
+    if not isinstance(cid, str) or len(cid) > _ID_MAX or not _ID_RE.fullmatch(cid):
+        raise SeacraneInputError(f"campaign.id: required, 1 to {_ID_MAX} letters, digits, '-' "
+                                 f"or '_' (starting with a letter or digit), got {shown(cid)}")
     title = text_line("campaign.title", camp.get("title", ""))
     if "base" not in camp or not isinstance(camp["base"], str):
         raise SeacraneInputError("campaign.base: required, a built-in scenario id or a scenario "
@@ -975,6 +1039,10 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         raise SeacraneInputError(f"campaign.controllers: required, a non-empty list of "
                                  f"{', '.join(CONTROLLERS)}")
     for i, c in enumerate(ctls):
+        if not isinstance(c, str):
+            raise SeacraneInputError(f"campaign.controllers[{i}]: must be a controller name "
+                                     f"(a string: {', '.join(CONTROLLERS)} or 'file.py:name'), "
+                                     f"got {shown(c)}")
         if is_user_spec(c):  # a user controller file, relative to the campaign file
             path, name = split_spec(c, "campaign.controllers")
             if not path.is_absolute() and folder is not None:
@@ -1004,6 +1072,11 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         twice = next(m for m in report if report.count(m) > 1)
         raise SeacraneInputError(f"campaign.metrics: {twice!r} is listed twice")
     n_boot = _integer("campaign.bootstrap", camp.get("bootstrap", 2000), 100, 10**6)
+    timeout = _number("campaign.controller_timeout",
+                      camp.get("controller_timeout", DEFAULT_CONTROLLER_TIMEOUT_S))
+    if not 1.0 <= timeout <= MAX_CONTROLLER_TIMEOUT_S:
+        raise SeacraneInputError(f"campaign.controller_timeout: must be in [1, "
+                                 f"{MAX_CONTROLLER_TIMEOUT_S:g}] s, got {timeout:g}")
     conf = _number("campaign.confidence", camp.get("confidence", 0.95))
     if not 0.5 <= conf < 1.0:
         raise SeacraneInputError(f"campaign.confidence: must be in [0.5, 1), got {conf:g}")
@@ -1037,10 +1110,14 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
                 f"runs_per_cell = {len(plan.cells)} x {plan.runs_per_cell})"
             )
         samples = len(plan.cells) * plan.runs_per_cell
+        if samples > MAX_SAMPLES:
+            raise SeacraneInputError(
+                f"operability.runs_per_cell: {len(plan.cells)} cells x {plan.runs_per_cell} "
+                f"runs = {samples} realisations, more than the {MAX_SAMPLES} allowed")
     else:
         if "samples" not in camp:
             raise SeacraneInputError("campaign.samples: required, the number of realisations")
-        samples = _integer("campaign.samples", camp["samples"], 1, 10**8)
+        samples = _integer("campaign.samples", camp["samples"], 1, MAX_SAMPLES)
     params.sort(key=lambda p: p.name)
 
     # every parameter against the schema, at the ends of its range, the fixed ones applied
@@ -1097,6 +1174,7 @@ def _parse(text: str, source: str, folder: Path | None, base_text: str | None,
         id=cid, title=title, seed=seed, samples=samples, controllers=tuple(ctls),
         criterion=criterion, parameters=tuple(params), report_metrics=tuple(report),
         chunk_size=chunk_size, bootstrap=n_boot, confidence=conf, base=base,
+        controller_timeout=timeout,
         base_text=base_text, base_folder=base_folder, text=text, source=source,
         folder=None if folder is None else str(folder.resolve()), operability=plan,
     )
@@ -1114,18 +1192,49 @@ def load_campaign(path: str | Path, chunk_size: int | None = None) -> Campaign:
     text = read_input_text(p, "campaign")
     campaign = parse_campaign(text, source=p.name, folder=p.resolve().parent,
                               chunk_size=chunk_size)
-    from seacrane.control.user import is_user_spec, user_controller
+    from seacrane.control.user import is_user_spec
 
     users = [c for c in campaign.controllers if is_user_spec(c)]
     if users:  # the file's own controllers load now: bad input, not rows of "invalid" runs
         base = parse_scenario(campaign.base_data, folder=None if campaign.base_folder is None
                               else Path(campaign.base_folder))  # fmt: skip
-        for spec in users:
-            try:
-                user_controller(spec, base, "campaign.controllers")
-            except SeacraneInputError as exc:
-                raise SeacraneInputError(f"{p.name}: {exc}") from None
+        checks = guarded_map(_build_user_controller, [(spec, base) for spec in users],
+                             campaign.controller_timeout, what="controller's build")
+        for spec, got in zip(users, checks, strict=True):
+            problem = got.value if got.ok else f"campaign.controllers: {spec!r}: {got.reason}"
+            if problem:
+                raise SeacraneInputError(f"{p.name}: {problem}")
     return campaign
+
+
+def _build_user_controller(item: tuple[str, Scenario]) -> str:
+    """(In a guard process) build user controller ``spec`` for a scenario: the error
+    message, or "" when it builds."""
+    from seacrane.control.user import user_controller
+
+    spec, scenario = item
+    try:
+        user_controller(spec, scenario, "campaign.controllers")
+    except SeacraneInputError as exc:
+        return str(exc)
+    return ""
+
+
+def _guarded_outcome(item: tuple[Scenario, str, str]) -> RunOutcome:
+    """(In a guard process) one run of a user controller as a campaign outcome."""
+    scenario, controller, engine = item
+    return _outcomes([scenario], controller, engine)[0]
+
+
+def guarded_runner(scenarios: Sequence[Scenario], controller: str, engine: str,
+                   limit_s: float) -> list[RunOutcome]:
+    """The runs of a user controller, one by one in a guard process
+    (`seacrane.workers.guarded_map`): a run that overruns ``limit_s`` [s] or whose process
+    exits without reporting is ``"failed"`` with the reason; the others go on."""
+    got = guarded_map(_guarded_outcome, [(sc, controller, engine) for sc in scenarios],
+                      limit_s)
+    return [g.value if g.ok else RunOutcome("failed", _short(f"{controller}: {g.reason}"))
+            for g in got]
 
 
 # ---------------------------------------------------------------------------------------
@@ -1139,7 +1248,7 @@ class RunOutcome:
     Attributes
     ----------
     status : str
-        One of ``"ok"``, ``"diverged"``, ``"invalid"``, ``"error"``.
+        One of ``"ok"``, ``"diverged"``, ``"invalid"``, ``"error"``, ``"failed"``.
     message : str
         Why a run did not complete (empty when it did).
     metrics : dict
@@ -1240,7 +1349,10 @@ def run_chunk(campaign: Campaign, chunk_id: int, runner: str | Runner = "compile
     """
     import pyarrow as pa
 
+    from seacrane.control.user import is_user_spec
+
     run = resolve_runner(runner)
+    engine = next((k for k, v in RUNNERS.items() if v is run), None)
     samples = [campaign.sample(i) for i in campaign.chunk_samples(chunk_id)]
     scenarios: list[Scenario | None] = []
     invalid: dict[int, str] = {}
@@ -1254,7 +1366,14 @@ def run_chunk(campaign: Campaign, chunk_id: int, runner: str | Runner = "compile
     outcomes: dict[tuple[int, int], RunOutcome] = {}
     for ci, ctl in enumerate(campaign.controllers):
         try:
-            got = run([scenarios[k] for k in valid], ctl) if valid else []  # type: ignore[misc]
+            batch = [scenarios[k] for k in valid]
+            if not valid:
+                got = []
+            elif engine is not None and is_user_spec(ctl):  # user code: under the watchdog
+                got = guarded_runner(batch, ctl, engine,  # type: ignore[arg-type]
+                                     campaign.controller_timeout)
+            else:
+                got = run(batch, ctl)  # type: ignore[arg-type]
             if len(got) != len(valid):
                 raise RuntimeError(f"runner returned {len(got)} outcomes for {len(valid)} runs")
         except SeacraneInputError as exc:

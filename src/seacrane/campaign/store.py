@@ -20,10 +20,14 @@ chunks.
 Integrity. A lock (``OUT/.seacrane.lock``, ``flock``: released by the kernel when the
 holder dies) keeps a second ``run``/``resume`` out of a folder in use; it names the
 holder's pid. ``run`` refuses a non-empty folder that is not a campaign store unless
-``force``. The manifest records the SHA-256 of every file the base scenario reads (roll
-records, RAO tables) and of the campaign file; ``resume`` refuses when one changed. A
+``force``. The manifest records the SHA-256 of every file the campaign reads (the base
+scenario file and the roll records and RAO tables it reads, the scatter CSV, every user
+controller file) and of the campaign file; ``resume`` and ``summary`` refuse when one
+changed (`check_inputs`; special files are never opened: `input_sha256`), and ``summary``
+checks ``results.parquet`` against the chunks (`CampaignStore.verify_results`). A
 manifest names its runner; only the registry's runners (`seacrane.campaign.spec.RUNNERS`)
-are accepted from it, so a results folder never makes seacrane import or run code. Worker
+are accepted from it, and user controllers are resolved against the campaign file's own
+list (`trusted_campaign`), so a results folder never makes seacrane import or run code. Worker
 processes die with the parent (``PR_SET_PDEATHSIG`` on Linux).
 
 Rows depend only on the campaign and the sample ids (`seacrane.campaign.spec`), so the
@@ -86,6 +90,8 @@ __all__ = [
     "FolderLock",
     "campaign_inputs",
     "check_inputs",
+    "input_sha256",
+    "trusted_campaign",
     "table_digest",
     "Progress",
     "git_commit",
@@ -105,6 +111,8 @@ CHUNKS = "chunks"
 _CHUNK_RE = re.compile(r"^chunk-(\d{6,})\.parquet$")
 _META_KEY = b"seacrane"
 LOCK = ".seacrane.lock"
+_ARROW_NAMES = {"float64": "double", "bool": "bool", "int64": "int64", "string": "string"}
+"""Arrow's names of the column types a manifest lists."""
 _OWN_TEMP_RE = re.compile(r"^\.(?:chunk-\d{6,}\.parquet|manifest\.json|results\.parquet|"
                           r"[\w.-]+\.(?:json|md|csv|png|html|parquet))\.[\w-]+\.tmp$")
 
@@ -147,11 +155,28 @@ def table_digest(table: Any) -> str:
 
 
 def campaign_inputs(campaign: Campaign) -> dict[str, Any]:
-    """What a campaign reads from disk, with SHA-256s: the campaign file and every file its
-    base scenario reads (roll records, RAO tables) for the base and the first sample."""
-    from seacrane.io import recorded_inputs
+    """What a campaign reads from disk, with SHA-256s: the campaign file, the base scenario
+    file, every file the base scenario reads (roll records, RAO tables) for the base and
+    the first sample, the scatter CSV of an operability campaign and every user
+    controller file.
+
+    Returns
+    -------
+    dict
+        ``{"campaign_file": absolute path or None, "files": {absolute path: sha256},
+        "kinds": {absolute path: what reads it}}``.
+    """
+    from seacrane.control.user import is_user_spec, split_spec
+    from seacrane.io import read_input_bytes, recorded_inputs
 
     reads: dict[str, str] = {}
+    kinds: dict[str, str] = {}
+
+    def add(path: Path, kind: str) -> None:
+        key = str(path.resolve())
+        reads[key] = hashlib.sha256(read_input_bytes(path, kind)).hexdigest()
+        kinds[key] = kind
+
     with recorded_inputs() as seen:
         folder = None if campaign.base_folder is None else Path(campaign.base_folder)
         from seacrane.study.scenarios import parse_scenario
@@ -161,40 +186,206 @@ def campaign_inputs(campaign: Campaign) -> dict[str, Any]:
         with contextlib.suppress(SeacraneInputError):
             campaign.scenario(0)
         reads.update(seen)
+        kinds.update(dict.fromkeys(seen, "the base scenario"))
+    if campaign.base_folder is not None:
+        base = Path(campaign.base_folder) / Path(campaign.base).name
+        if base.is_file():
+            add(base, "campaign.base")
+    plan = campaign.operability
+    if plan is not None and campaign.folder is not None and plan.scatter_source != plan.scatter:
+        scatter = Path(plan.scatter)
+        scatter = scatter if scatter.is_absolute() else Path(campaign.folder) / scatter
+        if scatter.is_file():
+            add(scatter, "operability.scatter")
+    for spec in campaign.controllers:
+        if is_user_spec(spec):
+            add(split_spec(spec, "campaign.controllers")[0], "campaign.controllers")
     source = None
     if campaign.folder is not None:
         path = Path(campaign.folder) / campaign.source
         if path.is_file():
             source = str(path.resolve())
-    return {"campaign_file": source, "files": dict(sorted(reads.items()))}
+    return {"campaign_file": source, "files": dict(sorted(reads.items())),
+            "kinds": dict(sorted(kinds.items()))}
 
 
-def check_inputs(store: CampaignStore) -> None:
-    """Refuse to resume when a file the campaign read at ``run`` changed or went away, or
-    the campaign file changed (`campaign_inputs`)."""
+_SHA_RE = re.compile(r"[0-9a-f]{64}")
+
+
+def input_sha256(path: str | Path) -> tuple[str | None, str]:
+    """``(sha256, "")`` of an input file, or ``(None, why not)``: only a regular file of at
+    most `seacrane.io.MAX_INPUT_BYTES` is read, checked with ``os.stat`` first and opened
+    non-blocking (a FIFO, a device such as ``/dev/zero`` or a folder is never read)."""
+    import stat
+
+    from seacrane.io import MAX_INPUT_BYTES
+
+    try:
+        info = os.stat(path)
+    except OSError:
+        return None, "is gone"
+    if not stat.S_ISREG(info.st_mode):
+        return None, "is not a regular file"
+    if info.st_size > MAX_INPUT_BYTES:
+        return None, f"has {info.st_size} bytes, more than the {MAX_INPUT_BYTES} allowed"
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError:
+        return None, "cannot be read"
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):  # replaced since the stat
+            return None, "is not a regular file"
+        h = hashlib.sha256()
+        left = MAX_INPUT_BYTES + 1
+        while left > 0:
+            block = os.read(fd, min(left, 2**20))
+            if not block:
+                break
+            h.update(block)
+            left -= len(block)
+        if left <= 0:
+            return None, f"is longer than the {MAX_INPUT_BYTES} bytes allowed"
+    except OSError:
+        return None, "cannot be read"
+    finally:
+        os.close(fd)
+    return h.hexdigest(), ""
+
+
+def _recorded_inputs(store: CampaignStore) -> dict[str, Any] | None:
+    """The manifest's ``inputs``, type-checked (one line naming the field if damaged)."""
     inputs = store.manifest.get("inputs")
     if inputs is None:
-        return  # a store written before inputs were recorded
-    from seacrane.io import file_sha256, read_input_text
-
-    for path, sha in inputs.get("files", {}).items():
-        now = file_sha256(path)
-        if now != sha:
-            what = "is gone" if now is None else "changed"
-            raise SeacraneInputError(
-                f"resume: {path} (read by the base scenario) {what} since the campaign "
-                f"started (sha256 {sha[:12]}…); restore it, or start a new results folder"
-            )
+        return None  # a store written before inputs were recorded
+    where = store.folder / MANIFEST
+    if not isinstance(inputs, dict):
+        raise SeacraneInputError(f"{where}: inputs: must be a table, got {shown(inputs)}; the "
+                                 f"manifest is damaged")
+    files = inputs.get("files", {})
+    if not isinstance(files, dict):
+        raise SeacraneInputError(f"{where}: inputs.files: must be a table of path: sha256, "
+                                 f"got {shown(files)}; the manifest is damaged")
+    for i, (path, sha) in enumerate(files.items()):
+        if not (isinstance(path, str) and os.path.isabs(path) and "\0" not in path) or not (
+                isinstance(sha, str) and _SHA_RE.fullmatch(sha)):
+            raise SeacraneInputError(f"{where}: inputs.files[{i}]: must be an absolute path "
+                                     f"and a SHA-256, got {shown(path)}: {shown(sha)}; the "
+                                     f"manifest is damaged")
     source = inputs.get("campaign_file")
-    if source is not None and Path(source).is_file():
-        text = read_input_text(source, "campaign")
-        now = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    if source is not None and not (isinstance(source, str) and os.path.isabs(source)
+                                   and "\0" not in source):
+        raise SeacraneInputError(f"{where}: inputs.campaign_file: must be an absolute path or "
+                                 f"null, got {shown(source)}; the manifest is damaged")
+    kinds = inputs.get("kinds", {})
+    return {"campaign_file": source, "files": files,
+            "kinds": kinds if isinstance(kinds, dict) else {}}
+
+
+def check_inputs(store: CampaignStore, command: str = "resume") -> None:
+    """Refuse (``command`` names the command in the message) when a file the campaign
+    read at ``run`` changed, went away or is no longer a regular file of an input's size
+    (`input_sha256`), or the campaign file changed (`campaign_inputs`)."""
+    inputs = _recorded_inputs(store)
+    if inputs is None:
+        return
+    for path, sha in inputs["files"].items():
+        now, why = input_sha256(path)
+        if now != sha:
+            kind = inputs["kinds"].get(path)
+            by = f"read as {kind}" if isinstance(kind, str) else "read by the campaign"
+            raise SeacraneInputError(
+                f"{command}: {path} ({by}) {why or 'changed'} since the campaign started "
+                f"(sha256 {sha[:12]}…); restore it, or start a new results folder"
+            )
+    source = inputs["campaign_file"]
+    if source is not None and os.path.lexists(source):
+        now, why = _text_sha256(source)
         if now != store.manifest["provenance"]["campaign_sha256"]:
             raise SeacraneInputError(
-                f"resume: the campaign file {source} changed since the campaign started; "
-                f"resume runs the stored campaign only: restore the file, or run the new one "
-                f"into a new results folder"
+                f"{command}: the campaign file {source} {why or 'changed'} since the campaign "
+                f"started; {command} uses the stored campaign only: restore the file, or run "
+                f"the new one into a new results folder"
             )
+
+
+def _text_sha256(path: str) -> tuple[str | None, str]:
+    """SHA-256 of a campaign file's text as `seacrane.io.read_input_text` decodes it (a
+    byte-order mark dropped), the way `Campaign.sha256` is computed; or (None, why)."""
+    from seacrane.io import read_input_text
+
+    if input_sha256(path)[0] is None:
+        return input_sha256(path)
+    try:
+        text = read_input_text(path, "campaign")
+    except SeacraneInputError:
+        return None, "is no longer UTF-8 text"
+    return hashlib.sha256(text.encode("utf-8")).hexdigest(), ""
+
+
+def trusted_campaign(store: CampaignStore) -> Campaign:
+    """The stored campaign, with its user controllers (code) resolved against the campaign
+    file's own list, never against the manifest alone.
+
+    A campaign of built-in controllers is the manifest's (`CampaignStore.campaign`). One
+    that names user controllers is rebuilt from the campaign file on disk: it must be the
+    file the manifest records, outside the results folder, with the stored text
+    (SHA-256), and every controller file it lists must be recorded in the manifest with its
+    SHA-256 (`check_inputs` compares them). A manifest edited to name other code is
+    refused, so a results folder never makes seacrane import code.
+
+    Raises
+    ------
+    SeacraneInputError
+        One line naming the file or the field.
+    """
+    from seacrane.control.user import is_user_spec, split_spec
+
+    stored = store.campaign()
+    users = [c for c in stored.controllers if is_user_spec(c)]
+    if not users:
+        return stored
+    where = store.folder / MANIFEST
+    inputs = _recorded_inputs(store)
+    source = None if inputs is None else inputs["campaign_file"]
+    refuse = (f"resume: {where} names user controllers (code); resume runs them only as the "
+              f"campaign file lists them, but ")
+    if source is None:
+        raise SeacraneInputError(refuse + "it records no campaign file; run the campaign "
+                                 "file into a new results folder")
+    folder = store.folder.resolve()
+    if Path(source).resolve().is_relative_to(folder):
+        raise SeacraneInputError(refuse + f"its campaign file {source} lies inside the results "
+                                 f"folder")
+    now, why = _text_sha256(source)
+    if now != store.manifest["provenance"]["campaign_sha256"]:
+        raise SeacraneInputError(refuse + f"the campaign file {source} {why or 'changed'}; "
+                                 f"restore it, or run it into a new results folder")
+    m = store.manifest
+    # parsed, not loaded: no controller file is imported before its checksum is compared
+    campaign = parse_campaign(m["campaign_text"], source=Path(source).name,
+                              folder=Path(source).parent, base_text=m["base_text"],
+                              base_folder=m["base_folder"], scatter_text=m["scatter_text"],
+                              chunk_size=stored.chunk_size)  # fmt: skip
+    files = {} if inputs is None else inputs["files"]
+    for spec in campaign.controllers:
+        if is_user_spec(spec):
+            path = split_spec(spec, "campaign.controllers")[0]
+            if path.resolve().is_relative_to(folder):
+                raise SeacraneInputError(refuse + f"{path} lies inside the results folder")
+            if str(path) not in files:
+                raise SeacraneInputError(refuse + f"it records no SHA-256 of {path}; run the "
+                                         f"campaign file into a new results folder")
+            now, why = input_sha256(path)
+            if now != files[str(path)]:
+                raise SeacraneInputError(f"resume: {path} (read as campaign.controllers) "
+                                         f"{why or 'changed'} since the campaign started; "
+                                         f"restore it, or start a new results folder")
+    if list(campaign.controllers) != list(stored.controllers):
+        raise SeacraneInputError(
+            f"resume: {where}: campaign_folder does not resolve the controllers as the "
+            f"campaign file {source} does ({shown(list(stored.controllers))}, the file gives "
+            f"{shown(list(campaign.controllers))}); the manifest is damaged")
+    return campaign
 
 
 class FolderLock:
@@ -549,16 +740,27 @@ class CampaignStore:
         return done
 
     def _check_chunk(self, path: Path, cid: int, pq: Any) -> str | None:
-        """Why chunk file ``path`` is not chunk ``cid`` of this campaign, or None."""
-        sha = self.manifest["provenance"]["campaign_sha256"]
+        """Why chunk file ``path`` is not chunk ``cid`` of this campaign, or None. Any
+        failure to read or decode it (a damaged footer gives undecodable column names)
+        makes it a damaged chunk, never an error."""
         try:
-            table = pq.read_table(path)
-            meta = json.loads((table.schema.metadata or {}).get(_META_KEY, b"{}"))
-        except Exception as exc:  # noqa: BLE001 - any unreadable file is redone
+            return self._chunk_problem(path, cid, pq)
+        except Exception as exc:  # noqa: BLE001 - any undecodable file is redone
             return f"unreadable ({type(exc).__name__})"
-        if meta.get("provenance", {}).get("campaign_sha256") != sha or meta.get(
-                "chunk_id") != cid:
+
+    def _chunk_problem(self, path: Path, cid: int, pq: Any) -> str | None:
+        sha = self.manifest["provenance"]["campaign_sha256"]
+        table = pq.read_table(path)
+        meta = json.loads((table.schema.metadata or {}).get(_META_KEY, b"{}"))
+        if not isinstance(meta, dict) or not isinstance(meta.get("provenance"), dict):
+            return "no seacrane metadata"
+        if meta["provenance"].get("campaign_sha256") != sha or meta.get("chunk_id") != cid:
             return "another campaign's or chunk's file"
+        columns = self.manifest.get("columns")
+        if isinstance(columns, list) and [(f.name, str(f.type)) for f in table.schema] != [
+                (c.get("name"), _ARROW_NAMES.get(c.get("type"), c.get("type")))
+                for c in columns if isinstance(c, dict)]:
+            return "columns differ from the campaign's"
         if table.num_rows != self.expected_rows(cid):
             return f"{table.num_rows} rows, expected {self.expected_rows(cid)}"
         digest = meta.get("digest")
@@ -634,6 +836,52 @@ class CampaignStore:
                 writer.close()
             Path(tmp).unlink(missing_ok=True)
         return target
+
+    def verify_results(self) -> str | None:
+        """Check ``results.parquet`` against the chunks before it is summarised.
+
+        Every chunk is checked (`completed_chunks`, checksums; nothing is deleted) and the
+        table must hold exactly their rows, bit for bit (`tables_identical`). A table that
+        differs or cannot be read (a flipped bit, a table copied from another campaign, a
+        hand-edited value) is rebuilt from the verified chunks (`finalize`).
+
+        Returns
+        -------
+        str or None
+            What was done when the table was rebuilt (for a warning), else None.
+
+        Raises
+        ------
+        SeacraneInputError
+            The table differs and cannot be rebuilt (a chunk is missing or damaged).
+        """
+        pa, pq = _pyarrow()
+        target = self.folder / RESULTS
+        if not target.exists():
+            return None  # an incomplete campaign: its verified chunks are summarised
+        n_chunks = self.manifest["layout"]["n_chunks"]
+        done = self.completed_chunks(repair=False)
+        try:
+            table = pq.read_table(target).replace_schema_metadata(None)
+            why = None
+        except Exception as exc:  # noqa: BLE001 - any unreadable table is rebuilt
+            table, why = None, f"unreadable ({type(exc).__name__})"
+        if why is None and len(done) == n_chunks:
+            chunks = pa.concat_tables([pq.read_table(self.chunk_path(c)).replace_schema_metadata(
+                None) for c in range(n_chunks)])
+            if tables_identical(table, chunks):
+                return None
+            why = "its rows differ from the chunks'"
+        missing = sorted(set(range(n_chunks)) - done)
+        if missing:
+            what = "damaged" if self.chunk_path(missing[0]).exists() else "missing"
+            raise SeacraneInputError(
+                f"summary: {target} cannot be checked: chunk {missing[0]} of {n_chunks} is "
+                f"{what} ({len(missing)} in all); run 'seacrane campaign resume "
+                f"{self.folder}' to recompute them")
+        with FolderLock(self.folder):
+            self.finalize()
+        return f"{target} did not match its chunks ({why or 'unreadable'}); rebuilt from them"
 
     def read_results(self, columns: list[str] | None = None) -> Any:
         """The final table (`pyarrow.Table`), or the completed chunks if not finalised."""
@@ -985,7 +1233,7 @@ def resume_campaign(
             )
     with FolderLock(out):
         check_inputs(store)
-        campaign = store.campaign()
+        campaign = trusted_campaign(store)
         return _session(store, campaign, workers=workers, scheduler=scheduler, runner=runner,
                         progress=progress, kind="resume", on_chunk=None)
 
