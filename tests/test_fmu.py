@@ -186,3 +186,25 @@ def test_the_osp_example_runs_through_libcosim_and_is_seacrane_run(tmp_path):
     assert len(rows) == n
     for j, name in enumerate(got["names"]):  # row k: after step k, the sample t_{k+1}
         _close(rows[:, j], ref[name][1:], name)
+
+
+def test_seacrane_fmu_export_command(tmp_path, capsys):
+    from seacrane.cli import main
+
+    out = tmp_path / "fig5.fmu"
+    assert main(["fmu", "export", "fig5", "--out", str(out)]) == 0
+    assert validate_fmu(str(out)) == []
+    assert main(["fmu", "export", "fig5", "--out", str(out), "--part", "plant"]) == 0  # ours
+    assert read_model_description(str(out)).coSimulation.modelIdentifier == "SeacranePlant"
+    other = tmp_path / "mine.fmu"
+    other.write_text("not seacrane's")
+    capsys.readouterr()
+    for argv, field in ((["fmu", "export", "fig5", "--out", str(other)], "--out"),
+                        (["fmu", "export", "fig5", "--out", str(tmp_path / "a.zip")], "--out"),
+                        (["fmu", "export", "fig55", "--out", str(out)], "scenario"),
+                        (["fmu", "export", "fig5", "--out", str(tmp_path / "no" / "a.fmu")],
+                         "--out")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and field in err[0], err
+    assert other.read_text() == "not seacrane's"  # never overwritten

@@ -39,7 +39,7 @@ CAMP = textwrap.dedent("""\
 
 UCAMP = (CAMP.replace('controllers = ["fsmc", "pd"]', 'controllers = ["fsmc", "ctl.py:x"]')
          .replace("payload_band_m <= 0.004", "peak_force_N <= 1e9")
-         .replace("duration = 6.0", "duration = 0.5"))
+         .replace("duration = 6.0", "duration = 0.5\nband_start = 0.1"))
 """A short campaign with a Python user controller (its runs are interpreted: slow)."""
 
 PY_CTL = textwrap.dedent("""\
@@ -430,6 +430,25 @@ class TestUserControllerMisbehaviour:
         err = capsys.readouterr().err
         assert "seacrane: controller failed: " in err and message in err, err
         assert not list(out.glob("s.*"))
+
+
+    @pytest.mark.parametrize(("body", "extra", "message"), [
+        ("os._exit(0)", [], "exited (status 0) without reporting"),
+        ("time.sleep(3600)", ["--controller-timeout", "3"], "wall-clock limit of 3 s"),
+    ])
+    def test_seacrane_compare_reports_a_failed_controller(self, tmp_path, capsys, body, extra,
+                                                          message):  # fmt: skip
+        from seacrane.cli import main as seacrane
+
+        ctl = _write(tmp_path / "ctl.py", "import os\nimport time\n" + PY_CTL.format(
+            gain=0.0, body=body))
+        scen = _write(tmp_path / "s.toml", 'id = "s"\nduration = 0.5\nband_start = 0.1\n')
+        out = tmp_path / "out"
+        assert seacrane(["compare", str(scen), "--controllers", f"fsmc,{ctl}:x", "--out",
+                         str(out), *extra]) == 1
+        err = capsys.readouterr().err
+        assert "seacrane: controller failed: " in err and message in err, err
+        assert not list(out.glob("s.compare.*"))  # no table that leaves a controller out
 
 
 class TestCampaignBudget:

@@ -57,3 +57,20 @@ def test_a_foreign_mat_file_is_refused(tmp_path):
     (tmp_path / "text.mat").write_text("not a mat file")
     with pytest.raises(SeacraneInputError, match="not a seacrane result"):
         SimulationResult.from_mat(tmp_path / "text.mat")
+
+
+def test_seacrane_run_format_mat(tmp_path, capsys):
+    from seacrane.cli import main
+
+    assert main(["run", "fig5", "--format", "mat", "--out", str(tmp_path)]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig5.mat", "fig5.metrics.json",
+                                                          "fig5.png"]
+    back = SimulationResult.from_mat(tmp_path / "fig5.mat")
+    ref = simulate(load_scenario("fig5"))
+    np.testing.assert_array_equal(back["payload_y"], ref["payload_y"])
+    cells = loadmat(tmp_path / "fig5.mat", simplify_cells=True)
+    assert cells["info"]["scenario"]["crane"]["rope_length"] == 0.7
+    capsys.readouterr()
+    assert main(["run", "fig5", "--format", "mat,xlsx", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--format" in err[0] and "csv, npz, mat" in err[0]

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -109,12 +110,32 @@ def _keep_inputs(folder: Path, names: list[str], scenario: str,
                     f"({str(path)!r}), an input of the run; choose another --out folder")
 
 
+RUN_FORMATS = ("csv", "npz", "mat")
+"""The run files `seacrane run --format` writes."""
+
+
+def _run_formats(text: str) -> list[str]:
+    """``--format``'s list, validated (each of `RUN_FORMATS` once)."""
+    items = [f.strip() for f in str(text).split(",")]
+    for item in items:
+        if item not in RUN_FORMATS:
+            from seacrane.validation import did_you_mean
+
+            raise SeacraneInputError(f"--format: unknown format {item!r}"
+                                     f"{did_you_mean(item, RUN_FORMATS)}; allowed: "
+                                     f"{', '.join(RUN_FORMATS)}")  # fmt: skip
+    if len(set(items)) != len(items):
+        raise SeacraneInputError(f"--format: each format at most once, got {text!r}")
+    return items
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from seacrane.loop.metrics import METRICS, compute_all
     from seacrane.loop.simulate import simulate
     from seacrane.study.plots import save_figure, scenario_figure
     from seacrane.study.scenarios import load_scenario
 
+    formats = _run_formats(args.format)
     if args.controller is not None:  # the name's syntax before any output is made
         from seacrane.control.dispatch import parse_controller_list
 
@@ -126,7 +147,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
             scenario = scenario.with_simulation(integrator_step=args.integrator_step)
         except SeacraneInputError as exc:
             raise SeacraneInputError(f"--integrator-step: {exc}") from None
-    _keep_inputs(out, [f"{scenario.id}.{ext}" for ext in ("csv", "npz", "png", "metrics.json")],
+    written = [*formats, "png", "metrics.json"]
+    _keep_inputs(out, [f"{scenario.id}.{ext}" for ext in written],
                  args.scenario, () if args.controller is None else (args.controller,))
     start = time.perf_counter()
     from seacrane.loop.guarded import (
@@ -157,8 +179,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
         result = simulate(scenario, controller, engine=args.engine)
     wall = time.perf_counter() - start
     metrics = compute_all(result)
-    result.to_csv(out / f"{scenario.id}.csv")
-    result.to_npz(out / f"{scenario.id}.npz")
+    if "csv" in formats:
+        result.to_csv(out / f"{scenario.id}.csv")
+    if "npz" in formats:
+        result.to_npz(out / f"{scenario.id}.npz")
+    if "mat" in formats:
+        from seacrane.study.scenarios import scenario_source
+
+        result.to_mat(out / f"{scenario.id}.mat", metrics, scenario_source(args.scenario)[0])
     heading = f"{scenario.id}: {scenario.title}"
     if args.controller is not None:  # the title names the scenario's own controller
         heading = (f"{scenario.id} with controller {args.controller} (instead of the "
@@ -172,11 +200,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
         + "\n",
     )
     print(f"{heading} ({wall:.2f} s wall)")
-    print(f"  controller: {result.meta.get('controller', args.controller)} (recorded in "
-          f"{scenario.id}.npz)")
+    print(f"  controller: {result.meta.get('controller', args.controller)} (recorded in the "
+          "run's metadata)")
     for name, value in metrics.items():
         print(f"  {name:<24} {value:12.6g} {METRICS[name][0]}")
-    print(f"wrote {out / scenario.id}.{{csv,npz,png,metrics.json}}")
+    print(f"wrote {out / scenario.id}.{{{','.join(written)}}}")
     if not result.ok:
         what = "controller failed" if result.status == "failed" else "run diverged"
         print(f"seacrane: {what}: {result.message}; partial results kept", file=sys.stderr)
@@ -195,8 +223,13 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     _keep_inputs(Path(args.out), [f"{scenario.id}.compare.{ext}" for ext in ("csv", "md", "png")],
                  args.scenario, tuple(names))
     from seacrane.control.dispatch import make_controller
+    from seacrane.control.user import is_user_spec
+    from seacrane.loop.guarded import ControllerFailedError, check_timeout
 
-    for name in names:  # every controller builds before the first run starts
+    limit = check_timeout(args.controller_timeout)
+    for name in names:  # every built-in builds before the first run starts (user code: in
+        if is_user_spec(name):  # its guard process, built and run under the watchdog)
+            continue
         try:
             make_controller(name, scenario)
         except SeacraneInputError as exc:
@@ -211,12 +244,44 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                 meter.write(line)
             meter.advance(1, note=line.split("]", 1)[-1].split()[0])
 
-        _, results = compare(scenario, names, args.out, progress=advance, engine=args.engine,
-                             columns=columns)
+        try:
+            _, results = compare(scenario, names, args.out, progress=advance,
+                                 engine=args.engine, columns=columns, controller_timeout=limit)
+        except ControllerFailedError as exc:
+            print(f"seacrane: controller failed: {exc}; no comparison written",
+                  file=sys.stderr)
+            return EXIT_DIVERGED
     out = Path(args.out) / f"{scenario.id}.compare"
     print((Path(f"{out}.md")).read_text(), end="")
     print(f"wrote {out}.{{csv,md,png}}")
     return EXIT_OK if all(r.ok for r in results.values()) else EXIT_DIVERGED
+
+
+def _cmd_fmu_export(args: argparse.Namespace) -> int:
+    import zipfile
+
+    from seacrane.fmu import PARTS, export_fmu
+
+    out = Path(args.out)
+    if out.suffix != ".fmu":
+        raise SeacraneInputError(f"--out: an FMU file name ends in .fmu, got {str(out)!r}")
+    if out.exists() or out.is_symlink():
+        ours = out.is_file() and zipfile.is_zipfile(out)
+        if ours:
+            with zipfile.ZipFile(out) as z:
+                ours = "resources/seacrane_fmu.json" in z.namelist()
+        if not ours:
+            raise SeacraneInputError(f"--out: {str(out)!r} exists and is not an FMU seacrane "
+                                     "wrote; remove it or choose another file")
+    if not out.parent.is_dir():
+        raise SeacraneInputError(f"--out: the folder {str(out.parent)!r} does not exist")
+    if not os.access(out.parent, os.W_OK):
+        raise SeacraneInputError(f"--out: the folder {str(out.parent)!r} is not writable")
+    start = time.perf_counter()
+    path = export_fmu(args.scenario, out, part=args.part)
+    print(f"wrote {path} ({PARTS[args.part]}, FMI 2.0 co-simulation, "
+          f"{path.stat().st_size / 1e6:.2f} MB) in {time.perf_counter() - start:.1f} s")
+    return EXIT_OK
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
@@ -380,6 +445,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--controller", metavar="NAME",
                    help=f"run another controller: {builtin_controllers}, or a user controller "
                    "path/to/file.py:name (docs/controllers.md)")
+    p.add_argument("--format", default="csv,npz", metavar="LIST",
+                   help="comma-separated run files to write: csv, npz, mat (MATLAB: signals "
+                   "with units, metrics, the scenario; docs/interop.md); default: csv,npz "
+                   "(the PNG and the metrics JSON are always written)")
     _engine_option(p)
     _controller_timeout_option(p)
     p.set_defaults(func=_cmd_run)
@@ -400,6 +469,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "sensor noise are drawn from it)")
     p.add_argument("--out", default="out", help="output folder (default: out)")
     _engine_option(p)
+    _controller_timeout_option(p)
     p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("animate", help="animate a run: ship, crane, rope and payload",
@@ -431,6 +501,22 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("scenarios", help="list the built-in scenarios",
                        description="List the built-in scenarios with the figure they reproduce.")
     p.set_defaults(func=_cmd_scenarios)
+
+    p = sub.add_parser("fmu", help="FMI 2.0 co-simulation FMUs of a scenario (extra fmu)",
+                       description="Export a scenario's closed loop, plant or controller as an "
+                       "FMI 2.0 co-simulation FMU (pythonfmu) for fmpy, OSP's libcosim and "
+                       "other masters (docs/interop.md).")
+    fmu = p.add_subparsers(dest="fmu_command", metavar="COMMAND", parser_class=_Parser)
+    p.set_defaults(func=lambda a: (p.print_help(), EXIT_INPUT)[1])
+    q = fmu.add_parser("export", help="write an FMU of a scenario",
+                       description="Write an FMU of a scenario: the closed loop (outputs named "
+                       "as the run CSV's columns), its plant (drive forces in, sensor "
+                       "readings out) or its controller (readings in, forces out).")
+    q.add_argument("scenario", metavar="SCENARIO_ID_OR_TOML")
+    q.add_argument("--out", required=True, metavar="FILE.fmu", help="the FMU to write")
+    q.add_argument("--part", default="loop", choices=("loop", "plant", "controller"),
+                   help="what the FMU holds (default: loop)")
+    q.set_defaults(func=_cmd_fmu_export)
 
     from seacrane.campaign.cli import add_campaign_parser
 

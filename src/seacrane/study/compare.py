@@ -27,14 +27,17 @@ from collections.abc import Callable
 from pathlib import Path
 
 from seacrane.control.dispatch import CONTROLLERS, make_controller, parse_controller_list
+from seacrane.control.user import is_user_spec
 from seacrane.errors import SeacraneInputError
 from seacrane.io import atomic_write_text
 from seacrane.loop.config import Scenario
+from seacrane.loop.guarded import simulate_guarded
 from seacrane.loop.metrics import METRICS, compute_all
 from seacrane.loop.result import SimulationResult
 from seacrane.loop.simulate import simulate
 from seacrane.study.plots import comparison_figure, save_figure
 from seacrane.validation import did_you_mean
+from seacrane.workers import DEFAULT_CONTROLLER_TIMEOUT_S
 
 __all__ = ["CONTROLLERS", "make_controller", "compare", "default_metrics",
            "parse_controller_list", "parse_metric_list"]
@@ -105,19 +108,25 @@ def compare(
     progress: Callable[[str], None] | None = None,
     engine: str = "auto",
     columns: list[str] | None = None,
+    controller_timeout: float = DEFAULT_CONTROLLER_TIMEOUT_S,
 ) -> tuple[dict[str, dict[str, float]], dict[str, SimulationResult]]:
     """Run ``names`` on ``scenario`` (paired) and write the table and the overlay figure.
 
     Writes ``<id>.compare.csv`` (every metric), ``<id>.compare.md`` (the columns
     ``columns``, metric names; default `default_metrics`) and ``<id>.compare.png`` into ``out``.
     ``engine`` is ``"auto"`` (default), ``"compiled"`` or ``"interpreted"``
-    (`seacrane.loop.simulate.ENGINES`).
+    (`seacrane.loop.simulate.ENGINES`). A user controller (``file.py:name``) is built and
+    run in a guard process under ``controller_timeout`` [s] per run
+    (`seacrane.loop.guarded.simulate_guarded`: a hang or an ``os._exit`` raises
+    `ControllerFailedError` before anything is written).
     """
     folder = Path(out)
     metrics: dict[str, dict[str, float]] = {}
     results: dict[str, SimulationResult] = {}
     for i, name in enumerate(names, start=1):
-        result = simulate(scenario, name, engine=engine)
+        result = (simulate_guarded(scenario, name, engine=engine, limit_s=controller_timeout,
+                                   field="--controllers")
+                  if is_user_spec(name) else simulate(scenario, name, engine=engine))
         results[name] = result
         metrics[name] = compute_all(result)
         if progress is not None:
