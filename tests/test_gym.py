@@ -121,7 +121,7 @@ def test_the_native_vector_env_is_n_single_envs_with_autoreset(tmp_path):
     # exp3 cut to 0.3 s (30 steps): every crane ends and is reset on its next step
     text = (Path(seacrane.__file__).parent / "builtin_scenarios" / "exp3.toml").read_text()
     short = tmp_path / "exp3-short.toml"
-    short.write_text(text.replace("duration = 30.0", "duration = 0.3"))
+    short.write_text(text.replace("duration = 30.0", "duration = 0.3\nband_start = 0.1"))
     n = 5  # >= PARALLEL_MIN_RUNS: the parallel kernel, against one run at a time
     native = gymnasium.make_vec("seacrane/Crane-v0", num_envs=n, scenario=str(short),
                                 vectorization_mode="vector_entry_point")

@@ -52,12 +52,17 @@ def _build(item: tuple[str, Scenario]) -> str:
     return ""
 
 
-def _simulate(item: tuple[Scenario, str, str]) -> SimulationResult:
-    """(In a guard process) the run of ``spec`` on the scenario."""
+def _simulate(item: tuple[Scenario, str, str]) -> SimulationResult | str:
+    """(In a guard process) the run of ``spec`` on the scenario, or the text of the input
+    error that stopped it (a kernel controller numba cannot compile is bad input, exit 2,
+    not a failed run)."""
     from seacrane.loop.simulate import simulate
 
     scenario, spec, engine = item
-    return simulate(scenario, spec, engine=engine)
+    try:
+        return simulate(scenario, spec, engine=engine)
+    except SeacraneInputError as exc:
+        return str(exc)
 
 
 def simulate_guarded(scenario: Scenario, spec: str, *, engine: str = "auto",
@@ -93,5 +98,7 @@ def simulate_guarded(scenario: Scenario, spec: str, *, engine: str = "auto",
     got = guarded_map(_simulate, [(scenario, spec, engine)], limit_s)[0]
     if not got.ok:
         raise ControllerFailedError(f"{spec}: {got.reason}")
+    if isinstance(got.value, str):
+        raise SeacraneInputError(f"{field}: {got.value.removeprefix('controller: ')}")
     result: Any = got.value
     return result

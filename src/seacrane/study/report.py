@@ -163,7 +163,7 @@ SERIES = (
 """The interactive charts of a run, in order (a chart whose values are all zero or
 missing is left out: a still ship's roll, a planar run's δ)."""
 
-MAX_POINTS = 2000
+MAX_POINTS = 1500
 """At most this many points per plotted series: a longer run keeps, per bucket of
 consecutive samples, its minimum and its maximum (the envelope stays, a spike too)."""
 
@@ -327,7 +327,7 @@ def _viridis(p: float) -> str:
     return str(to_hex(colormaps["viridis"](max(0.0, min(1.0, float(p))))))
 
 
-FIGURE_WIDTH_PX = 1280
+FIGURE_WIDTH_PX = 1100
 """Figures are embedded at most this wide (the PNG beside the report keeps its full
 resolution; the report links to it)."""
 
