@@ -201,7 +201,8 @@ class TestCliRoughEdges:
         assert main(["run", sc, "--controller", "lqr", "--out", str(tmp_path / "o")]) == 0
         first, second = capsys.readouterr().out.splitlines()[:2]
         assert first.startswith("s with controller lqr (instead of the scenario's own)")
-        assert second.split() == ["controller:", "lqr", "(recorded", "in", "s.npz)"]
+        assert second.split() == ["controller:", "lqr", "(recorded", "in", "the", "run's",
+                                  "metadata)"]
         assert SimulationResult.from_npz(tmp_path / "o" / "s.npz").meta["controller"] == "lqr"
         assert main(["run", sc, "--out", str(tmp_path / "p")]) == 0
         assert "instead" not in capsys.readouterr().out
