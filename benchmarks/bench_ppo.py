@@ -140,11 +140,12 @@ def main() -> None:
             ax.plot(steps[k - 1:], np.convolve(rets, np.ones(k) / k, "valid"),
                     label=f"PPO, mean of {k}")
     for name, style in (("fsmc", "--"), ("lqr", ":")):
-        ax.axhline(np.mean([r for n, _, r, _, _ in rows if n == name]), ls=style, color="k",
-                   label=f"{name.upper()} (same reward)")
+        mean = np.mean([r for n, _, r, _, _ in rows if n == name])
+        ax.axhline(mean, ls=style, color="k", label=f"{name.upper()}: {mean:.3g} (same reward)")
     ax.set_xlabel("training steps (control periods)")
     ax.set_ylabel("episode return")
-    ax.set_yscale("symlog")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_ylim(top=0.0)  # every return is a cost: <= 0
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"PPO on {args.scenario}: learning curve against FSMC and LQR")
