@@ -177,7 +177,7 @@ def test_report_html_opens_in_a_real_browser(reproduced):
     assert page_text.count("data:image/png;base64,") == len(list(out.glob("*.png")))
     page = open_page(out / "report.html")
     check_page(page, ["claims", "timeseries", "run-select", "charts", "figures", "lightbox"])
-    assert len(page_text.encode()) < 3_000_000  # 11.6 MB before issue 18; 2.96 MB after
+    assert len(page_text.encode()) < 3_000_000  # 11.6 MB before issue 18; 2.58 MB after
     assert page.dom.count("<option") == len(results)
     drawn = [int(n) for n in re.findall(r'data-points="(\d+)"', page.dom)]
     assert len(drawn) >= 4 and min(drawn) > 100
