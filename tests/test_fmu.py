@@ -135,6 +135,21 @@ def test_the_step_size_contract_is_an_fmi_status_not_a_crash(tmp_path):
         ctl.doStep(0.0, 0.02)  # a controller steps one period at a time
 
 
+def test_the_default_experiment_is_the_scenario_and_nan_steps_are_refused(tmp_path):
+    path = export_fmu("fig5", tmp_path / "fig5.fmu")
+    experiment = read_model_description(str(path)).defaultExperiment
+    assert (experiment.stopTime, experiment.stepSize) == ("20.0", "0.01")
+    got = simulate_fmu(str(path))  # the master's defaults: the whole run
+    assert got["time"][-1] == pytest.approx(20.0)
+    slave, _ = _slave(path, "nan")
+    with pytest.raises(Exception, match="discard"):
+        slave.doStep(0.0, float("nan"))
+    plant, _ = _slave(export_fmu("exp3", tmp_path / "p.fmu", part="plant"), "p",
+                      {"master_delay_samples": 0})
+    with pytest.raises(Exception, match="ExitInitializationMode"):
+        _slave(tmp_path / "p.fmu", "p2", {"master_delay_samples": -1})
+
+
 def test_export_refuses_what_it_cannot_build(tmp_path):
     with pytest.raises(SeacraneInputError, match="--part"):
         export_fmu("fig5", tmp_path / "a.fmu", part="rope")
@@ -142,6 +157,12 @@ def test_export_refuses_what_it_cannot_build(tmp_path):
         export_fmu("fig5", tmp_path / "a.zip")
     with pytest.raises(SeacraneInputError, match="scenario"):
         export_fmu("fig55", tmp_path / "a.fmu")
+    user = tmp_path / "u.toml"  # a user controller would run unguarded inside the master
+    user.write_text(f'id = "u"\n[controller]\nuser = "{ROOT / "examples" / "user_controller.py"}'
+                    ':make_kernel_pd"\n')
+    with pytest.raises(SeacraneInputError, match="controller.user"):
+        export_fmu(user, tmp_path / "u.fmu")
+    export_fmu(user, tmp_path / "u-plant.fmu", part="plant")  # the plant alone is fine
 
 
 _COSIM = textwrap.dedent("""

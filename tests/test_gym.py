@@ -164,3 +164,20 @@ def test_crane3d_check_env_and_replay_of_the_3d_fsmc():
         CraneEnv("harmonic-3d")
     with pytest.raises(SeacraneInputError, match="controller_3d"):
         gymnasium.make("seacrane/Crane3D-v0", scenario="fig5")
+
+
+def test_steps_after_the_end_and_bad_actions_are_refused():
+    env = CraneEnv("fig5")
+    env.reset(seed=0)
+    _, r, term, trunc, _ = env.step(np.array([np.nan]))  # a diverging command ends the run
+    assert term and r <= -100.0
+    with pytest.raises(SeacraneInputError, match="episode is over"):
+        env.step(np.zeros(1))
+    env.reset(seed=0)
+    with pytest.raises(SeacraneInputError, match="action"):
+        env.step("push")
+    with pytest.raises(SeacraneInputError, match="action"):
+        env.step(np.zeros(3))
+    with pytest.raises(SeacraneInputError, match="num_envs"):
+        gymnasium.make_vec("seacrane/Crane-v0", num_envs=10**7,
+                           vectorization_mode="vector_entry_point", scenario="fig5")

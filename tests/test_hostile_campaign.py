@@ -451,6 +451,18 @@ class TestUserControllerMisbehaviour:
         assert not list(out.glob("s.compare.*"))  # no table that leaves a controller out
 
 
+    def test_compare_with_a_controller_that_does_not_build_says_one_line(self, tmp_path,
+                                                                         capsys):
+        from seacrane.cli import main as seacrane
+
+        ctl = _write(tmp_path / "ctl.py", "class R:\n    def __init__(self, scenario):\n"
+                                           "        raise ValueError('no')\n")
+        assert seacrane(["compare", "fig4", "--controllers", f"fsmc,{ctl}:R", "--out",
+                         str(tmp_path / "o")]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "--controllers" in err[0] and "ValueError" in err[0], err
+
+
 class TestCampaignBudget:
     """A campaign's CPU-time estimate is printed before work starts; above the budget it is
     refused unless --force; samples has a hard maximum."""

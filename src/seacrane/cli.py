@@ -224,11 +224,16 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                  args.scenario, tuple(names))
     from seacrane.control.dispatch import make_controller
     from seacrane.control.user import is_user_spec
-    from seacrane.loop.guarded import ControllerFailedError, check_timeout
+    from seacrane.loop.guarded import ControllerFailedError, build_guarded, check_timeout
 
     limit = check_timeout(args.controller_timeout)
-    for name in names:  # every built-in builds before the first run starts (user code: in
-        if is_user_spec(name):  # its guard process, built and run under the watchdog)
+    for name in names:  # every controller builds before the first run starts (user code
+        if is_user_spec(name):  # in a guard process, under the watchdog)
+            try:
+                build_guarded(scenario, name, limit_s=limit, field="--controllers")
+            except ControllerFailedError as exc:
+                print(f"seacrane: controller failed: {exc}; nothing run", file=sys.stderr)
+                return EXIT_DIVERGED
             continue
         try:
             make_controller(name, scenario)

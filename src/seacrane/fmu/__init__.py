@@ -52,7 +52,13 @@ def export_fmu(scenario: str | Path, out: str | Path, part: str = "loop") -> Pat
         raise SeacraneInputError(
             "fmu export: needs pythonfmu (pip install 'seacrane[fmu]')") from None
     data, folder = scenario_source(scenario)
-    parse_scenario(data, folder=folder)  # refuse a bad scenario here, not in the master
+    parsed = parse_scenario(data, folder=folder)  # a bad scenario: here, not in the master
+    if parsed.user_controller is not None and part != "plant":
+        raise SeacraneInputError(
+            f"controller.user: a user controller ({parsed.user_controller}) would run inside "
+            "the co-simulation master, without the watchdog of seacrane run; export the "
+            "plant (--part plant) and give the master your controller, or export a scenario "
+            "with a built-in controller")
     config = {"part": part, "scenario": data,
               "folder": str(folder.resolve()) if folder is not None else None}
     name = PARTS[part]

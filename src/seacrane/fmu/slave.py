@@ -41,7 +41,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import (
+    DefaultExperiment,
+    Fmi2Causality,
+    Fmi2Initial,
+    Fmi2Slave,
+    Fmi2Variability,
+    Integer,
+    Real,
+)
 from pythonfmu.enums import Fmi2Status
 
 from seacrane import __version__
@@ -110,11 +118,12 @@ class _Part(Fmi2Slave):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        # pythonfmu 0.7's binary releases one reference too many to the slave module's
-        # namespace when an instance is freed, so a second instance of the same FMU in one
-        # process found it freed (pythonfmu issue #228): every instance keeps one more
+        # pythonfmu 0.7's binary releases one reference too many to the slave's module and
+        # its namespace when an instance is freed, so a second instance of the same FMU in
+        # one process found them freed (pythonfmu issue #228): every instance keeps one more
+        # of each
         module = sys.modules.get(type(self).__module__)
-        _MODULE_REFERENCES.append(vars(module) if module is not None else None)
+        _MODULE_REFERENCES.append((module, vars(module) if module is not None else None))
         self.author = "seacrane"
         self.version = __version__
         self.license = "MIT"
@@ -134,6 +143,11 @@ class _Part(Fmi2Slave):
                 getter=lambda n=name: self._parameters[n],
                 setter=lambda v, n=name: self._parameters.__setitem__(n, float(v))))
         self.scenario = parse_scenario(self._data, folder=self._folder)
+        sim = self.scenario.simulation
+        # the model description's DefaultExperiment (pythonfmu reads the class's first):
+        # a master's default run is the scenario's, at its control period
+        type(self).default_experiment = DefaultExperiment(
+            start_time=0.0, stop_time=sim.duration, step_size=sim.control_period)
         self._values = dict.fromkeys(LOOP_OUTPUTS, 0.0)
         self._runner: StepRunner | None = None
         self._k = 0
@@ -168,6 +182,10 @@ class _Part(Fmi2Slave):
         """Control periods in this step, or None (logged) when the step breaks the
         contract."""
         ts = self.scenario.simulation.control_period
+        if not (math.isfinite(step_size) and math.isfinite(current_time)):
+            self.log(f"step from {current_time!r} s of {step_size!r} s: must be finite",
+                     Fmi2Status.error)
+            return None
         n = round(step_size / ts)
         k = self._clock()
         if n < 1 or abs(n * ts - step_size) > 1e-9 * ts:
@@ -294,6 +312,9 @@ class PlantSlave(_Part):
                                         getter=lambda n=name: self._values[n]))
 
     def _start(self) -> None:
+        if not 0 <= self.master_delay_samples <= 10:
+            raise SeacraneInputError(f"master_delay_samples: must be an integer in [0, 10], "
+                                     f"got {self.master_delay_samples}")
         data = json.loads(json.dumps(self._data))
         rig = data.get("rig")
         if isinstance(rig, dict):

@@ -150,6 +150,7 @@ class CraneEnv(gym.Env):
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float64)
         self._runner: StepRunner | None = None
         self._roll = 0.0
+        self._over = False
 
     @property
     def force_scale(self) -> float:
@@ -192,6 +193,7 @@ class CraneEnv(gym.Env):
         self.scenario = self._scenario_for(seed)
         self._runner = StepRunner([self.scenario])
         self._roll = 0.0
+        self._over = False
         meas = self._runner.reset()[0]
         return self._observe(meas), {"seed": self.scenario.seed, "time": float(meas[Meas.TIME])}
 
@@ -201,10 +203,19 @@ class CraneEnv(gym.Env):
         data, folder = scenario_source(self._source)
         return parse_scenario({**data, "seed": run_seed}, folder=folder)
 
-    def _commands(self, actions: np.ndarray) -> np.ndarray:
-        """Controller outputs (N, `OUT_SIZE`) of the actions (N, 1 or 2) in [−1, 1]."""
-        a = np.clip(np.asarray(actions, dtype=float).reshape(-1, self.force_scales.size),
-                    -1.0, 1.0)
+    def _commands(self, actions: np.ndarray, runs: int = 1) -> np.ndarray:
+        """Controller outputs (N, `OUT_SIZE`) of the actions (N, 1 or 2) in [−1, 1] (a
+        non-finite action is the command a diverging controller gives: the run ends)."""
+        try:
+            a = np.asarray(actions, dtype=float)
+        except (TypeError, ValueError):
+            raise SeacraneInputError(f"action: must be numbers in [-1, 1], got "
+                                     f"{type(actions).__name__}") from None  # fmt: skip
+        if a.size != runs * self.force_scales.size:
+            raise SeacraneInputError(f"action: must hold {self.force_scales.size} number(s) "
+                                     f"for each of {runs} crane(s), got shape {a.shape}"
+                                     )  # fmt: skip
+        a = np.clip(a.reshape(-1, self.force_scales.size), -1.0, 1.0)
         out = np.full((a.shape[0], OUT_SIZE), math.nan)
         out[:, Out.FORCE] = a[:, 0] * self.force_scales[0]
         out[:, Out.HOIST_OFFSET] = out[:, Out.HOIST_OFFSET_RATE] = 0.0  # the hoist's profile
@@ -242,6 +253,9 @@ class CraneEnv(gym.Env):
         """One control period with the force ``action · force_scales`` [N]."""
         if self._runner is None:
             raise SeacraneInputError("step: call reset() first")
+        if self._over:
+            raise SeacraneInputError("step: the episode is over (terminated or truncated); "
+                                     "call reset()")
         runner = self._runner
         out = self._commands(action)
         meas, state, status = runner.step(out[:, Out.FORCE], outputs=out)
@@ -251,6 +265,7 @@ class CraneEnv(gym.Env):
         obs = self._observe(meas[0])
         if terminated[0]:
             obs = np.nan_to_num(obs, nan=0.0, posinf=1e6, neginf=-1e6)
+        self._over = bool(terminated[0] or truncated[0])
         x_d, y_d = self.target
         info = {"time": float(meas[0, Meas.TIME]),
                 "payload_error_m": float(payload[0, 1] - y_d),
@@ -277,6 +292,11 @@ class Crane3DEnv(CraneEnv):
     three_d = True
 
 
+MAX_NUM_ENVS = 4096
+"""Most cranes of one vector environment: each holds its scenario, its packed vectors and
+its ship grid (building 100 000 took 93 s); more is refused at once."""
+
+
 class CraneVectorEnv(gym.vector.VectorEnv):
     """``num_envs`` cranes of one scenario stepped together through one `StepRunner`
     (the parallel kernel from `seacrane.loop.step.PARALLEL_MIN_RUNS` runs on): the
@@ -300,8 +320,10 @@ class CraneVectorEnv(gym.vector.VectorEnv):
     def __init__(self, num_envs: int = 8, scenario: str | Path = "fig5",
                  reward: RewardWeights | None = None,
                  force_scale: float | None = None) -> None:  # fmt: skip
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
-            raise SeacraneInputError(f"num_envs: must be an integer >= 1, got {num_envs!r}")
+        if (isinstance(num_envs, bool) or not isinstance(num_envs, int)
+                or not 1 <= num_envs <= MAX_NUM_ENVS):  # fmt: skip
+            raise SeacraneInputError(f"num_envs: must be an integer in [1, {MAX_NUM_ENVS}], "
+                                     f"got {num_envs!r}")
         self.num_envs = num_envs
         self._envs = [self.env_class(scenario, reward, force_scale) for _ in range(num_envs)]
         first = self._envs[0]
@@ -333,7 +355,7 @@ class CraneVectorEnv(gym.vector.VectorEnv):
         if self._runner is None:
             raise SeacraneInputError("step: call reset() first")
         runner, first = self._runner, self._envs[0]
-        out = first._commands(actions)
+        out = first._commands(actions, self.num_envs)
         meas, state, status = runner.step(out[:, Out.FORCE], outputs=out)
         payload = runner.payload_position()
         reward, terminated, truncated = first._judge(out, state, payload, status, runner.k,

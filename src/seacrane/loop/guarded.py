@@ -16,7 +16,8 @@ from seacrane.loop.result import SimulationResult
 from seacrane.validation import in_range
 from seacrane.workers import DEFAULT_CONTROLLER_TIMEOUT_S, MAX_CONTROLLER_TIMEOUT_S, guarded_map
 
-__all__ = ["ControllerFailedError", "check_timeout", "simulate_guarded", "user_spec"]
+__all__ = ["ControllerFailedError", "build_guarded", "check_timeout", "simulate_guarded",
+           "user_spec"]
 
 
 class ControllerFailedError(RuntimeError):
@@ -65,6 +66,20 @@ def _simulate(item: tuple[Scenario, str, str]) -> SimulationResult | str:
         return str(exc)
 
 
+def build_guarded(scenario: Scenario, spec: str, *,
+                  limit_s: float = DEFAULT_CONTROLLER_TIMEOUT_S,
+                  field: str = "--controller") -> None:
+    """Build user controller ``spec`` for the scenario in a guard process (its module is
+    imported there, not here): `SeacraneInputError` naming ``field`` when it does not
+    build, `ControllerFailedError` when the build overran ``limit_s`` [s] or its process
+    exited without reporting."""
+    built = guarded_map(_build, [(spec, scenario)], limit_s, what="controller's build")[0]
+    if not built.ok:
+        raise ControllerFailedError(f"{spec}: {built.reason}")
+    if built.value:
+        raise SeacraneInputError(f"{field}: {str(built.value).removeprefix('controller: ')}")
+
+
 def simulate_guarded(scenario: Scenario, spec: str, *, engine: str = "auto",
                      limit_s: float = DEFAULT_CONTROLLER_TIMEOUT_S,
                      field: str = "--controller") -> SimulationResult:
@@ -90,11 +105,7 @@ def simulate_guarded(scenario: Scenario, spec: str, *, engine: str = "auto",
     ControllerFailedError
         The build or the run overran ``limit_s`` or its process exited without reporting.
     """
-    built = guarded_map(_build, [(spec, scenario)], limit_s, what="controller's build")[0]
-    if not built.ok:
-        raise ControllerFailedError(f"{spec}: {built.reason}")
-    if built.value:
-        raise SeacraneInputError(f"{field}: {str(built.value).removeprefix('controller: ')}")
+    build_guarded(scenario, spec, limit_s=limit_s, field=field)
     got = guarded_map(_simulate, [(scenario, spec, engine)], limit_s)[0]
     if not got.ok:
         raise ControllerFailedError(f"{spec}: {got.reason}")
