@@ -547,3 +547,33 @@ class TestSchemaDoc:
                    for key in sorted(keys) if key not in words]
         missing += [f"[{sec}]" for sec in sorted(sc._SECTIONS) if sec not in sections]
         assert not missing, f"not in the schema of seacrane.study.scenarios: {missing}"
+
+
+class TestOutputsOverUserFiles:
+    """run and compare never replace a file seacrane did not write (a user's fig4.csv in
+    --out); their own files from an earlier run they replace."""
+
+    @pytest.mark.parametrize("ext", ["csv", "png", "metrics.json", "mat", "npz"])
+    def test_run_refuses_to_replace_a_users_file(self, tmp_path, capsys, ext):
+        from seacrane.cli import main
+
+        out = tmp_path / "o"
+        out.mkdir()
+        mine = out / f"fig4.{ext}"
+        mine.write_text("user data")
+        assert main(["run", "fig4", "--format", "csv,npz,mat", "--out", str(out)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "--out" in err[0] and f"fig4.{ext}" in err[0], err
+        assert mine.read_text() == "user data"
+
+    def test_run_and_compare_replace_their_own_files(self, tmp_path, capsys):
+        from seacrane.cli import main
+
+        out = tmp_path / "o"
+        for _ in range(2):
+            assert main(["run", "fig4", "--format", "csv,npz,mat", "--out", str(out)]) == 0
+            assert main(["compare", "fig4", "--controllers", "fsmc,lqr", "--out",
+                         str(out)]) == 0
+        (out / "fig4.compare.md").write_text("my notes")
+        assert main(["compare", "fig4", "--controllers", "fsmc,lqr", "--out", str(out)]) == 2
+        assert (out / "fig4.compare.md").read_text() == "my notes"

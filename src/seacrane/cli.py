@@ -87,7 +87,8 @@ def _keep_inputs(folder: Path, names: list[str], scenario: str,
                  controllers: tuple[str, ...] = ()) -> None:
     """Refuse to write ``names`` into ``folder`` when one of them is a file the scenario
     ``scenario`` (or a user controller of ``controllers``) reads: writing would destroy it
-    (``--out`` the scenario's folder with ``id = "roll"`` beside ``roll.csv``)."""
+    (``--out`` the scenario's folder with ``id = "roll"`` beside ``roll.csv``), or a file
+    seacrane did not write (`seacrane.io.check_own_outputs`)."""
     import os
 
     from seacrane.control.user import is_user_spec, split_spec
@@ -108,6 +109,9 @@ def _keep_inputs(folder: Path, names: list[str], scenario: str,
                 raise SeacraneInputError(
                     f"--out: writing {name} into {folder} would overwrite {field} "
                     f"({str(path)!r}), an input of the run; choose another --out folder")
+    from seacrane.io import check_own_outputs
+
+    check_own_outputs(folder, names)
 
 
 RUN_FORMATS = ("csv", "npz", "mat")

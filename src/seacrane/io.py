@@ -168,3 +168,75 @@ def check_output_folder(path: str | Path, field: str = "--out") -> Path:
         raise SeacraneInputError(f"{field}: cannot write into {str(target)!r} "
                                  f"({exc.strerror or exc}); give a writable folder") from None
     return target
+
+
+def written_by_seacrane(path: str | Path) -> bool:
+    """True when the existing file ``path`` looks like one seacrane writes under its name:
+    a run or compare CSV (``# scenario:`` / ``| controller`` first line, or a CSV whose
+    header starts with ``controller``), an NPZ with seacrane's ``__header__``, a MATLAB
+    file with an ``info`` variable, a PNG drawn by matplotlib, a Markdown table or a
+    metrics JSON object of numbers. Only the file's first 64 KiB are read (none of a
+    FIFO, a device or a folder: those are never seacrane's)."""
+    import json
+    import stat
+    import zipfile
+
+    p = Path(path)
+    try:
+        st = p.lstat()
+    except OSError:
+        return False
+    if not stat.S_ISREG(st.st_mode):
+        return False
+    try:
+        with open(p, "rb") as fh:
+            head = fh.read(65536)
+    except OSError:
+        return False
+    suffix = p.suffix.lower()
+    if suffix == ".csv":
+        first = head.split(b"\n", 1)[0]
+        return first.startswith((b"# scenario:", b"controller"))
+    if suffix == ".md":
+        return head.startswith(b"# ")
+    if suffix == ".png":
+        return head.startswith(b"\x89PNG\r\n\x1a\n") and b"Software\x00Matplotlib" in head
+    if suffix == ".npz":
+        try:
+            with zipfile.ZipFile(p) as z:
+                return "__header__.npy" in z.namelist()
+        except (zipfile.BadZipFile, OSError):
+            return False
+    if suffix == ".mat":
+        if not head.startswith(b"MATLAB 5.0 MAT-file"):
+            return False
+        try:
+            from scipy.io import whosmat
+
+            return any(name == "info" for name, _, _ in whosmat(str(p)))
+        except Exception:  # noqa: BLE001 - any unreadable .mat is not ours
+            return False
+    if suffix == ".json":
+        if st.st_size > 65536:
+            return False
+        try:
+            data = json.loads(head.decode("utf-8"))
+        except (UnicodeDecodeError, ValueError):
+            return False
+        return isinstance(data, dict) and all(
+            v is None or isinstance(v, int | float) for v in data.values())
+    return False
+
+
+def check_own_outputs(folder: Path, names: list[str], field: str = "--out") -> None:
+    """Refuse (`SeacraneInputError` naming ``field``) to write ``names`` into ``folder``
+    when one of them exists and is not a file seacrane wrote (`written_by_seacrane`):
+    seacrane never replaces a user's file."""
+    from seacrane.errors import SeacraneInputError
+
+    for name in names:
+        target = Path(folder) / name
+        if (target.exists() or target.is_symlink()) and not written_by_seacrane(target):
+            raise SeacraneInputError(
+                f"{field}: {str(target)!r} exists and seacrane did not write it; move it "
+                "or choose another --out folder (seacrane never replaces a file of yours)")
