@@ -207,6 +207,19 @@ class _Part(Fmi2Slave):
         landing, with the outputs held)."""
         return self._k
 
+    def _advance(self, out: np.ndarray) -> int | None:
+        """One control period with the controller outputs ``out`` (1, `OUT_SIZE`): the
+        run's status, or None (logged) when it diverged."""
+        meas, _, status = self._runner.step(out[:, Out.FORCE], outputs=out)
+        self._meas = meas[0]
+        return int(status[0]) if self._running(int(status[0])) else None
+
+    def _stepped(self, n: int) -> bool:
+        """Close a step of ``n`` periods: publish the outputs, move the clock."""
+        self._publish()
+        self._k += n
+        return True
+
     def _running(self, status: int) -> bool:
         """False (logged) when the run diverged: the FMU reports fmi2Error from then on."""
         if status in (int(Status.RUNNING), int(Status.OK), int(Status.LANDED)):
@@ -276,17 +289,13 @@ class LoopSlave(_Part):
         if n is None:
             return False
         for _ in range(n):
-            meas, _, status = self._runner.step([self._command[Out.FORCE]],
-                                                outputs=self._command[None])  # fmt: skip
-            self._meas = meas[0]
-            if not self._running(int(status[0])):
+            status = self._advance(self._command[None])
+            if status is None:
                 return False
-            if int(status[0]) != int(Status.RUNNING):
+            if status != int(Status.RUNNING):
                 break  # the run is over (its duration, or the payload landed): outputs hold
             self._control()
-        self._publish()
-        self._k += n
-        return True
+        return self._stepped(n)
 
 
 class PlantSlave(_Part):
@@ -338,13 +347,9 @@ class PlantSlave(_Part):
         for name, slot in COMMANDS.items():
             out[0, slot] = self._inputs[name]
         for _ in range(n):
-            meas, _, status = self._runner.step(out[:, Out.FORCE], outputs=out)
-            self._meas = meas[0]
-            if not self._running(int(status[0])):
+            if self._advance(out) is None:
                 return False
-        self._publish()
-        self._k += n
-        return True
+        return self._stepped(n)
 
 
 class ControllerSlave(_Part):

@@ -872,13 +872,10 @@ def scenario_inputs(id_or_path: str | Path) -> dict[str, Path]:
     file; none for a built-in), ``ship.file``, ``ship.rao_file`` and ``controller.user``
     (relative paths resolved against the scenario's folder), so that outputs can be kept
     from overwriting them. Call it on a scenario that `load_scenario` accepted."""
-    text_id = str(id_or_path)
-    if text_id in _builtin_files():
+    data, folder, _ = _scenario_document(id_or_path)
+    if folder is None:  # a built-in reads no file of the user's
         return {}
-    path = Path(text_id)
-    data = tomllib.loads(read_input_text(path, "scenario", MAX_SCENARIO_BYTES))
-    folder = path.parent
-    found = {"scenario": path}
+    found = {"scenario": Path(str(id_or_path))}
     ship = data.get("ship", {})
     for key in ("file", "rao_file"):
         if isinstance(ship, dict) and isinstance(ship.get(key), str):
