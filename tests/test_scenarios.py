@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from seacrane.errors import SeacraneInputError
@@ -123,3 +124,55 @@ def test_builtin_criteria_are_their_claims_thresholds():
             assert getattr(criteria, metric[m.group(4)]) == float(m.group(5)), (sid, claim)
             checked += 1
     assert checked >= 20
+
+
+def _fig5_with(**sections: object) -> dict:
+    from seacrane.study.scenarios import scenario_source
+
+    data, _ = scenario_source("fig5")
+    data = {**data, "controller": dict(data["controller"])}
+    for key, value in sections.items():
+        if key in {"lqr", "pd", "zvd"}:
+            data["controller"][key] = value
+        else:
+            data[key] = value
+    return data
+
+
+def test_baseline_tuning_sections_reach_the_controllers() -> None:
+    from seacrane.control.dispatch import make_controller
+    from seacrane.study.scenarios import parse_scenario
+
+    base = parse_scenario(_fig5_with())
+    tuned = parse_scenario(_fig5_with(lqr={"q_sway": 40.0}, pd={"kp": 9.0},
+                                      zvd={"kd": 12.0}))  # fmt: skip
+    assert tuned.lqr.q_sway == 40.0 and tuned.pd.kp == 9.0 and tuned.zvd.kd == 12.0
+    for name in ("lqr", "pd", "zvd", "lqr-3d"):
+        a = make_controller(name, base).params
+        b = make_controller(name, tuned).params
+        assert not np.array_equal(a, b), name  # the tuning changed the controller
+
+
+@pytest.mark.parametrize("sections, message", [
+    ({"lqr": {"q_swy": 1.0}}, "controller.lqr: unknown key 'q_swy' (did you mean 'q_sway'?)"),
+    ({"pd": {"kp": -1.0}}, "controller.pd.kp: must be in [1e-09, 1e+06] 1/s^2"),
+    ({"zvd": {"shaped_mode": "x"}}, "controller.zvd.shaped_mode: must be one of"),
+    ({"lqr": {"r_force": "1e-4"}}, "controller.lqr.r_force: must be a number"),
+    ({"actuator": {"trolley_power_max": 0.0}}, "actuator.trolley_power_max: must be in"),
+    ({"actuator": {"trolley_sped_max": 1.0}}, "did you mean 'trolley_speed_max'"),
+])  # fmt: skip
+def test_baseline_and_actuator_sections_refuse_bad_input(sections: dict, message: str) -> None:
+    from seacrane.study.scenarios import parse_scenario
+
+    with pytest.raises(SeacraneInputError) as err:
+        parse_scenario(_fig5_with(**sections))
+    assert message in str(err.value)
+
+
+def test_actuator_limits_default_to_none() -> None:
+    from seacrane.study.scenarios import parse_scenario
+
+    sc = parse_scenario(_fig5_with())
+    assert not sc.actuator.any
+    sc = parse_scenario(_fig5_with(actuator={"trolley_accel_max": 0.8}))
+    assert sc.actuator.any and sc.actuator.trolley_accel_max == 0.8

@@ -469,16 +469,16 @@ class LqrParameters:
     velocity_filter_tau: float = 0.0
 
     def __post_init__(self) -> None:
-        positive("lqr.q_position", self.q_position, "1/m^2")
-        non_negative("lqr.q_sway", self.q_sway, "1/rad^2")
-        non_negative("lqr.q_velocity", self.q_velocity, "s^2/m^2")
-        non_negative("lqr.q_sway_rate", self.q_sway_rate, "s^2/rad^2")
-        positive("lqr.r_force", self.r_force, "1/N^2")
-        object.__setattr__(self, "design", _enum("lqr.design", self.design, LqrDesign))
+        positive("controller.lqr.q_position", self.q_position, "1/m^2")
+        non_negative("controller.lqr.q_sway", self.q_sway, "1/rad^2")
+        non_negative("controller.lqr.q_velocity", self.q_velocity, "s^2/m^2")
+        non_negative("controller.lqr.q_sway_rate", self.q_sway_rate, "s^2/rad^2")
+        positive("controller.lqr.r_force", self.r_force, "1/N^2")
+        object.__setattr__(self, "design", _enum("controller.lqr.design", self.design, LqrDesign))
         object.__setattr__(self, "feedforward",
-                           _enum("lqr.feedforward", self.feedforward, Feedforward))
-        _flag("lqr.roll_compensation", self.roll_compensation)
-        non_negative("lqr.velocity_filter_tau", self.velocity_filter_tau, "s")
+                           _enum("controller.lqr.feedforward", self.feedforward, Feedforward))
+        _flag("controller.lqr.roll_compensation", self.roll_compensation)
+        non_negative("controller.lqr.velocity_filter_tau", self.velocity_filter_tau, "s")
 
     @property
     def weights(self) -> tuple[np.ndarray, np.ndarray]:
@@ -588,14 +588,14 @@ class PdParameters:
     velocity_filter_tau: float = 0.0
 
     def __post_init__(self) -> None:
-        positive("pd.kp", self.kp, "1/s^2")
-        positive("pd.kd", self.kd, "1/s")
-        finite("pd.k_theta", self.k_theta, "m/(s^2 rad)")
-        finite("pd.k_theta_dot", self.k_theta_dot, "m/(s rad)")
+        positive("controller.pd.kp", self.kp, "1/s^2")
+        positive("controller.pd.kd", self.kd, "1/s")
+        finite("controller.pd.k_theta", self.k_theta, "m/(s^2 rad)")
+        finite("controller.pd.k_theta_dot", self.k_theta_dot, "m/(s rad)")
         object.__setattr__(self, "feedforward",
-                           _enum("pd.feedforward", self.feedforward, Feedforward))
-        _flag("pd.roll_compensation", self.roll_compensation)
-        non_negative("pd.velocity_filter_tau", self.velocity_filter_tau, "s")
+                           _enum("controller.pd.feedforward", self.feedforward, Feedforward))
+        _flag("controller.pd.roll_compensation", self.roll_compensation)
+        non_negative("controller.pd.velocity_filter_tau", self.velocity_filter_tau, "s")
 
 
 class PdAntiSwayController(ProcessingController):
@@ -722,22 +722,22 @@ class ZvdShaperParameters:
     velocity_filter_tau: float = 0.0
 
     def __post_init__(self) -> None:
-        positive("zvd.kp", self.kp, "1/s^2")
-        positive("zvd.kd", self.kd, "1/s")
+        positive("controller.zvd.kp", self.kp, "1/s^2")
+        positive("controller.zvd.kd", self.kd, "1/s")
         object.__setattr__(self, "shaped_mode",
-                           _enum("zvd.shaped_mode", self.shaped_mode, ShapedMode))
+                           _enum("controller.zvd.shaped_mode", self.shaped_mode, ShapedMode))
         if self.natural_frequency is not None:
-            positive("zvd.natural_frequency", self.natural_frequency, "rad/s")
+            positive("controller.zvd.natural_frequency", self.natural_frequency, "rad/s")
         if self.damping_ratio is not None:
-            z = finite("zvd.damping_ratio", self.damping_ratio)
+            z = finite("controller.zvd.damping_ratio", self.damping_ratio)
             if not 0.0 <= z < 1.0:
                 raise SeacraneInputError(
-                    f"zvd.damping_ratio: must be in [0, 1), got {self.damping_ratio!r}"
+                    f"controller.zvd.damping_ratio: must be in [0, 1), got {self.damping_ratio!r}"
                 )
         object.__setattr__(self, "feedforward",
-                           _enum("zvd.feedforward", self.feedforward, Feedforward))
-        _flag("zvd.roll_compensation", self.roll_compensation)
-        non_negative("zvd.velocity_filter_tau", self.velocity_filter_tau, "s")
+                           _enum("controller.zvd.feedforward", self.feedforward, Feedforward))
+        _flag("controller.zvd.roll_compensation", self.roll_compensation)
+        non_negative("controller.zvd.velocity_filter_tau", self.velocity_filter_tau, "s")
 
 
 class ZvdShapedController(ProcessingController):

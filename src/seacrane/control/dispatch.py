@@ -16,11 +16,8 @@ import numpy as np
 
 from seacrane.control.baselines import (
     LqrController,
-    LqrParameters,
     PdAntiSwayController,
-    PdParameters,
     ZvdShapedController,
-    ZvdShaperParameters,
     lqr_step,
     pd_step,
     zvd_step,
@@ -127,13 +124,14 @@ def _smc3d(fuzzy: bool) -> Callable[[Any], KernelController]:
 
 def _lqr3d(sc: Any) -> KernelController:
     params_3d = sc.controller_3d if sc.controller_3d is not None else Smc3dParameters()
-    return Lqr3dController(LqrParameters(roll_compensation=sc.controller.roll_compensation),
+    return Lqr3dController(replace(sc.lqr, roll_compensation=sc.controller.roll_compensation),
                            params_3d, sc.nominal, sc.target_payload_y, sc.estimator)  # fmt: skip
 
 
-def _baseline(params_cls: type, ctl_cls: type) -> Callable[[Any], KernelController]:
+def _baseline(section: str, ctl_cls: type) -> Callable[[Any], KernelController]:
     def build(sc: Any) -> KernelController:
-        params = params_cls(roll_compensation=sc.controller.roll_compensation)
+        params = replace(getattr(sc, section),
+                         roll_compensation=sc.controller.roll_compensation)
         return ctl_cls(params, sc.nominal, sc.target_payload_y, sc.estimator)  # type: ignore[no-any-return]
 
     return build
@@ -146,16 +144,15 @@ CONTROLLERS: dict[str, tuple[str, Callable[[Any], KernelController]]] = {
     "bl-smc": ("boundary-layer sliding mode, sat(s, λ)",
                _smc(fuzzy=False, switching=Switching.SATURATION)),
     "fsmc-3d": ("3-D fuzzy sliding mode: trolley, gantry and hoist channels", _smc3d(True)),
-    "lqr": ("LQR state feedback", _baseline(LqrParameters, LqrController)),
-    "pd": ("PD anti-sway", _baseline(PdParameters, PdAntiSwayController)),
+    "lqr": ("LQR state feedback", _baseline("lqr", LqrController)),
+    "pd": ("PD anti-sway", _baseline("pd", PdAntiSwayController)),
     "lqr-3d": ("LQR on both axes of the 3-D linearisation (trolley and gantry), 3-D "
                "processing and hoist channel", _lqr3d),
-    "zvd": ("ZVD input shaper + PD trolley loop", _baseline(ZvdShaperParameters,
-                                                          ZvdShapedController)),
+    "zvd": ("ZVD input shaper + PD trolley loop", _baseline("zvd", ZvdShapedController)),
 }
 """Name → (description, factory building the controller for a scenario). A factory reads
-the scenario's ``controller`` (SMC tuning, its ``roll_compensation``), ``nominal``,
-``target_payload_y`` and ``estimator``."""
+the scenario's ``controller`` (SMC tuning, its ``roll_compensation``), ``lqr``, ``pd``,
+``zvd`` (the baselines' tuning), ``nominal``, ``target_payload_y`` and ``estimator``."""
 
 
 def parse_controller_list(text: str, field: str = "--controllers") -> list[str]:

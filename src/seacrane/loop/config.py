@@ -10,12 +10,13 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any
 
+from seacrane.control.baselines import LqrParameters, PdParameters, ZvdShaperParameters
 from seacrane.control.estimation import RollKalmanParameters
 from seacrane.control.measurement import NominalModel
 from seacrane.control.smc import SlidingModeParameters
 from seacrane.control.smc3d import Smc3dParameters
 from seacrane.errors import SeacraneInputError
-from seacrane.plant.actuator import HoistParameters
+from seacrane.plant.actuator import ActuatorLimits, HoistParameters
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import RigParameters
 from seacrane.plant.sensors import SensorParameters
@@ -197,6 +198,13 @@ class Scenario:
         payload's targets are the spot's X and Y; a hoist must lower it there).
     criteria : Criteria
         The bands the runs are judged by (figures draw them).
+    actuator : ActuatorLimits
+        Speed, acceleration, jerk and power limits of the trolley and gantry drives
+        (``[actuator]``; default: none).
+    lqr, pd, zvd : LqrParameters, PdParameters, ZvdShaperParameters
+        Tuning of the baselines ``lqr``/``lqr-3d``, ``pd`` and ``zvd``
+        (``[controller.lqr]``, ``[controller.pd]``, ``[controller.zvd]``); their
+        ``roll_compensation`` is the scenario's ``controller.roll_compensation``.
     """
 
     id: str
@@ -219,6 +227,10 @@ class Scenario:
     controller_3d: Smc3dParameters | None = None
     landing: LandingDeck | None = None
     criteria: Criteria = Criteria()
+    actuator: ActuatorLimits = ActuatorLimits()
+    lqr: LqrParameters = LqrParameters()
+    pd: PdParameters = PdParameters()
+    zvd: ZvdShaperParameters = ZvdShaperParameters()
 
     def __post_init__(self) -> None:
         identifier("id", self.id, MAX_ID_LENGTH)

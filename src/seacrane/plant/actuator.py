@@ -31,7 +31,7 @@ from seacrane.jit import jitable
 from seacrane.plant.rig import DRIVE_SIZE, drive_force, drive_voltage
 from seacrane.validation import finite, in_range, positive
 
-__all__ = ["ActuatorParam", "ActuatorState", "MAX_DELAY", "MAX_HOIST_POINTS",
+__all__ = ["ActuatorLimits", "ActuatorParam", "ActuatorState", "MAX_DELAY", "MAX_HOIST_POINTS",
            "HoistParameters", "actuate", "gantry_force", "hoist_reference",
            "hoist_acceleration", "planned_rope", "pack_actuator",
            "initial_actuator_state"]  # fmt: skip
@@ -76,6 +76,62 @@ class ActuatorParam(enum.IntEnum):
 
 
 ACTUATOR_SIZE = ActuatorParam.HOIST_PROFILE + 2 * MAX_HOIST_POINTS
+
+
+@dataclass(frozen=True)
+class ActuatorLimits:
+    """Speed, acceleration, jerk and power limits of the trolley and gantry drives
+    (scenario section ``[actuator]``; the force limits stay ``simulation.force_limit`` and
+    ``simulation.gantry_force_limit``).
+
+    Every limit is symmetric and ``inf`` means none, so the default (all ``inf``) is the
+    paper's ideal force actuator. The plant's drive applies them to the commanded force
+    (`docs/model.md`, "Actuator limits").
+
+    Parameters
+    ----------
+    trolley_speed_max : float
+        |ẏ| limit [m/s], > 0.
+    trolley_accel_max : float
+        |ÿ| limit [m/s²], > 0.
+    trolley_jerk_max : float
+        |d³y/dt³| limit [m/s³], > 0.
+    trolley_power_max : float
+        |f_y·ẏ| limit of the trolley motor [W], > 0.
+    gantry_speed_max : float
+        |ẋ| limit [m/s], > 0.
+    gantry_accel_max : float
+        |ẍ| limit [m/s²], > 0.
+    gantry_jerk_max : float
+        |d³x/dt³| limit [m/s³], > 0.
+    gantry_power_max : float
+        |f_x·ẋ| limit of the gantry motors [W], > 0.
+    """
+
+    trolley_speed_max: float = math.inf
+    trolley_accel_max: float = math.inf
+    trolley_jerk_max: float = math.inf
+    trolley_power_max: float = math.inf
+    gantry_speed_max: float = math.inf
+    gantry_accel_max: float = math.inf
+    gantry_jerk_max: float = math.inf
+    gantry_power_max: float = math.inf
+
+    def __post_init__(self) -> None:
+        units = {"speed": "m/s", "accel": "m/s^2", "jerk": "m/s^3", "power": "W"}
+        for name in self.__dataclass_fields__:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or math.isnan(
+                    value) or value <= 0.0:  # fmt: skip
+                raise SeacraneInputError(
+                    f"actuator.{name}: must be a number > 0 [{units[name.split('_')[1]]}] "
+                    f"(omit it for no limit), got {value!r}")
+            object.__setattr__(self, name, float(value))
+
+    @property
+    def any(self) -> bool:
+        """True when at least one limit is finite."""
+        return any(math.isfinite(getattr(self, n)) for n in self.__dataclass_fields__)
 
 
 @dataclass(frozen=True)

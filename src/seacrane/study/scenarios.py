@@ -67,6 +67,18 @@ Schema (all keys optional unless marked; units in brackets)::
     [controller.nominal]          # the controller's crane model; defaults to [crane]
     rope_length = 0.7
 
+    [controller.lqr]              # the LQR baseline (control.baselines.LqrParameters)
+    q_position = 1.0              # [1/m^2]; q_sway [1/rad^2], q_velocity [s^2/m^2],
+    r_force = 1e-4                # q_sway_rate [s^2/rad^2], r_force [1/N^2], design,
+                                  # feedforward, velocity_filter_tau [s]
+    [controller.pd]               # kp [1/s^2], kd [1/s], k_theta, k_theta_dot, feedforward
+    [controller.zvd]              # kp, kd, shaped_mode, natural_frequency [rad/s],
+                                  # damping_ratio, feedforward, velocity_filter_tau
+
+    [actuator]                    # drive limits (plant.actuator.ActuatorLimits); omit: none
+    trolley_speed_max = 4.0       # [m/s]; trolley_accel_max [m/s^2], trolley_jerk_max
+    trolley_power_max = 2e6       # [m/s^3], trolley_power_max [W]; gantry_* the same
+
     [estimator]                   # see seacrane.control.estimation.RollKalmanParameters
     process_noise = [0.1, 20.0, 10000.0]
     measurement_noise = 1.0
@@ -136,6 +148,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from seacrane.control.baselines import LqrParameters, PdParameters, ZvdShaperParameters
 from seacrane.control.estimation import RollKalmanParameters
 from seacrane.control.measurement import NominalModel
 from seacrane.control.smc import SlidingModeParameters
@@ -144,7 +157,7 @@ from seacrane.control.user import split_spec
 from seacrane.errors import SeacraneInputError
 from seacrane.io import read_input_text
 from seacrane.loop.config import MAX_ID_LENGTH, Criteria, Scenario, SimulationSettings
-from seacrane.plant.actuator import HoistParameters
+from seacrane.plant.actuator import ActuatorLimits, HoistParameters
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
 from seacrane.plant.sensors import SensorParameters
@@ -215,6 +228,29 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "controller.saturation_width": (1e-9, 1e3, "m/s"),
     "controller.velocity_filter_tau": (0.0, 1e3, "s"),
     "controller.sliding_rate_filter_tau": (0.0, 1e3, "s"),
+    "controller.lqr.q_position": (1e-12, 1e12, "1/m^2"),
+    "controller.lqr.q_sway": (0.0, 1e12, "1/rad^2"),
+    "controller.lqr.q_velocity": (0.0, 1e12, "s^2/m^2"),
+    "controller.lqr.q_sway_rate": (0.0, 1e12, "s^2/rad^2"),
+    "controller.lqr.r_force": (1e-30, 1e6, "1/N^2"),
+    "controller.lqr.velocity_filter_tau": (0.0, 1e3, "s"),
+    "controller.pd.kp": (1e-9, 1e6, "1/s^2"),
+    "controller.pd.kd": (1e-9, 1e6, "1/s"),
+    "controller.pd.k_theta": (-1e6, 1e6, "m/(s^2 rad)"),
+    "controller.pd.k_theta_dot": (-1e6, 1e6, "m/(s rad)"),
+    "controller.pd.velocity_filter_tau": (0.0, 1e3, "s"),
+    "controller.zvd.kp": (1e-9, 1e6, "1/s^2"),
+    "controller.zvd.kd": (1e-9, 1e6, "1/s"),
+    "controller.zvd.natural_frequency": (1e-6, 1e3, "rad/s"),
+    "controller.zvd.velocity_filter_tau": (0.0, 1e3, "s"),
+    "actuator.trolley_speed_max": (1e-6, 100.0, "m/s"),
+    "actuator.trolley_accel_max": (1e-6, 1e3, "m/s^2"),
+    "actuator.trolley_jerk_max": (1e-6, 1e6, "m/s^3"),
+    "actuator.trolley_power_max": (1e-6, 1e9, "W"),
+    "actuator.gantry_speed_max": (1e-6, 100.0, "m/s"),
+    "actuator.gantry_accel_max": (1e-6, 1e3, "m/s^2"),
+    "actuator.gantry_jerk_max": (1e-6, 1e6, "m/s^3"),
+    "actuator.gantry_power_max": (1e-6, 1e9, "W"),
     "controller_3d.k1": (*_GAIN, "1/s"),
     "controller_3d.k2": (*_GAIN, "m/(s rad)"),
     "controller_3d.switching_gain": (1e-6, 1e6, "m/s^2"),
@@ -341,7 +377,7 @@ def _check_bounds(data: dict[str, Any]) -> None:
 
 _TOP_KEYS = {"id", "title", "paper", "seed", "duration", "target_payload_y", "band_start"}
 _SECTIONS = {"crane", "ship", "controller", "estimator", "sensors", "simulation", "rig",
-             "hoist", "controller_3d", "landing", "criteria"}
+             "hoist", "controller_3d", "landing", "criteria", "actuator"}
 _RIG_PARTS = {"drive": DriveParameters, "encoders": EncoderParameters, "imu": ImuParameters}
 _CRANE_KEYS = {f.name for f in fields(CraneParameters)} | {"rope_length"}
 _SHIP_KEYS = {
@@ -357,7 +393,13 @@ _SHIP_KEYS = {
         "omega_min", "omega_max", "motions", "model_scale", "rao_file", "hull",
     },
 }
-_CONTROLLER_KEYS = {f.name for f in fields(SlidingModeParameters)} | {"nominal", "user"}
+_BASELINES = {"lqr": LqrParameters, "pd": PdParameters, "zvd": ZvdShaperParameters}
+"""The baselines' sub-tables of ``[controller]`` (``roll_compensation`` follows
+``controller.roll_compensation``)."""
+_BASELINE_TEXT = {"design", "feedforward", "shaped_mode"}
+_CONTROLLER_KEYS = ({f.name for f in fields(SlidingModeParameters)} | {"nominal", "user"}
+                    | set(_BASELINES))
+_ACTUATOR_KEYS = {f.name for f in fields(ActuatorLimits)}
 _HOIST_KEYS = {f.name for f in fields(HoistParameters)}
 _LANDING_KEYS = ({f.name for f in fields(LandingDeck)}
                  | {"heave_phase_deg", "roll_phase_deg", "roll_amplitude_deg"})
@@ -675,6 +717,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     ship = _build_ship(data.get("ship", {}), folder, seed)
 
     ctl_table = dict(_check_keys("controller", data.get("controller", {}), _CONTROLLER_KEYS))
+    baselines = {key: _build_baseline(key, ctl_table.pop(key, {})) for key in _BASELINES}
     nominal_table = ctl_table.pop("nominal", {})
     user = ctl_table.pop("user", None)
     if user is not None:
@@ -765,7 +808,22 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         landing=landing,
         criteria=Criteria(**_float_table("criteria", _check_keys(
             "criteria", data.get("criteria", {}), {"payload_band", "sway_band"}))),
+        actuator=ActuatorLimits(**_float_table("actuator", _check_keys(
+            "actuator", data.get("actuator", {}), _ACTUATOR_KEYS))),
+        **baselines,
     )
+
+
+def _build_baseline(key: str, table: Any) -> Any:
+    """``[controller.lqr]``, ``[controller.pd]`` or ``[controller.zvd]``: a baseline's
+    tuning (`seacrane.control.baselines`)."""
+    cls = _BASELINES[key]
+    section = f"controller.{key}"
+    allowed = {f.name for f in fields(cls)} - {"roll_compensation"}
+    table = _check_keys(section, table, allowed)
+    kwargs = {k: (_typed(f"{section}.{k}", v, str) if k in _BASELINE_TEXT
+                  else _typed(f"{section}.{k}", v, float)) for k, v in table.items()}
+    return cls(**kwargs)
 
 
 def _build_rig(table: Any) -> RigParameters:
