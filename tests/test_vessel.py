@@ -174,9 +174,10 @@ def test_minimal_csv_reads(tmp_path):
             r"line 2 .*column 'amp': must be finite, got 'nan'",
         ),
         (
-            [*GOOD_ROWS, "1.0,90,sway,0.1,0"],
+            [*GOOD_ROWS, "1.0,90,heel,0.1,0"],
             HEADER,
-            r"line 6 .*column 'dof': unknown dof 'sway'; allowed: heave, roll, pitch",
+            r"line 6 .*column 'dof': unknown dof 'heel'; allowed: surge, sway, heave, roll, "
+            r"pitch, yaw",
         ),
         (GOOD_ROWS, "omega,heading,dof,amp,phase\n", r"line 1 .*unrecognised header"),
         (GOOD_ROWS, "omega,heading_deg,dof,amp,im\n", r"unrecognised header"),
@@ -235,7 +236,7 @@ def test_rao_table_constructor_validates():
     with pytest.raises(SeacraneInputError, match=r"rao\.values\['roll'\]: must have shape"):
         RaoTable(omega=[0.5, 1.0], heading=[0.0], values={"roll": [[1.0, 2.0]]})
     with pytest.raises(SeacraneInputError, match=r"rao\.dof: must be one of"):
-        RaoTable(omega=[0.5, 1.0], heading=[0.0], values={"yaw": [[1.0], [1.0]]})
+        RaoTable(omega=[0.5, 1.0], heading=[0.0], values={"heel": [[1.0], [1.0]]})
     with pytest.raises(SeacraneInputError, match=r"rao\.heading_mode"):
         RaoTable(
             omega=[0.5, 1.0], heading=[0.0], values={"heave": [[1.0], [1.0]]}, heading_mode="wrap"

@@ -48,6 +48,7 @@ from seacrane.validation import finite, in_range, non_negative, positive
 
 __all__ = [
     "DOFS",
+    "RAO_DOFS",
     "GRAVITY",
     "RaoSource",
     "RaoTable",
@@ -60,7 +61,11 @@ __all__ = [
 ]
 
 DOFS = ("heave", "roll", "pitch")
-"""Degrees of freedom with RAOs: heave [m/m], roll [rad/m], pitch [rad/m]."""
+"""The motions the crane model is driven by: heave [m/m], roll [rad/m], pitch [rad/m]."""
+
+RAO_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+"""The motions an `RaoTable` may hold (a BEM file has all six): surge, sway, heave [m/m];
+roll, pitch, yaw [rad/m]. Signs: x_s forward, y_s to port, z_s up, rotations right-handed."""
 
 GRAVITY = 9.81
 """Default acceleration of gravity [m/s²] (the value used by Jensen et al. 2004)."""
@@ -69,6 +74,9 @@ EXAMPLE_RAO_RESOURCE = "data/example_rao.csv"
 """Path of the synthetic example RAO table inside the ``seacrane`` package."""
 
 _HEADING_MODES = ("auto", "periodic", "symmetric", "clamp")
+_ANTISYMMETRIC = ("sway", "roll", "yaw")
+"""Motions of a port–starboard symmetric hull that change sign when the waves are mirrored
+about its x_s–z_s plane (β → 360° − β)."""
 _CHUNK_ELEMENTS = 1 << 18  # time samples × components evaluated at once (≈ 2 MB per array)
 
 
@@ -278,8 +286,9 @@ class RaoTable:
     * ``"periodic"``: the table covers the full circle; β is reduced modulo 360° and
       interpolated across the 360°/0° seam.
     * ``"symmetric"``: the table covers [0°, 180°] of a hull symmetric about its x_s–z_s
-      plane; β in (180°, 360°) is mirrored to 360° − β, heave and pitch kept and roll sign
-      reversed. Include 0° and 180° in such a table (roll is 0 there by symmetry).
+      plane; β in (180°, 360°) is mirrored to 360° − β, surge, heave and pitch kept and
+      sway, roll and yaw sign reversed. Include 0° and 180° in such a table (roll is 0
+      there by symmetry).
     * ``"clamp"``: β (mod 360°) outside [heading[0], heading[-1]] takes the nearest end.
     * ``"auto"`` (default): ``"symmetric"`` when all headings lie in [0°, 180°] and the
       table has more than one heading, otherwise ``"periodic"``.
@@ -338,8 +347,9 @@ class RaoTable:
             raise SeacraneInputError("rao.values: need a mapping {dof: complex array}")
         vals: dict[str, np.ndarray] = {}
         for dof, v in self.values.items():
-            if dof not in DOFS:
-                raise SeacraneInputError(f"rao.dof: must be one of {', '.join(DOFS)}, got {dof!r}")
+            if dof not in RAO_DOFS:
+                raise SeacraneInputError(f"rao.dof: must be one of {', '.join(RAO_DOFS)}, "
+                                         f"got {dof!r}")  # fmt: skip
             a = np.array(v, dtype=complex)
             if a.shape != (w.size, h.size):
                 raise SeacraneInputError(
@@ -374,8 +384,8 @@ class RaoTable:
 
     @property
     def dofs(self) -> tuple[str, ...]:
-        """The DOFs present in the table, in `DOFS` order."""
-        return tuple(d for d in DOFS if d in self.values)
+        """The DOFs present in the table, in `RAO_DOFS` order."""
+        return tuple(d for d in RAO_DOFS if d in self.values)
 
     @property
     def omega_range(self) -> tuple[float, float]:
@@ -386,9 +396,11 @@ class RaoTable:
         """Complex RAO of ``dof`` at ``omega`` [rad/s] and ``heading`` [deg].
 
         Returns a complex array with the broadcast shape of ``omega`` and ``heading``
-        (zero outside the table's frequency range, zero for an absent DOF).
+        (zero outside the table's frequency range, zero for an absent DOF of `RAO_DOFS`).
         """
-        _check_dof(dof)
+        if dof not in RAO_DOFS:
+            raise SeacraneInputError(f"rao.dof: must be one of {', '.join(RAO_DOFS)}, "
+                                     f"got {dof!r}")  # fmt: skip
         w, beta = np.broadcast_arrays(
             np.asarray(omega, dtype=float), np.asarray(heading, dtype=float)
         )
@@ -425,7 +437,7 @@ class RaoTable:
         if self.heading_mode == "symmetric":
             mirror = b > 180.0
             b = np.where(mirror, 360.0 - b, b)
-            if dof == "roll":
+            if dof in _ANTISYMMETRIC:
                 sign = np.where(mirror, -1.0, 1.0)
             b = np.clip(b, h[0], h[-1])
         elif self.heading_mode == "clamp":
@@ -441,6 +453,67 @@ class RaoTable:
         return self.heading, table
 
     # -- I/O -----------------------------------------------------------------------------
+
+    @classmethod
+    def from_file(
+        cls,
+        path: str | Path,
+        format: str | None = None,  # noqa: A002 - the format of the file, as users say it
+        *,
+        speed: float | None = None,
+        heading_mode: str = "auto",
+        ulen: float | None = None,
+        period_kind: str | None = None,
+        check: bool = True,
+    ) -> RaoTable:
+        """Read motion RAOs from a seacrane CSV, WAMIT ``.4``, MSS ``.mat`` or Capytaine
+        NetCDF file, converted to seacrane's axes, heading, phase and units
+        (`seacrane.plant.bem`, ``docs/sea.md`` "RAO files").
+
+        Parameters
+        ----------
+        path : str or Path
+            The file.
+        format : {"csv", "wamit", "mss", "capytaine"}, optional
+            Default: from the extension (``.csv``, ``.4``, ``.mat``, ``.nc``).
+        speed : float, optional
+            Forward speed [m/s]: for MSS the speed whose RAOs are read (default the first,
+            zero for WAMIT vessels); for CSV the speed the table belongs to.
+        heading_mode : str
+            See the class docstring.
+        ulen : float, optional
+            WAMIT's length scale ULEN [m] (default: from the ``.out`` beside the file).
+        period_kind : {"period", "omega"}, optional
+            What a WAMIT file's first column holds (default: as its ``.out`` says, else
+            period [s]).
+        check : bool
+            Refuse a table whose long-wave end is implausible (`bem.check_plausible`:
+            deg/m read as rad/m, a non-dimensional file without ULEN).
+        """
+        from seacrane.plant import bem
+
+        kind = bem.format_from_path(path, format)
+        if kind == "csv":
+            for key, value in (("ulen", ulen), ("period_kind", period_kind)):
+                if value is not None:
+                    raise SeacraneInputError(f"rao.{key}: only for WAMIT files, not CSV")
+            table = cls.from_csv(path, speed=speed, heading_mode=heading_mode)
+        else:
+            options: dict[str, object] = {}
+            if kind == "wamit":
+                options = {"ulen": ulen, "period_kind": period_kind}
+            elif kind == "mss":
+                options = {"speed": speed}
+            elif speed is not None:
+                raise SeacraneInputError("rao.speed: a Capytaine file holds one speed; "
+                                         "select it when computing the RAOs")  # fmt: skip
+            data = bem.read_rao_file(path, kind, **options)
+            table = cls(omega=data.omega, heading=data.heading, values=data.values,
+                        speed=data.speed, heading_mode=heading_mode)  # fmt: skip
+        if check:
+            bem.check_plausible(table.omega, table.heading, dict(table.values),
+                                f"{str(path)!r}")  # fmt: skip
+        return table
 
     @classmethod
     def from_csv(
@@ -506,10 +579,10 @@ class RaoTable:
             if len(row) != len(header):
                 raise SeacraneInputError(f"{where}: has {len(row)} cells, expected {len(header)}")
             dof = row[col["dof"]].strip().lower()
-            if dof not in DOFS:
+            if dof not in RAO_DOFS:
                 raise SeacraneInputError(
                     f"{where}, column 'dof': unknown dof {row[col['dof']].strip()!r}; "
-                    f"allowed: {', '.join(DOFS)}"
+                    f"allowed: {', '.join(RAO_DOFS)}"
                 )
             num: dict[str, float] = {}
             for h in number_cols:
@@ -571,7 +644,7 @@ class RaoTable:
                 f"rao.file: {name!r} needs at least 2 frequencies, got {len(omegas)}"
             )
         values: dict[str, np.ndarray] = {}
-        for dof in DOFS:
+        for dof in RAO_DOFS:
             if dof not in entries:
                 continue
             e = entries[dof]

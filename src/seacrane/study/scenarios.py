@@ -42,7 +42,10 @@ Schema (all keys optional unless marked; units in brackets)::
     #   heading_deg [deg] in [-360, 360] (180 head, 90 beam, 0 following seas),
     #   speed [m/s], n_components, omega_min/omega_max [rad/s], motions = ["roll", ...],
     #   model_scale (Froude scale of a model, e.g. 25), and rao_file = "rao.csv" (heave
-    #   [m/m], roll and pitch [rad/m], not deg/m) or
+    #   [m/m], roll and pitch [rad/m], not deg/m), a WAMIT "ship.4" (rao_ulen [m] when no
+    #   ship.out beside it; rao_period_kind = "period" | "omega"), an MSS vessel "ship.mat"
+    #   (the RAOs at ship.speed) or a Capytaine "ship.nc"; rao_format overrides the
+    #   extension (csv, wamit, mss, capytaine) — or
     #   [ship.hull] length, beam, draught [m], block_coefficient, metacentric_height [m],
     #   roll_period [s], roll_damping_ratio, effective_slope_factor (r, IMO),
     #   vertical_centre_of_gravity (KG [m], for the IMO r)
@@ -158,6 +161,7 @@ from seacrane.errors import SeacraneInputError
 from seacrane.io import read_input_text
 from seacrane.loop.config import MAX_ID_LENGTH, Criteria, Scenario, SimulationSettings
 from seacrane.plant.actuator import ActuatorLimits, HoistParameters
+from seacrane.plant.bem import format_from_path
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
 from seacrane.plant.sensors import SensorParameters
@@ -276,6 +280,7 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "ship.hs": (1e-3, 30.0, "m"),
     "ship.tp": (1.0, 40.0, "s"),
     "ship.gamma": (1.0, 10.0, "1"),
+    "ship.rao_ulen": (1e-3, 1e4, "m"),
     "ship.speed": (0.0, 30.0, "m/s"),
     "ship.n_components": (10.0, 5000.0, "1"),
     "ship.omega_min": (1e-3, 100.0, "rad/s"),
@@ -390,7 +395,8 @@ _SHIP_KEYS = {
     "recorded": {"kind", "file", "smoothing"},
     "sea": {
         "kind", "spectrum", "hs", "tp", "gamma", "heading_deg", "speed", "n_components",
-        "omega_min", "omega_max", "motions", "model_scale", "rao_file", "hull",
+        "omega_min", "omega_max", "motions", "model_scale", "rao_file", "hull", "rao_format",
+        "rao_ulen", "rao_period_kind",
     },
 }
 _BASELINES = {"lqr": LqrParameters, "pd": PdParameters, "zvd": ZvdShaperParameters}
@@ -497,7 +503,20 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
         path = Path(_typed("ship.rao_file", table["rao_file"], str))
         if not path.is_absolute() and folder is not None:
             path = folder / path
-        rao: Any = RaoTable.from_csv(path)
+        options = {key: _typed(f"ship.rao_{key}", table[f"rao_{key}"], kind)
+                   for key, kind in (("format", str), ("ulen", float), ("period_kind", str))
+                   if f"rao_{key}" in table}  # fmt: skip
+        try:
+            fmt = format_from_path(path, options.pop("format", None))
+            rao: Any = RaoTable.from_file(path, fmt, speed=speed if fmt == "mss" else None,
+                                          **options)  # fmt: skip
+        except SeacraneInputError as exc:  # the reader's option names → the scenario's
+            text = str(exc)
+            for api, schema in (("rao.ulen", "ship.rao_ulen"), ("rao.format", "ship.rao_format"),
+                                ("rao.period_kind", "ship.rao_period_kind"),
+                                ("rao.speed", "ship.speed")):  # fmt: skip
+                text = text.replace(api, schema, 1) if text.startswith(api) else text
+            raise SeacraneInputError(text) from None
     else:
         hull_keys = {f.name for f in fields(ParametricHull) if f.init} - {"speed", "gravity"}
         hull = _check_keys("ship.hull", table["hull"], hull_keys)
@@ -938,6 +957,9 @@ def scenario_inputs(id_or_path: str | Path) -> dict[str, Path]:
     for key in ("file", "rao_file"):
         if isinstance(ship, dict) and isinstance(ship.get(key), str):
             found[f"ship.{key}"] = folder / ship[key]
+    rao = found.get("ship.rao_file")
+    if rao is not None and rao.suffix == ".4" and rao.with_suffix(".out").is_file():
+        found["ship.rao_file (its WAMIT .out)"] = rao.with_suffix(".out")  # ULEN read there
     user = data.get("controller", {}).get("user") if isinstance(data.get("controller"),
                                                                 dict) else None
     if isinstance(user, str):
