@@ -259,3 +259,11 @@ def test_capytaine_box_barge_read_back(tmp_path: Path) -> None:
     assert table.rao("heave", omega[0], 90.0) == pytest.approx(1.0, abs=0.01)
     assert table.rao("roll", omega[0], 90.0) == pytest.approx(-1j * k, rel=0.05)
     assert table.rao("pitch", omega[0], 180.0) == pytest.approx(-1j * k, rel=0.05)
+    # the same dataset as NetCDF3 classic (xarray's scipy engine) reads the same
+    classic = tmp_path / "barge3.nc"
+    xr.open_dataset(tmp_path / "barge.nc", engine="h5netcdf").load().to_netcdf(
+        classic, engine="scipy")
+    assert np.array_equal(RaoTable.from_file(classic).values["roll"], table.values["roll"])
+    (tmp_path / "junk.nc").write_bytes(b"CDF\x01" + bytes(60))
+    with pytest.raises(SeacraneInputError, match="cannot be read as NetCDF"):
+        RaoTable.from_file(tmp_path / "junk.nc")

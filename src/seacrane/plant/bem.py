@@ -33,6 +33,7 @@ non-dimensional file without ULEN) when a table is off by such a factor.
 
 from __future__ import annotations
 
+import io
 import math
 import re
 import struct
@@ -310,7 +311,7 @@ def read_mss_mat(path: str | Path, *, speed: float | None = None) -> RaoData:
     data = read_input_bytes(p, "rao.file")
     _check_mat_size(data, name)
     try:
-        mat = loadmat(p, squeeze_me=True, struct_as_record=False)
+        mat = loadmat(io.BytesIO(data), squeeze_me=True, struct_as_record=False)
     except (MatReadError, ValueError, TypeError, OSError, zlib.error) as exc:
         raise SeacraneInputError(f"rao.file: {name!r} cannot be read as a MAT-file ({exc})"
                                  ) from None  # fmt: skip
@@ -381,10 +382,14 @@ def read_capytaine_nc(path: str | Path) -> RaoData:
                                  "h5netcdf: pip install 'seacrane[bem]'") from None  # fmt: skip
     p = Path(path)
     name = str(p)
-    read_input_bytes(p, "rao.file")  # a regular, bounded file
-    try:
-        ds = xr.open_dataset(p, engine=None)
-    except (ValueError, OSError) as exc:
+    data = read_input_bytes(p, "rao.file")  # a regular, bounded file, hashed as read
+    try:  # from the bytes read (and hashed), not from the path again
+        engine = "scipy" if data[:3] == b"CDF" else "h5netcdf"  # NetCDF3 classic or NetCDF4
+        ds = xr.open_dataset(io.BytesIO(data), engine=engine)
+    except ImportError:
+        raise SeacraneInputError("rao.file: reading Capytaine NetCDF needs h5netcdf and "
+                                 "h5py: pip install 'seacrane[bem]'") from None  # fmt: skip
+    except (ValueError, OSError, TypeError) as exc:
         raise SeacraneInputError(f"rao.file: {name!r} cannot be read as NetCDF ({exc})"
                                  ) from None  # fmt: skip
     with ds:
