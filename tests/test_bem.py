@@ -264,6 +264,9 @@ def test_capytaine_box_barge_read_back(tmp_path: Path) -> None:
     xr.open_dataset(tmp_path / "barge.nc", engine="h5netcdf").load().to_netcdf(
         classic, engine="scipy")
     assert np.array_equal(RaoTable.from_file(classic).values["roll"], table.values["roll"])
-    (tmp_path / "junk.nc").write_bytes(b"CDF\x01" + bytes(60))
+    (tmp_path / "junk.nc").write_bytes(b"CDF\x01" + b"0" * 60)
     with pytest.raises(SeacraneInputError, match="cannot be read as NetCDF"):
         RaoTable.from_file(tmp_path / "junk.nc")
+    (tmp_path / "empty.nc").write_bytes(b"CDF\x01" + bytes(60))  # valid, but no RAO
+    with pytest.raises(SeacraneInputError, match="holds no variable RAO"):
+        RaoTable.from_file(tmp_path / "empty.nc")
