@@ -1,5 +1,5 @@
 """Command line: ``seacrane reproduce | run | compare | animate | check | scenarios |
-campaign``.
+campaign | tune | fmu``.
 
 Exit status: 0 success, 1 a run diverged (its partial results are still written),
 2 bad input (one line on stderr naming the field and what is allowed), 3 an internal error
@@ -417,6 +417,106 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     return EXIT_OK if result.ok else EXIT_DIVERGED
 
 
+def _tune_command_line(args: argparse.Namespace, baselines: list[str]) -> str:
+    """The tune's command with every option spelled out (tune.md; it reproduces it)."""
+    import shlex
+
+    parts = ["seacrane", "tune", args.file, "--controller", args.controller, "--out",
+             args.out, "--method", args.method, "--objective", args.objective, "--seed",
+             str(args.seed), "--population", str(args.population), "--generations",
+             str(args.generations), "--realisations", str(args.realisations), "--held-out",
+             str(args.held_out)]
+    if args.objective == "cvar":
+        parts += ["--alpha", f"{args.alpha:g}"]
+    for flag, value in (("--gains", args.gains), ("--bounds", args.bounds)):
+        if value is not None:
+            parts += [flag, value]
+    parts += ["--baselines", ",".join(baselines) if baselines else "none"]
+    return shlex.join(parts)
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from seacrane.campaign.tune import (
+        CHECKPOINT,
+        build_spec,
+        held_out_comparison,
+        load_problem,
+        output_names,
+        tune,
+        write_outputs,
+    )
+    from seacrane.control.dispatch import CONTROLLERS, parse_controller_list
+    from seacrane.control.user import is_user_spec
+    from seacrane.io import check_own_outputs
+    from seacrane.progress import ProgressBar
+
+    start = time.perf_counter()
+    if not is_user_spec(args.controller) and args.controller not in CONTROLLERS:
+        raise SeacraneInputError(f"--controller: unknown controller {args.controller!r}"
+                                 f"{did_you_mean(args.controller, CONTROLLERS)}; allowed: "
+                                 f"{', '.join(CONTROLLERS)} or path/to/file.py:name with "
+                                 f"TUNABLE")
+    if is_user_spec(args.controller):
+        parse_controller_list(args.controller, "--controller")  # the file exists
+    for name, value, lo, hi in (("--population", args.population, 5, 10000),
+                                ("--generations", args.generations, 0, 100000)):
+        if not lo <= value <= hi:
+            raise SeacraneInputError(f"{name}: must be an integer in [{lo}, {hi}], got {value}")
+    out = check_output_folder(args.out)
+    ckpt = out / CHECKPOINT
+    if args.resume and not ckpt.is_file():
+        raise SeacraneInputError(f"--resume: {str(out)!r} holds no {CHECKPOINT} to continue")
+    if not args.resume and (ckpt.exists() or ckpt.is_symlink()):
+        raise SeacraneInputError(f"--out: {str(out)!r} holds the checkpoint of a tune; give "
+                                 f"--resume to continue it, or another --out folder")
+    problem, sha = load_problem(args.file, args.controller, args.realisations, args.held_out,
+                                args.seed)
+    if args.baselines is None:
+        baselines = ([c for c in problem.campaign.controllers if c != args.controller]
+                     if problem.source_kind == "campaign" else [])
+    elif args.baselines.strip() == "none":
+        baselines = []
+    else:
+        baselines = [b.strip() for b in args.baselines.split(",") if b.strip()]
+        for b in baselines:
+            if not b.endswith(".json"):
+                parse_controller_list(b, "--baselines")
+            elif not Path(b).is_file():
+                raise SeacraneInputError(f"--baselines: no such file {b!r}")
+    spec = build_spec(args.file, args.controller, problem, gains=args.gains,
+                      bounds=args.bounds, method=args.method, objective=args.objective,
+                      alpha=args.alpha, seed=args.seed, population=args.population,
+                      generations=args.generations, realisations=args.realisations,
+                      held_out=args.held_out, baselines=baselines, source_sha256=sha)
+    names = output_names(problem.base_id)
+    check_own_outputs(out, names)
+    command = _tune_command_line(args, baselines)
+    gains = ", ".join(g.path for g in spec.gains)
+    _progress(f"seacrane {__version__}: tuning {args.controller} ({gains}) on "
+              f"{args.realisations} realisations of {args.file} ({spec.method}, population "
+              f"{spec.population}, {spec.generations} generations) into {out}/")
+    args.resume_hint = (f"the finished generations are kept in {ckpt}; continue with: "
+                        f"{command} --resume")
+    total = (spec.generations + 1) * spec.population * spec.realisations
+    with ProgressBar(total, "tune", "runs", enabled=False if args.quiet else None) as bar:
+        result = tune(spec, problem, checkpoint=ckpt, resume_from=ckpt if args.resume else None,
+                      bar=bar)
+    held = held_out_comparison(result)
+    write_outputs(result, held, out, command)
+    b, t = result.before_score, result.tuned_score
+    print(f"tuned {', '.join(f'{k} = {v:.4g}' for k, v in result.tuned.items())}")
+    print(f"tuning set: objective {b.objective:.4g} -> {t.objective:.4g} (successes "
+          f"{b.successes} -> {t.successes} of {t.runs})")
+    for label, e in held["controllers"].items():
+        s = e["success"]
+        print(f"held-out {label}: P(success) {s['estimate']:.3f} [{s['low']:.3f}, "
+              f"{s['high']:.3f}] ({s['k']}/{s['n']}), {e['diverged']} diverged")
+    print(f"wrote {out / names[0]}, tune.md, report.html in "
+          f"{time.perf_counter() - start:.1f} s")
+    tuned_label = next(iter(k for k in held["controllers"] if k.endswith("(tuned)")))
+    return EXIT_OK if held["controllers"][tuned_label]["diverged"] == 0 else EXIT_DIVERGED
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``seacrane`` argument parser."""
     parser = _Parser(
@@ -530,6 +630,53 @@ def build_parser() -> argparse.ArgumentParser:
     from seacrane.campaign.cli import add_campaign_parser
 
     add_campaign_parser(sub)
+
+    p = sub.add_parser(
+        "tune", help="optimise a controller's gains over a campaign's realisations",
+        description="Optimise the gains of a controller (built-in or a user factory with "
+        "TUNABLE) over realisations drawn by a campaign file (or a scenario with the default "
+        "spreads: masses, rope, seeds), with common random numbers, and report before, tuned "
+        "and baselines on a held-out set of realisations (docs/controllers.md).",
+        epilog="Writes ID-tuned.toml, tune.md, tune.json, convergence.png, report.html and "
+        "tune-checkpoint.json into --out. Exit status: 0 ok, 1 the tuned controller "
+        "diverged on a held-out realisation, 2 bad input, 130 interrupted (continue with "
+        "--resume).")
+    p.add_argument("file", metavar="FILE", help="campaign TOML, scenario TOML or built-in id")
+    p.add_argument("--controller", required=True, metavar="NAME",
+                   help=f"the controller to tune: {builtin_controllers}, or "
+                   "path/to/file.py:name (a factory with TUNABLE)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--method", default="de", choices=("de", "cmaes"),
+                   help="differential evolution (scipy, default) or CMA-ES (extra 'tune')")
+    p.add_argument("--objective", default="success", choices=("success", "cvar"),
+                   help="'success': Wilson lower bound of P(success), then force total "
+                   "variation (default); 'cvar': CVaR of the payload band")
+    p.add_argument("--alpha", type=float, default=0.9,
+                   help="CVaR level (default 0.9: the mean of the worst 10 %%)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="optimiser seed (and the realisations' for a scenario); default 0")
+    p.add_argument("--population", type=int, default=20,
+                   help="candidates per generation (default 20, at least 5)")
+    p.add_argument("--generations", type=int, default=10,
+                   help="generations after the initial population (default 10)")
+    p.add_argument("--realisations", type=int, default=100,
+                   help="tuning realisations (default 100)")
+    p.add_argument("--held-out", type=int, default=200,
+                   help="held-out realisations the result is reported on (default 200)")
+    p.add_argument("--gains", metavar="PATHS",
+                   help="tune only these comma-separated gains (default: all of the "
+                   "controller's, docs/controllers.md)")
+    p.add_argument("--bounds", metavar="SPEC",
+                   help="bounds per gain: 'controller.k1=0.5:5,controller.k2=1:20:lin' "
+                   "(default: the scenario's value x/÷ 10, log scale)")
+    p.add_argument("--baselines", metavar="LIST",
+                   help="controllers compared on the held-out set (names, or tune.json of "
+                   "an earlier tune on the same realisations); default: a campaign's other "
+                   "controllers, none for a scenario; 'none' for none")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the tune whose checkpoint is in --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_tune)
     return parser
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import os
+import re
 import stat
 import tempfile
 from collections.abc import Iterator
@@ -20,11 +21,19 @@ __all__ = [
     "read_input_bytes",
     "read_input_text",
     "recorded_inputs",
+    "SEACRANE_TOML_MARK",
+    "SEACRANE_JSON_FORMATS",
+    "toml_text",
 ]
 
 MAX_INPUT_BYTES = 64 * 2**20
 """The largest input file seacrane reads (scenario, campaign, roll record, RAO and scatter
 tables) [bytes]: 64 MiB, far above any real one (a 10 Hz roll record of a day is ~20 MiB)."""
+
+SEACRANE_TOML_MARK = "# Written by seacrane"
+"""First line of every TOML file seacrane writes (`written_by_seacrane` knows it by it)."""
+SEACRANE_JSON_FORMATS = ("seacrane-tune-checkpoint", "seacrane-tune")
+"""``format`` values of the JSON documents seacrane writes with the format named first."""
 
 _RECORDERS: list[dict[str, str]] = []
 
@@ -199,6 +208,10 @@ def written_by_seacrane(path: str | Path) -> bool:
         return first.startswith((b"# scenario:", b"controller"))
     if suffix == ".md":
         return head.startswith(b"# ")
+    if suffix == ".toml":
+        return head.startswith(SEACRANE_TOML_MARK.encode())
+    if suffix == ".html":
+        return b'<meta name="generator" content="seacrane' in head[:2048]
     if suffix == ".png":
         return head.startswith(b"\x89PNG\r\n\x1a\n") and b"Software\x00Matplotlib" in head
     if suffix == ".npz":
@@ -217,6 +230,9 @@ def written_by_seacrane(path: str | Path) -> bool:
         except Exception:  # noqa: BLE001 - any unreadable .mat is not ours
             return False
     if suffix == ".json":
+        if any(head.startswith(b'{"format": "' + f.encode() + b'"')
+               for f in SEACRANE_JSON_FORMATS):
+            return True  # a document of seacrane's own format (it names it first)
         if st.st_size > 65536:
             return False
         try:
@@ -240,3 +256,65 @@ def check_own_outputs(folder: Path, names: list[str], field: str = "--out") -> N
             raise SeacraneInputError(
                 f"{field}: {str(target)!r} exists and seacrane did not write it; move it "
                 "or choose another --out folder (seacrane never replaces a file of yours)")
+
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def _toml_key(key: str) -> str:
+    return key if _BARE_KEY.fullmatch(key) else _toml_string(key)
+
+
+def _toml_string(text: str) -> str:
+    """A TOML basic string: JSON's escapes are TOML's (quote, backslash, control
+    characters as \\uXXXX), and DEL, which TOML also wants escaped."""
+    import json
+
+    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
+
+
+def _toml_value(value: object, where: str) -> str:
+    import math
+
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)  # the shortest text that reads back as the same float
+    if isinstance(value, str):
+        return _toml_string(value)
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v, where) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{_toml_key(str(k))} = {_toml_value(v, where)}"
+                               for k, v in value.items()) + "}"
+    raise TypeError(f"toml_text: {where}: cannot write a {type(value).__name__}")
+
+
+def toml_text(document: dict, header: str = "") -> str:
+    """A TOML document (as `tomllib` reads it: tables, strings, numbers, booleans, lists)
+    as text; ``tomllib.loads(toml_text(d)) == d`` (tested). Tables become ``[a.b]``
+    sections (their plain values first), tables inside lists inline tables; comments
+    of a file it was read from are not kept. ``header``: comment lines put first (each
+    gets ``# ``)."""
+    out = [f"# {line}".rstrip() for line in header.splitlines()]
+
+    def section(table: dict, path: list[str]) -> None:
+        plain = [(k, v) for k, v in table.items() if not isinstance(v, dict)]
+        tables = [(k, v) for k, v in table.items() if isinstance(v, dict)]
+        if path and (plain or not tables):
+            out.append("")
+            out.append("[" + ".".join(_toml_key(p) for p in path) + "]")
+        for key, value in plain:
+            where = ".".join([*path, str(key)])
+            out.append(f"{_toml_key(str(key))} = {_toml_value(value, where)}")
+        for key, value in tables:
+            section(value, [*path, str(key)])
+
+    section(document, [])
+    return "\n".join(out).lstrip("\n") + "\n"

@@ -47,6 +47,7 @@ State and units: e_y = y − y_d [m], θ [rad], ė_y [m/s], θ̇ [rad/s]; forces
 from __future__ import annotations
 
 import enum
+import functools
 import math
 from dataclasses import dataclass
 
@@ -356,7 +357,12 @@ def linearized_crane(nominal: NominalModel) -> tuple[np.ndarray, np.ndarray]:
     Free sway frequency: ω² = (g/l)(1 + m_p/m_t).
     """
     c = nominal.crane
-    mt, mp, g, rope = c.trolley_mass, c.payload_mass, c.gravity, nominal.rope_length
+    return _linear_crane(c.trolley_mass, c.payload_mass, c.gravity, nominal.rope_length)
+
+
+def _linear_crane(mt: float, mp: float, g: float, rope: float) -> tuple[np.ndarray,
+                                                                        np.ndarray]:
+    """`linearized_crane` of m_t [kg], m_p [kg], g [m/s²] and l [m]."""
     A = np.array([
         [0.0, 0.0, 1.0, 0.0],
         [0.0, 0.0, 0.0, 1.0],
@@ -495,16 +501,32 @@ def lqr_gain(params: LqrParameters, nominal: NominalModel, sample_period: float)
     `scipy.linalg.solve_continuous_are`, K = R⁻¹ Bᵀ P.
     """
     positive("lqr.sample_period", sample_period, "s")
-    A, B = linearized_crane(nominal)
-    Q, R = params.weights
-    if params.design is LqrDesign.DISCRETE:
+    c = nominal.crane
+    return _lqr_gain(params.q_position, params.q_sway, params.q_velocity, params.q_sway_rate,
+                     params.r_force, params.design is LqrDesign.DISCRETE, c.trolley_mass,
+                     c.payload_mass, c.gravity, nominal.rope_length,
+                     float(sample_period)).copy()
+
+
+@functools.lru_cache(maxsize=1024)
+def _lqr_gain(q_position: float, q_sway: float, q_velocity: float, q_sway_rate: float,
+              r_force: float, discrete: bool, trolley_mass: float, payload_mass: float,
+              gravity: float, rope_length: float, sample_period: float) -> np.ndarray:
+    """`lqr_gain` of the numbers it depends on, solved once per set (a Riccati solve costs
+    more than a short run, and a tuner builds thousands of controllers)."""
+    A, B = _linear_crane(trolley_mass, payload_mass, gravity, rope_length)
+    Q = np.diag([q_position, q_sway, q_velocity, q_sway_rate])
+    R = np.array([[r_force]])
+    if discrete:
         Ad, Bd = zoh_discretize(A, B, sample_period)
         P = scipy.linalg.solve_discrete_are(Ad, Bd, Q, R)
         K = np.linalg.solve(R + Bd.T @ P @ Bd, Bd.T @ P @ Ad)
     else:
         P = scipy.linalg.solve_continuous_are(A, B, Q, R)
         K = np.linalg.solve(R, B.T @ P)
-    return K.ravel()
+    K = K.ravel()
+    K.flags.writeable = False
+    return K
 
 
 class LqrController(ProcessingController):

@@ -24,6 +24,7 @@ Units: s in m/s, ṡ in m/s², κ and K in m/s², k1 in 1/s, k2 in m/(s·rad), �
 from __future__ import annotations
 
 import enum
+import functools
 import math
 from dataclasses import dataclass
 
@@ -304,6 +305,15 @@ def _pair(name: str, value: object) -> tuple[float, float]:
     return lo, hi
 
 
+@functools.lru_cache(maxsize=64)
+def table1_scheduler(s_range: tuple[float, float], s_dot_range: tuple[float, float],
+                     gain_range: tuple[float, float]) -> FuzzyGainScheduler:
+    """The Table-1 `FuzzyGainScheduler` of the universes s [m/s], ṡ [m/s²], k̂ [m/s²],
+    built once per universes (it is immutable; building it costs more than a short run,
+    and a tuner builds thousands of controllers)."""
+    return FuzzyGainScheduler(table1_gain_system(s_range, s_dot_range, gain_range))
+
+
 class SlidingModeController(ProcessingController):
     """SMC / FSMC trolley controller with Kalman roll prediction and eq. (4) compensation.
 
@@ -346,11 +356,8 @@ class SlidingModeController(ProcessingController):
         self.target_payload_y = finite("target.payload_y", target_payload_y, "m")
         self.sample_period = estimator.sample_period
         self.scheduler: FuzzyGainScheduler | None = (
-            FuzzyGainScheduler(
-                table1_gain_system(
-                    params.sliding_range, params.sliding_rate_range, params.fuzzy_gain_range
-                )
-            )
+            table1_scheduler(params.sliding_range, params.sliding_rate_range,
+                             params.fuzzy_gain_range)
             if params.fuzzy
             else None
         )

@@ -22,7 +22,7 @@ from typing import Any
 
 from seacrane.errors import SeacraneInputError
 
-__all__ = ["is_user_spec", "split_spec", "user_controller"]
+__all__ = ["is_user_spec", "split_spec", "user_controller", "user_tunables"]
 
 
 def is_user_spec(text: object) -> bool:
@@ -85,8 +85,7 @@ def _factory_arguments(factory: Any, scenario: Any, spec: str, field: str) -> tu
         f"__init__(self), or name a factory function")
 
 
-def user_controller(spec: str, scenario: Any, field: str = "controller") -> Any:
-    """The controller ``file.py:name`` builds for ``scenario`` (named after the spec)."""
+def _user_object(spec: str, field: str) -> Any:
     path, name = split_spec(spec, field)
     if not path.is_file():
         raise SeacraneInputError(f"{field}: no such file {str(path)!r} (from {spec!r})")
@@ -94,13 +93,60 @@ def user_controller(spec: str, scenario: Any, field: str = "controller") -> Any:
     obj: Any = getattr(module, name, None)
     if obj is None:
         raise SeacraneInputError(f"{field}: {str(path)!r} has no {name!r}")
+    return obj
+
+
+def user_tunables(spec: str, field: str = "--controller") -> dict[str, tuple[float, float, str]]:
+    """The ``TUNABLE`` declaration of user factory ``file.py:name``: keyword → (lower,
+    upper, ``"log"`` or ``"lin"``), the gains `seacrane tune` may pass to it as keyword
+    arguments (``name(scenario, **gains)``); ``{}`` when it declares none.
+
+    Raises
+    ------
+    SeacraneInputError
+        A ``TUNABLE`` that is not such a mapping (one line naming the entry).
+    """
+    obj = _user_object(spec, field)
+    table = getattr(obj, "TUNABLE", None)
+    if table is None:
+        return {}
+    if not isinstance(table, dict):
+        raise SeacraneInputError(f"{field}: {spec!r}: TUNABLE must be a dict "
+                                 f"{{name: (lower, upper, 'log' | 'lin')}}, got "
+                                 f"{type(table).__name__}")
+    out: dict[str, tuple[float, float, str]] = {}
+    for key, entry in table.items():
+        ok = (isinstance(key, str) and key.isidentifier() and isinstance(entry, tuple | list)
+              and len(entry) == 3 and entry[2] in ("log", "lin")
+              and all(isinstance(v, int | float) and not isinstance(v, bool)
+                      for v in entry[:2]))
+        if ok:
+            lo, hi = float(entry[0]), float(entry[1])
+            ok = lo < hi and (entry[2] == "lin" or lo > 0.0) and all(
+                abs(v) < 1e300 for v in (lo, hi))
+        if not ok:
+            raise SeacraneInputError(
+                f"{field}: {spec!r}: TUNABLE[{key!r}] must be (lower, upper, 'log' | 'lin') "
+                f"with finite lower < upper (lower > 0 for 'log') and a keyword name, got "
+                f"{entry!r}")
+        out[key] = (lo, hi, str(entry[2]))
+    return out
+
+
+def user_controller(spec: str, scenario: Any, field: str = "controller",
+                    gains: dict[str, float] | None = None) -> Any:
+    """The controller ``file.py:name`` builds for ``scenario`` (named after the spec);
+    ``gains``: keyword arguments of the factory (its ``TUNABLE`` ones, `user_tunables`)."""
+    obj = _user_object(spec, field)
+    if gains and not callable(obj):
+        raise SeacraneInputError(f"{field}: {spec!r} is not a factory; gains need one")
     if isinstance(obj, type) or not (hasattr(obj, "step") and hasattr(obj, "reset")) and (
             callable(obj)):
         # a factory: a function of the scenario, or a class whose constructor takes the
         # scenario or nothing (the class itself has step and reset, but unbound)
         args = _factory_arguments(obj, scenario, spec, field)
         try:
-            ctl = obj(*args)
+            ctl = obj(*args, **(gains or {}))
         except (SeacraneInputError, KeyboardInterrupt):
             raise
         except BaseException as exc:  # noqa: BLE001 - user code (SystemExit too)

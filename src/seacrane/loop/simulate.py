@@ -813,7 +813,9 @@ class _BatchState:
                                                        list[int]]:  # fmt: skip
         """Prepare the runs of ``group`` into buffer ``which``; user controllers run here."""
         buf = self.buffers[which]
-        prepared = [(i, prepare(self.items[i], self.controller, traces=self.traces,
+        per_run = isinstance(self.controller, list)
+        prepared = [(i, prepare(self.items[i], self.controller[i] if per_run
+                                else self.controller, traces=self.traces,
                                 grid_out=None if buf is None else buf.grid[slot]))
                     for slot, i in enumerate(group)]  # fmt: skip
         widths = {name: max(getattr(p, name).size for _, p in prepared)
@@ -882,7 +884,7 @@ def simulate_batch(
 
 def run_batch(
     scenarios: Iterable[Scenario],
-    controller: str | None = None,
+    controller: Any = None,
     *,
     traces: bool = False,
     workers: int | None = None,
@@ -900,9 +902,11 @@ def run_batch(
     ----------
     scenarios : iterable of Scenario
         The runs; they may differ in every parameter, seed, ship motion and duration.
-    controller : str, optional
-        A `seacrane.control.dispatch.CONTROLLERS` name to run instead of each scenario's
-        own controller (paired comparisons). Every built-in runs compiled.
+    controller : str, controller or sequence, optional
+        A `seacrane.control.dispatch.CONTROLLERS` name (or a built controller) to run
+        instead of each scenario's own controller (paired comparisons), or a sequence of
+        them, one per scenario (a tuner's candidates, each built once: `seacrane.campaign
+        .tune`). Every built-in runs compiled.
     traces : bool
         False (default): ``{metric: value}`` per run. True: the `SimulationResult` of every
         run.
@@ -924,6 +928,11 @@ def run_batch(
     """
     compiled = _check_engine(engine)
     items = list(scenarios)
+    if isinstance(controller, list | tuple):
+        controller = list(controller)
+        if len(controller) != len(items):
+            raise ValueError(f"run_batch: {len(controller)} controllers for {len(items)} "
+                             f"scenarios (give one per scenario)")
     out: list[Any] = [None] * len(items)
     if not items:
         return out

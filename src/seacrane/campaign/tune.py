@@ -1,0 +1,1267 @@
+"""``seacrane tune``: a controller's gains optimised over a campaign's realisations.
+
+What is tuned
+    A controller (a `seacrane.control.dispatch.CONTROLLERS` name, or a user factory
+    ``file.py:name`` that declares ``TUNABLE``) and some of its gains, each a *tunable*:
+    a dotted scenario path (``controller.k1``, ``controller.lqr.q_sway``,
+    ``controller_3d.k2``) or a user factory's keyword, with bounds and a scale (``log``
+    or ``lin``). `registry` lists the built-ins' tunables; default bounds are the
+    scenario's own value ×/÷ 10 on a log scale (where that value is 0: the range of the
+    registry entry, on a linear scale), clipped to the schema's plausibility bounds
+    (`seacrane.study.scenarios.BOUNDS`); ``bounds`` overrides them.
+
+Over what
+    *Realisations* drawn with the campaign machinery (`seacrane.campaign.spec`): FILE is a
+    campaign TOML (its base scenario, ``[parameters]`` spreads and ``criterion``; its
+    ``samples`` is replaced) or a scenario (built-in id or TOML), which gets the default
+    spreads of `default_campaign_text` (trolley mass ±10 %, payload mass ±20 %, rope
+    length ±15 % (up to the crane height; not with a hoist), a fresh seed per realisation
+    — the sea's phases and the sensor noise — with the controller's nominal model held at
+    the scenario's) and the scenario's ``[criteria]`` as criterion. Realisations
+    0 … R−1 are the *tuning set*, R … R+H−1 the *held-out set*: each sample's values and
+    seed come from its own random stream (`seacrane.campaign.spec`), so the two sets are
+    independent draws; the final result is reported on the held-out set only. Every
+    candidate runs on the same tuning realisations (common random numbers).
+
+The objective (minimised)
+    ``success`` (default): the Wilson lower bound W(k, n) of P(success) of the criterion
+    over the n tuning runs (k successes; a diverged run is a failure), tie-broken by the
+    force's total variation, lexicographically, as one number for the optimiser::
+
+        J = 1 − W(k) + 0.999 · (W(k) − W(k−1)) · t,    t = mean_r τ_r ∈ [0, 1],
+        τ_r = TV_r / (TV_r + TV_ref)  (1 for a run that diverged),
+
+    with W(−1) := W(0) − 1, TV_r = control_tv_N + gantry_control_tv_N [N] of run r and
+    TV_ref the mean TV of the scenario's own gains (the "before") on the tuning set.
+    W is strictly increasing in k, so J orders candidates by k first and by TV only among
+    equal k: no force saving ever buys a failure. ``cvar``: CVaR_α of the payload band
+    (the mean of the worst ⌈(1−α)n⌉ values of ``payload_band_m``, in 3-D
+    ``payload_band_radius_m``) [m]; a diverged run counts as `CVAR_PENALTY` × the
+    criterion's band.
+
+The optimiser
+    scipy's differential evolution (``method="de"``: seeded, a Latin-hypercube initial
+    population of exactly ``population`` members whose first member is the scenario's
+    own gains, ``updating="deferred"``, every generation evaluated as one compiled batch
+    of population × R runs, ``generations`` generations, no polishing, no early stop
+    but an all-equal population), or CMA-ES (``method="cmaes"``, the ``cma`` package of
+    the optional extra ``tune``, started at the scenario's gains with σ0 = 0.3 of the
+    range). Both work in the unit cube over the (log-)scaled bounds.
+
+Checkpoint and resume
+    After every generation the spec and every evaluated candidate (its coordinates, exact
+    as JSON floats, and its objective) are written atomically to ``tune-checkpoint.json``.
+    ``resume`` re-runs the seeded optimiser from the start and serves the recorded
+    candidates from that record instead of simulating them, so a resumed tune equals an
+    uninterrupted one bit for bit (tested).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import inspect
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seacrane.campaign.spec import Campaign, Criterion, parse_campaign
+from seacrane.errors import SeacraneInputError
+from seacrane.io import atomic_write_text
+from seacrane.loop.config import Scenario
+
+__all__ = ["METHODS", "OBJECTIVES", "CVAR_PENALTY", "Tunable", "TuneSpec", "Problem",
+           "registry", "default_tunables", "parse_bounds", "parse_gains", "load_problem",
+           "apply_values", "current_value", "default_campaign_text", "objective_value",
+           "tune", "TuneResult", "held_out_comparison", "CHECKPOINT"]
+
+METHODS = ("de", "cmaes")
+OBJECTIVES = ("success", "cvar")
+CVAR_PENALTY = 100.0
+"""A diverged run's payload band in the CVaR objective, in multiples of the criterion's
+payload band (or the scenario's ``criteria.payload_band``)."""
+CHECKPOINT = "tune-checkpoint.json"
+_TIE = 0.999
+
+
+# ---------------------------------------------------------------------------------------
+# Tunables
+
+
+@dataclass(frozen=True)
+class Tunable:
+    """One gain the optimiser varies.
+
+    Attributes
+    ----------
+    path : str
+        Dotted scenario path (``controller.k1``) or a user factory's keyword (``kp``).
+    low, high : float
+        Bounds, in the gain's unit; low > 0 on a log scale.
+    scale : str
+        ``"log"`` (the optimiser moves log10 of the gain) or ``"lin"``.
+    unit : str
+        The gain's unit (for the reports).
+    """
+
+    path: str
+    low: float
+    high: float
+    scale: str = "log"
+    unit: str = ""
+
+    def to_unit(self, value: float) -> float:
+        """The gain as the optimiser's coordinate in [0, 1]."""
+        a, b, v = ((math.log10(self.low), math.log10(self.high), math.log10(value))
+                   if self.scale == "log" else (self.low, self.high, value))
+        return (v - a) / (b - a)
+
+    def from_unit(self, z: float) -> float:
+        """The gain at the optimiser's coordinate ``z`` in [0, 1]."""
+        z = min(max(float(z), 0.0), 1.0)
+        if self.scale == "log":
+            a, b = math.log10(self.low), math.log10(self.high)
+            return float(10.0 ** (a + z * (b - a)))
+        return float(self.low + z * (self.high - self.low))
+
+
+_SMC = {"k1": "1/s", "k2": "m/(s rad)", "switching_gain": "m/s^2",
+        "boundary_layer": "m/s", "saturation_width": "m/s"}
+_LQR = {"q_position": "1/m^2", "q_sway": "1/rad^2", "q_velocity": "s^2/m^2",
+        "q_sway_rate": "s^2/rad^2"}
+_ZERO_RANGE = {"controller.lqr.q_sway_rate": (0.0, 10.0),
+               "controller.lqr.q_sway": (0.0, 1000.0),
+               "controller.lqr.q_velocity": (0.0, 100.0)}
+"""Default linear ranges of gains whose scenario value is 0 (no ×/÷ 10 around it)."""
+
+
+def registry(controller: str) -> list[tuple[str, str]]:
+    """(path, unit) of the tunables of built-in ``controller``.
+
+    SMC family: the sliding surface k1, k2, the switching gain K and the layer widths
+    that the law uses (ε where the fuzzy gain acts, λ where sat(s, λ) is used); the 3-D
+    FSMC adds its gantry channel's (``controller_3d.*``). LQR (and ``lqr-3d``, which
+    takes the same weights): the four state weights; ``r_force`` stays, since the gain
+    depends only on Q/r. PD: its four gains; ZVD: its trolley loop (the shaper follows
+    the plant's mode).
+    """
+    smc = [f"controller.{k}" for k in ("k1", "k2", "switching_gain")]
+    table: dict[str, list[str]] = {
+        "fsmc": [*smc, "controller.boundary_layer", "controller.saturation_width"],
+        "smc": [*smc, "controller.saturation_width"],
+        "bl-smc": [*smc, "controller.saturation_width"],
+        "smc-sign": smc,
+        "fsmc-3d": [*smc, "controller.boundary_layer", "controller.saturation_width",
+                    *(f"controller_3d.{k}" for k in _SMC)],
+        "lqr": [f"controller.lqr.{k}" for k in _LQR],
+        "lqr-3d": [f"controller.lqr.{k}" for k in _LQR],
+        "pd": [f"controller.pd.{k}" for k in ("kp", "kd", "k_theta", "k_theta_dot")],
+        "zvd": ["controller.zvd.kp", "controller.zvd.kd"],
+    }
+    if controller not in table:
+        from seacrane.control.dispatch import CONTROLLERS
+
+        if controller in CONTROLLERS:  # a new built-in without tunables is a bug here
+            raise AssertionError(f"tune.registry: no tunables for {controller!r}")
+        raise SeacraneInputError(f"--controller: unknown controller {controller!r}; allowed: "
+                                 f"{', '.join(table)} or path/to/file.py:name with TUNABLE")
+    units = {**{f"controller.{k}": u for k, u in _SMC.items()},
+             **{f"controller_3d.{k}": u for k, u in _SMC.items()},
+             **{f"controller.lqr.{k}": u for k, u in _LQR.items()},
+             "controller.pd.kp": "1/s^2", "controller.pd.kd": "1/s",
+             "controller.pd.k_theta": "m/(s^2 rad)", "controller.pd.k_theta_dot": "m/(s rad)",
+             "controller.zvd.kp": "1/s^2", "controller.zvd.kd": "1/s"}
+    return [(p, units[p]) for p in table[controller]]
+
+
+_SECTIONS = {"controller.lqr.": "lqr", "controller.pd.": "pd", "controller.zvd.": "zvd",
+             "controller_3d.": "controller_3d", "controller.": "controller"}
+
+
+def _split(path: str) -> tuple[str, str]:
+    for prefix, section in _SECTIONS.items():
+        if path.startswith(prefix):
+            return section, path[len(prefix):]
+    raise SeacraneInputError(f"tune: {path!r} is not a controller gain path")
+
+
+def current_value(scenario: Scenario, path: str) -> float:
+    """The scenario's value of gain ``path`` (``controller_3d.*`` left unset: the trolley
+    channel's)."""
+    section, name = _split(path)
+    if section == "controller_3d":
+        own = None if scenario.controller_3d is None else getattr(scenario.controller_3d, name)
+        return float(getattr(scenario.controller, name) if own is None else own)
+    return float(getattr(getattr(scenario, section), name))
+
+
+def apply_values(scenario: Scenario, values: dict[str, float]) -> Scenario:
+    """``scenario`` with the gains ``values`` (path → value) set, by `dataclasses.replace`
+    of the parsed sections (each section once; validated as on loading)."""
+    from seacrane.control.smc3d import Smc3dParameters
+
+    by_section: dict[str, dict[str, float]] = {}
+    for path, v in values.items():
+        section, name = _split(path)
+        by_section.setdefault(section, {})[name] = float(v)
+    changes: dict[str, Any] = {}
+    for section, fields_ in by_section.items():
+        old = getattr(scenario, section)
+        if old is None:  # controller_3d
+            old = Smc3dParameters()
+        changes[section] = replace(old, **fields_)
+    return replace(scenario, **changes)
+
+
+def _clip_to_schema(path: str, lo: float, hi: float) -> tuple[float, float]:
+    from seacrane.study.scenarios import BOUNDS
+
+    if path in BOUNDS:
+        blo, bhi, _ = BOUNDS[path]
+        lo, hi = max(lo, blo), min(hi, bhi)
+    return lo, hi
+
+
+def default_tunables(controller: str, scenario: Scenario) -> list[Tunable]:
+    """The tunables of ``controller`` with their default bounds for ``scenario`` (module
+    docstring); a user factory's are its ``TUNABLE``."""
+    from seacrane.control.user import is_user_spec, user_tunables
+
+    if is_user_spec(controller):
+        table = user_tunables(controller)
+        if not table:
+            raise SeacraneInputError(
+                f"--controller: {controller!r} declares no TUNABLE; give the factory an "
+                f"attribute TUNABLE = {{'kp': (lower, upper, 'log'), ...}} and keyword "
+                f"arguments of those names (docs/controllers.md)")
+        return [Tunable(k, lo, hi, sc) for k, (lo, hi, sc) in table.items()]
+    out = []
+    for path, unit in registry(controller):
+        v = current_value(scenario, path)
+        if v > 0.0:
+            lo, hi = _clip_to_schema(path, v / 10.0, v * 10.0)
+            out.append(Tunable(path, lo, hi, "log", unit))
+        elif v < 0.0:
+            lo, hi = _clip_to_schema(path, v * 10.0, -v * 10.0)
+            out.append(Tunable(path, lo, hi, "lin", unit))
+        else:
+            lo, hi = _ZERO_RANGE.get(path, (0.0, 1.0))
+            out.append(Tunable(path, lo, hi, "lin", unit))
+    return out
+
+
+def parse_gains(text: str | None, tunables: list[Tunable]) -> list[Tunable]:
+    """The subset ``--gains "controller.k1,controller.k2"`` of ``tunables`` (all when
+    None)."""
+    if text is None:
+        return tunables
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    known = {t.path: t for t in tunables}
+    if not names:
+        raise SeacraneInputError(f"--gains: give at least one of {', '.join(known)}")
+    for n in names:
+        if n not in known:
+            from seacrane.validation import did_you_mean
+
+            raise SeacraneInputError(f"--gains: {n!r} is not a tunable of this controller"
+                                     f"{did_you_mean(n, list(known))}; allowed: "
+                                     f"{', '.join(known)}")
+    if len(set(names)) != len(names):
+        raise SeacraneInputError(f"--gains: a gain is named twice in {text!r}")
+    return [known[n] for n in names]
+
+
+def parse_bounds(text: str | None, tunables: list[Tunable]) -> list[Tunable]:
+    """``tunables`` with the bounds of ``--bounds "controller.k1=0.5:5,controller.k2=1:20:lin"``
+    (``path=lower:upper[:log|lin]``; the scale defaults to the tunable's).
+
+    Raises
+    ------
+    SeacraneInputError
+        One line naming ``--bounds``: syntax, an unknown gain, lower >= upper, a
+        non-positive log bound or a bound outside the schema's plausibility range.
+    """
+    if text is None:
+        return tunables
+    from seacrane.study.scenarios import BOUNDS
+
+    known = {t.path: t for t in tunables}
+    seen: set[str] = set()
+    for item in (i.strip() for i in text.split(",")):
+        if not item:
+            continue
+        name, sep, rng = item.partition("=")
+        name = name.strip()
+        parts = rng.split(":")
+        if not sep or len(parts) not in (2, 3):
+            raise SeacraneInputError(f"--bounds: cannot read {item!r}; write "
+                                     f"path=lower:upper or path=lower:upper:log|lin, "
+                                     f"e.g. controller.k1=0.5:5")
+        if name not in known:
+            from seacrane.validation import did_you_mean
+
+            raise SeacraneInputError(f"--bounds: {name!r} is not a tuned gain"
+                                     f"{did_you_mean(name, list(known))}; tuned: "
+                                     f"{', '.join(known)}")
+        if name in seen:
+            raise SeacraneInputError(f"--bounds: {name!r} is given twice")
+        seen.add(name)
+        try:
+            lo, hi = float(parts[0]), float(parts[1])
+        except ValueError:
+            raise SeacraneInputError(f"--bounds: {name}: {parts[0]!r}:{parts[1]!r} are not "
+                                     f"numbers") from None
+        scale = parts[2].strip() if len(parts) == 3 else known[name].scale
+        if scale not in ("log", "lin"):
+            raise SeacraneInputError(f"--bounds: {name}: scale must be 'log' or 'lin', got "
+                                     f"{scale!r}")
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise SeacraneInputError(f"--bounds: {name}: need finite lower < upper, got "
+                                     f"{lo:g}:{hi:g}")
+        if scale == "log" and lo <= 0.0:
+            raise SeacraneInputError(f"--bounds: {name}: a log scale needs lower > 0, got "
+                                     f"{lo:g} (use :lin)")
+        if name in BOUNDS:
+            blo, bhi, unit = BOUNDS[name]
+            if lo < blo or hi > bhi:
+                raise SeacraneInputError(f"--bounds: {name}: must lie in [{blo:g}, {bhi:g}] "
+                                         f"{unit} (the schema's bound), got {lo:g}:{hi:g}")
+        known[name] = replace(known[name], low=lo, high=hi, scale=scale)
+    return [known[t.path] for t in tunables]
+
+
+# ---------------------------------------------------------------------------------------
+# The problem: realisations, criterion, controller
+
+
+@dataclass(frozen=True)
+class TuneSpec:
+    """Everything that fixes a tune (its checkpoint is valid only for an equal spec).
+
+    Attributes
+    ----------
+    source : str
+        FILE as given (campaign TOML, scenario TOML or built-in id).
+    controller : str
+        The controller tuned.
+    gains : tuple of Tunable
+        What is tuned, with bounds.
+    method : str
+        ``"de"`` or ``"cmaes"``.
+    objective : str
+        ``"success"`` or ``"cvar"``.
+    alpha : float
+        CVaR level [-].
+    seed : int
+        Optimiser seed (and the realisations' seed when FILE is a scenario).
+    population, generations : int
+        Candidates per generation; generations after the initial population.
+    realisations, held_out : int
+        R tuning and H held-out realisations.
+    level : float
+        Confidence level of the Wilson bound and the intervals [-].
+    baselines : tuple of str
+        Compared on the held-out set.
+    source_sha256 : str
+        SHA-256 of the campaign or scenario text (and of the base scenario's).
+    """
+
+    source: str
+    controller: str
+    gains: tuple[Tunable, ...]
+    method: str = "de"
+    objective: str = "success"
+    alpha: float = 0.9
+    seed: int = 0
+    population: int = 20
+    generations: int = 10
+    realisations: int = 100
+    held_out: int = 200
+    level: float = 0.95
+    baselines: tuple[str, ...] = ()
+    source_sha256: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready."""
+        d = dataclasses.asdict(self)
+        d["gains"] = [dataclasses.asdict(g) for g in self.gains]
+        d["baselines"] = list(self.baselines)
+        return d
+
+
+@dataclass
+class Problem:
+    """A loaded tune problem (`load_problem`).
+
+    Attributes
+    ----------
+    campaign : Campaign
+        The campaign that draws the realisations (R + H samples).
+    criterion : Criterion
+        Success criterion.
+    tuning, held_out : list of Scenario
+        Realisations 0 … R−1 and R … R+H−1.
+    base_document : dict
+        The base scenario's TOML document (the tuned file is written from it).
+    base_id : str
+        Its id.
+    three_d : bool
+        Whether the tuned controller drives the gantry (3-D metrics).
+    band_metric : str
+        The payload band of the CVaR objective.
+    band_threshold : float
+        Its threshold in the criterion (or the scenario's band) [m].
+    """
+
+    campaign: Campaign
+    criterion: Criterion
+    tuning: list[Scenario]
+    held_out: list[Scenario]
+    base_document: dict[str, Any]
+    base_id: str
+    three_d: bool
+    band_metric: str
+    band_threshold: float
+    source_kind: str = "scenario"
+
+
+def _is_campaign_file(source: str) -> bool:
+    p = Path(source)
+    if p.suffix != ".toml" or not p.is_file():
+        return False
+    import tomllib
+
+    from seacrane.io import read_input_text
+
+    try:
+        return "campaign" in tomllib.loads(read_input_text(p, "FILE"))
+    except tomllib.TOMLDecodeError:
+        return False
+
+
+def _toml_number(x: float) -> str:
+    return repr(float(x))
+
+
+def default_campaign_text(source: str, controller: str, scenario: Scenario, samples: int,
+                          seed: int, three_d: bool) -> str:
+    """The campaign of a scenario given to ``tune`` (module docstring: default spreads).
+
+    Parameters
+    ----------
+    source : str
+        The scenario as given (built-in id or TOML path).
+    controller : str
+        Named in the campaign (a built-in name; user controllers run through `tune`).
+    scenario : Scenario
+        The parsed scenario (its crane and nominal model fix the spreads).
+    samples : int
+        R + H.
+    seed : int
+        The campaign seed.
+    three_d : bool
+        Judge the horizontal radius and both sways (3-D controllers).
+    """
+    c, nom = scenario.crane, scenario.nominal
+    pb, sb = scenario.criteria.payload_band, scenario.criteria.sway_band
+    crit = (f"payload_band_radius_m <= {pb!r} and sway_band_rad <= {sb!r} and "
+            f"delta_band_rad <= {sb!r}" if three_d
+            else f"payload_band_m <= {pb!r} and sway_band_rad <= {sb!r}")
+    base = json.dumps(str(Path(source).resolve()) if source.endswith(".toml") else source)
+    lines = [
+        "[campaign]", f'id = "tune-{scenario.id}"', f"base = {base}", f"seed = {int(seed)}",
+        f"samples = {int(samples)}", f'controllers = ["{controller}"]',
+        f'criterion = "{crit}"', "", "[parameters]",
+        f'"crane.trolley_mass" = {{ dist = "uniform", low = {_toml_number(0.9 * c.trolley_mass)}, '
+        f"high = {_toml_number(1.1 * c.trolley_mass)} }}",
+        f'"crane.payload_mass" = {{ dist = "uniform", low = {_toml_number(0.8 * c.payload_mass)}, '
+        f"high = {_toml_number(1.2 * c.payload_mass)} }}",
+    ]
+    if scenario.hoist is None:
+        hi = min(1.15 * scenario.rope_length, c.crane_height)
+        lines.append(f'"crane.rope_length" = {{ dist = "uniform", low = '
+                     f"{_toml_number(0.85 * scenario.rope_length)}, high = {_toml_number(hi)} }}")
+    lines += [
+        f'"controller.nominal.trolley_mass" = {_toml_number(nom.crane.trolley_mass)}',
+        f'"controller.nominal.payload_mass" = {_toml_number(nom.crane.payload_mass)}',
+        f'"controller.nominal.rope_length" = {_toml_number(nom.rope_length)}',
+        f'"controller.nominal.crane_height" = {_toml_number(nom.crane.crane_height)}',
+        f'"controller.nominal.gantry_mass" = {_toml_number(nom.crane.gantry_mass)}',
+        'seed = { dist = "seed" }', "",
+    ]
+    return "\n".join(lines)
+
+
+_THREE_D = {"fsmc-3d", "lqr-3d"}
+
+
+def _criterion_band(criterion: Criterion, metric: str, fallback: float) -> float:
+    for name, op, threshold in criterion.terms:
+        if name == metric and op in ("<", "<="):
+            return float(threshold)
+    return float(fallback)
+
+
+def load_problem(source: str, controller: str, realisations: int, held_out: int,
+                 seed: int) -> tuple[Problem, str]:
+    """The realisations of a tune and the SHA-256 of its inputs' texts.
+
+    Raises
+    ------
+    SeacraneInputError
+        A bad FILE (one line naming the field), an operability campaign, or counts out of
+        range.
+    """
+    from seacrane.campaign.spec import MAX_SAMPLES, load_campaign
+    from seacrane.study.scenarios import load_scenario, scenario_source
+
+    for name, n, lo in (("--realisations", realisations, 1), ("--held-out", held_out, 1)):
+        if not lo <= n <= MAX_SAMPLES // 2:
+            raise SeacraneInputError(f"{name}: must be an integer in [{lo}, "
+                                     f"{MAX_SAMPLES // 2}], got {n}")
+    samples = realisations + held_out
+    if _is_campaign_file(source):
+        camp = load_campaign(source)
+        if camp.operability is not None:
+            raise SeacraneInputError(f"{source}: an operability campaign's realisations are "
+                                     f"its cells; tune on a campaign with samples")
+        camp = replace(camp, samples=samples)
+        kind = "campaign"
+    else:
+        sc = load_scenario(source)
+        _, folder = scenario_source(source)
+        text = default_campaign_text(source, "fsmc", sc, samples, seed,
+                                     _three_d(controller, sc))
+        camp = parse_campaign(text, source=f"{Path(source).name} (default spreads)",
+                              folder=None if folder is None else folder)
+        kind = "scenario"
+    base_data = camp.base_data
+    sha = hashlib.sha256((camp.text + "\0" + camp.base_text).encode()).hexdigest()
+    tuning = [camp.scenario(i) for i in range(realisations)]
+    held = [camp.scenario(i) for i in range(realisations, samples)]
+    three_d = _three_d(controller, tuning[0])
+    band_metric = "payload_band_radius_m" if three_d else "payload_band_m"
+    threshold = _criterion_band(camp.criterion, band_metric, tuning[0].criteria.payload_band)
+    return Problem(campaign=camp, criterion=camp.criterion, tuning=tuning, held_out=held,
+                   base_document=base_data, base_id=str(base_data.get("id", "scenario")),
+                   three_d=three_d, band_metric=band_metric, band_threshold=threshold,
+                   source_kind=kind), sha
+
+
+def _three_d(controller: str, scenario: Scenario) -> bool:
+    """Whether ``controller`` is judged in 3-D: a 3-D built-in, or a user controller on a
+    scenario with a ``[controller_3d]``."""
+    from seacrane.control.user import is_user_spec
+
+    return controller in _THREE_D or (is_user_spec(controller)
+                                      and scenario.controller_3d is not None)
+
+
+# ---------------------------------------------------------------------------------------
+# Running candidates
+
+
+class _Builder:
+    """Controllers for (candidate, realisation) pairs, each distinct one built once.
+
+    A built-in's factory reads only the scenario's ``controller``, ``lqr``, ``pd``,
+    ``zvd``, ``controller_3d``, ``nominal``, ``target_payload_y`` and ``estimator``
+    (`seacrane.control.dispatch.CONTROLLERS`), so those are the cache key; a user
+    factory is called per run with the candidate's keyword gains.
+    """
+
+    def __init__(self, controller: str) -> None:
+        from seacrane.control.user import is_user_spec
+
+        self.controller = controller
+        self.user = is_user_spec(controller)
+        self.cache: dict[Any, Any] = {}
+
+    def scenario_and_controller(self, sc: Scenario, values: dict[str, float]
+                                ) -> tuple[Scenario, Any]:  # fmt: skip
+        from seacrane.control.dispatch import make_controller
+        from seacrane.control.user import user_controller
+
+        if self.user:
+            return sc, user_controller(self.controller, sc, "--controller", gains=values)
+        sc2 = apply_values(sc, values) if values else sc
+        key = (sc2.controller, sc2.lqr, sc2.pd, sc2.zvd, sc2.controller_3d, sc2.nominal,
+               sc2.target_payload_y, sc2.estimator)
+        ctl = self.cache.get(key)
+        if ctl is None:
+            if len(self.cache) > 4096:
+                self.cache.clear()
+            ctl = self.cache[key] = make_controller(self.controller, sc2)
+        return sc2, ctl
+
+
+def run_candidates(builder: _Builder, scenarios: Sequence[Scenario],
+                   candidates: Sequence[dict[str, float]]) -> list[list[Any]]:
+    """Every candidate on every scenario, all in one compiled batch (the runs of a
+    generation are independent): ``out[c][r]`` is the `RunSummary` of candidate c on
+    scenario r."""
+    from seacrane.loop.simulate import run_batch
+
+    runs, ctls = [], []
+    for sc in scenarios:  # realisation-major: a realisation's runs share its sensor draws
+        for values in candidates:
+            s2, ctl = builder.scenario_and_controller(sc, values)
+            runs.append(s2)
+            ctls.append(ctl)
+    with np.errstate(all="ignore"):
+        out = run_batch(runs, ctls) if runs else []
+    m = len(candidates)
+    return [list(out[c::m]) for c in range(m)]
+
+
+def _tv(m: dict[str, float]) -> float:
+    tv = m.get("control_tv_N", math.nan)
+    g = m.get("gantry_control_tv_N", 0.0)
+    return float(tv + (g if math.isfinite(g) else 0.0))
+
+
+@dataclass(frozen=True)
+class Score:
+    """A candidate's score on a set of runs.
+
+    Attributes
+    ----------
+    objective : float
+        J (module docstring).
+    successes, runs, diverged : int
+        k, n and the runs that did not complete.
+    wilson_low : float
+        W(k, n) [-].
+    mean_tv : float
+        Mean force total variation of the completed runs [N].
+    cvar : float
+        CVaR_α of the payload band [m].
+    """
+
+    objective: float
+    successes: int
+    runs: int
+    diverged: int
+    wilson_low: float
+    mean_tv: float
+    cvar: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready (NaN → None)."""
+        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                for k, v in dataclasses.asdict(self).items()}
+
+
+def objective_value(summaries: Sequence[Any], problem: Problem, objective: str,
+                    tv_ref: float, alpha: float = 0.9, level: float = 0.95) -> Score:
+    """The score of one candidate's runs (module docstring)."""
+    from seacrane.campaign.stats import wilson_interval
+
+    n = len(summaries)
+    ok = [s.ok for s in summaries]
+    succ = [o and problem.criterion.evaluate(s.metrics) for o, s in zip(ok, summaries,
+                                                                          strict=True)]
+    k = int(sum(succ))
+    w = wilson_interval(k, n, level)[0]
+    w_prev = wilson_interval(k - 1, n, level)[0] if k > 0 else w - 1.0
+    tvs = np.array([_tv(s.metrics) if o else math.nan for o, s in zip(ok, summaries,
+                                                                       strict=True)])
+    ref = tv_ref if (math.isfinite(tv_ref) and tv_ref > 0.0) else 1.0
+    tau = np.where(np.isfinite(tvs), tvs / (np.abs(tvs) + ref), 1.0)
+    t = float(np.mean(tau)) if n else 1.0
+    penalty = CVAR_PENALTY * problem.band_threshold
+    bands = np.array([s.metrics.get(problem.band_metric, math.nan) if o else math.nan
+                      for o, s in zip(ok, summaries, strict=True)], dtype=float)
+    bands = np.where(np.isfinite(bands), bands, penalty)
+    worst = max(1, math.ceil((1.0 - alpha) * n - 1e-9))
+    cvar = float(np.mean(np.sort(bands)[-worst:])) if n else math.nan
+    j = (1.0 - w + _TIE * (w - w_prev) * t) if objective == "success" else cvar
+    finite_tv = tvs[np.isfinite(tvs)]
+    return Score(objective=float(j), successes=k, runs=n, diverged=n - int(sum(ok)),
+                 wilson_low=float(w),
+                 mean_tv=float(np.mean(finite_tv)) if finite_tv.size else math.nan,
+                 cvar=cvar)
+
+
+# ---------------------------------------------------------------------------------------
+# The optimisation
+
+
+@dataclass
+class Evaluation:
+    """One evaluated candidate (a checkpoint record)."""
+
+    z: tuple[float, ...]
+    generation: int
+    score: Score
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready."""
+        return {"z": list(self.z), "generation": self.generation, **self.score.to_dict()}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Evaluation:
+        """Inverse of `to_dict`."""
+        names = [f.name for f in dataclasses.fields(Score)]
+        vals = {k: (math.nan if d.get(k) is None else d[k]) for k in names}
+        for k in ("successes", "runs", "diverged"):
+            vals[k] = int(vals[k])
+        return cls(tuple(float(x) for x in d["z"]), int(d["generation"]), Score(**vals))
+
+
+@dataclass
+class TuneResult:
+    """What `tune` found.
+
+    Attributes
+    ----------
+    spec : TuneSpec
+        The spec.
+    before, tuned : dict
+        path → value of the scenario's own gains and of the best candidate.
+    before_score, tuned_score : Score
+        Their scores on the tuning set.
+    evaluations : list of Evaluation
+        Every candidate evaluated, in order.
+    best_per_generation : list of float
+        Best objective so far after each generation (generation 0: the initial population).
+    simulated : int
+        Candidates simulated in this process (the others came from the checkpoint).
+    wall_s : float
+        Wall time of the optimisation [s].
+    """
+
+    spec: TuneSpec
+    before: dict[str, float]
+    tuned: dict[str, float]
+    before_score: Score
+    tuned_score: Score
+    evaluations: list[Evaluation]
+    best_per_generation: list[float]
+    simulated: int
+    wall_s: float
+    problem: Problem | None = field(default=None, repr=False)
+
+
+def _lhs(n: int, d: int, rng: np.random.Generator) -> np.ndarray:
+    """A Latin hypercube of ``n`` points in [0, 1]^d."""
+    out = np.empty((n, d))
+    for j in range(d):
+        out[:, j] = (rng.permutation(n) + rng.random(n)) / n
+    return out
+
+
+def _before_values(spec: TuneSpec, scenario: Scenario) -> dict[str, float] | None:
+    """The scenario's own gains (a user factory's keyword defaults), None where one is
+    missing."""
+    from seacrane.control.user import is_user_spec
+
+    if not is_user_spec(spec.controller):
+        return {g.path: current_value(scenario, g.path) for g in spec.gains}
+    from seacrane.control.user import _user_object
+
+    obj = _user_object(spec.controller, "--controller")
+    try:
+        params = inspect.signature(obj).parameters
+    except (TypeError, ValueError):
+        return None
+    out = {}
+    for g in spec.gains:
+        p = params.get(g.path)
+        if p is None or p.default is inspect.Parameter.empty:
+            return None
+        out[g.path] = float(p.default)
+    return out
+
+
+class TuneStoppedError(Exception):
+    """Raised by the test hook after a given number of generations."""
+
+
+def _checkpoint_doc(spec: TuneSpec, evals: list[Evaluation], tv_ref: float,
+                    finished: bool) -> dict[str, Any]:
+    return {"format": "seacrane-tune-checkpoint", "spec": spec.to_dict(),
+            "tv_ref": tv_ref, "finished": finished,
+            "evaluations": [e.to_dict() for e in evals]}
+
+
+def read_checkpoint(path: Path, spec: TuneSpec) -> tuple[dict[tuple[float, ...], Score],
+                                                         float | None]:  # fmt: skip
+    """The recorded candidates of checkpoint ``path`` (coordinates → score) and its TV
+    reference; refuse (`SeacraneInputError` naming ``--resume``) one of another spec."""
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise SeacraneInputError(f"--resume: cannot read {str(path)!r}: {exc}") from None
+    if not isinstance(doc, dict) or doc.get("format") != "seacrane-tune-checkpoint":
+        raise SeacraneInputError(f"--resume: {str(path)!r} is not a tune checkpoint")
+    want = json.loads(json.dumps(spec.to_dict()))
+    got = doc.get("spec", {})
+    if got != want:
+        diff = sorted(k for k in set(want) | set(got) if want.get(k) != got.get(k))
+        raise SeacraneInputError(
+            f"--resume: the checkpoint in {str(path.parent)!r} is of another tune (it "
+            f"differs in {', '.join(diff)}); give the same FILE and options, or another --out")
+    try:
+        evals = [Evaluation.from_dict(e) for e in doc["evaluations"]]
+        tv_ref = doc.get("tv_ref")
+    except (KeyError, TypeError, ValueError) as exc:
+        raise SeacraneInputError(f"--resume: {str(path)!r} is damaged: {exc}") from None
+    return {e.z: e.score for e in evals}, (None if tv_ref is None else float(tv_ref))
+
+
+def tune(spec: TuneSpec, problem: Problem, *, checkpoint: Path | None = None,
+         resume_from: Path | None = None, bar: Any = None,
+         stop_after_generations: int | None = None) -> TuneResult:
+    """Optimise ``spec.gains`` of ``spec.controller`` on ``problem.tuning``.
+
+    Parameters
+    ----------
+    spec : TuneSpec
+        What and how.
+    problem : Problem
+        Realisations and criterion (`load_problem`).
+    checkpoint : Path, optional
+        Written atomically after every generation.
+    resume_from : Path, optional
+        A checkpoint of the same spec whose candidates are served instead of simulated.
+    bar : seacrane.progress.ProgressBar, optional
+        Advanced by the runs of every generation.
+    stop_after_generations : int, optional
+        (Tests) stop with `TuneStoppedError` after this many generations were checkpointed.
+    """
+    start = time.perf_counter()
+    builder = _Builder(spec.controller)
+    gains = list(spec.gains)
+    d = len(gains)
+    cache: dict[tuple[float, ...], Score] = {}
+    tv_ref: float | None = None
+    if resume_from is not None:
+        cache, tv_ref = read_checkpoint(resume_from, spec)
+    before = _before_values(spec, problem.tuning[0])
+    z0 = None
+    if before is not None and all(g.low <= before[g.path] <= g.high for g in gains):
+        z0 = np.array([g.to_unit(before[g.path]) for g in gains])
+    evals: list[Evaluation] = []
+    best_hist: list[float] = []
+    counters = {"generation": 0, "simulated": 0}
+
+    def values_of(z: Sequence[float]) -> dict[str, float]:
+        # the scenario's own coordinate gives its own value exactly (no log round trip)
+        return {g.path: (before[g.path] if before is not None and z0 is not None
+                         and abs(zi - z0[i]) <= 1e-12 else g.from_unit(zi))
+                for i, (g, zi) in enumerate(zip(gains, z, strict=True))}
+
+    # the TV reference: the scenario's own gains (or the bounds' centre) on the tuning set
+    ref_values = before if before is not None else values_of([0.5] * d)
+    ref_runs = None
+    if tv_ref is None:
+        ref_runs = run_candidates(builder, problem.tuning, [ref_values])[0]
+        tvs = [_tv(s.metrics) for s in ref_runs if s.ok]
+        tv_ref = float(np.mean([t for t in tvs if math.isfinite(t)])) if any(
+            math.isfinite(t) for t in tvs) else 1.0
+    before_score = objective_value(
+        ref_runs if ref_runs is not None
+        else run_candidates(builder, problem.tuning, [ref_values])[0],
+        problem, spec.objective, tv_ref, spec.alpha, spec.level)
+
+    def evaluate(zs: np.ndarray) -> np.ndarray:
+        keys = [tuple(float(x) for x in z) for z in zs]
+        todo = [k for k in dict.fromkeys(keys) if k not in cache]
+        if todo:
+            runs = run_candidates(builder, problem.tuning, [values_of(k) for k in todo])
+            for k, r in zip(todo, runs, strict=True):
+                cache[k] = objective_value(r, problem, spec.objective, tv_ref, spec.alpha,
+                                           spec.level)
+            counters["simulated"] += len(todo)
+        g = counters["generation"]
+        for k in keys:
+            evals.append(Evaluation(k, g, cache[k]))
+        best_hist.append(min(e.score.objective for e in evals))
+        if checkpoint is not None:
+            atomic_write_text(checkpoint, json.dumps(_checkpoint_doc(spec, evals, tv_ref,
+                                                                      False)))
+        if bar is not None:
+            bar.advance(len(keys) * len(problem.tuning), note=f"generation {g}, best "
+                        f"{best_hist[-1]:.4g}")
+        counters["generation"] += 1
+        if stop_after_generations is not None and counters["generation"] >= \
+                stop_after_generations:
+            raise TuneStoppedError(f"stopped after {counters['generation']} generations")
+        return np.array([cache[k].objective for k in keys])
+
+    rng = np.random.default_rng(np.random.SeedSequence(spec.seed))
+    if spec.method == "de":
+        from scipy.optimize import differential_evolution
+
+        init = _lhs(spec.population, d, rng)
+        if z0 is not None:
+            init[0] = z0
+        differential_evolution(
+            lambda x: evaluate(np.atleast_2d(x.T)), bounds=[(0.0, 1.0)] * d,
+            maxiter=spec.generations, init=init, rng=rng, polish=False, tol=0.0,
+            atol=0.0, updating="deferred", vectorized=True)
+    else:
+        try:
+            import cma
+        except ImportError:
+            raise SeacraneInputError("--method cmaes: needs the 'cma' package (pip install "
+                                     "'seacrane[tune]'); or use --method de") from None
+        x0 = z0 if z0 is not None else np.full(d, 0.5)
+        opts = {"bounds": [0.0, 1.0], "popsize": spec.population,
+                "maxiter": spec.generations + 1, "seed": spec.seed + 1, "verbose": -9,
+                "tolfun": 0.0, "tolx": 0.0, "tolfunhist": 0.0, "tolflatfitness": 10**9,
+                "tolstagnation": 10**9}
+        if d == 1:
+            raise SeacraneInputError("--method cmaes: needs at least 2 gains (use --method de "
+                                     "for one)")
+        es = cma.CMAEvolutionStrategy(list(map(float, x0)), 0.3, opts)
+        while not es.stop():
+            xs = es.ask()
+            es.tell(xs, list(evaluate(np.array(xs))))
+    best = min(evals, key=lambda e: e.score.objective)  # the first of equal minima
+    if checkpoint is not None:
+        atomic_write_text(checkpoint, json.dumps(_checkpoint_doc(spec, evals, tv_ref, True)))
+    before_vals = ref_values
+    return TuneResult(spec=spec, before=dict(before_vals), tuned=values_of(best.z),
+                      before_score=before_score, tuned_score=best.score, evaluations=evals,
+                      best_per_generation=best_hist, simulated=counters["simulated"],
+                      wall_s=time.perf_counter() - start, problem=problem)
+
+
+# ---------------------------------------------------------------------------------------
+# The held-out comparison
+
+
+def _baseline_runs(problem: Problem, name: str) -> tuple[str, list[Any]]:
+    """(label, runs) of a baseline on the held-out set: a built-in name (the scenario's own
+    tuning), or a ``tune.json`` of an earlier tune on the same realisations (its tuned
+    gains)."""
+    from seacrane.control.dispatch import CONTROLLERS
+
+    if name.endswith(".json"):
+        p = Path(name)
+        try:
+            doc = json.loads(p.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise SeacraneInputError(f"--baselines: cannot read {name!r}: {exc}") from None
+        if not isinstance(doc, dict) or doc.get("format") != "seacrane-tune":
+            raise SeacraneInputError(f"--baselines: {name!r} is not a tune.json of seacrane "
+                                     f"tune")
+        seeds = [sc.seed for sc in problem.held_out]
+        if doc.get("held_out_seeds_sha256") != _seeds_sha(seeds):
+            raise SeacraneInputError(f"--baselines: {name!r} was tuned on other realisations "
+                                     f"(its held-out set differs): give the same FILE, "
+                                     f"--realisations, --held-out (and --seed for a scenario)")
+        ctl, values = doc["controller"], {k: float(v) for k, v in doc["tuned"].items()}
+        builder = _Builder(ctl)
+        return f"{ctl} (tuned, {p.parent.name}/{p.name})", run_candidates(
+            builder, problem.held_out, [values])[0]
+    if name not in CONTROLLERS:
+        raise SeacraneInputError(f"--baselines: unknown controller {name!r}; allowed: "
+                                 f"{', '.join(CONTROLLERS)} or a tune.json")
+    return name, run_candidates(_Builder(name), problem.held_out, [{}])[0]
+
+
+def _seeds_sha(seeds: Sequence[int]) -> str:
+    return hashlib.sha256(json.dumps(list(map(int, seeds))).encode()).hexdigest()
+
+
+def _metric_array(runs: Sequence[Any], name: str) -> np.ndarray:
+    return np.array([s.metrics.get(name, math.nan) if s.ok else math.nan for s in runs])
+
+
+def held_out_comparison(result: TuneResult, n_boot: int = 2000) -> dict[str, Any]:
+    """Before, tuned and every baseline on the held-out set: P(success) with its Wilson
+    interval, the payload band, peak force and force TV with bootstrap intervals, and the
+    paired differences tuned − other (`seacrane.campaign.stats`)."""
+    from seacrane.campaign.stats import bootstrap_ci, paired_difference, wilson_interval
+
+    problem = result.problem
+    assert problem is not None
+    spec = result.spec
+    builder = _Builder(spec.controller)
+    runs_before, runs_tuned = run_candidates(builder, problem.held_out,
+                                             [result.before, result.tuned])
+    groups: list[tuple[str, list[Any]]] = [(f"{spec.controller} (before)", runs_before),
+                                           (f"{spec.controller} (tuned)", runs_tuned)]
+    for b in spec.baselines:
+        groups.append(_baseline_runs(problem, b))
+    metrics = [problem.band_metric, "sway_band_rad", "peak_force_N", "control_tv_N"]
+    if problem.three_d:
+        metrics += ["delta_band_rad", "peak_gantry_force_N"]
+    seeds = iter(np.random.SeedSequence(spec.seed).spawn(1024))
+    per: dict[str, Any] = {}
+    success: dict[str, np.ndarray] = {}
+    for label, runs in groups:
+        s = np.array([r.ok and problem.criterion.evaluate(r.metrics) for r in runs], float)
+        success[label] = s
+        k, n = int(s.sum()), len(runs)
+        lo, hi = wilson_interval(k, n, spec.level)
+        per[label] = {
+            "success": {"estimate": k / n, "low": lo, "high": hi, "k": k, "n": n},
+            "diverged": int(sum(not r.ok for r in runs)),
+            "metrics": {m: bootstrap_ci(_metric_array(runs, m), "mean", n_boot, spec.level,
+                                        np.random.default_rng(next(seeds))).to_dict()
+                        for m in metrics}}
+    tuned_label = groups[1][0]
+    paired = []
+    for label, runs in groups:
+        if label == tuned_label:
+            continue
+        ds, _ = paired_difference(success[tuned_label], success[label], n_boot, spec.level,
+                                  np.random.default_rng(next(seeds)))
+        entry = {"other": label, "success_difference": ds.to_dict(), "metrics": {}}
+        for m in metrics:
+            iv, share = paired_difference(_metric_array(runs_tuned, m), _metric_array(runs, m),
+                                          n_boot, spec.level,
+                                          np.random.default_rng(next(seeds)))
+            entry["metrics"][m] = {"mean_difference": iv.to_dict(),
+                                   "share_tuned_better": None if math.isnan(share) else share}
+        paired.append(entry)
+    return {"metrics": metrics, "controllers": per, "paired": paired,
+            "held_out_seeds_sha256": _seeds_sha([sc.seed for sc in problem.held_out])}
+
+
+# ---------------------------------------------------------------------------------------
+# Outputs
+
+
+def tuned_document(result: TuneResult) -> dict[str, Any]:
+    """The base scenario's document with the tuned gains written into their paths (a user
+    controller's gains are not scenario fields: the document is unchanged)."""
+    import copy
+
+    assert result.problem is not None
+    doc = copy.deepcopy(result.problem.base_document)
+    from seacrane.control.user import is_user_spec
+
+    if is_user_spec(result.spec.controller):
+        return doc
+    for path, value in result.tuned.items():
+        node = doc
+        parts = path.split(".")
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+        node[parts[-1]] = float(value)
+    return doc
+
+
+def _fmt_iv(d: dict[str, Any], scale: float = 1.0, digits: int = 4) -> str:
+    if d.get("estimate") is None:
+        return "n/a"
+    lo = "n/a" if d.get("low") is None else f"{d['low'] * scale:.{digits}g}"
+    hi = "n/a" if d.get("high") is None else f"{d['high'] * scale:.{digits}g}"
+    return f"{d['estimate'] * scale:.{digits}g} [{lo}, {hi}]"
+
+
+_UNITS = {"payload_band_m": ("mm", 1e3), "payload_band_radius_m": ("mm", 1e3),
+          "sway_band_rad": ("mrad", 1e3), "delta_band_rad": ("mrad", 1e3),
+          "peak_force_N": ("N", 1.0), "control_tv_N": ("N", 1.0),
+          "peak_gantry_force_N": ("N", 1.0)}
+
+
+_METHOD_TEXT = {"de": "differential evolution (scipy)", "cmaes": "CMA-ES (cma)"}
+
+
+def tune_markdown(result: TuneResult, held: dict[str, Any], command: str) -> str:
+    """``tune.md``."""
+    spec, problem = result.spec, result.problem
+    assert problem is not None
+    lvl = f"{spec.level:.0%}"
+    obj = ("P(success): Wilson lower bound, tie-broken by force TV" if spec.objective ==
+           "success" else f"CVaR_{spec.alpha:g} of {problem.band_metric}")
+    lines = [f"# seacrane tune: {spec.controller} on {spec.source}", "",
+             f"Command: `{command}`", "",
+             "| | |", "|---|---|",
+             f"| realisations | {problem.campaign.source}: tuning set = samples 0–"
+             f"{spec.realisations - 1}, held-out set = samples {spec.realisations}–"
+             f"{spec.realisations + spec.held_out - 1} (independent draws) |",
+             f"| criterion | `{problem.criterion.text}` |",
+             f"| objective | {obj} (docs/controllers.md, 'seacrane tune') |",
+             f"| optimiser | {_METHOD_TEXT[spec.method]}, "
+             f"seed {spec.seed}, population {spec.population}, {spec.generations} generations |",
+             f"| candidates | {len(result.evaluations)} evaluated ({result.simulated} simulated "
+             f"in this process), {len(result.evaluations) * spec.realisations} runs |",
+             f"| wall time | {result.wall_s:.1f} s |", "",
+             "## Gains", "",
+             "| gain | unit | before | tuned | lower | upper | scale |",
+             "|---|---|---|---|---|---|---|"]
+    for g in spec.gains:
+        lines.append(f"| `{g.path}` | {g.unit} | {result.before[g.path]:.5g} | "
+                     f"{result.tuned[g.path]:.5g} | {g.low:.4g} | {g.high:.4g} | {g.scale} |")
+    b, t = result.before_score, result.tuned_score
+    lines += ["", f"## On the tuning set ({spec.realisations} realisations)", "",
+              "| | objective J | successes | Wilson lower bound | mean force TV [N] | "
+              f"CVaR_{spec.alpha:g} band [mm] | diverged |", "|---|---|---|---|---|---|---|"]
+    for label, s in (("before", b), ("tuned", t)):
+        lines.append(f"| {label} | {s.objective:.6g} | {s.successes}/{s.runs} | "
+                     f"{s.wilson_low:.4f} | {s.mean_tv:.4g} | {s.cvar * 1e3:.4g} | "
+                     f"{s.diverged} |")
+    metrics = held["metrics"]
+    head = " | ".join(f"{m} [{_UNITS.get(m, ('', 1.0))[0]}], mean [{lvl}]" for m in metrics)
+    lines += ["", f"## On the held-out set ({spec.held_out} realisations, never seen by the "
+              "optimiser)", "", f"| controller | P(success) [{lvl} Wilson] | diverged | {head} |",
+              "|---|---|---|" + "---|" * len(metrics)]
+    for label, e in held["controllers"].items():
+        cells = [_fmt_iv(e["metrics"][m], _UNITS.get(m, ("", 1.0))[1]) for m in metrics]
+        s = e["success"]
+        lines.append(f"| {label} | {s['estimate']:.3f} [{s['low']:.3f}, {s['high']:.3f}] "
+                     f"({s['k']}/{s['n']}) | {e['diverged']} | {' | '.join(cells)} |")
+    lines += ["", f"## Paired differences on the held-out set: tuned − other (mean, {lvl} "
+              "paired bootstrap; negative metrics favour the tuned controller)", "",
+              "| other | Δ P(success) | " + " | ".join(
+                  f"Δ {m} [{_UNITS.get(m, ('', 1.0))[0]}] (tuned better in)" for m in metrics)
+              + " |", "|---|---|" + "---|" * len(metrics)]
+    for p in held["paired"]:
+        cells = []
+        for m in metrics:
+            e = p["metrics"][m]
+            share = e["share_tuned_better"]
+            cells.append(f"{_fmt_iv(e['mean_difference'], _UNITS.get(m, ('', 1.0))[1])} "
+                         f"({'n/a' if share is None else f'{share:.0%}'})")
+        lines.append(f"| {p['other']} | {_fmt_iv(p['success_difference'], 1.0, 3)} | "
+                     f"{' | '.join(cells)} |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def convergence_figure(result: TuneResult, path: Path) -> Path:
+    """``convergence.png``: every candidate's objective by generation and the best so far."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from seacrane.study.plots import save_figure
+
+    fig, ax = plt.subplots(figsize=(7.0, 4.0))
+    gens = np.array([e.generation for e in result.evaluations])
+    objs = np.array([e.score.objective for e in result.evaluations])
+    ax.plot(gens, objs, "o", ms=3, color="#999999", alpha=0.6, label="candidates")
+    ax.plot(np.arange(len(result.best_per_generation)), result.best_per_generation, "-",
+            color="#0072B2", lw=2, marker="s", ms=4, label="best so far")
+    ax.axhline(result.before_score.objective, color="#D55E00", ls="--", lw=1.5,
+               label="before (the scenario's gains)")
+    lo = min(objs.min(), result.before_score.objective)
+    hi = max(np.quantile(objs, 0.9), result.before_score.objective)
+    if hi > lo:
+        ax.set_ylim(lo - 0.08 * (hi - lo), hi + 0.15 * (hi - lo))
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("generation (0: initial population)")
+    ax.set_ylabel("objective J (lower is better)" if result.spec.objective == "success"
+                  else f"CVaR_{result.spec.alpha:g} payload band [m]")
+    ax.set_title(f"seacrane tune: {result.spec.controller}, {result.spec.method}, "
+                 f"{result.spec.realisations} realisations")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    return save_figure(fig, path)
+
+
+def output_names(base_id: str) -> list[str]:
+    """The files `write_outputs` writes (and `CHECKPOINT`)."""
+    return [f"{base_id}-tuned.toml", "tune.md", "tune.json", "convergence.png", "report.html",
+            CHECKPOINT]
+
+
+def write_outputs(result: TuneResult, held: dict[str, Any], out: Path, command: str
+                  ) -> list[Path]:  # fmt: skip
+    """Write the tuned scenario, ``tune.md``, ``tune.json``, ``convergence.png`` and
+    ``report.html`` into ``out`` (atomically)."""
+    from seacrane.io import SEACRANE_TOML_MARK, toml_text
+    from seacrane.study.report import figures_section, markdown_html, page
+
+    problem = result.problem
+    assert problem is not None
+    spec = result.spec
+    names = output_names(problem.base_id)
+    written = []
+    gains = ", ".join(f"{k} = {v:.6g}" for k, v in result.tuned.items())
+    header = (f"{SEACRANE_TOML_MARK[2:]} tune: {spec.controller} tuned on {spec.source}\n"
+              f"command: {command}\n"
+              f"tuned: {gains}\n"
+              "(comments of the original file are not kept; see tune.md for the results)")
+    written.append(atomic_write_text(out / names[0], toml_text(tuned_document(result),
+                                                               header)))
+    md = tune_markdown(result, held, command)
+    written.append(atomic_write_text(out / "tune.md", md))
+    doc = {"format": "seacrane-tune", "controller": spec.controller, "spec": spec.to_dict(),
+           "command": command, "before": result.before, "tuned": result.tuned,
+           "tuning": {"before": result.before_score.to_dict(),
+                      "tuned": result.tuned_score.to_dict()},
+           "best_per_generation": result.best_per_generation,
+           "held_out": held, "held_out_seeds_sha256": held["held_out_seeds_sha256"],
+           "tuning_seeds": [sc.seed for sc in problem.tuning],
+           "held_out_seeds": [sc.seed for sc in problem.held_out],
+           "wall_s": result.wall_s}
+    written.append(atomic_write_text(out / "tune.json", json.dumps(_clean(doc), indent=1)))
+    png = convergence_figure(result, out / "convergence.png")
+    written.append(png)
+    written.append(atomic_write_text(out / "report.html", page(
+        f"seacrane tune: {spec.controller} on {spec.source}",
+        [f'<section id="summary">{markdown_html(md)}</section>',
+         figures_section([png], "Convergence")])))
+    return written
+
+
+def _clean(obj: Any) -> Any:
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def build_spec(source: str, controller: str, problem: Problem, *, gains: str | None = None,
+               bounds: str | None = None, method: str = "de", objective: str = "success",
+               alpha: float = 0.9, seed: int = 0, population: int = 20, generations: int = 10,
+               realisations: int = 100, held_out: int = 200, level: float = 0.95,
+               baselines: Sequence[str] = (), source_sha256: str = "") -> TuneSpec:
+    """A validated `TuneSpec` (every problem one `SeacraneInputError` naming the option)."""
+    if method not in METHODS:
+        raise SeacraneInputError(f"--method: must be one of {', '.join(METHODS)}, got "
+                                 f"{method!r}")
+    if objective not in OBJECTIVES:
+        raise SeacraneInputError(f"--objective: must be one of {', '.join(OBJECTIVES)}, got "
+                                 f"{objective!r}")
+    if not (math.isfinite(alpha) and 0.0 < alpha < 1.0):
+        raise SeacraneInputError(f"--alpha: must be in (0, 1), got {alpha:g}")
+    if not 0 <= seed < 2**32 - 1:
+        raise SeacraneInputError(f"--seed: must be an integer in [0, 2^32 - 2], got {seed}")
+    if not 5 <= population <= 10000:
+        raise SeacraneInputError(f"--population: must be an integer in [5, 10000] "
+                                 f"(differential evolution needs at least 5), got {population}")
+    if not 0 <= generations <= 100000:
+        raise SeacraneInputError(f"--generations: must be an integer in [0, 100000], got "
+                                 f"{generations}")
+    tunables = parse_bounds(bounds, parse_gains(gains, default_tunables(controller,
+                                                                        problem.tuning[0])))
+    # every bound against the schema: the first realisation at both ends of every range
+    from seacrane.control.user import is_user_spec
+
+    if not is_user_spec(controller):
+        for t in tunables:
+            for v in (t.low, t.high):
+                try:
+                    apply_values(problem.tuning[0], {t.path: v})
+                except SeacraneInputError as exc:
+                    raise SeacraneInputError(f"--bounds: {t.path} = {v:g}: {exc}") from None
+    return TuneSpec(source=source, controller=controller, gains=tuple(tunables),
+                    method=method, objective=objective, alpha=float(alpha), seed=int(seed),
+                    population=int(population), generations=int(generations),
+                    realisations=int(realisations), held_out=int(held_out),
+                    level=float(level), baselines=tuple(baselines),
+                    source_sha256=source_sha256)
+
+
+Run = Callable[..., Any]
