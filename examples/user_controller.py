@@ -52,13 +52,14 @@ def pd_step(params: np.ndarray, state: np.ndarray, meas: np.ndarray, out: np.nda
     out[Out.SWAY_THETA_HAT] = state[e + Est.SWAY_THETA]
 
 
-def _vectors(scenario: object) -> tuple[np.ndarray, np.ndarray]:
+def _vectors(scenario: object, gains: tuple[float, ...] = GAINS
+             ) -> tuple[np.ndarray, np.ndarray]:
     nominal = scenario.nominal  # type: ignore[attr-defined]
     proc = pack_processing(nominal, scenario.target_payload_y,  # type: ignore[attr-defined]
                            scenario.estimator, roll_compensation=True,  # type: ignore[attr-defined]
                            velocity_filter_tau=0.0)
     mass = nominal.crane.trolley_mass + nominal.crane.payload_mass
-    params = np.concatenate([proc, [mass, *GAINS]])
+    params = np.concatenate([proc, [mass, *gains]])
     return params, initial_processing_state(proc)
 
 
@@ -67,6 +68,26 @@ def make_kernel_pd(scenario: object) -> KernelController:
     params, state = _vectors(scenario)
     assert state.size == PROC_STATE and params.size == PROC_PARAMS + 5
     return KernelController(pd_step, params, state, name="kernel-pd")
+
+
+def make_tunable_pd(scenario: object, kp: float = 6.0, kd: float = 6.0, k_theta: float = 12.0,
+                    k_theta_dot: float = 1.5) -> KernelController:
+    """The kernel PD with its gains as keyword arguments, for ``seacrane tune``: it calls
+    ``make_tunable_pd(scenario, **gains)`` with the gains its ``TUNABLE`` names::
+
+        seacrane tune fig5 --controller examples/user_controller.py:make_tunable_pd --out out
+    """
+    params, state = _vectors(scenario, (kp, kd, k_theta, k_theta_dot))
+    return KernelController(pd_step, params, state, name="kernel-pd")
+
+
+make_tunable_pd.TUNABLE = {  # type: ignore[attr-defined]
+    "kp": (0.6, 60.0, "log"),          # [1/s^2]
+    "kd": (0.6, 60.0, "log"),          # [1/s]
+    "k_theta": (1.2, 120.0, "log"),    # [m/(s^2 rad)]
+    "k_theta_dot": (0.15, 15.0, "log"),  # [m/(s rad)]
+}
+"""What ``seacrane tune`` may vary: keyword -> (lower, upper, 'log' | 'lin')."""
 
 
 class PythonPd:

@@ -230,8 +230,8 @@ def written_by_seacrane(path: str | Path) -> bool:
         except Exception:  # noqa: BLE001 - any unreadable .mat is not ours
             return False
     if suffix == ".json":
-        if any(head.startswith(b'{"format": "' + f.encode() + b'"')
-               for f in SEACRANE_JSON_FORMATS):
+        first = re.match(rb'\{\s*"format":\s*"([a-z-]+)"', head)
+        if first is not None and first.group(1).decode() in SEACRANE_JSON_FORMATS:
             return True  # a document of seacrane's own format (it names it first)
         if st.st_size > 65536:
             return False

@@ -602,10 +602,12 @@ class _Builder:
 
 
 def run_candidates(builder: _Builder, scenarios: Sequence[Scenario],
-                   candidates: Sequence[dict[str, float]]) -> list[list[Any]]:
+                   candidates: Sequence[dict[str, float]],
+                   engine: str = "compiled") -> list[list[Any]]:
     """Every candidate on every scenario, all in one compiled batch (the runs of a
     generation are independent): ``out[c][r]`` is the `RunSummary` of candidate c on
-    scenario r."""
+    scenario r. ``engine="interpreted"`` gives the same bits slower (tests of user
+    kernels, which would otherwise compile for a minute)."""
     from seacrane.loop.simulate import run_batch
 
     runs, ctls = [], []
@@ -615,7 +617,7 @@ def run_candidates(builder: _Builder, scenarios: Sequence[Scenario],
             runs.append(s2)
             ctls.append(ctl)
     with np.errstate(all="ignore"):
-        out = run_batch(runs, ctls) if runs else []
+        out = run_batch(runs, ctls, engine=engine) if runs else []
     m = len(candidates)
     return [list(out[c::m]) for c in range(m)]
 
@@ -818,7 +820,7 @@ def read_checkpoint(path: Path, spec: TuneSpec) -> tuple[dict[tuple[float, ...],
 
 def tune(spec: TuneSpec, problem: Problem, *, checkpoint: Path | None = None,
          resume_from: Path | None = None, bar: Any = None,
-         stop_after_generations: int | None = None) -> TuneResult:
+         stop_after_generations: int | None = None, engine: str = "compiled") -> TuneResult:
     """Optimise ``spec.gains`` of ``spec.controller`` on ``problem.tuning``.
 
     Parameters
@@ -835,6 +837,8 @@ def tune(spec: TuneSpec, problem: Problem, *, checkpoint: Path | None = None,
         Advanced by the runs of every generation.
     stop_after_generations : int, optional
         (Tests) stop with `TuneStoppedError` after this many generations were checkpointed.
+    engine : str
+        ``"compiled"`` or ``"interpreted"`` (`run_candidates`).
     """
     start = time.perf_counter()
     builder = _Builder(spec.controller)
@@ -859,23 +863,25 @@ def tune(spec: TuneSpec, problem: Problem, *, checkpoint: Path | None = None,
                 for i, (g, zi) in enumerate(zip(gains, z, strict=True))}
 
     # the TV reference: the scenario's own gains (or the bounds' centre) on the tuning set
-    ref_values = before if before is not None else values_of([0.5] * d)
-    ref_runs = None
-    if tv_ref is None:
-        ref_runs = run_candidates(builder, problem.tuning, [ref_values])[0]
+    ref_z = tuple(float(x) for x in (z0 if z0 is not None else np.full(d, 0.5)))
+    ref_values = values_of(ref_z)
+    if tv_ref is None or ref_z not in cache:
+        ref_runs = run_candidates(builder, problem.tuning, [ref_values], engine)[0]
         tvs = [_tv(s.metrics) for s in ref_runs if s.ok]
-        tv_ref = float(np.mean([t for t in tvs if math.isfinite(t)])) if any(
-            math.isfinite(t) for t in tvs) else 1.0
-    before_score = objective_value(
-        ref_runs if ref_runs is not None
-        else run_candidates(builder, problem.tuning, [ref_values])[0],
-        problem, spec.objective, tv_ref, spec.alpha, spec.level)
+        if tv_ref is None:
+            tv_ref = float(np.mean([t for t in tvs if math.isfinite(t)])) if any(
+                math.isfinite(t) for t in tvs) else 1.0
+        cache[ref_z] = objective_value(ref_runs, problem, spec.objective, tv_ref, spec.alpha,
+                                       spec.level)
+        counters["simulated"] += 1
+    before_score = cache[ref_z]
 
     def evaluate(zs: np.ndarray) -> np.ndarray:
         keys = [tuple(float(x) for x in z) for z in zs]
         todo = [k for k in dict.fromkeys(keys) if k not in cache]
         if todo:
-            runs = run_candidates(builder, problem.tuning, [values_of(k) for k in todo])
+            runs = run_candidates(builder, problem.tuning, [values_of(k) for k in todo],
+                                  engine)
             for k, r in zip(todo, runs, strict=True):
                 cache[k] = objective_value(r, problem, spec.objective, tv_ref, spec.alpha,
                                            spec.level)
@@ -939,7 +945,8 @@ def tune(spec: TuneSpec, problem: Problem, *, checkpoint: Path | None = None,
 # The held-out comparison
 
 
-def _baseline_runs(problem: Problem, name: str) -> tuple[str, list[Any]]:
+def _baseline_runs(problem: Problem, name: str, engine: str = "compiled"
+                   ) -> tuple[str, list[Any]]:  # fmt: skip
     """(label, runs) of a baseline on the held-out set: a built-in name (the scenario's own
     tuning), or a ``tune.json`` of an earlier tune on the same realisations (its tuned
     gains)."""
@@ -962,11 +969,11 @@ def _baseline_runs(problem: Problem, name: str) -> tuple[str, list[Any]]:
         ctl, values = doc["controller"], {k: float(v) for k, v in doc["tuned"].items()}
         builder = _Builder(ctl)
         return f"{ctl} (tuned, {p.parent.name}/{p.name})", run_candidates(
-            builder, problem.held_out, [values])[0]
+            builder, problem.held_out, [values], engine)[0]
     if name not in CONTROLLERS:
         raise SeacraneInputError(f"--baselines: unknown controller {name!r}; allowed: "
                                  f"{', '.join(CONTROLLERS)} or a tune.json")
-    return name, run_candidates(_Builder(name), problem.held_out, [{}])[0]
+    return name, run_candidates(_Builder(name), problem.held_out, [{}], engine)[0]
 
 
 def _seeds_sha(seeds: Sequence[int]) -> str:
@@ -977,7 +984,8 @@ def _metric_array(runs: Sequence[Any], name: str) -> np.ndarray:
     return np.array([s.metrics.get(name, math.nan) if s.ok else math.nan for s in runs])
 
 
-def held_out_comparison(result: TuneResult, n_boot: int = 2000) -> dict[str, Any]:
+def held_out_comparison(result: TuneResult, n_boot: int = 2000,
+                        engine: str = "compiled") -> dict[str, Any]:
     """Before, tuned and every baseline on the held-out set: P(success) with its Wilson
     interval, the payload band, peak force and force TV with bootstrap intervals, and the
     paired differences tuned − other (`seacrane.campaign.stats`)."""
@@ -988,11 +996,11 @@ def held_out_comparison(result: TuneResult, n_boot: int = 2000) -> dict[str, Any
     spec = result.spec
     builder = _Builder(spec.controller)
     runs_before, runs_tuned = run_candidates(builder, problem.held_out,
-                                             [result.before, result.tuned])
+                                             [result.before, result.tuned], engine)
     groups: list[tuple[str, list[Any]]] = [(f"{spec.controller} (before)", runs_before),
                                            (f"{spec.controller} (tuned)", runs_tuned)]
     for b in spec.baselines:
-        groups.append(_baseline_runs(problem, b))
+        groups.append(_baseline_runs(problem, b, engine))
     metrics = [problem.band_metric, "sway_band_rad", "peak_force_N", "control_tv_N"]
     if problem.three_d:
         metrics += ["delta_band_rad", "peak_gantry_force_N"]
