@@ -53,7 +53,9 @@ Checkpoint and resume
     as JSON floats, and its objective) are written atomically to ``tune-checkpoint.json``.
     ``resume`` re-runs the seeded optimiser from the start and serves the recorded
     candidates from that record instead of simulating them, so a resumed tune equals an
-    uninterrupted one bit for bit (tested).
+    uninterrupted one bit for bit (tested). The baselines may change on a resume (they are
+    only run on the held-out set): a finished tune resumed with ``--baselines`` compares
+    itself with others without simulating a candidate again.
 """
 
 from __future__ import annotations
@@ -803,8 +805,10 @@ def read_checkpoint(path: Path, spec: TuneSpec) -> tuple[dict[tuple[float, ...],
         raise SeacraneInputError(f"--resume: cannot read {str(path)!r}: {exc}") from None
     if not isinstance(doc, dict) or doc.get("format") != "seacrane-tune-checkpoint":
         raise SeacraneInputError(f"--resume: {str(path)!r} is not a tune checkpoint")
-    want = json.loads(json.dumps(spec.to_dict()))
-    got = doc.get("spec", {})
+    # the baselines are only compared on the held-out set: a resume may change them
+    want = {k: v for k, v in json.loads(json.dumps(spec.to_dict())).items()
+            if k != "baselines"}
+    got = {k: v for k, v in doc.get("spec", {}).items() if k != "baselines"}
     if got != want:
         diff = sorted(k for k in set(want) | set(got) if want.get(k) != got.get(k))
         raise SeacraneInputError(
