@@ -928,9 +928,6 @@ def tune(spec: TuneSpec, problem: Problem, *, checkpoint: Path | None = None,
                 "maxiter": spec.generations + 1, "seed": spec.seed + 1, "verbose": -9,
                 "tolfun": 0.0, "tolx": 0.0, "tolfunhist": 0.0, "tolflatfitness": 10**9,
                 "tolstagnation": 10**9}
-        if d == 1:
-            raise SeacraneInputError("--method cmaes: needs at least 2 gains (use --method de "
-                                     "for one)")
         es = cma.CMAEvolutionStrategy(list(map(float, x0)), 0.3, opts)
         while not es.stop():
             xs = es.ask()
@@ -1258,6 +1255,9 @@ def build_spec(source: str, controller: str, problem: Problem, *, gains: str | N
                                  f"{generations}")
     tunables = parse_bounds(bounds, parse_gains(gains, default_tunables(controller,
                                                                         problem.tuning[0])))
+    if method == "cmaes" and len(tunables) < 2:
+        raise SeacraneInputError("--method cmaes: needs at least 2 gains (use --method de for "
+                                 "one)")
     # every bound against the schema: the first realisation at both ends of every range
     from seacrane.control.user import is_user_spec
 
