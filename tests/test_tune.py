@@ -91,6 +91,17 @@ def test_registry_and_default_bounds():
     assert t.from_unit(t.to_unit(2.5)) == pytest.approx(2.5, rel=1e-14)
 
 
+def test_every_builtin_controller_builds_at_both_ends_of_every_default_bound():
+    from seacrane.control.dispatch import CONTROLLERS, make_controller
+
+    planar, oblique = load_scenario("fig5"), load_scenario("sea-oblique")
+    for name in CONTROLLERS:
+        sc = oblique if name.endswith("-3d") else planar
+        for t in tn.default_tunables(name, sc):
+            for v in (t.low, t.high):
+                make_controller(name, tn.apply_values(sc, {t.path: v}))
+
+
 @pytest.mark.parametrize("text, needle", [
     ("controller.k1=5:1", "lower < upper"),
     ("controller.k1=0:1", "log scale needs lower > 0"),
