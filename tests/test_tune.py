@@ -286,3 +286,27 @@ def test_cli_tune_bad_input_is_one_line_exit_2(short, tmp_path, capsys):
     assert main([*base[:5], str(mine), *base[6:]]) == 2
     assert "did not write" in capsys.readouterr().err
     assert (mine / "tune.md").read_text() == "my notes\n"
+
+
+def test_docs_tables_are_the_recorded_tunes():
+    """docs/controllers.md quotes the tunes recorded in docs/tune/ (made by
+    scripts/tune_tables.py from their tune.json), and each was a tune on held-out sets
+    that the compared tunes share."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("tune_tables",
+                                                  ROOT / "scripts" / "tune_tables.py")
+    tables = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tables)
+    doc = (ROOT / "docs" / "controllers.md").read_text(encoding="utf-8")
+    assert tables.robustness_table() in doc
+    if (ROOT / "docs" / "tune" / "obl-fsmc3d.json").is_file():
+        assert tables.oblique_table() in doc
+    for rows in (tables.ROBUSTNESS, getattr(tables, "OBLIQUE", [])):
+        shas = {tables.load(name)["held_out_seeds_sha256"] for _, name, _ in rows
+                if (ROOT / "docs" / "tune" / f"{name}.json").is_file()}
+        assert len(shas) <= 1  # one held-out set per comparison
+    readme = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    fsmc = tables.load("rob-fsmc")["held_out"]["controllers"]
+    assert (f"P(payload band ≤ 5 mm) {fsmc['fsmc (before)']['success']['estimate']:.2f} to "
+            f"{fsmc['fsmc (tuned)']['success']['estimate']:.2f}") in readme
