@@ -66,7 +66,7 @@ import inspect
 import json
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -1275,5 +1275,3 @@ def build_spec(source: str, controller: str, problem: Problem, *, gains: str | N
                     level=float(level), baselines=tuple(baselines),
                     source_sha256=source_sha256)
 
-
-Run = Callable[..., Any]
