@@ -18,10 +18,13 @@ ROBUSTNESS = [  # (row, recorded tune, controller label in it)
     ("FSMC, tuned (ε, λ up to 30, 50 m/s)", "rob-fsmc-wide", "fsmc (tuned)"),
     ("LQR, default weights", "rob-lqr", "lqr (before)"),
     ("LQR, tuned", "rob-lqr", "lqr (tuned)"),
+    ("FSMC, tuned for CVaR₀.₉ of the band (wide bounds)", "rob-fsmc-cvar", "fsmc (tuned)"),
+    ("LQR, tuned for CVaR₀.₉ of the band", "rob-lqr-cvar", "lqr (tuned)"),
 ]
 ROBUSTNESS_PAIRS = [
     ("tuned FSMC − tuned LQR", "rob-fsmc", "lqr (tuned, rob-lqr/tune.json)"),
     ("tuned FSMC (wide) − tuned LQR", "rob-fsmc-wide", "lqr (tuned, rob-lqr/tune.json)"),
+    ("CVaR: tuned FSMC − tuned LQR", "rob-fsmc-cvar", "lqr (tuned, rob-lqr-cvar/tune.json)"),
 ]
 OBLIQUE = [
     ("3-D FSMC, default gains", "obl-fsmc3d", "fsmc-3d (before)"),

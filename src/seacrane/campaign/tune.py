@@ -81,7 +81,7 @@ from seacrane.loop.config import Scenario
 __all__ = ["METHODS", "OBJECTIVES", "CVAR_PENALTY", "Tunable", "TuneSpec", "Problem",
            "registry", "default_tunables", "parse_bounds", "parse_gains", "load_problem",
            "apply_values", "current_value", "default_campaign_text", "objective_value",
-           "tune", "TuneResult", "held_out_comparison", "CHECKPOINT"]
+           "tune", "TuneResult", "TuneStoppedError", "held_out_comparison", "CHECKPOINT"]
 
 METHODS = ("de", "cmaes")
 OBJECTIVES = ("success", "cvar")
