@@ -310,3 +310,10 @@ def test_docs_tables_are_the_recorded_tunes():
     fsmc = tables.load("rob-fsmc")["held_out"]["controllers"]
     assert (f"P(payload band ≤ 5 mm) {fsmc['fsmc (before)']['success']['estimate']:.2f} to "
             f"{fsmc['fsmc (tuned)']['success']['estimate']:.2f}") in readme
+    obl = tables.load("obl-fsmc3d")["held_out"]
+    peak = {k: v["metrics"]["peak_force_N"]["estimate"] for k, v in obl["controllers"].items()}
+    assert (f"({peak['fsmc-3d (tuned)']:.1f} against {peak['fsmc-3d (before)']:.1f} N)"
+            in readme)
+    gap = next(q for q in obl["paired"] if q["other"].startswith("lqr-3d (tuned"))
+    band = gap["metrics"]["payload_band_radius_m"]["mean_difference"]["estimate"]
+    assert f"holds the payload {band * 1e3:.1f} mm looser than the tuned 3-D LQR" in readme
