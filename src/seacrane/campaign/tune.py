@@ -1098,7 +1098,10 @@ def tune_markdown(result: TuneResult, held: dict[str, Any], command: str) -> str
              f"seed {spec.seed}, population {spec.population}, {spec.generations} generations |",
              f"| candidates | {len(result.evaluations)} evaluated ({result.simulated} simulated "
              f"in this process), {len(result.evaluations) * spec.realisations} runs |",
-             f"| wall time | {result.wall_s:.1f} s |", "",
+             f"| wall time | {result.wall_s:.1f} s in this process"
+             + (f" (resumed: {len(result.evaluations) - result.simulated} candidates "
+                "served from the checkpoint)" if result.simulated < len(result.evaluations)
+                else "") + " |", "",
              "## Gains", "",
              "| gain | unit | before | tuned | lower | upper | scale |",
              "|---|---|---|---|---|---|---|"]
@@ -1158,10 +1161,9 @@ def convergence_figure(result: TuneResult, path: Path) -> Path:
             color="#0072B2", lw=2, marker="s", ms=4, label="best so far")
     ax.axhline(result.before_score.objective, color="#D55E00", ls="--", lw=1.5,
                label="before (the scenario's gains)")
-    lo = min(objs.min(), result.before_score.objective)
-    hi = max(np.quantile(objs, 0.9), result.before_score.objective)
-    if hi > lo:
-        ax.set_ylim(lo - 0.08 * (hi - lo), hi + 0.15 * (hi - lo))
+    finite = objs[np.isfinite(objs) & (objs > 0.0)]
+    if finite.size and finite.min() > 0.0:
+        ax.set_yscale("log")  # J > 0: small steps of the best stay visible
     from matplotlib.ticker import MaxNLocator
 
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
