@@ -16,13 +16,14 @@ from seacrane.control.smc import SlidingModeParameters
 from seacrane.control.smc3d import Smc3dParameters
 from seacrane.errors import SeacraneInputError
 from seacrane.plant.actuator import HoistParameters
-from seacrane.plant.model import CraneParameters
+from seacrane.plant.model import CraneParameters, ElasticRope
 from seacrane.plant.rig import RigParameters
 from seacrane.plant.sensors import SensorParameters
 from seacrane.plant.ship import LandingDeck, RecordedMotion, ShipMotion
 from seacrane.validation import finite, identifier, non_negative, positive, shown, text_line
 
-__all__ = ["SimulationSettings", "Scenario", "MAX_ID_LENGTH", "MEMORY_BUDGET_BYTES"]
+__all__ = ["SimulationSettings", "Scenario", "MAX_ID_LENGTH", "MEMORY_BUDGET_BYTES",
+           "AXIAL_STEPS_MIN"]
 
 MAX_SEED = 2**63 - 1
 """The largest seed: numpy seeds take any integer, but stores and manifests keep int64."""
@@ -34,6 +35,11 @@ MEMORY_BUDGET_BYTES = 2 * 2**30
 GRID_ROWS_BOUND = 11
 """Rows of the ship grid (`seacrane.plant.dynamics.GRID_ROWS`; a test keeps them equal)."""
 SAMPLE_ROWS_BOUND = 40
+AXIAL_STEPS_MIN = 20
+"""RK4 steps an elastic rope's shortest axial period must span at least: ω·dt <= 2π/20
+(≈ 0.31). RK4's relative amplitude error of an oscillation is about (ω·dt)⁶/144 per step,
+so 20 steps per period lose about 1.3e-4 of the axial amplitude per period, and halving
+the step changes the reported metrics by far less than 0.5 % (tested)."""
 """Floats stored per sample (log rows, sensor draws), an upper bound."""
 
 
@@ -197,6 +203,12 @@ class Scenario:
         payload's targets are the spot's X and Y; a hoist must lower it there).
     criteria : Criteria
         The bands the runs are judged by (figures draw them).
+    rope : ElasticRope or None
+        An elastic hoisting wire (``[rope]``): the payload's distance from the trolley
+        becomes a coordinate, the wire goes slack when it would push; None for the rigid
+        rope of the paper. Its shortest axial period, 2π√(m_p·l_min/EA) with l_min the
+        shortest rope the run can have (``hoist.min_length`` with a hoist), must span
+        `AXIAL_STEPS_MIN` integrator steps.
     """
 
     id: str
@@ -219,6 +231,7 @@ class Scenario:
     controller_3d: Smc3dParameters | None = None
     landing: LandingDeck | None = None
     criteria: Criteria = Criteria()
+    rope: ElasticRope | None = None
 
     def __post_init__(self) -> None:
         identifier("id", self.id, MAX_ID_LENGTH)
@@ -275,6 +288,30 @@ class Scenario:
 
         if self.landing is not None:
             self._check_landing(self.landing)
+        if self.rope is not None:
+            self._check_axial_mode(self.rope)
+
+    @property
+    def shortest_rope(self) -> float:
+        """The shortest paid-out rope the run can have [m]: ``hoist.min_length`` with a
+        hoist (its controller may pay in below the profile), else ``crane.rope_length``."""
+        if self.hoist is None:
+            return self.rope_length
+        return min(self.rope_length, self.hoist.min_length)
+
+    def _check_axial_mode(self, rope: ElasticRope) -> None:
+        """Refuse a run whose integrator step does not resolve the rope's axial mode."""
+        length, m_p = self.shortest_rope, self.crane.payload_mass
+        period = 2.0 * math.pi / rope.axial_frequency(length, m_p)
+        dt_max = period / AXIAL_STEPS_MIN
+        dt = self.simulation.integrator_step
+        if dt > dt_max * (1 + 1e-12):
+            ea_max = rope.stiffness * (dt_max / dt) ** 2
+            raise SeacraneInputError(
+                f"simulation.integrator_step: must be <= {dt_max:.3g} s with rope.stiffness "
+                f"{rope.stiffness:g} N (the axial period 2*pi*sqrt(m_p*l/EA) = {period:.3g} s "
+                f"at l = {length:g} m needs {AXIAL_STEPS_MIN} RK4 steps), got {dt:g} s; lower "
+                f"simulation.integrator_step or make rope.stiffness at most {ea_max:.3g} N")
 
     def _check_landing(self, deck: LandingDeck) -> None:
         h = self.crane.crane_height

@@ -45,6 +45,7 @@ from seacrane.plant.actuator import (
 from seacrane.plant.dynamics import (
     GRID_ROWS,
     PLANT_STATE_SIZE,
+    ROPE_COLLAPSE_FRACTION,
     Mode,
     PlantParam,
     PlantState,
@@ -53,11 +54,14 @@ from seacrane.plant.dynamics import (
     ShipSource,
     deck_at,
     fill_harmonic_grid,
+    rk4_elastic_gantry_period,
+    rk4_elastic_period,
     rk4_full_period,
     rk4_gantry_period,
     rk4_period,
     rk4_planar_period,
     sample,
+    sample_elastic_only,
     sample_full_only,
     sample_gantry_only,
     sample_planar_only,
@@ -88,6 +92,7 @@ __all__ = [
 _HALF_PI = 0.5 * math.pi
 _PLANAR_MODE = float(Mode.PLANAR)
 _GANTRY_MODE = int(Mode.GANTRY)
+_ELASTIC_GANTRY_MODE = int(Mode.ELASTIC_GANTRY)
 _HARMONIC = float(ShipKind.HARMONIC)
 
 
@@ -119,6 +124,10 @@ class Status(enum.IntEnum):
     """A Python controller raised or returned something that is not a force."""
     LANDED = 5
     """The payload touched the landing deck: the run ends there (a success)."""
+    BAD_ROPE = 6
+    """An elastic rope went so slack that the payload came within
+    `seacrane.plant.dynamics.ROPE_COLLAPSE_FRACTION` of the paid-out length of the
+    trolley."""
 
 
 class RunParam(enum.IntEnum):
@@ -134,7 +143,7 @@ class RunParam(enum.IntEnum):
     """dt [s]."""
     MODE = 4
     """The model (`seacrane.plant.dynamics.Mode`): 1 planar (δ ≡ 0), 0 full with the
-    gantry fixed, 2 with the gantry actuated."""
+    gantry fixed, 2 with the gantry actuated; 3 and 4 the same two with an elastic rope."""
     TRACES = 5
     """1: fill the log rows."""
 
@@ -150,6 +159,7 @@ _BAD_FORCE = int(Status.BAD_FORCE)
 _BAD_STATE = int(Status.BAD_STATE)
 _BAD_SWAY = int(Status.BAD_SWAY)
 _LANDED = int(Status.LANDED)
+_BAD_ROPE = int(Status.BAD_ROPE)
 
 
 class LogRow(enum.IntEnum):
@@ -189,6 +199,8 @@ class LogRow(enum.IntEnum):
     PAYLOAD_Z_DOT = 31
     DECK_Z = 32
     DECK_Z_DOT = 33
+    ROPE_STRETCH = 34
+    ROPE_STRETCH_DOT = 35
 
 
 LOG_ROWS = len(LogRow)
@@ -309,6 +321,8 @@ def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: 
         log[LogRow.PAYLOAD_Z_DOT, k] = vz
         log[LogRow.DECK_Z, k] = deck_z
         log[LogRow.DECK_Z_DOT, k] = deck_z_dot
+        log[LogRow.ROPE_STRETCH, k] = x[PlantState.ROPE_STRETCH]
+        log[LogRow.ROPE_STRETCH_DOT, k] = x[PlantState.ROPE_STRETCH_DOT]
 
 
 @jitable
@@ -320,7 +334,8 @@ def advance(k: int, out: np.ndarray, x: np.ndarray, meas: np.ndarray, ship_now: 
     check, and sense t_{k+1}. Returns a `Status` (RUNNING while the run goes on)."""
     mode = int(rp[RunParam.MODE])
     held, force = actuate(out[Out.FORCE], meas[Meas.TROLLEY_Y], x[3], ap, ast)
-    force_x = gantry_force(out[Out.FORCE_X], ap) if mode == _GANTRY_MODE else 0.0
+    drives_gantry = mode == _GANTRY_MODE or mode == _ELASTIC_GANTRY_MODE
+    force_x = gantry_force(out[Out.FORCE_X], ap) if drives_gantry else 0.0
     _record(k, x, meas, out, ship_now, held, force, force_x, pp, sp, ap, rp, mp, acc, log)
     if k == int(rp[RunParam.SAMPLES]):
         return _OK
@@ -340,6 +355,8 @@ def advance(k: int, out: np.ndarray, x: np.ndarray, meas: np.ndarray, ship_now: 
             return _BAD_STATE
     if abs(x[1]) >= _HALF_PI or abs(x[2]) >= _HALF_PI:
         return _BAD_SWAY
+    if x[PlantState.ROPE_STRETCH] <= (ROPE_COLLAPSE_FRACTION - 1.0) * x[PlantState.ROPE_LENGTH]:
+        return _BAD_ROPE  # r = l + e at most the fraction of l: the payload at the trolley
     sense(k + 1, x, rp, sp, grid, sens, draws, meas, ship_now)
     return _RUNNING
 
@@ -368,10 +385,19 @@ _record_gantry = specialise(_record, sample_plant=sample_gantry_only)
 advance_gantry = specialise(advance, rk4_period=rk4_gantry_period, _record=_record_gantry,
                             sense=sense_3d)  # fmt: skip
 """`advance` of a run with the gantry actuated."""
+_record_elastic = specialise(_record, sample_plant=sample_elastic_only)
+advance_elastic = specialise(advance, rk4_period=rk4_elastic_period, _record=_record_elastic,
+                             sense=sense_3d)  # fmt: skip
+"""`advance` of a run with an elastic rope and the gantry held."""
+advance_elastic_gantry = specialise(advance, rk4_period=rk4_elastic_gantry_period,
+                                    _record=_record_elastic, sense=sense_3d)  # fmt: skip
+"""`advance` of a run with an elastic rope and the gantry actuated."""
 ADVANCE_BY_MODE = {int(Mode.PLANAR): advance_planar, int(Mode.FULL): advance_full,
-                   int(Mode.GANTRY): advance_gantry}  # fmt: skip
+                   int(Mode.GANTRY): advance_gantry, int(Mode.ELASTIC): advance_elastic,
+                   int(Mode.ELASTIC_GANTRY): advance_elastic_gantry}  # fmt: skip
 SENSE_BY_MODE = {int(Mode.PLANAR): sense_planar, int(Mode.FULL): sense_3d,
-                 int(Mode.GANTRY): sense_3d}  # fmt: skip
+                 int(Mode.GANTRY): sense_3d, int(Mode.ELASTIC): sense_3d,
+                 int(Mode.ELASTIC_GANTRY): sense_3d}  # fmt: skip
 
 control_step = smc_control
 """The controller step `run` calls: the paper's SMC/FSMC; `run_for` specialises the same

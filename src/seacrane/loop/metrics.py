@@ -73,9 +73,11 @@ METRICS: dict[str, tuple[str, str]] = {
                                   "t ≥ band_start"),
     "delta_band_rad": ("rad", "max |δ| for t ≥ band_start (the out-of-plane sway)"),
     "peak_delta_rad": ("rad", "max |δ| over the whole run"),
-    "peak_tension_N": ("N", "max rope tension T over the whole run, from the payload's "
-                            "equation of motion"),
-    "tension_daf": ("1", "dynamic amplification factor: peak tension / static tension m_p g"),
+    "peak_tension_N": ("N", "max rope tension T over the whole run (the tension maximum): "
+                            "rigid rope, from the payload's equation of motion; elastic "
+                            "([rope]), the wire's max(0, k e + c ė)"),
+    "tension_daf": ("1", "dynamic amplification factor (DAF): peak tension / static tension "
+                         "m_p g"),
     "peak_gantry_force_N": ("N", "max |f_x| of the applied gantry force (0: gantry fixed)"),
     "gantry_control_tv_N": ("N", "total variation Σ|f_x,k+1 − f_x,k| of the applied gantry "
                                  "force"),
@@ -86,6 +88,14 @@ METRICS: dict[str, tuple[str, str]] = {
                                           "relative to the deck at touchdown (< 0: closing)"),
     "touchdown_offset_m": ("m", "landing: horizontal distance from the landing spot at "
                                 "touchdown"),
+    "tension_min_N": ("N", "min rope tension T over the whole run: an elastic wire's is 0 "
+                           "while slack; a rigid rope's is < 0 where the rigid model would "
+                           "need the rope to push (it cannot: use [rope])"),
+    "slack_events": ("1", "taut-to-slack transitions of the rope: a sample with T > 0 "
+                          "followed by one with T <= 0"),
+    "slack_time_s": ("s", "time with the rope slack, T <= 0 (slack samples x T_s)"),
+    "snap_load_peak_N": ("N", "max T from the first slack sample on: the snap load when the "
+                              "wire catches the payload again (NaN: never slack)"),
 }
 """Name → (unit, definition) of every reported metric, in the accumulator's order."""
 
@@ -153,6 +163,13 @@ class MetricAcc(enum.IntEnum):
     TOUCHDOWN_TIME = 25
     TOUCHDOWN_VELOCITY = 26
     TOUCHDOWN_OFFSET = 27
+    TENSION_MIN = 28
+    SLACK_PREVIOUS = 29
+    """1: the previous sample was slack, 0: taut, −1: no sample yet."""
+    SLACK_EVENTS = 30
+    SLACK_SAMPLES = 31
+    SNAP_PEAK = 32
+    """max T from the first slack sample on (NaN until then)."""
 
 
 METRIC_ACC = len(MetricAcc)
@@ -203,6 +220,9 @@ def initial_metrics(acc: np.ndarray) -> None:
     acc[MetricAcc.PAYLOAD_LAST_OUT] = -1.0
     acc[MetricAcc.TROLLEY_LAST_OUT] = -1.0
     acc[MetricAcc.PREVIOUS_COMMAND] = np.nan
+    acc[MetricAcc.TENSION_MIN] = np.inf
+    acc[MetricAcc.SLACK_PREVIOUS] = -1.0
+    acc[MetricAcc.SNAP_PEAK] = np.nan
 
 
 @jitable
@@ -212,6 +232,24 @@ def _max_abs(acc: np.ndarray, slot: int, value: float) -> None:
     current = acc[slot]
     if current == current and not v <= current:
         acc[slot] = v
+
+
+@jitable
+def _tension_update(acc: np.ndarray, tension: float) -> None:
+    """The slack and snap part of `metrics_update` for the rope tension ``tension`` [N]."""
+    current = acc[MetricAcc.TENSION_MIN]
+    if current == current and not tension >= current:  # NaN sticky, as numpy's min
+        acc[MetricAcc.TENSION_MIN] = tension
+    slack = tension <= 0.0
+    if slack:
+        acc[MetricAcc.SLACK_SAMPLES] += 1.0
+        if acc[MetricAcc.SLACK_PREVIOUS] == 0.0:
+            acc[MetricAcc.SLACK_EVENTS] += 1.0
+        if acc[MetricAcc.SNAP_PEAK] != acc[MetricAcc.SNAP_PEAK]:
+            acc[MetricAcc.SNAP_PEAK] = -np.inf
+    if acc[MetricAcc.SNAP_PEAK] == acc[MetricAcc.SNAP_PEAK] and tension > acc[MetricAcc.SNAP_PEAK]:
+        acc[MetricAcc.SNAP_PEAK] = tension
+    acc[MetricAcc.SLACK_PREVIOUS] = 1.0 if slack else 0.0
 
 
 @jitable
@@ -263,6 +301,7 @@ def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
     acc[MetricAcc.PREVIOUS_COMMAND] = force_command
     acc[MetricAcc.PREVIOUS_FORCE_X] = force_x
     acc[MetricAcc.HOIST_TRAVEL] += abs(rope_dot) * mp[MetricParam.SAMPLE_PERIOD]
+    _tension_update(acc, tension)
     if payload_z <= deck_z and acc[MetricAcc.TOUCHDOWN_TIME] != acc[MetricAcc.TOUCHDOWN_TIME]:
         acc[MetricAcc.TOUCHDOWN_TIME] = k * mp[MetricParam.SAMPLE_PERIOD]
         acc[MetricAcc.TOUCHDOWN_VELOCITY] = payload_z_dot - deck_z_dot
@@ -319,6 +358,10 @@ def metrics_finish(acc: np.ndarray, mp: np.ndarray, out: np.ndarray) -> None:
     out[22] = acc[MetricAcc.TOUCHDOWN_TIME]
     out[23] = acc[MetricAcc.TOUCHDOWN_VELOCITY]
     out[24] = acc[MetricAcc.TOUCHDOWN_OFFSET]
+    out[25] = acc[MetricAcc.TENSION_MIN]
+    out[26] = acc[MetricAcc.SLACK_EVENTS]
+    out[27] = acc[MetricAcc.SLACK_SAMPLES] * ts
+    out[28] = acc[MetricAcc.SNAP_PEAK]
 
 
 def _series_metrics(mp: np.ndarray, theta: np.ndarray, delta: np.ndarray,

@@ -46,7 +46,11 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "deck_z": ("m", "height of the landing deck's spot, reference frame (-inf: no deck)"),
     "deck_z_dot": ("m/s", "its vertical velocity"),
     "payload_z_ref": ("m", "planned payload height Z_d = h − l_ref, reference frame"),
-    "rope_tension": ("N", "rope tension T, from the payload's equation of motion"),
+    "rope_tension": ("N", "rope tension T: rigid rope, from the payload's equation of motion; "
+                          "elastic ([rope]), the wire's max(0, k e + c ė), 0 when slack"),
+    "rope_stretch": ("m", "stretch e of an elastic rope: trolley-payload distance minus the "
+                          "paid-out length l (0: rigid rope; < 0: slack)"),
+    "rope_stretch_dot": ("m/s", "its rate ė"),
     "force_command": ("N", "force commanded by the controller"),
     "force": ("N", "force applied to the trolley at the sample (after limit, delay and drive)"),
     "voltage": ("V", "motor terminal voltage held over the sample (rig drive only)"),

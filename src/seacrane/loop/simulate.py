@@ -91,6 +91,8 @@ from seacrane.plant.dynamics import (
     ShipRow,
     ShipSource,
     fill_roll_trig,
+    full_sample,
+    gantry_sample,
     pack_deck,
 )
 from seacrane.plant.sensors import pack_sensors, sensor_draws
@@ -109,6 +111,7 @@ __all__ = [
     "warm_up",
     "COMPILE_BUDGET_S",
     "interpreted_estimate_s",
+    "initial_stretch",
 ]
 
 ENGINES = ("auto", "compiled", "interpreted")
@@ -340,6 +343,26 @@ def _cached_draws(seed: int, samples: int, pitch: bool) -> np.ndarray:
     return draws
 
 
+def initial_stretch(scenario: Scenario, x: np.ndarray, pp: np.ndarray,
+                    gantry_free: bool) -> float:  # fmt: skip
+    """The elastic rope's stretch at t = 0 [m]: the rigid rope's tension at the initial
+    state (at rest, the ship's motion at t = 0, no trolley or gantry force) over
+    k = EA/l, so that the payload starts in the quasi-static equilibrium of the wire
+    (m_p·g·l/EA hanging still on a ship at rest) and converges to the rigid run as
+    EA → ∞; ė(0) = 0 (the rigid tension's rate is 0 from rest)."""
+    kin = scenario.ship.kinematics(0.0)
+    ship = np.array([float(getattr(kin, name)) for name in SHIP_ROWS]
+                    + [math.sin(float(kin.roll)), math.cos(float(kin.roll))])  # fmt: skip
+    rigid = x.copy()
+    rigid[PlantState.ROPE_STRETCH] = 0.0
+    if gantry_free:
+        _, _, _, tension, _ = interpreted(gantry_sample)(rigid, ship, 0.0, 0.0, pp)
+    else:
+        _, _, _, tension, _ = interpreted(full_sample)(rigid, ship, 0.0, pp)
+    assert scenario.rope is not None
+    return float(tension) * scenario.rope_length / scenario.rope.stiffness
+
+
 def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
             grid_out: np.ndarray | None = None) -> Prepared:  # fmt: skip
     """Pack a scenario and a controller for the kernels.
@@ -368,7 +391,9 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
     rp[RunParam.SUBSTEPS] = n_sub
     rp[RunParam.SAMPLE_PERIOD] = ts
     rp[RunParam.INTEGRATOR_STEP] = dt
-    if _drives_gantry(scenario, ctl):
+    if scenario.rope is not None:
+        mode = Mode.ELASTIC_GANTRY if _drives_gantry(scenario, ctl) else Mode.ELASTIC
+    elif _drives_gantry(scenario, ctl):
         mode = Mode.GANTRY
     elif pitch_free and sim.initial_sway_delta == 0.0 and scenario.hoist is None:
         mode = Mode.PLANAR
@@ -385,6 +410,9 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
     pp[PlantParam.GANTRY_POSITION] = crane.gantry_position
     pp[PlantParam.ROPE_LENGTH] = scenario.rope_length
     pp[PlantParam.GANTRY_MASS] = crane.gantry_mass
+    if scenario.rope is not None:
+        pp[PlantParam.ROPE_STIFFNESS] = scenario.rope.stiffness
+        pp[PlantParam.ROPE_DAMPING] = scenario.rope.damping
     rig = scenario.rig
     ap = pack_actuator(sim.force_limit, 0 if rig is None else rig.delay_samples,
                        None if rig is None else rig.drive, ts,
@@ -396,6 +424,8 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
     x[PlantState.SWAY_DELTA] = sim.initial_sway_delta
     x[PlantState.GANTRY_X] = crane.gantry_position
     x[PlantState.ROPE_LENGTH] = scenario.rope_length
+    if scenario.rope is not None:
+        x[PlantState.ROPE_STRETCH] = initial_stretch(scenario, x, pp, mode == Mode.ELASTIC_GANTRY)
     if controller is None and scenario.user_controller is None:
         kind, cp, cs0 = _packed_controller(scenario.controller, scenario.nominal,
                                            float(scenario.target_payload_y),
@@ -506,6 +536,11 @@ def _message(status: int, last: int, ts: float, x: np.ndarray, name: str) -> tup
     if status == Status.BAD_STATE:
         return "diverged", (f"state became non-finite between t={last * ts:.4g} s and "
                             f"{(last + 1) * ts:.4g} s")  # fmt: skip
+    if status == Status.BAD_ROPE:
+        return "diverged", (f"the slack rope let the payload rise to the trolley by "
+                            f"t={(last + 1) * ts:.4g} s (stretch "
+                            f"{x[PlantState.ROPE_STRETCH]:.3g} m of "
+                            f"{x[PlantState.ROPE_LENGTH]:.3g} m paid out)")  # fmt: skip
     return "diverged", (f"sway left (-pi/2, pi/2) rad by t={(last + 1) * ts:.4g} s "
                         f"(theta={x[1]:.3g}, delta={x[2]:.3g} rad)")  # fmt: skip
 
@@ -545,6 +580,8 @@ def _result(p: Prepared, log: np.ndarray, count: int, status: str, message: str
             **({} if sc.simulation.gantry_force_limit is None
                else {"gantry_force_limit_N": sc.simulation.gantry_force_limit}),
             **_metric_targets(sc),
+            **({} if sc.rope is None else {"rope_stiffness_N": sc.rope.stiffness,
+                                           "rope_damping": sc.rope.damping}),
             "controller": _controller_name(p.controller),
             "seacrane_version": __version__,
         },

@@ -26,6 +26,8 @@ __all__ = [
     "energy",
     "jacobi_energy",
     "lagrangian_time_partial",
+    "elastic_mass_matrix_and_forcing",
+    "elastic_energy",
 ]
 
 
@@ -1685,3 +1687,303 @@ def lagrangian_time_partial(
     t62 = t0*t60 + t40*t57 - t44*t56
     dLdt = -g*z_dot*(m_p + m_t) + l_ddot*t32*(-t21*t48*t50 - t25*t47*t48 + 2*t30*t35) + l_dot*(g*m_p*t21*t22 + t32*(t35*t48*theta_dot + t47*(2*t25*t30*theta_dot - 2*t37) + t50*(t21*t31*theta_dot + t28))) + phi_ddot*(t20*(t34*t53 + t46*t54 + t49*t55) + t32*(t35*t53 + t47*t54 + t50*t55)) + phi_dot*(-g*(m_p*t7 + m_t*t7) + t20*(t34*t59 + t46*t61 + t49*t62) + t32*(t35*t59 + t47*t61 + t50*t62)) + psi_ddot*(t20*(t46*t51 + t49*t52) + t32*(t47*t51 + t50*t52)) + psi_dot*(-g*(m_p*t16 + m_t*t16) + t20*(t18*t46 + t49*t58) + t32*(t18*t47 + t50*t58)) + z_ddot*(t19*t20 + t32*(l*t28 + t19 + t21*t29*t31 - 2*t24))
     return dLdt
+
+
+def elastic_mass_matrix_and_forcing(
+    x: float,
+    y: float,
+    theta: float,
+    delta: float,
+    r: float,
+    x_dot: float,
+    y_dot: float,
+    theta_dot: float,
+    delta_dot: float,
+    r_dot: float,
+    z_ddot: float,
+    phi: float,
+    phi_dot: float,
+    phi_ddot: float,
+    psi: float,
+    psi_dot: float,
+    psi_ddot: float,
+    f_x: float,
+    f_y: float,
+    tension: float,
+    m_g: float,
+    m_t: float,
+    m_p: float,
+    g: float,
+    h: float,
+) -> tuple[float, ...]:
+    """M and F of the crane with an elastic rope, q = (x, y, θ, δ, r) (`derive_elastic`).
+
+    Rows: the x and y equations [N], the θ and δ equations [N·m], the r equation [N]
+    (its generalized force is −T). M is symmetric; of its upper triangle only the
+    entries not identically zero are returned (E12 = E34 = E35 = E45 = 0). With the
+    gantry held drop the x row (ẋ = ẍ = 0).
+
+    Parameters
+    ----------
+    x : float
+        gantry position x along x_s [m]
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    delta : float
+        lateral sway δ, absolute [rad]
+    r : float
+        rope distance r from the trolley to the payload (paid-out length + stretch) [m]
+    x_dot : float
+        gantry velocity ẋ along x_s [m/s]
+    y_dot : float
+        ẏ [m/s]
+    theta_dot : float
+        θ̇ [rad/s]
+    delta_dot : float
+        δ̇ [rad/s]
+    r_dot : float
+        ṙ [m/s]
+    z_ddot : float
+        heave acceleration z̈ [m/s²]
+    phi : float
+        roll φ about x_s [rad]
+    phi_dot : float
+        φ̇ [rad/s]
+    phi_ddot : float
+        φ̈ [rad/s²]
+    psi : float
+        pitch ψ about y [rad]
+    psi_dot : float
+        ψ̇ [rad/s]
+    psi_ddot : float
+        ψ̈ [rad/s²]
+    f_x : float
+        gantry force f_x along x_s [N]
+    f_y : float
+        trolley force f_y [N]
+    tension : float
+        rope tension T pulling the payload toward the trolley (>= 0) [N]
+    m_g : float
+        gantry bridge mass m_g (moves with x only) [kg]
+    m_t : float
+        trolley mass m_t [kg]
+    m_p : float
+        payload mass m_p [kg]
+    g : float
+        gravitational acceleration g [m/s²]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+
+    Returns
+    -------
+    (E11, E13, E14, E15, E22, E23, E24, E25, E33, E44, E55, EF1, ..., EF5) : tuple
+        M_ij [kg, kg·m, kg·m²]; F1, F2, F5 [N], F3, F4 [N·m].
+    """
+    t0 = m_p + m_t
+    t1 = m_g + t0
+    t2 = math.sin(theta)
+    t3 = delta - psi
+    t4 = m_p*math.sin(t3)
+    t5 = r*t4
+    t6 = t2*t5
+    t7 = math.cos(t3)
+    t8 = math.cos(theta)
+    t9 = m_p*r
+    t10 = t8*t9
+    t11 = t10*t7
+    t12 = t4*t8
+    t13 = math.cos(phi)
+    t14 = t13*t8
+    t15 = math.sin(phi)
+    t16 = t15*t2
+    t17 = t16*t7
+    t18 = t14 + t17
+    t19 = t18*t9
+    t20 = t15*t8
+    t21 = t20*t5
+    t22 = t20*t7
+    t23 = m_p*(t13*t2 - t22)
+    t24 = m_p*r*r
+    t25 = t8*t8
+    t26 = t0*y
+    t27 = psi_ddot*t15
+    t28 = math.sin(psi)
+    t29 = 2*y_dot
+    t30 = t0*t15
+    t31 = psi_dot*t30
+    t32 = psi_dot*psi_dot
+    t33 = 2*phi_dot*psi_dot
+    t34 = 2*r_dot
+    t35 = t34*theta_dot
+    t36 = delta_dot*delta_dot
+    t37 = r*t12
+    t38 = theta_dot*theta_dot
+    t39 = r*t38
+    t40 = t2*t9
+    t41 = t40*t7
+    t42 = delta_dot*theta_dot
+    t43 = 2*t42
+    t44 = h*phi_ddot
+    t45 = phi_dot*phi_dot
+    t46 = 2*x_dot
+    t47 = t30*math.cos(psi)
+    t48 = h*t32
+    t49 = delta_dot*t34
+    t50 = t20*t4
+    t51 = t16*t5
+    t52 = t36*t9
+    t53 = math.cos(delta)
+    t54 = g*t53
+    t55 = t53*z_ddot
+    t56 = t24*math.sin(2*theta)
+    t57 = psi_ddot*x
+    t58 = psi_dot*t46
+    t59 = t32*x
+    t60 = t13*t2
+    t61 = psi_ddot*t5
+    t62 = psi_dot*t29
+    t63 = t32*y
+    t64 = h*t33
+    t65 = t33*y
+    t66 = phi_ddot*y
+    t67 = -t13*t2*t7 + t20
+    t68 = t67*t9
+    t69 = phi_dot*t29
+    t70 = t45*y
+    t71 = h*t45
+    t72 = t10*math.sin(delta)
+    t73 = t14*t7
+    t74 = psi_ddot*t9
+    t75 = t14*t5
+    t76 = t22*t9
+    t77 = m_p*t8
+    t78 = t7*t77
+    t79 = psi_ddot*t4
+    t80 = m_p*(t16 + t73)
+    E11 = t1
+    E13 = t6
+    E14 = -t11
+    E15 = -t12
+    E22 = t0
+    E23 = t19
+    E24 = t21
+    E25 = t23
+    E33 = t24
+    E44 = t24*t25
+    E55 = m_p
+    EF1 = 2*delta_dot*m_p*r_dot*t7*t8 + f_x + g*t1*t28 + 2*h*phi_dot*psi_dot*t1*t15 - h*psi_ddot*t1*t13 + t1*t28*z_ddot + t1*t32*x - t12*t39 - t13*t26*t33 - t2*t35*t4 - t26*t27 - t29*t31 - t36*t37 - t41*t43
+    EF2 = f_y - g*t47 - m_p*t18*t35 + t0*t27*x + t0*t44 + (1/2)*t0*t48*math.sin(2*phi) + t15*t15*t26*t32 - t22*t52 + t23*t39 + t26*t45 + t31*t46 + t43*t51 - t47*z_ddot - t49*t50
+    EF3 = -h*t60*t61 - t16*t61*y + t17*t63*t9 + t19*t44 + t19*t70 - t35*t9 - 1/2*t36*t56 - t40*t54 - t40*t55 + t41*t57 + t41*t58 + t48*t60*t7*t9 - t5*t60*t65 - t51*t62 + t51*t64 + t59*t6 + t66*t68 - t67*t71*t9 + t68*t69
+    EF4 = -g*t72 + h*t73*t74 - t11*t59 + t21*t44 + t21*t63 + t21*t70 + t22*t74*y - t25*t49*t9 + t37*t57 + t37*t58 + t42*t56 + t48*t75 + t62*t76 - t64*t76 + t65*t73*t9 - t66*t75 - t69*t75 + t71*t75 - t72*z_ddot
+    EF5 = h*t14*t79 - m_p*t22*t63 - m_p*t48*t73 - t12*t59 + t14*t4*t65 + t20*t79*y + t23*t44 + t23*t70 + t25*t52 + t38*t9 + t50*t62 - t50*t64 + t54*t77 + t55*t77 - t57*t78 - t58*t78 + t66*t80 + t69*t80 - t71*t80 - tension
+    return (E11, E13, E14, E15, E22, E23, E24, E25, E33, E44, E55, EF1, EF2, EF3, EF4, EF5)
+
+
+def elastic_energy(
+    x: float,
+    y: float,
+    theta: float,
+    delta: float,
+    r: float,
+    x_dot: float,
+    y_dot: float,
+    theta_dot: float,
+    delta_dot: float,
+    r_dot: float,
+    z: float,
+    z_dot: float,
+    phi: float,
+    phi_dot: float,
+    psi: float,
+    psi_dot: float,
+    m_g: float,
+    m_t: float,
+    m_p: float,
+    g: float,
+    h: float,
+) -> float:
+    """T + V of gantry bridge, trolley and payload with the rope distance r a coordinate
+    (the rope's elastic energy is not included: it is ½·k·max(e, 0)²).
+
+    Parameters
+    ----------
+    x : float
+        gantry position x along x_s [m]
+    y : float
+        trolley position y along the MH's y_s axis [m]
+    theta : float
+        sway θ in the trolley-travel plane, absolute [rad]
+    delta : float
+        lateral sway δ, absolute [rad]
+    r : float
+        rope distance r from the trolley to the payload (paid-out length + stretch) [m]
+    x_dot : float
+        gantry velocity ẋ along x_s [m/s]
+    y_dot : float
+        ẏ [m/s]
+    theta_dot : float
+        θ̇ [rad/s]
+    delta_dot : float
+        δ̇ [rad/s]
+    r_dot : float
+        ṙ [m/s]
+    z : float
+        heave z of the MH centre of gravity, up positive [m]
+    z_dot : float
+        heave rate ż [m/s]
+    phi : float
+        roll φ about x_s [rad]
+    phi_dot : float
+        φ̇ [rad/s]
+    psi : float
+        pitch ψ about y [rad]
+    psi_dot : float
+        ψ̇ [rad/s]
+    m_g : float
+        gantry bridge mass m_g (moves with x only) [kg]
+    m_t : float
+        trolley mass m_t [kg]
+    m_p : float
+        payload mass m_p [kg]
+    g : float
+        gravitational acceleration g [m/s²]
+    h : float
+        crane height h (MH centre of gravity to trolley, along z_s) [m]
+
+    Returns
+    -------
+    E : float
+        T + V [J] (V = g·(m_g z_g + m_t z_t + m_p z_p)).
+    """
+    t0 = math.sin(psi)
+    t1 = math.cos(psi)
+    t2 = math.cos(phi)
+    t3 = h*t2
+    t4 = -t0*x + t1*t3
+    t5 = t4 + z
+    t6 = math.sin(phi)
+    t7 = t6*y
+    t8 = t1*t7
+    t9 = t5 + t8
+    t10 = math.cos(delta)
+    t11 = math.cos(theta)
+    t12 = r*t11
+    t13 = t10*t12
+    t14 = t1*x_dot
+    t15 = t0*t6
+    t16 = h*t15
+    t17 = t0*x_dot
+    t18 = t1*t6
+    t19 = h*t18
+    t20 = t0*t3 + t1*x
+    t21 = phi_dot*(-t3 - t7) + t2*y_dot
+    t22 = phi_dot*(t0*t2*y - t16) + psi_dot*(t4 + t8) + t14 + t15*y_dot
+    t23 = phi_dot*(t1*t2*y - t19) + psi_dot*(-t0*t7 - t20) - t17 + t18*y_dot + z_dot
+    t24 = math.sin(theta)
+    t25 = math.sin(delta)
+    t26 = r_dot*t11
+    t27 = r*t24*theta_dot
+    E = g*(m_g*t5 + m_p*(-t13 + t9) + m_t*t9) + (1/2)*m_g*(h*h*phi_dot*phi_dot*t2*t2 + (-phi_dot*t16 + psi_dot*t4 + t14)*(-phi_dot*t16 + psi_dot*t4 + t14) + (-phi_dot*t19 - psi_dot*t20 - t17 + z_dot)*(-phi_dot*t19 - psi_dot*t20 - t17 + z_dot)) + (1/2)*m_p*((r_dot*t24 + t12*theta_dot + t21)*(r_dot*t24 + t12*theta_dot + t21) + (-delta_dot*t13 + t22 - t25*t26 + t25*t27)*(-delta_dot*t13 + t22 - t25*t26 + t25*t27) + (delta_dot*t12*t25 - t10*t26 + t10*t27 + t23)*(delta_dot*t12*t25 - t10*t26 + t10*t27 + t23)) + (1/2)*m_t*(t21*t21 + t22*t22 + t23*t23)
+    return E

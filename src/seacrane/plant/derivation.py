@@ -32,7 +32,7 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, partial
 from pathlib import Path
 
 import sympy as sp
@@ -44,6 +44,7 @@ __all__ = [
     "PrintDifference",
     "derive",
     "derive_gantry",
+    "derive_elastic",
     "derived_equations",
     "derived_coefficients",
     "printed_equations",
@@ -74,6 +75,8 @@ psi, psi_dot, psi_ddot = sp.symbols("psi psi_dot psi_ddot", real=True)
 l, l_dot, l_ddot = sp.symbols("l l_dot l_ddot", real=True)  # noqa: E741
 m_t, m_p, g, h, x, f_y = sp.symbols("m_t m_p g h x f_y", real=True)
 x_dot, x_ddot, m_g, f_x = sp.symbols("x_dot x_ddot m_g f_x", real=True)
+r, r_dot, r_ddot = sp.symbols("r r_dot r_ddot", real=True)
+tension = sp.Symbol("tension", real=True)
 
 SYMBOLS: dict[str, sp.Symbol] = {
     s.name: s
@@ -81,6 +84,7 @@ SYMBOLS: dict[str, sp.Symbol] = {
         y, theta, delta, y_dot, theta_dot, delta_dot, y_ddot, theta_ddot, delta_ddot,
         z, z_dot, z_ddot, phi, phi_dot, phi_ddot, psi, psi_dot, psi_ddot,
         l, l_dot, l_ddot, m_t, m_p, g, h, x, f_y, x_dot, x_ddot, m_g, f_x,
+        r, r_dot, r_ddot, tension,
     )
 }  # fmt: skip
 """Every symbol of the derivation by name (the names are the generated argument names)."""
@@ -101,6 +105,17 @@ GANTRY_Q = (x, *Q)
 GANTRY_Q_DOT = (x_dot, *Q_DOT)
 GANTRY_Q_DDOT = (x_ddot, *Q_DDOT)
 _GANTRY_CHAIN = {**_CHAIN, x: x_dot, x_dot: x_ddot}
+
+ELASTIC_Q = (x, y, theta, delta, r)
+ELASTIC_Q_DOT = (x_dot, y_dot, theta_dot, delta_dot, r_dot)
+ELASTIC_Q_DDOT = (x_ddot, y_ddot, theta_ddot, delta_ddot, r_ddot)
+ELASTIC_PRESCRIBED = PRESCRIBED[:3]
+"""The elastic model's prescribed motions: heave, roll and pitch (the paid-out length l
+enters only the rope's tension, a generalized force)."""
+_ELASTIC_CHAIN = {**{c: cd for c, cd, _ in ELASTIC_PRESCRIBED},
+                  **{cd: cdd for _, cd, cdd in ELASTIC_PRESCRIBED},
+                  **dict(zip(ELASTIC_Q, ELASTIC_Q_DOT, strict=True)),
+                  **dict(zip(ELASTIC_Q_DOT, ELASTIC_Q_DDOT, strict=True))}  # fmt: skip
 
 _ANGLES = (phi, theta, delta, psi)
 _sin, _cos = sp.sin, sp.cos
@@ -148,6 +163,11 @@ def gantry_position_expr() -> sp.Matrix:
     """p_g = (0, 0, z) + R·(x, 0, h): the gantry bridge, its mass m_g lumped on the rail
     axis at the trolley's height [m]."""
     return sp.Matrix([0, 0, z]) + rotation() * sp.Matrix([x, 0, h])
+
+
+def elastic_payload_position_expr() -> sp.Matrix:
+    """p_p = p_t + r·u with the rope distance r (trolley to payload) a coordinate [m]."""
+    return trolley_position_expr() + r * rope_direction_expr()
 
 
 def rope_tension_expr(chain: dict[sp.Symbol, sp.Symbol] | None = None) -> sp.Expr:
@@ -277,6 +297,69 @@ def derive_gantry() -> DerivedModel:
     jacobi = sp.expand(sum(qd * p for qd, p in zip(GANTRY_Q_DOT, momenta, strict=True)) - lag)
     time_partial = sp.expand(
         sum(sp.diff(lag, c) * cd + sp.diff(lag, cd) * cdd for c, cd, cdd in PRESCRIBED)
+    )
+    return DerivedModel(
+        kinetic=kinetic, potential=potential, lagrangian=lag,
+        euler_lagrange=el,  # type: ignore[arg-type]
+        mass_matrix=mass, forcing=forcing,  # type: ignore[arg-type]
+        momenta=momenta,  # type: ignore[arg-type]
+        jacobi=jacobi, lagrangian_time_partial=time_partial,
+        seconds=time.perf_counter() - start,
+    )  # fmt: skip
+
+
+ELASTIC_MASS_NAMES = ("E11", "E13", "E14", "E15", "E22", "E23", "E24", "E25", "E33", "E44",
+                      "E55")
+"""The entries of the elastic model's 5×5 mass matrix that are not identically zero (upper
+triangle): E12 = 0 (x_s ⊥ y_s) and the (θ, δ, r) block is diagonal (u, ∂u/∂θ and ∂u/∂δ
+are orthogonal), which `derive_elastic` asserts."""
+
+
+@cache
+def derive_elastic() -> DerivedModel:
+    """The crane with an elastic rope: q = (x, y, θ, δ, r), r the distance from the trolley
+    to the payload (the paid-out length l plus the stretch e); generalized forces
+    (f_x, f_y, 0, 0, −T) with T the rope's tension.
+
+    The payload hangs at p_p = p_t + r·u; T, V and L are `derive_gantry`'s with l replaced
+    by the coordinate r. The rope pulls the payload by −T·u and the trolley by +T·u, whose
+    virtual work is −T·u·δ(r·u) = −T·δr (u·δu = 0): the generalized force of the rope is
+    −T·∂r/∂q, so −T on r and nothing on the other coordinates. T itself (the wire's
+    constitutive law, T = max(0, k·e + c·ė), e = r − l, with slack) is evaluated numerically
+    (`seacrane.plant.model.elastic_rope_tension`); taut and undamped it is −∂V_e/∂r of the
+    elastic energy V_e = ½·k·e². The paid-out length l(t) therefore appears only in T, and
+    heave, roll and pitch are the prescribed motions. Cached."""
+    start = time.perf_counter()
+    ddt = partial(_ddt, chain=_ELASTIC_CHAIN)
+    p_g, p_t, p_p = gantry_position_expr(), trolley_position_expr(), elastic_payload_position_expr()
+    v_g, v_t, v_p = (p.applyfunc(ddt) for p in (p_g, p_t, p_p))
+    kinetic = sp.expand(sp.Rational(1, 2) * (m_g * v_g.dot(v_g) + m_t * v_t.dot(v_t)
+                                             + m_p * v_p.dot(v_p)))  # fmt: skip
+    potential = sp.expand(g * (m_g * p_g[2] + m_t * p_t[2] + m_p * p_p[2]))
+    lag = kinetic - potential
+    momenta = tuple(sp.expand(sp.diff(lag, qd)) for qd in ELASTIC_Q_DOT)
+    el = tuple(sp.expand(ddt(p) - sp.diff(lag, q))
+               for p, q in zip(momenta, ELASTIC_Q, strict=True))  # fmt: skip
+    n = len(ELASTIC_Q)
+    mass = sp.Matrix(n, n, lambda i, j: sp.trigsimp(el[i].coeff(ELASTIC_Q_DDOT[j])))
+    if any(sp.expand(mass[i, j] - mass[j, i]) != 0 for i in range(n) for j in range(i)):
+        raise AssertionError("derived elastic mass matrix is not symmetric")
+    kept = {(int(name[1]) - 1, int(name[2]) - 1) for name in ELASTIC_MASS_NAMES}
+    for i in range(n):
+        for j in range(i, n):
+            if (i, j) not in kept and mass[i, j] != 0:  # zero as trigsimp leaves it
+                raise AssertionError(f"elastic mass matrix: M{i + 1}{j + 1} is not zero")
+    generalized_force = (f_x, f_y, sp.S.Zero, sp.S.Zero, -tension)
+    forcing = tuple(
+        sp.expand(generalized_force[i]
+                  - (el[i] - sum(el[i].coeff(a) * a for a in ELASTIC_Q_DDOT)))
+        for i in range(n)
+    )  # fmt: skip
+    if any(f.has(a) for f in forcing for a in ELASTIC_Q_DDOT):
+        raise AssertionError("elastic forcing depends on the generalized accelerations")
+    jacobi = sp.expand(sum(qd * p for qd, p in zip(ELASTIC_Q_DOT, momenta, strict=True)) - lag)
+    time_partial = sp.expand(
+        sum(sp.diff(lag, c) * cd + sp.diff(lag, cd) * cdd for c, cd, cdd in ELASTIC_PRESCRIBED)
     )
     return DerivedModel(
         kinetic=kinetic, potential=potential, lagrangian=lag,
@@ -836,6 +919,9 @@ _UNITS = {
     "m_g": "gantry bridge mass m_g (moves with x only) [kg]",
     "f_x": "gantry force f_x along x_s [N]",
     "cos_phi": "cos φ of the roll φ [-]",
+    "r": "rope distance r from the trolley to the payload (paid-out length + stretch) [m]",
+    "r_dot": "ṙ [m/s]",
+    "tension": "rope tension T pulling the payload toward the trolley (>= 0) [N]",
 }
 
 MASS_FORCING_ARGS = (
@@ -871,6 +957,15 @@ GANTRY_TENSION_ARGS = (
 PAYLOAD_VELOCITY_ARGS = (
     "x", "y", "theta", "delta", "x_dot", "y_dot", "theta_dot", "delta_dot", "z_dot", "phi",
     "phi_dot", "psi", "psi_dot", "l", "l_dot", "h",
+)  # fmt: skip
+ELASTIC_ARGS = (
+    "x", "y", "theta", "delta", "r", "x_dot", "y_dot", "theta_dot", "delta_dot", "r_dot",
+    "z_ddot", "phi", "phi_dot", "phi_ddot", "psi", "psi_dot", "psi_ddot", "f_x", "f_y",
+    "tension", "m_g", "m_t", "m_p", "g", "h",
+)  # fmt: skip
+ELASTIC_ENERGY_ARGS = (
+    "x", "y", "theta", "delta", "r", "x_dot", "y_dot", "theta_dot", "delta_dot", "r_dot", "z",
+    "z_dot", "phi", "phi_dot", "psi", "psi_dot", "m_g", "m_t", "m_p", "g", "h",
 )  # fmt: skip
 GANTRY_ENERGY_ARGS = (
     "x", "y", "theta", "delta", "x_dot", "y_dot", "theta_dot", "delta_dot", "z", "z_dot",
@@ -978,6 +1073,8 @@ __all__ = [
     "energy",
     "jacobi_energy",
     "lagrangian_time_partial",
+    "elastic_mass_matrix_and_forcing",
+    "elastic_energy",
 ]
 '''
 
@@ -1027,6 +1124,7 @@ GANTRY_MASS_NAMES = ("G11", "G12", "G13", "G14", "G22", "G23", "G24", "G33", "G3
 """The upper triangle of the 4×4 gantry mass matrix, row by row."""
 
 
+@cache
 def gantry_expressions() -> dict[str, sp.Expr]:
     """M (``G11`` … ``G44``), F (``GF1`` … ``GF4``), tension and energies of
     `derive_gantry` in the generator's compact form (keys ``G…``)."""
@@ -1049,6 +1147,30 @@ def gantry_expressions() -> dict[str, sp.Expr]:
     out["G_time_partial"] = sum(
         sp.diff(lag, c) * cd + sp.diff(lag, cd) * cdd for c, cd, cdd in PRESCRIBED
     )
+    return out
+
+
+def elastic_expressions() -> dict[str, sp.Expr]:
+    """M (``E11`` … ``E55``, the entries not identically zero), F (``EF1`` … ``EF5``) and
+    T + V (``E_energy``) of `derive_elastic` in the generator's compact form."""
+    model = derive_elastic()
+    out: dict[str, sp.Expr] = {}
+    for name in ELASTIC_MASS_NAMES:
+        out[name] = model.mass_matrix[int(name[1]) - 1, int(name[2]) - 1]
+    # L is the gantry model's with (l, l̇) → (r, ṙ), so the x, y, θ, δ rows are its rows
+    # with l̈ → r̈ moved into M: their compact forms by substitution (a test checks them
+    # against the expanded forcing); the r row is compacted on its own
+    gantry = gantry_expressions()
+    to_r = {l: r, l_dot: r_dot, l_ddot: 0}
+    for i in range(4):
+        out[f"EF{i + 1}"] = gantry[f"GF{i + 1}"].subs(to_r)
+    out["EF5"] = _compact(model.forcing[4])
+    ddt = partial(_ddt, chain=_ELASTIC_CHAIN)
+    p_g, p_t, p_p = gantry_position_expr(), trolley_position_expr(), elastic_payload_position_expr()
+    v_g, v_t, v_p = (p.applyfunc(ddt) for p in (p_g, p_t, p_p))
+    out["E_energy"] = (sp.Rational(1, 2) * (m_g * v_g.dot(v_g) + m_t * v_t.dot(v_t)
+                                            + m_p * v_p.dot(v_p))
+                       + g * (m_g * p_g[2] + m_t * p_t[2] + m_p * p_p[2]))  # fmt: skip
     return out
 
 
@@ -1083,6 +1205,7 @@ def codegen_expressions() -> dict[str, sp.Expr]:
     out["tension"] = _compact(rope_tension_expr())
     out.update(planar_expressions(out))
     out.update(gantry_expressions())
+    out.update(elastic_expressions())
     out["energy"] = kinetic + potential
     out["jacobi"] = jacobi
     out["time_partial"] = time_partial
@@ -1254,6 +1377,30 @@ def generate_source() -> str:
             [("dLdt", e["time_partial"])],
             "Explicit time derivative ∂L/∂t of the Lagrangian (through z, φ, ψ, l).",
             "dLdt : float\n    ∂L/∂t [W].",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "elastic_mass_matrix_and_forcing",
+            ELASTIC_ARGS,
+            [(n, e[n]) for n in (*ELASTIC_MASS_NAMES, "EF1", "EF2", "EF3", "EF4", "EF5")],
+            "M and F of the crane with an elastic rope, q = (x, y, θ, δ, r) (`derive_elastic`).\n\n"
+            "    Rows: the x and y equations [N], the θ and δ equations [N·m], the r equation [N]\n"
+            "    (its generalized force is −T). M is symmetric; of its upper triangle only the\n"
+            "    entries not identically zero are returned (E12 = E34 = E35 = E45 = 0). With the\n"
+            "    gantry held drop the x row (ẋ = ẍ = 0).",
+            "(E11, E13, E14, E15, E22, E23, E24, E25, E33, E44, E55, EF1, ..., EF5) : tuple\n"
+            "    M_ij [kg, kg·m, kg·m²]; F1, F2, F5 [N], F3, F4 [N·m].",
+        )
+    )
+    blocks.append(
+        _function_source(
+            "elastic_energy",
+            ELASTIC_ENERGY_ARGS,
+            [("E", e["E_energy"])],
+            "T + V of gantry bridge, trolley and payload with the rope distance r a coordinate\n"
+            "    (the rope's elastic energy is not included: it is ½·k·max(e, 0)²).",
+            "E : float\n    T + V [J] (V = g·(m_g z_g + m_t z_t + m_p z_p)).",
         )
     )
     return "\n\n".join(blocks)

@@ -26,6 +26,8 @@ import numpy as np
 
 from seacrane.jit import jitable, specialise
 from seacrane.plant.model import (
+    elastic_rope_tension,
+    generated_elastic_mass_matrix_and_forcing,
     generated_gantry_mass_matrix_and_forcing,
     generated_gantry_rope_tension,
     generated_mass_matrix_and_forcing,
@@ -35,6 +37,7 @@ from seacrane.plant.model import (
     generated_planar_rope_tension,
     generated_rope_tension,
     planar_accelerations,
+    solve_elastic_mass_matrix,
     solve_gantry_mass_matrix,
     solve_mass_matrix,
 )
@@ -66,6 +69,16 @@ __all__ = [
     "rk4_gantry_steps",
     "gantry_derivative",
     "gantry_sample",
+    "elastic_derivative",
+    "elastic_gantry_derivative",
+    "rk4_elastic_steps",
+    "rk4_elastic_gantry_steps",
+    "rk4_elastic_period",
+    "rk4_elastic_gantry_period",
+    "elastic_sample",
+    "sample_elastic_only",
+    "ELASTIC_MODES",
+    "ROPE_COLLAPSE_FRACTION",
     "sample_full_only",
     "sample_gantry_only",
     "planar_sample",
@@ -165,13 +178,16 @@ _HEAVE, _ROLL, _PITCH = int(ShipRow.HEAVE), int(ShipRow.ROLL), int(ShipRow.PITCH
 _SIN_ROLL, _COS_ROLL = int(ShipRow.SIN_ROLL), int(ShipRow.COS_ROLL)
 _PLANAR = 1
 _GANTRY = 2
+_ELASTIC = 3
+_ELASTIC_GANTRY = 4
 SHIP_ROWS = tuple(r.name.lower() for r in ShipRow)[:9]
 """Names of the kinematic grid rows, as the fields of `seacrane.plant.ship.ShipKinematics`
 (followed by sin φ and cos φ)."""
 
 
 class PlantParam(enum.IntEnum):
-    """Layout of the plant vector: m_t, m_p [kg], g [m/s²], h, x, l [m], m_g [kg]."""
+    """Layout of the plant vector: m_t, m_p [kg], g [m/s²], h, x, l [m], m_g [kg], the
+    elastic rope's EA [N] and damping ratio ζ [-] (0 for a rigid rope)."""
 
     TROLLEY_MASS = 0
     PAYLOAD_MASS = 1
@@ -182,6 +198,10 @@ class PlantParam(enum.IntEnum):
     ROPE_LENGTH = 5
     """The rope length where there is no hoist [m]."""
     GANTRY_MASS = 6
+    ROPE_STIFFNESS = 7
+    """EA of an elastic rope [N] (`seacrane.plant.model.ElasticRope`; unused when rigid)."""
+    ROPE_DAMPING = 8
+    """ζ, the damping ratio of the elastic rope's axial mode [-]."""
 
 
 PLANT_SIZE = len(PlantParam)
@@ -202,6 +222,11 @@ class PlantState(enum.IntEnum):
     ROPE_LENGTH = 8
     """l [m] (constant without a hoist)."""
     ROPE_LENGTH_DOT = 9
+    ROPE_STRETCH = 10
+    """e [m]: the elastic rope's stretch, the trolley–payload distance r = l + e (0 with a
+    rigid rope, where it stays 0)."""
+    ROPE_STRETCH_DOT = 11
+    """ė [m/s]."""
 
 
 PLANT_STATE_SIZE = len(PlantState)
@@ -216,6 +241,19 @@ class Mode(enum.IntEnum):
     """δ ≡ 0, no pitch, constant rope: the planar model."""
     GANTRY = 2
     """(x, y, θ, δ): the gantry an actuated axis (`derive_gantry`)."""
+    ELASTIC = 3
+    """(y, θ, δ, r) with an elastic rope (`derive_elastic` with the gantry held): r = l + e
+    a coordinate, l the hoist's paid-out length."""
+    ELASTIC_GANTRY = 4
+    """(x, y, θ, δ, r): the elastic rope with the gantry an actuated axis."""
+
+
+ELASTIC_MODES = (int(Mode.ELASTIC), int(Mode.ELASTIC_GANTRY))
+"""The modes with an elastic rope."""
+ROPE_COLLAPSE_FRACTION = 0.01
+"""An elastic run stops (`seacrane.loop.kernel.Status.BAD_ROPE`) when the slack rope's
+payload comes closer to the trolley than this fraction of the paid-out length: the polar
+coordinates (θ, δ, r) are singular at r = 0."""
 
 
 GRID_ANCHOR = 32
@@ -331,29 +369,29 @@ def _force(u: float, velocity: float, dp: np.ndarray, do: int, has_drive: bool) 
 @jitable
 def planar_derivative(
     x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
-    u: float, u_x: float, sh: tuple, rope: float, rope_dot: float, rope_ddot: float,
-    pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
-) -> tuple[float, float, float, float]:  # fmt: skip
-    """(ÿ, θ̈, δ̈ = 0, ẍ = 0) of the planar case (`planar_accelerations`) for the held input
-    ``u`` (force [N], or voltage [V] with the rig drive ``dp[do:]``) at state
-    x = (y, θ, δ, ẏ, θ̇, δ̇, x, ẋ) and ship point ``sh`` (`ship_point`); the rope is
-    the constant ``pp`` one (``u_x`` and the rope arguments are unused)."""
+    x8: float, x9: float, u: float, u_x: float, sh: tuple, rope: float, rope_dot: float,
+    rope_ddot: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, δ̈ = 0, ẍ = 0, ë = 0) of the planar case (`planar_accelerations`) for the held
+    input ``u`` (force [N], or voltage [V] with the rig drive ``dp[do:]``) at state
+    x = (y, θ, δ, ẏ, θ̇, δ̇, x, ẋ, e, ė) and ship point ``sh`` (`ship_point`); the rope is
+    the constant ``pp`` one (``u_x``, the stretch and the rope arguments are unused)."""
     f = _force(u, x3, dp, do, has_drive)
     ydd, thdd, _, _ = planar_accelerations(
         x0, x1, x3, x4, f, sh[2], sh[9], sh[10], sh[4], sh[5], pp[PlantParam.ROPE_LENGTH],
         pp[PlantParam.TROLLEY_MASS], pp[PlantParam.PAYLOAD_MASS], pp[PlantParam.GRAVITY],
         pp[PlantParam.CRANE_HEIGHT],
     )  # fmt: skip
-    return ydd, thdd, 0.0, 0.0
+    return ydd, thdd, 0.0, 0.0, 0.0
 
 
 @jitable
 def full_derivative(
     x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
-    u: float, u_x: float, sh: tuple, rope: float, rope_dot: float, rope_ddot: float,
-    pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
-) -> tuple[float, float, float, float]:  # fmt: skip
-    """(ÿ, θ̈, δ̈, ẍ = 0) of the full model with the gantry fixed (generated M, F solved by
+    x8: float, x9: float, u: float, u_x: float, sh: tuple, rope: float, rope_dot: float,
+    rope_ddot: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, δ̈, ẍ = 0, ë = 0) of the full model with the gantry fixed (generated M, F solved by
     `solve_mass_matrix`) and the rope l, l̇, l̈ given; the arguments as in
     `planar_derivative`."""
     f = _force(u, x3, dp, do, has_drive)
@@ -364,16 +402,16 @@ def full_derivative(
     )  # fmt: skip
     ydd, thdd, dedd, _, _ = solve_mass_matrix(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7],
                                               c[8])  # fmt: skip
-    return ydd, thdd, dedd, 0.0
+    return ydd, thdd, dedd, 0.0, 0.0
 
 
 @jitable
 def gantry_derivative(
     x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
-    u: float, u_x: float, sh: tuple, rope: float, rope_dot: float, rope_ddot: float,
-    pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
-) -> tuple[float, float, float, float]:  # fmt: skip
-    """(ÿ, θ̈, δ̈, ẍ) of the gantry model (`derive_gantry`: generated 4×4 M, F solved by
+    x8: float, x9: float, u: float, u_x: float, sh: tuple, rope: float, rope_dot: float,
+    rope_ddot: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, δ̈, ẍ, ë = 0) of the gantry model (`derive_gantry`: generated 4×4 M, F solved by
     `solve_gantry_mass_matrix`) with the gantry force ``u_x`` [N]; the arguments as in
     `planar_derivative`."""
     f = _force(u, x3, dp, do, has_drive)
@@ -385,7 +423,58 @@ def gantry_derivative(
     xdd, ydd, thdd, dedd = solve_gantry_mass_matrix(c[0], c[1], c[2], c[3], c[4], c[5], c[6],
                                                     c[7], c[8], c[9], c[10], c[11], c[12],
                                                     c[13])  # fmt: skip
-    return ydd, thdd, dedd, xdd
+    return ydd, thdd, dedd, xdd, 0.0
+
+
+@jitable
+def _elastic_accelerations(
+    x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
+    x8: float, x9: float, u: float, u_x: float, sh: tuple, rope: float, rope_dot: float,
+    rope_ddot: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+    gantry_free: bool,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, δ̈, ẍ, ë) of the elastic model (`derive_elastic`: generated M, F solved by
+    `solve_elastic_mass_matrix`): r = l + e, ṙ = l̇ + ė, the wire's tension
+    `elastic_rope_tension` the generalized force −T on r, and ë = r̈ − l̈."""
+    f = _force(u, x3, dp, do, has_drive)
+    m_p = pp[PlantParam.PAYLOAD_MASS]
+    tension = elastic_rope_tension(x8, x9, rope, pp[PlantParam.ROPE_STIFFNESS],
+                                   pp[PlantParam.ROPE_DAMPING], m_p)  # fmt: skip
+    c = generated_elastic_mass_matrix_and_forcing(
+        x6, x0, x1, x2, rope + x8, x7, x3, x4, x5, rope_dot + x9, sh[2], sh[3], sh[4], sh[5],
+        sh[6], sh[7], sh[8], u_x, f, tension, pp[PlantParam.GANTRY_MASS],
+        pp[PlantParam.TROLLEY_MASS], m_p, pp[PlantParam.GRAVITY], pp[PlantParam.CRANE_HEIGHT],
+    )  # fmt: skip
+    xdd, ydd, thdd, dedd, rdd = solve_elastic_mass_matrix(
+        c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12], c[13],
+        c[14], c[15], gantry_free)  # fmt: skip
+    return ydd, thdd, dedd, xdd, rdd - rope_ddot
+
+
+@jitable
+def elastic_derivative(
+    x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
+    x8: float, x9: float, u: float, u_x: float, sh: tuple, rope: float, rope_dot: float,
+    rope_ddot: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, δ̈, ẍ = 0, ë) of the elastic rope with the gantry held (`Mode.ELASTIC`);
+    the arguments as in `planar_derivative`, the rope l, l̇, l̈ the paid-out length's."""
+    return _elastic_accelerations(x0, x1, x2, x3, x4, x5, x6, x7, x8, x9, u, 0.0, sh, rope,
+                                  rope_dot, rope_ddot, pp, dp, do, has_drive,
+                                  False)  # fmt: skip
+
+
+@jitable
+def elastic_gantry_derivative(
+    x0: float, x1: float, x2: float, x3: float, x4: float, x5: float, x6: float, x7: float,
+    x8: float, x9: float, u: float, u_x: float, sh: tuple, rope: float, rope_dot: float,
+    rope_ddot: float, pp: np.ndarray, dp: np.ndarray, do: int, has_drive: bool,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """(ÿ, θ̈, δ̈, ẍ, ë) of the elastic rope with the gantry actuated by ``u_x`` [N]
+    (`Mode.ELASTIC_GANTRY`)."""
+    return _elastic_accelerations(x0, x1, x2, x3, x4, x5, x6, x7, x8, x9, u, u_x, sh, rope,
+                                  rope_dot, rope_ddot, pp, dp, do, has_drive,
+                                  True)  # fmt: skip
 
 
 def _rk4_steps(
@@ -395,13 +484,17 @@ def _rk4_steps(
 ) -> None:  # fmt: skip
     """``n_sub`` classic RK4 steps of ``dt`` [s] of the plant state ``x`` (`PlantState`) in
     place, from grid point ``i0`` with the inputs ``u`` (trolley) and ``u_x`` (gantry)
-    held. The rope follows l(τ) = l + l̇τ + ½aτ² with the hoist acceleration
+    held. The mechanical states are (y, θ, δ, x, e) and their rates (e, the elastic rope's
+    stretch, stays 0 with a rigid rope, whose right-hand sides return ë = 0). The
+    rope's paid-out length follows l(τ) = l + l̇τ + ½aτ² with the hoist acceleration
     a = ``hoist_accel`` [m/s²] held (exact: it is integrated in closed form). The
     right-hand side is the global ``derivative``, fixed per specialisation
-    (`rk4_planar_steps`, `rk4_full_steps`, `rk4_gantry_steps`), so that it inlines."""
+    (`rk4_planar_steps`, `rk4_full_steps`, `rk4_gantry_steps`, `rk4_elastic_steps`,
+    `rk4_elastic_gantry_steps`), so that it inlines."""
     hd = 0.5 * dt
     c6 = dt / 6.0
     s0, s1, s2, s3, s4, s5, s6, s7 = x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]
+    s8, s9 = x[10], x[11]
     l0, ld0, a = x[8], x[9], hoist_accel
     ta = ship_point(sp, grid, i0)
     for j in range(n_sub):
@@ -414,30 +507,36 @@ def _rk4_steps(
         lb, ldb = l0 + ld0 * tau + 0.5 * a * tau * tau, ld0 + a * tau
         tau = (j + 1) * dt
         lc, ldc = l0 + ld0 * tau + 0.5 * a * tau * tau, ld0 + a * tau
-        a3, a4, a5, a7 = derivative(s0, s1, s2, s3, s4, s5, s6, s7, u, u_x, ta, la, lda, a, pp,
-                                    dp, do, has_drive)  # fmt: skip
+        a3, a4, a5, a7, a9 = derivative(s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, u, u_x, ta, la,
+                                        lda, a, pp, dp, do, has_drive)  # fmt: skip
         b0, b1, b2, b6 = s3 + hd * a3, s4 + hd * a4, s5 + hd * a5, s7 + hd * a7
-        b3, b4, b5, b7 = derivative(s0 + hd * s3, s1 + hd * s4, s2 + hd * s5, b0, b1, b2,
-                                    s6 + hd * s7, b6, u, u_x, tb, lb, ldb, a, pp, dp, do,
-                                    has_drive)  # fmt: skip
+        b8 = s9 + hd * a9
+        b3, b4, b5, b7, b9 = derivative(s0 + hd * s3, s1 + hd * s4, s2 + hd * s5, b0, b1, b2,
+                                        s6 + hd * s7, b6, s8 + hd * s9, b8, u, u_x, tb, lb,
+                                        ldb, a, pp, dp, do, has_drive)  # fmt: skip
         c0, c1, c2, c6_ = s3 + hd * b3, s4 + hd * b4, s5 + hd * b5, s7 + hd * b7
-        c3, c4, c5, c7 = derivative(s0 + hd * b0, s1 + hd * b1, s2 + hd * b2, c0, c1, c2,
-                                    s6 + hd * b6, c6_, u, u_x, tb, lb, ldb, a, pp, dp, do,
-                                    has_drive)  # fmt: skip
+        c8 = s9 + hd * b9
+        c3, c4, c5, c7, c9 = derivative(s0 + hd * b0, s1 + hd * b1, s2 + hd * b2, c0, c1, c2,
+                                        s6 + hd * b6, c6_, s8 + hd * b8, c8, u, u_x, tb, lb,
+                                        ldb, a, pp, dp, do, has_drive)  # fmt: skip
         d0, d1, d2, d6 = s3 + dt * c3, s4 + dt * c4, s5 + dt * c5, s7 + dt * c7
-        d3, d4, d5, d7 = derivative(s0 + dt * c0, s1 + dt * c1, s2 + dt * c2, d0, d1, d2,
-                                    s6 + dt * c6_, d6, u, u_x, tc, lc, ldc, a, pp, dp, do,
-                                    has_drive)  # fmt: skip
+        d8 = s9 + dt * c9
+        d3, d4, d5, d7, d9 = derivative(s0 + dt * c0, s1 + dt * c1, s2 + dt * c2, d0, d1, d2,
+                                        s6 + dt * c6_, d6, s8 + dt * c8, d8, u, u_x, tc, lc,
+                                        ldc, a, pp, dp, do, has_drive)  # fmt: skip
         s0 = s0 + c6 * (s3 + 2.0 * b0 + 2.0 * c0 + d0)
         s1 = s1 + c6 * (s4 + 2.0 * b1 + 2.0 * c1 + d1)
         s2 = s2 + c6 * (s5 + 2.0 * b2 + 2.0 * c2 + d2)
         s6 = s6 + c6 * (s7 + 2.0 * b6 + 2.0 * c6_ + d6)
+        s8 = s8 + c6 * (s9 + 2.0 * b8 + 2.0 * c8 + d8)
         s3 = s3 + c6 * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
         s4 = s4 + c6 * (a4 + 2.0 * b4 + 2.0 * c4 + d4)
         s5 = s5 + c6 * (a5 + 2.0 * b5 + 2.0 * c5 + d5)
         s7 = s7 + c6 * (a7 + 2.0 * b7 + 2.0 * c7 + d7)
+        s9 = s9 + c6 * (a9 + 2.0 * b9 + 2.0 * c9 + d9)
         ta = tc
     x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7] = s0, s1, s2, s3, s4, s5, s6, s7
+    x[10], x[11] = s8, s9
     span = n_sub * dt
     x[8] = l0 + ld0 * span + 0.5 * a * span * span
     x[9] = ld0 + a * span
@@ -450,6 +549,11 @@ rk4_full_steps = jitable(specialise(_rk4_steps, derivative=full_derivative))
 """`_rk4_steps` with `full_derivative`."""
 rk4_gantry_steps = jitable(specialise(_rk4_steps, derivative=gantry_derivative))
 """`_rk4_steps` with `gantry_derivative`."""
+rk4_elastic_steps = jitable(specialise(_rk4_steps, derivative=elastic_derivative))
+"""`_rk4_steps` with `elastic_derivative`."""
+rk4_elastic_gantry_steps = jitable(specialise(_rk4_steps,
+                                              derivative=elastic_gantry_derivative))
+"""`_rk4_steps` with `elastic_gantry_derivative`."""
 
 
 @jitable
@@ -466,6 +570,12 @@ def rk4_period(
     elif mode == _GANTRY:
         rk4_gantry_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do,
                          has_drive)  # fmt: skip
+    elif mode == _ELASTIC:
+        rk4_elastic_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do,
+                          has_drive)  # fmt: skip
+    elif mode == _ELASTIC_GANTRY:
+        rk4_elastic_gantry_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do,
+                                 has_drive)  # fmt: skip
     else:
         rk4_full_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do,
                        has_drive)  # fmt: skip
@@ -503,6 +613,27 @@ def rk4_gantry_period(
 
 
 @jitable
+def rk4_elastic_period(
+    x: np.ndarray, sp: np.ndarray, grid: np.ndarray, i0: int, n_sub: int, dt: float,
+    u: float, u_x: float, hoist_accel: float, pp: np.ndarray, dp: np.ndarray, do: int,
+    has_drive: bool, mode: int,
+) -> None:  # fmt: skip
+    """`rk4_period` of a run with an elastic rope and the gantry held."""
+    rk4_elastic_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do, has_drive)
+
+
+@jitable
+def rk4_elastic_gantry_period(
+    x: np.ndarray, sp: np.ndarray, grid: np.ndarray, i0: int, n_sub: int, dt: float,
+    u: float, u_x: float, hoist_accel: float, pp: np.ndarray, dp: np.ndarray, do: int,
+    has_drive: bool, mode: int,
+) -> None:  # fmt: skip
+    """`rk4_period` of a run with an elastic rope and the gantry actuated."""
+    rk4_elastic_gantry_steps(x, sp, grid, i0, n_sub, dt, u, u_x, hoist_accel, pp, dp, do,
+                             has_drive)  # fmt: skip
+
+
+@jitable
 def planar_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
                   ) -> tuple[float, float, float, float, float]:  # fmt: skip
     """What the plant shows at a sample of a planar run: the payload position (X, Y, Z)
@@ -536,9 +667,9 @@ def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
     sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
           ship[9], ship[10])  # fmt: skip
     rope = x[PlantState.ROPE_LENGTH]
-    ydd, _, _, _ = full_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], f, 0.0, sh,
-                                   rope, x[PlantState.ROPE_LENGTH_DOT], 0.0, pp, pp, 0,
-                                   False)  # fmt: skip
+    ydd, _, _, _, _ = full_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], 0.0,
+                                      0.0, f, 0.0, sh, rope, x[PlantState.ROPE_LENGTH_DOT],
+                                      0.0, pp, pp, 0, False)  # fmt: skip
     h, xg = pp[PlantParam.CRANE_HEIGHT], pp[PlantParam.GANTRY_POSITION]
     px, py, pz = generated_payload_position(x[0], x[1], x[2], sh[3], sh[6], sh[0], rope, h,
                                             xg)  # fmt: skip
@@ -560,9 +691,10 @@ def gantry_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.
     sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
           ship[9], ship[10])  # fmt: skip
     rope = x[PlantState.ROPE_LENGTH]
-    ydd, _, _, xdd = gantry_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], f, f_x,
-                                       sh, rope, x[PlantState.ROPE_LENGTH_DOT], 0.0, pp, pp,
-                                       0, False)  # fmt: skip
+    ydd, _, _, xdd, _ = gantry_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], 0.0,
+                                          0.0, f, f_x, sh, rope,
+                                          x[PlantState.ROPE_LENGTH_DOT], 0.0, pp, pp, 0,
+                                          False)  # fmt: skip
     h = pp[PlantParam.CRANE_HEIGHT]
     px, py, pz = generated_payload_position(x[0], x[1], x[2], sh[3], sh[6], sh[0], rope, h,
                                             x[6])  # fmt: skip
@@ -577,13 +709,39 @@ def gantry_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.
 
 
 @jitable
+def elastic_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray
+                   ) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """`planar_sample` of a run with an elastic rope (either gantry): the payload hangs at
+    the distance r = l + e from the trolley (`generated_payload_position` at r), the
+    tension is the wire's, `elastic_rope_tension` (0 when slack), and the vertical velocity
+    is `generated_payload_velocity` at r, ṙ = l̇ + ė. The forces do not enter."""
+    sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
+          ship[9], ship[10])  # fmt: skip
+    rope = x[PlantState.ROPE_LENGTH]
+    e, e_dot = x[PlantState.ROPE_STRETCH], x[PlantState.ROPE_STRETCH_DOT]
+    r, r_dot = rope + e, x[PlantState.ROPE_LENGTH_DOT] + e_dot
+    h = pp[PlantParam.CRANE_HEIGHT]
+    px, py, pz = generated_payload_position(x[0], x[1], x[2], sh[3], sh[6], sh[0], r, h,
+                                            x[6])  # fmt: skip
+    tension = elastic_rope_tension(e, e_dot, rope, pp[PlantParam.ROPE_STIFFNESS],
+                                   pp[PlantParam.ROPE_DAMPING],
+                                   pp[PlantParam.PAYLOAD_MASS])  # fmt: skip
+    _, _, vz = generated_payload_velocity(x[6], x[0], x[1], x[2], x[7], x[3], x[4], x[5], sh[1],
+                                          sh[3], sh[4], sh[6], sh[7], r, r_dot, h)  # fmt: skip
+    return px, py, pz, tension, vz
+
+
+@jitable
 def sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray,
            mode: int) -> tuple[float, float, float, float, float]:  # fmt: skip
-    """`planar_sample`, `full_sample` or `gantry_sample` by ``mode`` (`Mode`)."""
+    """`planar_sample`, `full_sample`, `gantry_sample` or `elastic_sample` by ``mode``
+    (`Mode`)."""
     if mode == _PLANAR:
         return planar_sample(x, ship, f, pp)
     if mode == _GANTRY:
         return gantry_sample(x, ship, f, f_x, pp)
+    if mode == _ELASTIC or mode == _ELASTIC_GANTRY:
+        return elastic_sample(x, ship, f, f_x, pp)
     return full_sample(x, ship, f, pp)
 
 
@@ -606,3 +764,10 @@ def sample_gantry_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float,
                        pp: np.ndarray, mode: int) -> tuple:  # fmt: skip
     """`sample` of a run with the gantry actuated."""
     return gantry_sample(x, ship, f, f_x, pp)
+
+
+@jitable
+def sample_elastic_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float,
+                        pp: np.ndarray, mode: int) -> tuple:  # fmt: skip
+    """`sample` of a run with an elastic rope (either gantry)."""
+    return elastic_sample(x, ship, f, f_x, pp)

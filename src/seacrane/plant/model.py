@@ -26,13 +26,17 @@ import numpy as np
 from seacrane.jit import interpreted, jitable
 from seacrane.plant import _model_generated as _gen
 from seacrane.plant.ship import ShipKinematics
-from seacrane.validation import finite, non_negative, positive
+from seacrane.validation import finite, in_range, non_negative, positive
 
 __all__ = [
     "STATE_NAMES",
     "StateIndex",
     "CraneParameters",
     "RopeKinematics",
+    "ElasticRope",
+    "elastic_rope_tension",
+    "rope_elastic_energy",
+    "solve_elastic_mass_matrix",
     "accelerations_scalar",
     "solve_mass_matrix",
     "solve_gantry_mass_matrix",
@@ -155,6 +159,51 @@ class RopeKinematics:
                                                        self.length_ddot, "m/s^2"))
 
 
+MAX_ROPE_DAMPING = 1.0
+"""Largest damping ratio of the rope's axial mode [-] (critical damping)."""
+
+
+@dataclass(frozen=True)
+class ElasticRope:
+    """An elastic hoisting wire (scenario section ``[rope]``; validated on construction).
+
+    Without one the rope is rigid (the paper's model). With one, the distance r from the
+    trolley to the payload is a coordinate: r = l + e with l the paid-out (unstretched)
+    length, set by the hoist, and e the stretch. The wire pulls with
+    T = max(0, k·e + c·ė): k = EA/l, c = 2·ζ·√(k·m_p), and it carries no compression
+    (slack: T = 0, the payload flies free). ``docs/model.md``, "The elastic wire".
+
+    Attributes
+    ----------
+    stiffness : float
+        EA [N], > 0: the axial stiffness of the suspension (the effective modulus on the
+        metallic area times that area, times the number of parallel falls); the spring rate
+        is k = EA/l [N/m] at the paid-out length l [m].
+    damping : float
+        ζ [-], in [0, 1]: the damping ratio of the payload's axial mode on the rope at the
+        current length (0 for none, 1 for critical): c = 2ζ√(k·m_p) [N·s/m], acting on the
+        stretch rate ė only while the wire is taut.
+
+    Raises
+    ------
+    SeacraneInputError
+        A value out of range; the message names ``rope.stiffness`` or ``rope.damping``.
+    """
+
+    stiffness: float
+    damping: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "stiffness", positive("rope.stiffness", self.stiffness, "N"))
+        object.__setattr__(self, "damping", in_range("rope.damping", self.damping, 0.0,
+                                                     MAX_ROPE_DAMPING, "1"))  # fmt: skip
+
+    def axial_frequency(self, length: float, payload_mass: float) -> float:
+        """ω = √(EA / (l·m_p)) [rad/s] of the payload on the rope of length ``length`` [m]
+        (the trolley held: its vertical motion is the rail's), ``payload_mass`` [kg]."""
+        return math.sqrt(self.stiffness / (length * payload_mass))
+
+
 # The generated functions as components of the compiled loop.
 generated_mass_matrix_and_forcing = jitable(_gen.mass_matrix_and_forcing)
 generated_planar_mass_matrix_and_forcing = jitable(_gen.planar_mass_matrix_and_forcing)
@@ -165,6 +214,78 @@ generated_planar_rope_tension = jitable(_gen.planar_rope_tension)
 generated_gantry_mass_matrix_and_forcing = jitable(_gen.gantry_mass_matrix_and_forcing)
 generated_gantry_rope_tension = jitable(_gen.gantry_rope_tension)
 generated_payload_velocity = jitable(_gen.payload_velocity)
+generated_elastic_mass_matrix_and_forcing = jitable(_gen.elastic_mass_matrix_and_forcing)
+generated_elastic_energy = jitable(_gen.elastic_energy)
+
+
+@jitable
+def elastic_rope_tension(stretch: float, stretch_dot: float, length: float, stiffness: float,
+                         damping: float, payload_mass: float) -> float:  # fmt: skip
+    """Tension of the elastic wire, T = max(0, k·e + c·ė) [N]: k = EA/l, c = 2ζ√(k·m_p).
+
+    Parameters
+    ----------
+    stretch, stretch_dot : float
+        e = r − l [m] and ė [m/s]: the distance from trolley to payload minus the paid-out
+        length, and its rate.
+    length : float
+        l, the paid-out (unstretched) length [m], > 0.
+    stiffness : float
+        EA [N].
+    damping : float
+        ζ, the damping ratio of the axial mode [-].
+    payload_mass : float
+        m_p [kg].
+
+    Returns
+    -------
+    float
+        T [N], >= 0: a wire carries no compression (slack: 0).
+    """
+    k = stiffness / length
+    t = k * stretch + 2.0 * damping * math.sqrt(k * payload_mass) * stretch_dot
+    return t if t > 0.0 else 0.0
+
+
+def rope_elastic_energy(stretch: float | np.ndarray, length: float | np.ndarray,
+                        stiffness: float) -> float | np.ndarray:  # fmt: skip
+    """Elastic energy of the wire, V_e = ½·(EA/l)·max(e, 0)² [J] (a slack wire stores
+    none), for the stretch ``stretch`` [m], paid-out length ``length`` [m] and EA
+    ``stiffness`` [N]."""
+    taut = np.maximum(stretch, 0.0)
+    return 0.5 * stiffness / np.asarray(length) * taut * taut
+
+
+@jitable
+def solve_elastic_mass_matrix(
+    E11: float, E13: float, E14: float, E15: float, E22: float, E23: float, E24: float,
+    E25: float, E33: float, E44: float, E55: float, F1: float, F2: float, F3: float,
+    F4: float, F5: float, gantry_free: bool,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """Solve the elastic model's M q̈ = F, q = (x, y, θ, δ, r), for (ẍ, ÿ, θ̈, δ̈, r̈).
+
+    The derivation asserts the structure: E12 = 0 and the block B of (θ, δ, r) is diagonal
+    (E33, E44, E55). B is eliminated first: K = A − C B⁻¹ Cᵀ and s = F_a − C B⁻¹ F_b with
+    the axis block A = diag(E11, E22) and the coupling C (rows x, y; columns θ, δ, r);
+    then q_b = B⁻¹(F_b − Cᵀ q_a). With ``gantry_free`` False the gantry is held (ẍ = 0,
+    the x row is the rail's reaction) and only the y row of K is solved.
+    """
+    i3, i4, i5 = 1.0 / E33, 1.0 / E44, 1.0 / E55
+    b3, b4, b5 = F3 * i3, F4 * i4, F5 * i5
+    k22 = E22 - (E23 * E23 * i3 + E24 * E24 * i4 + E25 * E25 * i5)
+    s2 = F2 - (E23 * b3 + E24 * b4 + E25 * b5)
+    if gantry_free:
+        k11 = E11 - (E13 * E13 * i3 + E14 * E14 * i4 + E15 * E15 * i5)
+        k12 = -(E13 * E23 * i3 + E14 * E24 * i4 + E15 * E25 * i5)
+        s1 = F1 - (E13 * b3 + E14 * b4 + E15 * b5)
+        det_k = k11 * k22 - k12 * k12
+        x_dd = (k22 * s1 - k12 * s2) / det_k
+        y_dd = (k11 * s2 - k12 * s1) / det_k
+    else:
+        x_dd = 0.0
+        y_dd = s2 / k22
+    return (x_dd, y_dd, b3 - (E13 * x_dd + E23 * y_dd) * i3,
+            b4 - (E14 * x_dd + E24 * y_dd) * i4, b5 - (E15 * x_dd + E25 * y_dd) * i5)
 
 
 @jitable

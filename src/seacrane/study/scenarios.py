@@ -115,6 +115,11 @@ Schema (all keys optional unless marked; units in brackets)::
                                   # roll_phase [rad]; heave_phase_deg, roll_phase_deg
     roll_lever = 0.0              # the spot's distance from the vessel's roll axis [m]
 
+    [rope]                        # an elastic hoisting wire; omit for the rigid rope
+    stiffness = 1.9e8             # required: axial stiffness EA [N] of all falls together;
+                                  # the spring rate is EA / l at the paid-out length l
+    damping = 0.02                # damping ratio of the axial mode [-], in [0, 1]
+
     [controller_3d]               # the 3-D FSMC's gantry and hoist channels (control.smc3d)
     k1 = 1.83                     # k1, k2, switching_gain, boundary_layer,
                                   # saturation_width: default the trolley channel's
@@ -145,7 +150,7 @@ from seacrane.errors import SeacraneInputError
 from seacrane.io import read_input_text
 from seacrane.loop.config import MAX_ID_LENGTH, Criteria, Scenario, SimulationSettings
 from seacrane.plant.actuator import HoistParameters
-from seacrane.plant.model import CraneParameters
+from seacrane.plant.model import CraneParameters, ElasticRope
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
 from seacrane.plant.sensors import SensorParameters
 from seacrane.plant.ship import (
@@ -298,6 +303,8 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "rig.imu.noise_density": (0.0, 1.0, "rad/sqrt(Hz)"),
     "rig.imu.bias": (-0.1, 0.1, "rad"),
     "rig.imu.quantisation": (0.0, 0.1, "rad"),
+    "rope.stiffness": (1.0, 1e11, "N"),
+    "rope.damping": (0.0, 1.0, "1"),
 }
 """Plausibility bounds of the scenario schema: path → (lowest, highest, unit), inclusive.
 They are far wider than any crane (a 1:25 model to an ultra-large STS crane on any ship)
@@ -341,7 +348,7 @@ def _check_bounds(data: dict[str, Any]) -> None:
 
 _TOP_KEYS = {"id", "title", "paper", "seed", "duration", "target_payload_y", "band_start"}
 _SECTIONS = {"crane", "ship", "controller", "estimator", "sensors", "simulation", "rig",
-             "hoist", "controller_3d", "landing", "criteria"}
+             "hoist", "controller_3d", "landing", "criteria", "rope"}
 _RIG_PARTS = {"drive": DriveParameters, "encoders": EncoderParameters, "imu": ImuParameters}
 _CRANE_KEYS = {f.name for f in fields(CraneParameters)} | {"rope_length"}
 _SHIP_KEYS = {
@@ -362,6 +369,7 @@ _HOIST_KEYS = {f.name for f in fields(HoistParameters)}
 _LANDING_KEYS = ({f.name for f in fields(LandingDeck)}
                  | {"heave_phase_deg", "roll_phase_deg", "roll_amplitude_deg"})
 _CONTROLLER_3D_KEYS = {f.name for f in fields(Smc3dParameters)}
+_ROPE_KEYS = {f.name for f in fields(ElasticRope)}
 _ESTIMATOR_KEYS = {f.name for f in fields(RollKalmanParameters)} - {"sample_period"}
 _SENSOR_KEYS = {f.name for f in fields(SensorParameters)}
 _SIM_KEYS = {f.name for f in fields(SimulationSettings)} - {"duration"}
@@ -614,6 +622,15 @@ def _build_landing(table: Any) -> LandingDeck:
     return LandingDeck(**values)
 
 
+def _build_rope(table: Any) -> ElasticRope:
+    """``[rope]``: stiffness = EA [N] (required), damping = ζ [-] (`ElasticRope`)."""
+    table = _check_keys("rope", table, _ROPE_KEYS)
+    if "stiffness" not in table:
+        raise SeacraneInputError("rope.stiffness: required, the axial stiffness EA [N] of the "
+                                 "wire (omit [rope] for a rigid rope)")
+    return ElasticRope(**_float_table("rope", table))
+
+
 def _build_controller_3d(table: Any, sample_period: float) -> Smc3dParameters:
     """``[controller_3d]``: the 3-D FSMC's gantry and hoist channels."""
     table = _check_keys("controller_3d", table, _CONTROLLER_3D_KEYS)
@@ -732,6 +749,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     controller_3d = (_build_controller_3d(data["controller_3d"], simulation.control_period)
                      if "controller_3d" in data else None)  # fmt: skip
     landing = _build_landing(data["landing"]) if "landing" in data else None
+    elastic = _build_rope(data["rope"]) if "rope" in data else None
     if landing is not None and controller_3d is not None and (
             controller_3d.target_payload_x is None):
         controller_3d = replace(controller_3d, target_payload_x=landing.target_x)
@@ -765,6 +783,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         landing=landing,
         criteria=Criteria(**_float_table("criteria", _check_keys(
             "criteria", data.get("criteria", {}), {"payload_band", "sway_band"}))),
+        rope=elastic,
     )
 
 
