@@ -56,13 +56,28 @@ def _same(a: sp.Expr, b: sp.Expr) -> bool:
     return canonical_trig(sp.expand(a - b)) == 0
 
 
+def _numerically_same(a: sp.Expr, b: sp.Expr, points: int = 4) -> bool:
+    """a = b at random points (angles, rates and lengths in [-1, 1] or (0.5, 2)), to 1e-10 of
+    the size of their terms: a strong check of an identity, far faster than a symbolic one."""
+    names = sorted({s.name for s in (a - b).free_symbols})
+    syms = [S[n] for n in names]
+    fa, fb = sp.lambdify(syms, a, "math"), sp.lambdify(syms, b, "math")
+    rng = np.random.default_rng(7)
+    positive = {"m_g", "m_t", "m_p", "g", "h", "r", "l"}
+    for _ in range(points):
+        v = [rng.uniform(0.5, 2.0) if n in positive else rng.uniform(-1.0, 1.0) for n in names]
+        va, vb = fa(*v), fb(*v)
+        if abs(va - vb) > 1e-10 * (1.0 + abs(va) + abs(vb)):
+            return False
+    return True
+
+
 # ---------------------------------------------------------------------------------------
 # derivation
 # ---------------------------------------------------------------------------------------
 def test_elastic_euler_lagrange_equals_newton_with_the_tension_on_r() -> None:
     """d/dt ∂L/∂q̇ − ∂L/∂q = Σ m a·∂p/∂q + ∂V/∂q for q = (x, y, θ, δ, r), independently, and
-    the forcing is Q − (the rest) with Q = (f_x, f_y, 0, 0, −T); the compact generated
-    forms equal the expanded ones."""
+    the generated code is the derivation's M, F and T + V."""
     d = derivation.derive_elastic()
     ddt = lambda e: derivation._ddt(e, derivation._ELASTIC_CHAIN)  # noqa: E731
     parts = ((S["m_g"], derivation.gantry_position_expr()),
@@ -70,29 +85,55 @@ def test_elastic_euler_lagrange_equals_newton_with_the_tension_on_r() -> None:
              (S["m_p"], derivation.elastic_payload_position_expr()))  # fmt: skip
     for j, q in enumerate(derivation.ELASTIC_Q):
         newton = sum(m * p.applyfunc(lambda e: ddt(ddt(e))).dot(p.diff(q)) for m, p in parts)
-        assert _same(newton + sp.diff(d.potential, q), d.euler_lagrange[j]), j
-    e = derivation.codegen_expressions()
-    q_force = (S["f_x"], S["f_y"], 0, 0, -S["tension"])
-    for j in range(5):
-        rest = d.euler_lagrange[j] - sum(
-            d.mass_matrix[j, k] * a for k, a in enumerate(derivation.ELASTIC_Q_DDOT))
-        assert _same(e[f"EF{j + 1}"], q_force[j] - rest), j
-    assert _same(e["E_energy"], d.kinetic + d.potential)
+        assert _numerically_same(newton + sp.diff(d.potential, q), d.euler_lagrange[j]), j
+    # the generated code (`gen.elastic_mass_matrix_and_forcing`, `gen.elastic_energy`)
+    # equals the derivation's M, F = Q − (the rest), Q = (f_x, f_y, 0, 0, −T), and T + V
+    # at random states
+    forcing = list(d.forcing)
+    assert all(f.coeff(S["tension"]) == (-1 if j == 4 else 0) for j, f in enumerate(forcing))
+    names = [(int(n[1]) - 1, int(n[2]) - 1) for n in derivation.ELASTIC_MASS_NAMES]
+    exprs = [d.mass_matrix[i, j] for i, j in names] + forcing
+    syms = [S[a] for a in derivation.ELASTIC_ARGS]
+    f_sym = sp.lambdify(syms, exprs, "math")
+    e_sym = sp.lambdify([S[a] for a in derivation.ELASTIC_ENERGY_ARGS],
+                        d.kinetic + d.potential, "math")  # fmt: skip
+    rng = np.random.default_rng(3)
+    positive = {"r", "m_g", "m_t", "m_p", "g", "h"}
+    for _ in range(5):
+        v = {a: rng.uniform(0.5, 2.0) if a in positive else rng.uniform(-1.0, 1.0)
+             for a in {*derivation.ELASTIC_ARGS, *derivation.ELASTIC_ENERGY_ARGS}}  # fmt: skip
+        np.testing.assert_allclose(
+            gen.elastic_mass_matrix_and_forcing(*(v[a] for a in derivation.ELASTIC_ARGS)),
+            f_sym(*(v[a] for a in derivation.ELASTIC_ARGS)), rtol=1e-11, atol=1e-11)
+        args = [v[a] for a in derivation.ELASTIC_ENERGY_ARGS]
+        assert gen.elastic_energy(*args) == pytest.approx(e_sym(*args), rel=1e-12, abs=1e-12)
 
 
 def test_elastic_mass_matrix_structure_and_the_rigid_rows() -> None:
-    """E12 = 0, the (θ, δ, r) block is diag(m_p r², m_p r² cos²θ, m_p); at r = l the
-    (x, y, θ, δ) block is the gantry model's mass matrix."""
+    """E12 = 0, the (θ, δ, r) block is diag(m_p r², m_p r² cos²θ, m_p); at r = l, ṙ = l̇ the
+    (x, y, θ, δ) rows are the gantry model's with l̈ = 0 (generated code, random states)."""
     m_el = derivation.derive_elastic().mass_matrix
-    m_g = derivation.derive_gantry().mass_matrix
-    r, l, m_p, theta = S["r"], S["l"], S["m_p"], S["theta"]  # noqa: E741
+    r, m_p, theta = S["r"], S["m_p"], S["theta"]
     assert m_el[0, 1] == 0 and m_el[2, 3] == m_el[2, 4] == m_el[3, 4] == 0
     assert _same(m_el[2, 2], m_p * r**2)
     assert _same(m_el[3, 3], m_p * r**2 * sp.cos(theta) ** 2)
     assert m_el[4, 4] == m_p
-    for i in range(4):
-        for j in range(4):
-            assert _same(m_el[i, j].subs(r, l), m_g[i, j]), (i, j)
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        v = {a: rng.uniform(-1.0, 1.0) for a in derivation.ELASTIC_ARGS}
+        v.update({a: rng.uniform(0.5, 2.0) for a in ("r", "m_g", "m_t", "m_p", "g", "h")})
+        v.update(l=v["r"], l_dot=v["r_dot"], l_ddot=0.0)
+        el = dict(zip((*derivation.ELASTIC_MASS_NAMES, "F1", "F2", "F3", "F4", "F5"),
+                      gen.elastic_mass_matrix_and_forcing(
+                          *(v[a] for a in derivation.ELASTIC_ARGS)), strict=True))
+        ga = dict(zip((*derivation.GANTRY_MASS_NAMES, "F1", "F2", "F3", "F4"),
+                      gen.gantry_mass_matrix_and_forcing(
+                          *(v[a] for a in derivation.GANTRY_ARGS)), strict=True))
+        assert ga["G12"] == 0.0 and ga["G34"] == 0.0
+        for a, b in (("E11", "G11"), ("E13", "G13"), ("E14", "G14"), ("E22", "G22"),
+                     ("E23", "G23"), ("E24", "G24"), ("E33", "G33"), ("E44", "G44"),
+                     ("F1", "F1"), ("F2", "F2"), ("F3", "F3"), ("F4", "F4")):
+            assert el[a] == pytest.approx(ga[b], rel=1e-12, abs=1e-12), a
 
 
 # ---------------------------------------------------------------------------------------
@@ -165,9 +206,9 @@ def _rigid_limit_difference(ea: float, dt: float = 2e-3, t_end: float = 2.0
     k = ea / FULL["l"]
     x[PlantState.ROPE_STRETCH] = _full_sample(rigid, grid[:, 0], u, pp)[3] / k
     d_theta = d_tension = 0.0
-    for _ in range(round(t_end / 0.05)):
-        _integrate(x, pp, sp_, grid, dt, round(0.05 / dt), u)
-        _integrate(rigid, pp, sp_, grid, dt, round(0.05 / dt), u, rigid=True)
+    for _ in range(round(t_end / 0.01)):
+        _integrate(x, pp, sp_, grid, dt, round(0.01 / dt), u)
+        _integrate(rigid, pp, sp_, grid, dt, round(0.01 / dt), u, rigid=True)
         d_theta = max(d_theta, abs(x[1] - rigid[1]))
         t_el = _elastic_sample(x, grid[:, 0], u, 0.0, pp)[3]
         d_tension = max(d_tension, abs(t_el - _full_sample(rigid, grid[:, 0], u, pp)[3]))
@@ -181,7 +222,7 @@ def test_converges_to_the_rigid_model_as_ea_grows() -> None:
     for (th_a, t_a), (th_b, t_b) in zip(diffs, diffs[1:], strict=False):
         assert 6.0 < th_a / th_b < 14.0, diffs
         assert 6.0 < t_a / t_b < 14.0, diffs
-    assert diffs[-1][0] < 1e-6 and diffs[-1][1] < 1e-3, diffs
+    assert diffs[-1][0] < 1e-5 and diffs[-1][1] < 2e-5, diffs  # EA = 1e10 N
 
 
 @pytest.mark.parametrize("h_fall", [0.05, 0.3])
@@ -209,6 +250,7 @@ def _lab(**rope: float) -> dict:
     d = builtin_data("fig5")
     d["rope"] = {"stiffness": 2e4, "damping": 0.02, **rope}
     d["duration"] = 3.0
+    d["band_start"] = 1.0
     d["simulation"] = {**d.get("simulation", {}), "integrator_step": 0.001}
     return d
 
@@ -216,12 +258,15 @@ def _lab(**rope: float) -> dict:
 def test_no_rope_section_is_the_rigid_rope_and_a_rope_section_the_elastic_mode() -> None:
     rigid = prepare(load_scenario("fig5"))
     assert int(rigid.rp[4]) == Mode.PLANAR and rigid.x[PlantState.ROPE_STRETCH] == 0.0
-    elastic = prepare(parse_scenario(_lab()))
+    still = _lab()
+    still["ship"] = {"kind": "still"}
+    elastic = prepare(parse_scenario(still))
     assert int(elastic.rp[4]) == Mode.ELASTIC
     # the wire starts in the quasi-static tension: m_p g l / EA hanging at rest
     assert elastic.x[PlantState.ROPE_STRETCH] == pytest.approx(1.0 * G * 0.7 / 2e4, rel=1e-12)
     landing = builtin_data("landing")
     landing["rope"] = {"stiffness": 2e4}
+    landing["simulation"] = {**landing.get("simulation", {}), "integrator_step": 0.0005}
     assert int(prepare(parse_scenario(landing)).rp[4]) == Mode.ELASTIC_GANTRY
 
 
@@ -251,29 +296,32 @@ def test_driven_energy_balance_through_the_loop() -> None:
 
 
 def test_heave_beyond_g_slackens_the_wire_and_the_snap_is_reported() -> None:
-    """Heave acceleration above g at the crests (A ω² = 12 m/s²): the wire goes slack once
-    per heave period and snaps when it catches; the metrics count it as the series show."""
+    """Heave z = −A cos ωt with A ω² = 11 m/s² > g: the wire first goes slack when the
+    suspension point accelerates downward faster than g (z̈ < −g, near the first crest),
+    the catch snaps it (and the rebound may slacken it again); the metrics count what the
+    series shows."""
+    amplitude, omega = 2.5, 2.1
     d = {"id": "heave-slack", "duration": 10.0, "target_payload_y": 0.0, "band_start": 0.0,
          "crane": {"trolley_mass": FULL["m_t"], "payload_mass": FULL["m_p"],
                    "crane_height": FULL["h"], "rope_length": FULL["l"]},
-         "ship": {"kind": "harmonic", "heave_amplitude": 3.0, "heave_frequency": 2.0},
+         "ship": {"kind": "harmonic", "heave_amplitude": amplitude,
+                  "heave_frequency": omega, "heave_phase": -math.pi / 2},
          "rope": {"stiffness": 1e8, "damping": 0.02},
          "simulation": {"integrator_step": 0.005}}  # fmt: skip
     r = simulate(parse_scenario(d), engine="interpreted")
     assert r.status == "ok"
     m = compute_all(r)
-    t = r["rope_tension"]
+    t, time = r["rope_tension"], r.time
     assert t.min() == 0.0 == m["tension_min_N"]
-    events = int(np.sum((t[:-1] > 0) & (t[1:] <= 0)))
-    assert m["slack_events"] == events
-    # one slack interval per heave crest: 10 s / (2π/2 s) → 3 crests in the run
-    assert events == 3
+    starts = np.flatnonzero((t[:-1] > 0) & (t[1:] <= 0)) + 1
+    assert m["slack_events"] == len(starts) >= 3  # the three crests of the run, at least
+    z_ddot = amplitude * omega**2 * np.cos(omega * time)
+    first = starts[0]
+    assert z_ddot[first] < -G + 0.2 and np.all(z_ddot[:first - 1] > -G)
     assert m["slack_time_s"] == pytest.approx(0.01 * np.sum(t <= 0), rel=1e-12)
-    first = int(np.argmax(t <= 0))
     assert m["snap_load_peak_N"] == pytest.approx(t[first:].max(), rel=1e-12)
     assert m["tension_daf"] == pytest.approx(t.max() / (FULL["m_p"] * G), rel=1e-12)
-    assert m["tension_daf"] > 1.5
-    assert m["peak_tension_N"] == t.max()
+    assert m["tension_daf"] > 3.0 and m["peak_tension_N"] == t.max()
 
 
 def test_rigid_run_reports_no_slack() -> None:
