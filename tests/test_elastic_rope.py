@@ -229,7 +229,7 @@ def test_converges_to_the_rigid_model_as_ea_grows() -> None:
 def test_free_fall_and_catch_peak_tension_is_the_closed_form(h_fall: float) -> None:
     """A container released at rest with the wire slack by h_f falls h_f, and the wire
     catches it: undamped, T_peak = m g (1 + √(1 + 2 k h_f / (m g))), k = EA/l. The RK4
-    peak (every step, ω·dt ≈ 0.013) matches it to 1e-4."""
+    peak (every step, ω·dt ≈ 0.013) matches it to 1e-5."""
     ea, dt = 1e8, 1e-3
     pp, sp_, grid, x = _plant(**FULL, ea=ea)
     x[PlantState.ROPE_STRETCH] = -h_fall
@@ -239,7 +239,7 @@ def test_free_fall_and_catch_peak_tension_is_the_closed_form(h_fall: float) -> N
         peak = max(peak, _elastic_sample(x, grid[:, 0], 0.0, 0.0, pp)[3])
     mg, k = FULL["m_p"] * G, ea / FULL["l"]
     closed = mg * (1.0 + math.sqrt(1.0 + 2.0 * k * h_fall / mg))
-    assert peak == pytest.approx(closed, rel=1e-4)
+    assert peak == pytest.approx(closed, rel=1e-5)  # measured: 3e-7 (0.05 m), 2.3e-6 (0.3 m)
     assert x[0] == 0.0 and x[1] == 0.0  # the trolley and the sway stay put (vertical rope)
 
 
@@ -331,18 +331,16 @@ def test_rigid_run_reports_no_slack() -> None:
     assert math.isnan(m["snap_load_peak_N"]) and m["tension_min_N"] > 0
 
 
-def test_compiled_equals_interpreted_bit_for_bit() -> None:
+def test_compiled_equals_interpreted_and_every_metric_is_converged_in_the_step() -> None:
+    """One compiled kernel (the FSMC with the elastic rope), two checks: compiled =
+    interpreted bit for bit on a lab run; and on examples/full-scale-elastic.toml, shortened
+    to 60 s, halving the integrator step changes every metric by < 0.5 %."""
     sc = parse_scenario(_lab())
     a, b = simulate(sc, engine="compiled"), simulate(sc, engine="interpreted")
     assert a.status == b.status == "ok"
     assert np.max(np.abs(a["rope_stretch"])) > 0
     for name, values in a.signals.items():
         assert np.array_equal(values, b.signals[name], equal_nan=True), name
-
-
-def test_every_metric_converged_in_the_step_on_the_full_scale_example() -> None:
-    """examples/full-scale-elastic.toml, shortened to 60 s: halving the integrator step
-    changes every metric by < 0.5 % (the most: the snap and tension numbers)."""
     sc = load_scenario(ROOT / "examples" / "full-scale-elastic.toml")
     sc = sc.with_simulation(duration=60.0)
     coarse = compute_all(simulate(sc, engine="compiled"))

@@ -79,6 +79,7 @@ LOOP_OUTPUTS: dict[str, str] = {
     "sway_delta_dot": "lateral sway rate δ̇ [rad/s]",
     "gantry_x": "gantry position x [m]",
     "rope_length": "rope length l [m]",
+    "rope_stretch": "stretch e of an elastic rope ([rope]) [m] (0: rigid rope)",
     "ship_roll": "true MH roll φ [rad]",
     "ship_pitch": "true MH pitch ψ [rad]",
     "ship_heave": "true MH heave z [m]",
@@ -92,7 +93,8 @@ _STATE = {"trolley_y": PlantState.TROLLEY_Y, "sway_theta": PlantState.SWAY_THETA
           "sway_delta": PlantState.SWAY_DELTA, "trolley_y_dot": PlantState.TROLLEY_Y_DOT,
           "sway_theta_dot": PlantState.SWAY_THETA_DOT,
           "sway_delta_dot": PlantState.SWAY_DELTA_DOT, "gantry_x": PlantState.GANTRY_X,
-          "rope_length": PlantState.ROPE_LENGTH}  # fmt: skip
+          "rope_length": PlantState.ROPE_LENGTH,
+          "rope_stretch": PlantState.ROPE_STRETCH}  # fmt: skip
 _SHIP = {"ship_roll": ShipRow.ROLL, "ship_pitch": ShipRow.PITCH, "ship_heave": ShipRow.HEAVE}
 MEAS_NAMES = tuple(f"meas.{m.name.lower()}" for m in Meas if m != Meas.TIME)
 """The sensor readings the plant outputs and the controller takes (`Meas`, time aside)."""

@@ -227,7 +227,7 @@ class CraneEnv(gym.Env):
                status: np.ndarray, k: np.ndarray, samples: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
         """(reward, terminated, truncated) of N steps with the commands ``out``, that ended
-        on the plant states ``state`` (N, 10) and payload positions ``payload`` (N, 3) [m],
+        on the plant states ``state`` (N, 12) and payload positions ``payload`` (N, 3) [m],
         with the runs' status and clock k."""
         sc, w = self.scenario, self.reward_weights
         x_d, y_d = self.target

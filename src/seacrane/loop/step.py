@@ -160,7 +160,7 @@ class StepRunner:
         -------
         (measurements, state, status) : tuple of ndarray
             Measurements (N, 10) for the next period (`seacrane.control.measurement.Meas`),
-            the plant state (N, 10) ordered as `seacrane.plant.dynamics.PlantState`, and the
+            the plant state (N, 12) ordered as `seacrane.plant.dynamics.PlantState`, and the
             status per run.
         """
         f = np.asarray(force, dtype=float).reshape(-1)
