@@ -149,6 +149,18 @@ from pathlib import Path
 from typing import Any
 
 from seacrane.control.baselines import LqrParameters, PdParameters, ZvdShaperParameters
+from seacrane.control.design import (
+    SMC3D_GAIN_KEYS,
+    SMC_GAIN_KEYS,
+    DesignBasis,
+    design_estimator,
+    design_hoist_gain,
+    design_lqr,
+    design_pd,
+    design_smc,
+    design_smc3d,
+    design_zvd,
+)
 from seacrane.control.estimation import RollKalmanParameters
 from seacrane.control.measurement import NominalModel
 from seacrane.control.smc import SlidingModeParameters
@@ -396,9 +408,12 @@ _SHIP_KEYS = {
 _BASELINES = {"lqr": LqrParameters, "pd": PdParameters, "zvd": ZvdShaperParameters}
 """The baselines' sub-tables of ``[controller]`` (``roll_compensation`` follows
 ``controller.roll_compensation``)."""
+_BASELINE_DESIGNS = {"lqr": design_lqr, "pd": design_pd, "zvd": design_zvd}
+"""The rule of each baseline (`seacrane.control.design`)."""
 _BASELINE_TEXT = {"design", "feedforward", "shaped_mode"}
-_CONTROLLER_KEYS = ({f.name for f in fields(SlidingModeParameters)} | {"nominal", "user"}
-                    | set(_BASELINES))
+_DESIGN_MODES = ("auto", "given")
+_CONTROLLER_KEYS = ({f.name for f in fields(SlidingModeParameters)}
+                    | {"nominal", "user", "design"} | set(_BASELINES))
 _ACTUATOR_KEYS = {f.name for f in fields(ActuatorLimits)}
 _HOIST_KEYS = {f.name for f in fields(HoistParameters)}
 _LANDING_KEYS = ({f.name for f in fields(LandingDeck)}
@@ -717,7 +732,8 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     ship = _build_ship(data.get("ship", {}), folder, seed)
 
     ctl_table = dict(_check_keys("controller", data.get("controller", {}), _CONTROLLER_KEYS))
-    baselines = {key: _build_baseline(key, ctl_table.pop(key, {})) for key in _BASELINES}
+    design = _design_mode(ctl_table.pop("design", "auto"))
+    baseline_given = {key: _baseline_kwargs(key, ctl_table.pop(key, {})) for key in _BASELINES}
     nominal_table = ctl_table.pop("nominal", {})
     user = ctl_table.pop("user", None)
     if user is not None:
@@ -743,13 +759,33 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
             ctl_kwargs[key] = tuple(_typed(f"{name}[{i}]", v, float) for i, v in enumerate(value))
         else:
             ctl_kwargs[key] = _typed(name, value, float)
-    controller = SlidingModeParameters(**ctl_kwargs)
+    SlidingModeParameters(**ctl_kwargs)  # the given values checked before any design
 
     sim_table = _check_keys("simulation", data.get("simulation", {}), _SIM_KEYS)
     sim_kwargs = _float_table("simulation", sim_table)
     if "duration" in data:
         sim_kwargs["duration"] = _typed("duration", data["duration"], float)
     simulation = SimulationSettings(**sim_kwargs)
+    actuator = ActuatorLimits(**_float_table("actuator", _check_keys(
+        "actuator", data.get("actuator", {}), _ACTUATOR_KEYS)))
+    target_payload_y = _typed("target_payload_y", data.get("target_payload_y", 0.5), float)
+    basis = DesignBasis(
+        crane=nominal_crane, rope_length=nominal_rope, sample_period=simulation.control_period,
+        transfer=abs(target_payload_y - simulation.initial_trolley_y),
+        trolley_accel_max=actuator.trolley_accel_max,
+        trolley_speed_max=actuator.trolley_speed_max,
+        force_limit=math.inf if simulation.force_limit is None else simulation.force_limit,
+        gantry_accel_max=actuator.gantry_accel_max, gantry_speed_max=actuator.gantry_speed_max,
+        gantry_force_limit=(math.inf if simulation.gantry_force_limit is None
+                            else simulation.gantry_force_limit),
+    )  # fmt: skip
+    if design == "auto":  # every gain not given designed for this crane (control.design)
+        given = {k: ctl_kwargs[k] for k in SMC_GAIN_KEYS if k in ctl_kwargs}
+        ctl_kwargs.update(design_smc(basis, given))
+    controller = SlidingModeParameters(**ctl_kwargs)
+    baselines = {key: _BASELINES[key](**(
+        {**_BASELINE_DESIGNS[key](basis), **kwargs} if design == "auto" else kwargs))
+        for key, kwargs in baseline_given.items()}  # fmt: skip
 
     est_table = _check_keys("estimator", data.get("estimator", {}), _ESTIMATOR_KEYS)
     est_kwargs: dict[str, Any] = {"sample_period": simulation.control_period}
@@ -765,6 +801,8 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
             est_kwargs[key] = tuple(_typed(f"{name}[{i}]", v, float) for i, v in enumerate(value))
         else:
             est_kwargs[key] = _typed(name, value, float)
+    if design == "auto" and "process_noise" not in est_table:
+        est_kwargs["process_noise"] = design_estimator(basis)
     estimator = RollKalmanParameters(**est_kwargs)
 
     sensors = SensorParameters(
@@ -772,8 +810,14 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     )
     rig = _build_rig(data["rig"]) if "rig" in data else None
     hoist = _build_hoist(data["hoist"]) if "hoist" in data else None
+    if hoist is not None and design == "auto" and "gain" not in data["hoist"]:
+        hoist = replace(hoist, gain=design_hoist_gain(basis))
     controller_3d = (_build_controller_3d(data["controller_3d"], simulation.control_period)
                      if "controller_3d" in data else None)  # fmt: skip
+    if controller_3d is not None and design == "auto":
+        given_3d = {k: getattr(controller_3d, k) for k in SMC3D_GAIN_KEYS
+                    if k in data["controller_3d"]}  # fmt: skip
+        controller_3d = replace(controller_3d, **design_smc3d(basis, controller, given_3d))
     landing = _build_landing(data["landing"]) if "landing" in data else None
     if landing is not None and controller_3d is not None and (
             controller_3d.target_payload_x is None):
@@ -797,7 +841,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         nominal=NominalModel(nominal_crane, nominal_rope),
         estimator=estimator,
         sensors=sensors,
-        target_payload_y=_typed("target_payload_y", data.get("target_payload_y", 0.5), float),
+        target_payload_y=target_payload_y,
         simulation=simulation,
         seed=seed,
         rig=rig,
@@ -808,22 +852,32 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         landing=landing,
         criteria=Criteria(**_float_table("criteria", _check_keys(
             "criteria", data.get("criteria", {}), {"payload_band", "sway_band"}))),
-        actuator=ActuatorLimits(**_float_table("actuator", _check_keys(
-            "actuator", data.get("actuator", {}), _ACTUATOR_KEYS))),
+        actuator=actuator,
         **baselines,
     )
 
 
-def _build_baseline(key: str, table: Any) -> Any:
-    """``[controller.lqr]``, ``[controller.pd]`` or ``[controller.zvd]``: a baseline's
-    tuning (`seacrane.control.baselines`)."""
+def _design_mode(value: Any) -> str:
+    """``controller.design``: ``"auto"`` (default) or ``"given"``."""
+    if value not in _DESIGN_MODES:
+        raise SeacraneInputError(
+            f"controller.design: must be one of {', '.join(map(repr, _DESIGN_MODES))} "
+            f"(\"auto\": gains not given are designed for this crane; \"given\": they take "
+            f"the paper's lab defaults), got {shown(value)}")
+    return str(value)
+
+
+def _baseline_kwargs(key: str, table: Any) -> dict[str, Any]:
+    """``[controller.lqr]``, ``[controller.pd]`` or ``[controller.zvd]``: the given keys of a
+    baseline's tuning (`seacrane.control.baselines`), typed and checked."""
     cls = _BASELINES[key]
     section = f"controller.{key}"
     allowed = {f.name for f in fields(cls)} - {"roll_compensation"}
     table = _check_keys(section, table, allowed)
     kwargs = {k: (_typed(f"{section}.{k}", v, str) if k in _BASELINE_TEXT
                   else _typed(f"{section}.{k}", v, float)) for k, v in table.items()}
-    return cls(**kwargs)
+    cls(**kwargs)  # the given values checked before any design
+    return kwargs
 
 
 def _build_rig(table: Any) -> RigParameters:
