@@ -35,6 +35,15 @@ def _progress(line: str) -> None:
     print(line, file=sys.stderr, flush=True)
 
 
+def _warn_fit(scenario: object, names: list[str] | None = None) -> None:
+    """One ``seacrane: warning: <controller>: ...`` line on stderr per built-in controller
+    whose gains do not fit the scenario's crane (`seacrane.control.linear.fit_warnings`)."""
+    from seacrane.control.linear import fit_warnings
+
+    for line in fit_warnings(scenario, names):
+        print(line, file=sys.stderr, flush=True)
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from seacrane.study.reproduce import default_workers, evaluate_claims, reproduce
 
@@ -163,6 +172,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
 
     spec = user_spec(scenario, args.controller)  # user code: built and run under the watchdog
+    if spec is None:
+        _warn_fit(scenario, None if args.controller is None else [args.controller])
     limit = check_timeout(getattr(args, "controller_timeout", None))
     controller = None
     if spec is not None:
@@ -244,6 +255,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         except SeacraneInputError as exc:
             raise SeacraneInputError(f"--controllers: {str(exc).removeprefix('controller: ')}"
                                      ) from None  # fmt: skip
+    _warn_fit(scenario, names)
     _progress(f"comparing {', '.join(names)} on {scenario.id} (paired, seed {scenario.seed})")
     from seacrane.progress import ProgressBar
 
@@ -346,6 +358,14 @@ def _cmd_check(args: argparse.Namespace) -> int:
         sim = scenario.simulation
         print(f"{name}: ok (scenario {scenario.id}: {sim.samples} control periods of "
               f"{sim.substeps} RK4 steps, about {sim.memory_bytes / 2**20:.3g} MiB)")
+        from seacrane.control.linear import closed_loop_poles, format_poles, own_controller_name
+
+        own = own_controller_name(scenario)
+        if own is not None:
+            print(f"  {own}: closed-loop poles on the nominal crane (linearised, sampled at "
+                  f"T_s = {sim.control_period:g} s): "
+                  f"{format_poles(closed_loop_poles(scenario, own))} rad/s")
+            _warn_fit(scenario)
     return EXIT_OK
 
 

@@ -271,6 +271,19 @@ def _scheduler(args: argparse.Namespace) -> Iterator[Any]:
             cluster.close()
 
 
+def _warn_fit(campaign: Any) -> None:
+    """The controller-fit warnings (`seacrane.control.linear.fit_warnings`) of the
+    campaign's built-in controllers on its first sample (an invalid sample: none)."""
+    from seacrane.control.linear import fit_warnings
+
+    try:
+        scenario = campaign.scenario(0)
+    except SeacraneInputError:
+        return
+    for line in fit_warnings(scenario, list(campaign.controllers)):
+        print(line, file=sys.stderr, flush=True)
+
+
 def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
     from seacrane.campaign.spec import load_campaign
     from seacrane.campaign.store import CampaignStore, run_campaign
@@ -283,6 +296,7 @@ def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
     budget = campaign.check_budget(getattr(args, "force", False))  # before any work
     out = Path(args.out) if args.out else Path("out") / campaign.id
     check_output_folder(out, "--out")
+    _warn_fit(campaign)
     from seacrane.campaign.store import FolderLock
 
     with FolderLock(out):  # refuse a folder in use before announcing anything
