@@ -14,6 +14,11 @@ closed loop, because the controller's gains and the Kalman filter are scaled con
 | T_s, integrator step, filter time constants, duration | s | λ^1/2 |
 | Q = diag(q_φ, q_φ̇, q_φ̈) | rad², rad²/s², rad²/s⁴ | 1, 1/λ, 1/λ² |
 | force limit | N | λ³ |
+| LQR q_position, q_sway, q_velocity | 1/m², 1/rad², s²/m² | λ⁻², 1, λ⁻¹ |
+| LQR q_sway_rate, r_force | s²/rad², 1/N² | λ, λ⁻⁶ |
+| PD/ZVD k_p, k_d | 1/s², 1/s | λ⁻¹, λ^-1/2 |
+| PD k_θ, k_θ̇; ZVD ω_n | m/(s² rad), m/(s rad); rad/s | 1, λ^1/2; λ^-1/2 |
+| actuator speed, acceleration, jerk, power limits | m/s, m/s², m/s³, W | λ^1/2, 1, λ^-1/2, λ^7/2 |
 
 (For the filter, with D = diag(1, λ^-1/2, λ^-1): A(√λ T_s) = D A(T_s) D⁻¹ and Q' = D Q D,
 so the scaled filter is the original one in scaled coordinates.)
@@ -33,7 +38,7 @@ from seacrane.control.smc import SlidingModeParameters
 from seacrane.control.smc3d import Smc3dParameters
 from seacrane.errors import SeacraneInputError
 from seacrane.loop.config import Scenario, SimulationSettings
-from seacrane.plant.actuator import HoistParameters
+from seacrane.plant.actuator import ActuatorLimits, HoistParameters
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.ship import LandingDeck, ScaledMotion
 from seacrane.validation import positive
@@ -76,6 +81,34 @@ def _scale_estimator(p: RollKalmanParameters, lam: float) -> RollKalmanParameter
         process_noise=tuple(q * f for q, f in zip(p.process_noise, d, strict=True)),
         initial_covariance=tuple(q * f for q, f in zip(p.initial_covariance, d, strict=True)),
     )
+
+
+def _scale_baselines(scenario: Scenario, lam: float) -> dict[str, object]:
+    """The LQR weights, PD and ZVD gains at scale λ (module docstring): the cost and the
+    laws in scaled coordinates are the original ones."""
+    c = math.sqrt(lam)
+    q, pd, zvd = scenario.lqr, scenario.pd, scenario.zvd
+    return {
+        "lqr": replace(q, q_position=q.q_position / lam**2, q_velocity=q.q_velocity / lam,
+                       q_sway_rate=q.q_sway_rate * lam, r_force=q.r_force / lam**6,
+                       velocity_filter_tau=q.velocity_filter_tau * c),
+        "pd": replace(pd, kp=pd.kp / lam, kd=pd.kd / c, k_theta_dot=pd.k_theta_dot * c,
+                      velocity_filter_tau=pd.velocity_filter_tau * c),
+        "zvd": replace(zvd, kp=zvd.kp / lam, kd=zvd.kd / c,
+                       natural_frequency=(None if zvd.natural_frequency is None
+                                          else zvd.natural_frequency / c),
+                       velocity_filter_tau=zvd.velocity_filter_tau * c),
+    }  # fmt: skip
+
+
+def _scale_actuator(a: ActuatorLimits, lam: float) -> ActuatorLimits:
+    """Speed ×λ^1/2, acceleration ×1, jerk ×λ^-1/2, power (force × speed) ×λ^7/2."""
+    c = math.sqrt(lam)
+    return replace(a, **{
+        f"{axis}_{kind}_max": getattr(a, f"{axis}_{kind}_max") * factor
+        for axis in ("trolley", "gantry")
+        for kind, factor in (("speed", c), ("accel", 1.0), ("jerk", 1.0 / c),
+                             ("power", lam**3 * c))})  # fmt: skip
 
 
 def _scale_simulation(s: SimulationSettings, lam: float) -> SimulationSettings:
@@ -177,4 +210,6 @@ def froude_scale(scenario: Scenario, factor: float, new_id: str | None = None) -
         landing=_scale_deck(scenario.landing, lam),
         criteria=replace(scenario.criteria,
                          payload_band=scenario.criteria.payload_band * lam),
+        actuator=_scale_actuator(scenario.actuator, lam),
+        **_scale_baselines(scenario, lam),
     )
