@@ -344,3 +344,23 @@ def test_linearize_is_reachable_from_the_control_package():
     with pytest.raises(SeacraneInputError, match="axis"):
         linearize(load_scenario("fig4"), "hoist")
     assert set(CONTROLLERS) >= {"fsmc", "lqr", "pd", "zvd", "fsmc-3d", "lqr-3d"}
+
+
+def _pole_table() -> str:
+    from seacrane.control.linear import format_poles
+
+    rows = ["| crane | controller | continuous (rad/s) | sampled at T_s (rad/s) |",
+            "|---|---|---|---|"]
+    for label, sid in (("lab (fig4)", "fig4"), ("user crane, auto", str(USER_CRANE))):
+        sc = load_scenario(sid)
+        for n in ("fsmc", "smc", "lqr", "pd", "zvd"):
+            rows.append(f"| {label} | {n} | "
+                        f"{format_poles(closed_loop_poles(sc, n, discrete=False))} | "
+                        f"{format_poles(closed_loop_poles(sc, n))} |")
+    return "\n".join(rows)
+
+
+def test_docs_pole_table_is_generated():
+    # the eq. (24) pole table of docs/controllers.md is what closed_loop_poles gives
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "controllers.md").read_text()
+    assert _pole_table() in doc

@@ -48,6 +48,11 @@ Schema (all keys optional unless marked; units in brackets)::
     #   vertical_centre_of_gravity (KG [m], for the IMO r)
 
     [controller]                  # see seacrane.control.smc.SlidingModeParameters
+    design = "auto"               # "auto" (default): every gain not given here, in
+                                  # [controller.lqr|pd|zvd], [controller_3d],
+                                  # estimator.process_noise and hoist.gain is designed for
+                                  # the nominal crane and its limits (seacrane.control.design);
+                                  # "given": gains not given take the paper's lab defaults
     fuzzy = true                  # FSMC (true) or SMC (false)
     k1 = 1.83                     # [1/s]
     k2 = 2.5                      # [m/(s rad)]
