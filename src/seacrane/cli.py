@@ -358,13 +358,18 @@ def _cmd_check(args: argparse.Namespace) -> int:
         sim = scenario.simulation
         print(f"{name}: ok (scenario {scenario.id}: {sim.samples} control periods of "
               f"{sim.substeps} RK4 steps, about {sim.memory_bytes / 2**20:.3g} MiB)")
+        import numpy as np
+
         from seacrane.control.linear import closed_loop_poles, format_poles, own_controller_name
 
         own = own_controller_name(scenario)
         if own is not None:
+            try:
+                poles = format_poles(closed_loop_poles(scenario, own))
+            except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+                poles = f"not available ({type(exc).__name__})"
             print(f"  {own}: closed-loop poles on the nominal crane (linearised, sampled at "
-                  f"T_s = {sim.control_period:g} s): "
-                  f"{format_poles(closed_loop_poles(scenario, own))} rad/s")
+                  f"T_s = {sim.control_period:g} s): {poles} rad/s")
             _warn_fit(scenario)
     return EXIT_OK
 

@@ -346,7 +346,10 @@ def fit_warnings(scenario: Any, names: Any = None) -> list[str]:
     for name in names:
         if is_user_spec(name):
             continue
-        text = fit_warning(scenario, name)
+        try:
+            text = fit_warning(scenario, name)
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError):  # an advice, never a
+            continue  # failure: a crane the linear analysis cannot handle gets none
         if text is not None:
             lines.append(f"seacrane: warning: {text}")
     return lines
