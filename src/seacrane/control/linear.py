@@ -290,7 +290,7 @@ def fit_warning(scenario: Any, name: str) -> str | None:
     try:
         poles = closed_loop_poles(scenario, name)
     except SeacraneInputError as exc:  # e.g. a baseline that refuses unstable gains
-        return f"{name}: {exc}; {FIT_ADVICE}"
+        return f"{name}: {str(exc).removeprefix(f'{name}: ')}; {FIT_ADVICE}"
     omega0 = math.sqrt(nom.crane.gravity / nom.rope_length)
     slowest = poles[0]
     if not slowest.real < 0.0:
