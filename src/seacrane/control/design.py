@@ -52,7 +52,7 @@ Every function here is pure: crane parameters and limits in, frozen parameter da
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 from seacrane.control.baselines import LqrParameters, PdParameters, ZvdShaperParameters
@@ -361,11 +361,6 @@ def design_estimator(basis: DesignBasis) -> tuple[float, float, float]:
 def design_hoist_gain(basis: DesignBasis) -> float:
     """The hoist servo's position gain [1/s]: the lab default 5 1/s·(ω₀/ω₀,lab)."""
     return _HOIST_GAIN_LAB * basis.omega_ratio
-
-
-def apply_design(params: Any, changes: dict[str, Any]) -> Any:
-    """``dataclasses.replace(params, **changes)`` (a frozen dataclass re-validated)."""
-    return replace(params, **changes)
 
 
 def _check() -> None:  # the lab design is the paper's and the defaults, bit for bit
