@@ -5,10 +5,12 @@ Timeline of control period k (T_s = control period, t_k = k·T_s):
 1. `sense`: the sensors sample the plant at t_k — trolley encoder y, rope encoder
    θ* = θ − φ, roll φ + noise (`seacrane.plant.sensors`);
 2. the controller turns the measurement into a force command (`Out`);
-3. `advance`: the actuator clips, delays and holds it (`seacrane.plant.actuator`), the
-   sample is recorded (log rows and the metric accumulator, `seacrane.loop.metrics`), the
-   plant is integrated over [t_k, t_{k+1}] by RK4 (`seacrane.plant.dynamics`), the state is
-   checked, and the sensors sample t_{k+1}.
+3. `advance`: the drives (`drives`: hoist, trolley, gantry) clip, delay, limit and hold
+   it (`seacrane.plant.actuator`; with speed, acceleration, jerk or power limits each drive
+   reads the model's response at the sample, `drive_response`), the sample is recorded
+   (log rows and the metric accumulator, `seacrane.loop.metrics`), the plant is integrated
+   over [t_k, t_{k+1}] by RK4 (`seacrane.plant.dynamics`), the state is checked, and the
+   sensors sample t_{k+1}.
 
 `run` composes these into a whole run around a controller step, `batch` runs many runs in
 parallel (numba ``prange``), and `advance_runs` is the step API's kernel: it advances N
@@ -37,9 +39,11 @@ from seacrane.jit import composition, jitable, prange, source_fingerprint, speci
 from seacrane.loop.metrics import MetricAcc, metrics_finish, metrics_update
 from seacrane.plant.actuator import (
     ActuatorParam,
+    ActuatorState,
     actuate,
+    gantry_drive,
     gantry_force,
-    hoist_acceleration,
+    hoist_drive,
     planned_rope,
 )
 from seacrane.plant.dynamics import (
@@ -51,6 +55,10 @@ from seacrane.plant.dynamics import (
     ShipKind,
     ShipRow,
     ShipSource,
+    accelerations,
+    accelerations_full_only,
+    accelerations_gantry_only,
+    accelerations_planar_only,
     deck_at,
     fill_harmonic_grid,
     rk4_full_period,
@@ -189,6 +197,13 @@ class LogRow(enum.IntEnum):
     PAYLOAD_Z_DOT = 31
     DECK_Z = 32
     DECK_Z_DOT = 33
+    TROLLEY_Y_DDOT = 34
+    GANTRY_X_DDOT = 35
+    ROPE_LENGTH_DDOT = 36
+    FORCE_X_COMMAND = 37
+    TROLLEY_LIMITS = 38
+    GANTRY_LIMITS = 39
+    HOIST_LIMITS = 40
 
 
 LOG_ROWS = len(LogRow)
@@ -262,22 +277,26 @@ sense_3d = specialise(sense, encoders=encoders_3d)
 
 @jitable
 def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: np.ndarray,
-            held: float, force: float, force_x: float, pp: np.ndarray, sp: np.ndarray,
+            held: float, force: float, force_x: float, hoist: float, limits: float,
+            limits_x: float, limits_hoist: float, pp: np.ndarray, sp: np.ndarray,
             ap: np.ndarray, rp: np.ndarray, mp: np.ndarray, acc: np.ndarray,
-            log: np.ndarray) -> None:  # fmt: skip
-    """Add sample k to the metric accumulator and, with traces, to the log."""
+            log: np.ndarray) -> float:  # fmt: skip
+    """Add sample k to the metric accumulator and, with traces, to the log; ``hoist`` is
+    the period's l̈ [m/s²], ``limits*`` the `seacrane.plant.actuator.Limit` bits of the
+    trolley, gantry and hoist drives. Returns the rope tension [N]."""
     roll = ship_now[ShipRow.ROLL]
     pitch = ship_now[ShipRow.PITCH]
     heave = ship_now[ShipRow.HEAVE]
-    px, py, pz, tension, vz = sample_plant(x, ship_now, force, force_x, pp,
-                                           int(rp[RunParam.MODE]))  # fmt: skip
+    px, py, pz, tension, vz, ydd, xdd = sample_plant(x, ship_now, force, force_x, pp,
+                                                     int(rp[RunParam.MODE]),
+                                                     hoist)  # fmt: skip
     deck_z, deck_z_dot = deck_at(meas[Meas.TIME], sp)
     command = out[Out.FORCE]
     z_ref = pp[PlantParam.CRANE_HEIGHT] - planned_rope(meas[Meas.TIME], ap,
                                                        pp[PlantParam.ROPE_LENGTH])  # fmt: skip
     metrics_update(acc, mp, k, x[1], x[2], px, py, pz, z_ref, x[0], roll, pitch, heave, force,
                    command, tension, force_x, x[PlantState.ROPE_LENGTH_DOT], vz, deck_z,
-                   deck_z_dot)  # fmt: skip
+                   deck_z_dot, ydd, xdd, limits, limits_x, limits_hoist)  # fmt: skip
     if rp[RunParam.TRACES] != 0.0:
         for r in range(6):
             log[r, k] = x[r]
@@ -309,6 +328,67 @@ def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: 
         log[LogRow.PAYLOAD_Z_DOT, k] = vz
         log[LogRow.DECK_Z, k] = deck_z
         log[LogRow.DECK_Z_DOT, k] = deck_z_dot
+        log[LogRow.TROLLEY_Y_DDOT, k] = ydd
+        log[LogRow.GANTRY_X_DDOT, k] = xdd
+        log[LogRow.ROPE_LENGTH_DDOT, k] = hoist
+        log[LogRow.FORCE_X_COMMAND, k] = out[Out.FORCE_X] if int(
+            rp[RunParam.MODE]) == _GANTRY_MODE else 0.0  # fmt: skip
+        log[LogRow.TROLLEY_LIMITS, k] = limits
+        log[LogRow.GANTRY_LIMITS, k] = limits_x
+        log[LogRow.HOIST_LIMITS, k] = limits_hoist
+    return tension
+
+
+@jitable
+def drive_response(x: np.ndarray, ship_now: np.ndarray, hoist: float, pp: np.ndarray,
+                   mode: int) -> tuple[float, float, float, float, float, float]:  # fmt: skip
+    """The drives' view of the plant at this sample: ÿ = a_y + b_yy·f + b_yx·f_x and
+    ẍ = a_x + b_xy·f + b_xx·f_x (the model's accelerations, `plant_accelerations`, affine
+    in the trolley and gantry forces f, f_x [N]) under the period's hoist l̈ ``hoist``
+    [m/s²]; returns (a_y, b_yy, b_yx, a_x, b_xy, b_xx) [m/s², 1/kg]. The slopes are
+    differences over a force of (m_t + m_p)·1 m/s² (exact up to rounding: the response is
+    affine)."""
+    scale = pp[PlantParam.TROLLEY_MASS] + pp[PlantParam.PAYLOAD_MASS]
+    y0, x0 = plant_accelerations(x, ship_now, 0.0, 0.0, hoist, pp, mode)
+    y1, x1 = plant_accelerations(x, ship_now, scale, 0.0, hoist, pp, mode)
+    if mode != _GANTRY_MODE:
+        return y0, (y1 - y0) / scale, 0.0, x0, 0.0, 1.0
+    scale_x = scale + pp[PlantParam.GANTRY_MASS]
+    y2, x2 = plant_accelerations(x, ship_now, 0.0, scale_x, hoist, pp, mode)
+    return (y0, (y1 - y0) / scale, (y2 - y0) / scale_x, x0, (x1 - x0) / scale,
+            (x2 - x0) / scale_x)  # fmt: skip
+
+
+plant_accelerations = accelerations
+"""The model's (ÿ, ẍ) the drives read (`drive_response`): by mode, or one mode's in a
+kernel specialised for it."""
+
+
+@jitable
+def drives(out: np.ndarray, x: np.ndarray, meas: np.ndarray, ship_now: np.ndarray,
+           pp: np.ndarray, ap: np.ndarray, ast: np.ndarray,
+           mode: int) -> tuple:  # fmt: skip
+    """The drives of period k: (held input, trolley force [N], gantry force [N], hoist l̈
+    [m/s²], and the trolley's, gantry's and hoist's `seacrane.plant.actuator.Limit`
+    bits). The hoist first (its l̈ enters the trolley's response), then the trolley with
+    the gantry's clipped command, then the gantry with the trolley's applied force; with
+    drive limits each reads the model's response at the sample (`drive_response`)."""
+    hoist, limits_hoist = hoist_drive(meas[Meas.TIME], x[PlantState.ROPE_LENGTH],
+                                      x[PlantState.ROPE_LENGTH_DOT], out[Out.HOIST_OFFSET],
+                                      out[Out.HOIST_OFFSET_RATE], ap, ast)  # fmt: skip
+    gantry = mode == _GANTRY_MODE
+    a_y, b_yy, b_yx, a_x, b_xy, b_xx = math.nan, math.nan, 0.0, math.nan, 0.0, math.nan
+    if ap[ActuatorParam.HAS_LIMITS] != 0.0:
+        a_y, b_yy, b_yx, a_x, b_xy, b_xx = drive_response(x, ship_now, hoist, pp, mode)
+        if gantry:
+            a_y += b_yx * gantry_force(out[Out.FORCE_X], ap)
+    held, force, limits = actuate(out[Out.FORCE], meas[Meas.TROLLEY_Y], x[3], a_y, b_yy, ap,
+                                  ast)  # fmt: skip
+    force_x, limits_x = 0.0, 0.0
+    if gantry:
+        force_x, limits_x = gantry_drive(out[Out.FORCE_X], x[PlantState.GANTRY_X_DOT],
+                                         a_x + b_xy * force, b_xx, ap, ast)  # fmt: skip
+    return held, force, force_x, hoist, limits, limits_x, limits_hoist
 
 
 @jitable
@@ -316,12 +396,15 @@ def advance(k: int, out: np.ndarray, x: np.ndarray, meas: np.ndarray, ship_now: 
             rp: np.ndarray, pp: np.ndarray, sp: np.ndarray, grid: np.ndarray,
             sens: np.ndarray, draws: np.ndarray, ap: np.ndarray, ast: np.ndarray,
             mp: np.ndarray, acc: np.ndarray, log: np.ndarray) -> int:  # fmt: skip
-    """Period k with the controller output ``out`` (`Out`): actuate, record, integrate,
-    check, and sense t_{k+1}. Returns a `Status` (RUNNING while the run goes on)."""
+    """Period k with the controller output ``out`` (`Out`): actuate (`drives`), record,
+    integrate, check, and sense t_{k+1}. Returns a `Status` (RUNNING while the run goes
+    on)."""
     mode = int(rp[RunParam.MODE])
-    held, force = actuate(out[Out.FORCE], meas[Meas.TROLLEY_Y], x[3], ap, ast)
-    force_x = gantry_force(out[Out.FORCE_X], ap) if mode == _GANTRY_MODE else 0.0
-    _record(k, x, meas, out, ship_now, held, force, force_x, pp, sp, ap, rp, mp, acc, log)
+    held, force, force_x, hoist, limits, limits_x, limits_hoist = drives(
+        out, x, meas, ship_now, pp, ap, ast, mode)  # fmt: skip
+    tension = _record(k, x, meas, out, ship_now, held, force, force_x, hoist, limits, limits_x,
+                      limits_hoist, pp, sp, ap, rp, mp, acc, log)  # fmt: skip
+    ast[ActuatorState.ROPE_TENSION] = tension
     if k == int(rp[RunParam.SAMPLES]):
         return _OK
     if acc[MetricAcc.TOUCHDOWN_TIME] == acc[MetricAcc.TOUCHDOWN_TIME]:
@@ -329,9 +412,6 @@ def advance(k: int, out: np.ndarray, x: np.ndarray, meas: np.ndarray, ship_now: 
     if not (math.isfinite(held) and math.isfinite(force_x)):
         return _BAD_FORCE
     n_sub = int(rp[RunParam.SUBSTEPS])
-    hoist = hoist_acceleration(meas[Meas.TIME], x[PlantState.ROPE_LENGTH],
-                               x[PlantState.ROPE_LENGTH_DOT], out[Out.HOIST_OFFSET],
-                               out[Out.HOIST_OFFSET_RATE], ap)  # fmt: skip
     rk4_period(x, sp, grid, 2 * k * n_sub, n_sub, rp[RunParam.INTEGRATOR_STEP], held, force_x,
                hoist, pp, ap, ActuatorParam.DRIVE, ap[ActuatorParam.HAS_DRIVE] != 0.0,
                mode)  # fmt: skip
@@ -357,16 +437,22 @@ sample_plant = sample
 a kernel of one mode the sample of that mode only."""
 
 _record_planar = specialise(_record, sample_plant=sample_planar_only)
+drives_planar = specialise(drives, drive_response=specialise(
+    drive_response, plant_accelerations=accelerations_planar_only))  # fmt: skip
 advance_planar = specialise(advance, rk4_period=rk4_planar_period, _record=_record_planar,
-                            sense=sense_planar)  # fmt: skip
+                            sense=sense_planar, drives=drives_planar)  # fmt: skip
 """`advance` of a run known to be planar."""
 _record_full = specialise(_record, sample_plant=sample_full_only)
+drives_full = specialise(drives, drive_response=specialise(
+    drive_response, plant_accelerations=accelerations_full_only))  # fmt: skip
 advance_full = specialise(advance, rk4_period=rk4_full_period, _record=_record_full,
-                          sense=sense_3d)  # fmt: skip
+                          sense=sense_3d, drives=drives_full)  # fmt: skip
 """`advance` of a run known to keep the gantry fixed."""
 _record_gantry = specialise(_record, sample_plant=sample_gantry_only)
+drives_gantry = specialise(drives, drive_response=specialise(
+    drive_response, plant_accelerations=accelerations_gantry_only))  # fmt: skip
 advance_gantry = specialise(advance, rk4_period=rk4_gantry_period, _record=_record_gantry,
-                            sense=sense_3d)  # fmt: skip
+                            sense=sense_3d, drives=drives_gantry)  # fmt: skip
 """`advance` of a run with the gantry actuated."""
 ADVANCE_BY_MODE = {int(Mode.PLANAR): advance_planar, int(Mode.FULL): advance_full,
                    int(Mode.GANTRY): advance_gantry}  # fmt: skip
@@ -515,8 +601,8 @@ def _make_entries() -> tuple[Callable[..., Any], ...]:
         ``out`` (N, 3): `sample`, as `advance` records it."""
         _ = fingerprint
         for r in range(x.shape[0]):
-            px, py, pz, _, _ = sample_plant(x[r], ship_now[r], 0.0, 0.0, pp[r],
-                                            int(rp[r, RunParam.MODE]))  # fmt: skip
+            px, py, pz, _, _, _, _ = sample_plant(x[r], ship_now[r], 0.0, 0.0, pp[r],
+                                                  int(rp[r, RunParam.MODE]), 0.0)  # fmt: skip
             out[r, 0] = px
             out[r, 1] = py
             out[r, 2] = pz

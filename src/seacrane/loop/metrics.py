@@ -86,6 +86,18 @@ METRICS: dict[str, tuple[str, str]] = {
                                           "relative to the deck at touchdown (< 0: closing)"),
     "touchdown_offset_m": ("m", "landing: horizontal distance from the landing spot at "
                                 "touchdown"),
+    "peak_trolley_accel_m_per_s2": ("m/s^2", "max |ÿ| of the trolley at the samples, under "
+                                             "the applied force (the model's acceleration)"),
+    "peak_gantry_accel_m_per_s2": ("m/s^2", "max |ẍ| of the gantry at the samples (0: gantry "
+                                            "fixed)"),
+    "trolley_limit_time_s": ("s", "time during which a trolley drive limit acted (force, "
+                                  "speed, acceleration, jerk or power: the trolley_limits "
+                                  "signal is not 0), samples × T_s"),
+    "gantry_limit_time_s": ("s", "time during which a gantry drive limit acted (the "
+                                 "gantry_limits signal is not 0)"),
+    "hoist_limit_time_s": ("s", "time during which a hoist limit acted (speed, acceleration, "
+                                "jerk or power: the hoist_limits signal is not 0; 0: "
+                                "constant rope)"),
 }
 """Name → (unit, definition) of every reported metric, in the accumulator's order."""
 
@@ -153,6 +165,12 @@ class MetricAcc(enum.IntEnum):
     TOUCHDOWN_TIME = 25
     TOUCHDOWN_VELOCITY = 26
     TOUCHDOWN_OFFSET = 27
+    PEAK_TROLLEY_ACCEL = 28
+    PEAK_GANTRY_ACCEL = 29
+    TROLLEY_LIMITED = 30
+    """Samples at which a trolley limit acted."""
+    GANTRY_LIMITED = 31
+    HOIST_LIMITED = 32
 
 
 METRIC_ACC = len(MetricAcc)
@@ -197,6 +215,8 @@ def initial_metrics(acc: np.ndarray) -> None:
     acc[MetricAcc.PEAK_DELTA] = -np.inf
     acc[MetricAcc.PEAK_TENSION] = -np.inf
     acc[MetricAcc.PEAK_FORCE_X] = -np.inf
+    acc[MetricAcc.PEAK_TROLLEY_ACCEL] = -np.inf
+    acc[MetricAcc.PEAK_GANTRY_ACCEL] = -np.inf
     acc[MetricAcc.TOUCHDOWN_TIME] = np.nan
     acc[MetricAcc.TOUCHDOWN_VELOCITY] = np.nan
     acc[MetricAcc.TOUCHDOWN_OFFSET] = np.nan
@@ -220,13 +240,17 @@ def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
                    payload_z_ref: float, trolley_y: float, ship_roll: float,
                    ship_pitch: float, ship_heave: float, force: float, force_command: float,
                    tension: float, force_x: float, rope_dot: float, payload_z_dot: float,
-                   deck_z: float, deck_z_dot: float) -> None:  # fmt: skip
+                   deck_z: float, deck_z_dot: float, trolley_accel: float,
+                   gantry_accel: float, trolley_limits: float, gantry_limits: float,
+                   hoist_limits: float) -> None:  # fmt: skip
     """Add control instant ``k`` to the accumulator: θ, δ [rad], the payload position
     X_p, Y_p, Z_p [m] and the planned height h − l_ref [m] (in a landing the Z error is
     taken against it plus the deck's displacement from rest), trolley y [m], the true ship roll,
     pitch [rad] and heave [m], the applied force and the command [N], the rope tension [N],
     the applied gantry force [N], the hoisting rate l̇ [m/s], the payload's vertical
-    velocity [m/s] and the landing deck's height [m] and velocity [m/s] (−inf, 0: none)."""
+    velocity [m/s], the landing deck's height [m] and velocity [m/s] (−inf, 0: none), the
+    trolley's and gantry's accelerations ÿ, ẍ [m/s²] and the `Limit` bits of the trolley,
+    gantry and hoist drives (0: no limit acted)."""
     target = mp[MetricParam.TARGET_PAYLOAD_Y]
     err = payload_y - target
     if k * mp[MetricParam.SAMPLE_PERIOD] >= mp[MetricParam.BAND_START] - 1e-9:
@@ -263,6 +287,14 @@ def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
     acc[MetricAcc.PREVIOUS_COMMAND] = force_command
     acc[MetricAcc.PREVIOUS_FORCE_X] = force_x
     acc[MetricAcc.HOIST_TRAVEL] += abs(rope_dot) * mp[MetricParam.SAMPLE_PERIOD]
+    _max_abs(acc, MetricAcc.PEAK_TROLLEY_ACCEL, trolley_accel)
+    _max_abs(acc, MetricAcc.PEAK_GANTRY_ACCEL, gantry_accel)
+    if trolley_limits != 0.0:
+        acc[MetricAcc.TROLLEY_LIMITED] += 1.0
+    if gantry_limits != 0.0:
+        acc[MetricAcc.GANTRY_LIMITED] += 1.0
+    if hoist_limits != 0.0:
+        acc[MetricAcc.HOIST_LIMITED] += 1.0
     if payload_z <= deck_z and acc[MetricAcc.TOUCHDOWN_TIME] != acc[MetricAcc.TOUCHDOWN_TIME]:
         acc[MetricAcc.TOUCHDOWN_TIME] = k * mp[MetricParam.SAMPLE_PERIOD]
         acc[MetricAcc.TOUCHDOWN_VELOCITY] = payload_z_dot - deck_z_dot
@@ -319,6 +351,11 @@ def metrics_finish(acc: np.ndarray, mp: np.ndarray, out: np.ndarray) -> None:
     out[22] = acc[MetricAcc.TOUCHDOWN_TIME]
     out[23] = acc[MetricAcc.TOUCHDOWN_VELOCITY]
     out[24] = acc[MetricAcc.TOUCHDOWN_OFFSET]
+    out[25] = acc[MetricAcc.PEAK_TROLLEY_ACCEL]
+    out[26] = acc[MetricAcc.PEAK_GANTRY_ACCEL]
+    out[27] = acc[MetricAcc.TROLLEY_LIMITED] * ts
+    out[28] = acc[MetricAcc.GANTRY_LIMITED] * ts
+    out[29] = acc[MetricAcc.HOIST_LIMITED] * ts
 
 
 def _series_metrics(mp: np.ndarray, theta: np.ndarray, delta: np.ndarray,
@@ -327,14 +364,18 @@ def _series_metrics(mp: np.ndarray, theta: np.ndarray, delta: np.ndarray,
                     pitch: np.ndarray, heave: np.ndarray, force: np.ndarray, command: np.ndarray,
                     tension: np.ndarray, force_x: np.ndarray, rope_dot: np.ndarray,
                     payload_z_dot: np.ndarray, deck_z: np.ndarray, deck_z_dot: np.ndarray,
-                    out: np.ndarray) -> None:  # fmt: skip
+                    trolley_accel: np.ndarray, gantry_accel: np.ndarray,
+                    trolley_limits: np.ndarray, gantry_limits: np.ndarray,
+                    hoist_limits: np.ndarray, out: np.ndarray) -> None:  # fmt: skip
     acc = np.empty(METRIC_ACC)
     initial_metrics(acc)
     for k in range(theta.shape[0]):
         metrics_update(acc, mp, k, theta[k], delta[k], payload_x[k], payload_y[k],
                        payload_z[k], payload_z_ref[k], trolley_y[k], roll[k], pitch[k],
                        heave[k], force[k], command[k], tension[k], force_x[k],
-                       rope_dot[k], payload_z_dot[k], deck_z[k], deck_z_dot[k])  # fmt: skip
+                       rope_dot[k], payload_z_dot[k], deck_z[k], deck_z_dot[k],
+                       trolley_accel[k], gantry_accel[k], trolley_limits[k],
+                       gantry_limits[k], hoist_limits[k])  # fmt: skip
     metrics_finish(acc, mp, out)
 
 
@@ -390,7 +431,9 @@ def compute_all(result: SimulationResult, *, band_start: float | None = None,
        sig("trolley_y"), sig("ship_roll"), sig("ship_pitch"),
        sig("ship_heave"), sig("force"), sig("force_command"), sig("rope_tension"),
        sig("force_x", 0.0), sig("rope_length_dot", 0.0), sig("payload_z_dot"),
-       sig("deck_z", -math.inf), sig("deck_z_dot", 0.0), out)
+       sig("deck_z", -math.inf), sig("deck_z_dot", 0.0), sig("trolley_y_ddot"),
+       sig("gantry_x_ddot", 0.0), sig("trolley_limits", 0.0), sig("gantry_limits", 0.0),
+       sig("hoist_limits", 0.0), out)
     return dict(zip(METRICS, (float(v) for v in out), strict=True))
 
 

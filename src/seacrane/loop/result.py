@@ -35,7 +35,18 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "gantry_x": ("m", "gantry position x along the MH's x_s axis"),
     "gantry_x_dot": ("m/s", "gantry velocity ẋ"),
     "gantry_x_ref": ("m", "gantry reference x_d"),
-    "force_x": ("N", "gantry force applied at the sample (after its limit)"),
+    "force_x": ("N", "gantry force applied at the sample (after its limits)"),
+    "force_x_command": ("N", "gantry force commanded by the controller (0: gantry fixed)"),
+    "trolley_y_ddot": ("m/s^2", "trolley acceleration ÿ at the sample under the applied "
+                                "force (the model's)"),
+    "gantry_x_ddot": ("m/s^2", "gantry acceleration ẍ at the sample (0: gantry fixed)"),
+    "rope_length_ddot": ("m/s^2", "hoist acceleration l̈ held over the period"),
+    "trolley_limits": ("1", "which trolley drive limits acted at the sample: the sum of 1 "
+                            "force, 2 speed, 4 acceleration, 8 jerk, 16 power (0: none; "
+                            "seacrane.plant.actuator.Limit)"),
+    "gantry_limits": ("1", "which gantry drive limits acted (as trolley_limits)"),
+    "hoist_limits": ("1", "which hoist limits acted: 2 speed, 4 acceleration, 8 jerk, "
+                          "16 power"),
     "ship_pitch_hat": ("rad", "Kalman pitch estimate ψ̂ (3-D controllers)"),
     "sway_delta_hat": ("rad", "lateral sway estimate δ̂ (3-D controllers)"),
     "trolley_y_ref": ("m", "trolley reference y_d"),
@@ -48,7 +59,8 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "payload_z_ref": ("m", "planned payload height Z_d = h − l_ref, reference frame"),
     "rope_tension": ("N", "rope tension T, from the payload's equation of motion"),
     "force_command": ("N", "force commanded by the controller"),
-    "force": ("N", "force applied to the trolley at the sample (after limit, delay and drive)"),
+    "force": ("N", "force applied to the trolley at the sample (after limits, delay and "
+                   "drive)"),
     "voltage": ("V", "motor terminal voltage held over the sample (rig drive only)"),
     "sliding": ("m/s", "sliding function s"),
     "sliding_dot": ("m/s^2", "estimated rate of the sliding function ṡ"),

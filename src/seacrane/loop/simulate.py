@@ -389,7 +389,7 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
     ap = pack_actuator(sim.force_limit, 0 if rig is None else rig.delay_samples,
                        None if rig is None else rig.drive, ts,
                        gantry_force_limit=sim.gantry_force_limit,
-                       hoist=scenario.hoist)  # fmt: skip
+                       hoist=scenario.hoist, limits=scenario.actuator)  # fmt: skip
     x = np.zeros(PLANT_STATE_SIZE)
     x[PlantState.TROLLEY_Y] = sim.initial_trolley_y
     x[PlantState.SWAY_THETA] = sim.initial_sway_theta

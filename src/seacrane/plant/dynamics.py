@@ -72,6 +72,10 @@ __all__ = [
     "full_sample",
     "sample",
     "sample_planar_only",
+    "accelerations",
+    "accelerations_planar_only",
+    "accelerations_full_only",
+    "accelerations_gantry_only",
 ]
 
 
@@ -504,12 +508,13 @@ def rk4_gantry_period(
 
 @jitable
 def planar_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
-                  ) -> tuple[float, float, float, float, float]:  # fmt: skip
+                  ) -> tuple[float, float, float, float, float, float, float]:  # fmt: skip
     """What the plant shows at a sample of a planar run: the payload position (X, Y, Z)
     [m] in the reference frame, the rope tension T [N] (`planar_rope_tension`, with the
-    trolley acceleration ÿ under the applied force ``f`` [N]) and the payload's vertical
-    velocity (NaN here: a planar run has no landing deck), at state ``x`` and ship
-    ``ship`` (`ShipRow` values)."""
+    trolley acceleration ÿ under the applied force ``f`` [N]), the payload's vertical
+    velocity (NaN here: a planar run has no landing deck), the trolley acceleration ÿ and
+    the gantry's ẍ (0 here) [m/s²], at state ``x`` and ship ``ship`` (`ShipRow`
+    values)."""
     sin_phi, cos_phi = ship[ShipRow.SIN_ROLL], ship[ShipRow.COS_ROLL]
     z_ddot = ship[ShipRow.HEAVE_DDOT]
     phi_dot, phi_ddot = ship[ShipRow.ROLL_DOT], ship[ShipRow.ROLL_DDOT]
@@ -524,15 +529,17 @@ def planar_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
     tension = generated_planar_rope_tension(x[0], x[1], x[3], x[4], ydd, z_ddot, sin_phi,
                                             cos_phi, phi_dot, phi_ddot, rope, m_p, g,
                                             h)  # fmt: skip
-    return px, py, pz, tension, math.nan
+    return px, py, pz, tension, math.nan, ydd, 0.0
 
 
 @jitable
-def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
-                ) -> tuple[float, float, float, float, float]:  # fmt: skip
+def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray,
+                rope_ddot: float) -> tuple[float, float, float, float, float, float,
+                                                 float]:  # fmt: skip
     """`planar_sample` of the full model with the gantry fixed (`rope_tension`, ÿ from
     `full_derivative`); the rope length and its rate are the state's (the hoist's
-    acceleration does not enter T)."""
+    acceleration does not enter T; the reported ÿ is the one under the hoist's
+    ``rope_ddot`` [m/s²] of the period)."""
     sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
           ship[9], ship[10])  # fmt: skip
     rope = x[PlantState.ROPE_LENGTH]
@@ -549,14 +556,20 @@ def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray
     _, _, vz = generated_payload_velocity(xg, x[0], x[1], x[2], 0.0, x[3], x[4], x[5], sh[1],
                                           sh[3], sh[4], sh[6], sh[7], rope,
                                           x[PlantState.ROPE_LENGTH_DOT], h)  # fmt: skip
-    return px, py, pz, tension, vz
+    if rope_ddot != 0.0:
+        ydd, _, _, _ = full_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], f, 0.0,
+                                       sh, rope, x[PlantState.ROPE_LENGTH_DOT], rope_ddot, pp,
+                                       pp, 0, False)  # fmt: skip
+    return px, py, pz, tension, vz, ydd, 0.0
 
 
 @jitable
-def gantry_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray
-                  ) -> tuple[float, float, float, float, float]:  # fmt: skip
+def gantry_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray,
+                  rope_ddot: float) -> tuple[float, float, float, float, float, float,
+                                                   float]:  # fmt: skip
     """`planar_sample` of the gantry model (`gantry_rope_tension`, ÿ and ẍ from
-    `gantry_derivative` under the trolley force ``f`` and the gantry force ``f_x`` [N])."""
+    `gantry_derivative` under the trolley force ``f`` and the gantry force ``f_x`` [N]; the
+    reported ÿ, ẍ under the hoist's ``rope_ddot`` [m/s²], as in `full_sample`)."""
     sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
           ship[9], ship[10])  # fmt: skip
     rope = x[PlantState.ROPE_LENGTH]
@@ -573,36 +586,96 @@ def gantry_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.
     _, _, vz = generated_payload_velocity(x[6], x[0], x[1], x[2], x[7], x[3], x[4], x[5], sh[1],
                                           sh[3], sh[4], sh[6], sh[7], rope,
                                           x[PlantState.ROPE_LENGTH_DOT], h)  # fmt: skip
-    return px, py, pz, tension, vz
+    if rope_ddot != 0.0:
+        ydd, _, _, xdd = gantry_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], f,
+                                           f_x, sh, rope, x[PlantState.ROPE_LENGTH_DOT],
+                                           rope_ddot, pp, pp, 0, False)  # fmt: skip
+    return px, py, pz, tension, vz, ydd, xdd
 
 
 @jitable
 def sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray,
-           mode: int) -> tuple[float, float, float, float, float]:  # fmt: skip
-    """`planar_sample`, `full_sample` or `gantry_sample` by ``mode`` (`Mode`)."""
+           mode: int, rope_ddot: float) -> tuple:  # fmt: skip
+    """`planar_sample`, `full_sample` or `gantry_sample` by ``mode`` (`Mode`): (X, Y, Z
+    [m], T [N], Ż_p [m/s], ÿ, ẍ [m/s²]); ``rope_ddot`` [m/s²] is the hoist's l̈ of the
+    period (it enters ÿ and ẍ, not T)."""
     if mode == _PLANAR:
         return planar_sample(x, ship, f, pp)
     if mode == _GANTRY:
-        return gantry_sample(x, ship, f, f_x, pp)
-    return full_sample(x, ship, f, pp)
+        return gantry_sample(x, ship, f, f_x, pp, rope_ddot)
+    return full_sample(x, ship, f, pp, rope_ddot)
 
 
 @jitable
 def sample_planar_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray,
-                       mode: int) -> tuple[float, float, float, float, float]:  # fmt: skip
+                       mode: int, rope_ddot: float) -> tuple:  # fmt: skip
     """`sample` of a run known to be planar (the full model is not compiled in)."""
     return planar_sample(x, ship, f, pp)
 
 
 @jitable
 def sample_full_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray,
-                     mode: int) -> tuple[float, float, float, float, float]:  # fmt: skip
+                     mode: int, rope_ddot: float) -> tuple:  # fmt: skip
     """`sample` of a run known to keep the gantry fixed."""
-    return full_sample(x, ship, f, pp)
+    return full_sample(x, ship, f, pp, rope_ddot)
 
 
 @jitable
 def sample_gantry_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float,
-                       pp: np.ndarray, mode: int) -> tuple:  # fmt: skip
+                       pp: np.ndarray, mode: int, rope_ddot: float) -> tuple:  # fmt: skip
     """`sample` of a run with the gantry actuated."""
-    return gantry_sample(x, ship, f, f_x, pp)
+    return gantry_sample(x, ship, f, f_x, pp, rope_ddot)
+
+
+@jitable
+def accelerations(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, rope_ddot: float,
+                  pp: np.ndarray, mode: int) -> tuple[float, float]:  # fmt: skip
+    """(ÿ, ẍ) [m/s²] at the state ``x`` and ship point ``ship`` (`ShipRow` values) under
+    the trolley force ``f``, the gantry force ``f_x`` [N] and the hoist's l̈ ``rope_ddot``
+    [m/s²], with the model of ``mode`` (`Mode`): what the drives' limits act on
+    (`seacrane.plant.actuator.axis_limit`). Both are affine in ``f`` and ``f_x``
+    (M q̈ = F, with F affine in the forces)."""
+    if mode == _PLANAR:
+        return accelerations_planar_only(x, ship, f, f_x, rope_ddot, pp, mode)
+    if mode == _GANTRY:
+        return accelerations_gantry_only(x, ship, f, f_x, rope_ddot, pp, mode)
+    return accelerations_full_only(x, ship, f, f_x, rope_ddot, pp, mode)
+
+
+@jitable
+def accelerations_planar_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float,
+                              rope_ddot: float, pp: np.ndarray,
+                              mode: int) -> tuple[float, float]:  # fmt: skip
+    """`accelerations` of a planar run."""
+    sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
+          ship[9], ship[10])  # fmt: skip
+    ydd, _, _, _ = planar_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], f, 0.0,
+                                     sh, 0.0, 0.0, 0.0, pp, pp, 0, False)  # fmt: skip
+    return ydd, 0.0
+
+
+@jitable
+def accelerations_full_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float,
+                            rope_ddot: float, pp: np.ndarray,
+                            mode: int) -> tuple[float, float]:  # fmt: skip
+    """`accelerations` of a run with the gantry fixed."""
+    sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
+          ship[9], ship[10])  # fmt: skip
+    ydd, _, _, _ = full_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], f, 0.0, sh,
+                                   x[PlantState.ROPE_LENGTH], x[PlantState.ROPE_LENGTH_DOT],
+                                   rope_ddot, pp, pp, 0, False)  # fmt: skip
+    return ydd, 0.0
+
+
+@jitable
+def accelerations_gantry_only(x: np.ndarray, ship: np.ndarray, f: float, f_x: float,
+                              rope_ddot: float, pp: np.ndarray,
+                              mode: int) -> tuple[float, float]:  # fmt: skip
+    """`accelerations` of a run with the gantry actuated."""
+    sh = (ship[0], ship[1], ship[2], ship[3], ship[4], ship[5], ship[6], ship[7], ship[8],
+          ship[9], ship[10])  # fmt: skip
+    ydd, _, _, xdd = gantry_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], f, f_x,
+                                       sh, x[PlantState.ROPE_LENGTH],
+                                       x[PlantState.ROPE_LENGTH_DOT], rope_ddot, pp, pp, 0,
+                                       False)  # fmt: skip
+    return ydd, xdd

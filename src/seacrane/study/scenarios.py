@@ -117,6 +117,8 @@ Schema (all keys optional unless marked; units in brackets)::
     gain = 5.0                    # tracking gain [1/s]
     min_length = 0.1              # [m]
     time_constant = 0.0           # servo lag tau [s], in [0, 10]; 0 for none
+    jerk_max = 2.0                # [m/s^3]; omit for none
+    power_max = 1e6               # [W] |tension x rope speed|; omit for none
 
     [landing]                     # a landing spot on a second vessel (needs [hoist])
     target_x = 0.3                # required, X of the spot [m]
@@ -292,6 +294,8 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "hoist.gain": (1e-6, 1e4, "1/s"),
     "hoist.min_length": (1e-3, 200.0, "m"),
     "hoist.time_constant": (0.0, 10.0, "s"),
+    "hoist.jerk_max": (1e-6, 1e6, "m/s^3"),
+    "hoist.power_max": (1e-6, 1e9, "W"),
     "landing.target_x": _POSITION,
     "landing.target_y": _POSITION,
     "landing.height": (-200.0, 200.0, "m"),
