@@ -14,6 +14,10 @@ closed loop, because the controller's gains and the Kalman filter are scaled con
 | T_s, integrator step, filter time constants, duration | s | λ^1/2 |
 | Q = diag(q_φ, q_φ̇, q_φ̈) | rad², rad²/s², rad²/s⁴ | 1, 1/λ, 1/λ² |
 | force limit | N | λ³ |
+| drive speed limits (`[actuator]` *_speed_max, hoist.speed_max) | m/s | λ^1/2 |
+| drive acceleration limits (*_accel_max, hoist.accel_max) | m/s² | 1 |
+| drive jerk limits (*_jerk_max, hoist.jerk_max) | m/s³ | λ^-1/2 |
+| drive power limits (*_power_max, hoist.power_max) | W | λ^7/2 (force × speed) |
 
 (For the filter, with D = diag(1, λ^-1/2, λ^-1): A(√λ T_s) = D A(T_s) D⁻¹ and Q' = D Q D,
 so the scaled filter is the original one in scaled coordinates.)
@@ -33,12 +37,12 @@ from seacrane.control.smc import SlidingModeParameters
 from seacrane.control.smc3d import Smc3dParameters
 from seacrane.errors import SeacraneInputError
 from seacrane.loop.config import Scenario, SimulationSettings
-from seacrane.plant.actuator import HoistParameters
+from seacrane.plant.actuator import ActuatorLimits, HoistParameters
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.ship import LandingDeck, ScaledMotion
 from seacrane.validation import positive
 
-__all__ = ["ScaledMotion", "scale_crane", "froude_scale"]
+__all__ = ["ScaledMotion", "scale_crane", "scale_limits", "froude_scale"]
 
 
 def scale_crane(crane: CraneParameters, factor: float) -> CraneParameters:
@@ -98,7 +102,18 @@ def _scale_hoist(h: HoistParameters | None, lam: float) -> HoistParameters | Non
     c = math.sqrt(lam)
     return replace(h, profile=tuple((t * c, length * lam) for t, length in h.profile),
                    speed_max=h.speed_max * c, gain=h.gain / c,
-                   min_length=h.min_length * lam, time_constant=h.time_constant * c)  # fmt: skip
+                   min_length=h.min_length * lam, time_constant=h.time_constant * c,
+                   jerk_max=h.jerk_max / c, power_max=h.power_max * lam**3.5)  # fmt: skip
+
+
+def scale_limits(limits: ActuatorLimits, factor: float) -> ActuatorLimits:
+    """Drive limits at Froude scale λ: speeds ×√λ, accelerations ×1, jerks ×1/√λ, powers
+    ×λ^3.5 (force λ³ × speed √λ); an absent limit (inf) stays absent."""
+    lam = positive("scale.factor", factor)
+    c = math.sqrt(lam)
+    per_kind = {"speed": c, "accel": 1.0, "jerk": 1.0 / c, "power": lam**3.5}
+    return replace(limits, **{name: getattr(limits, name) * per_kind[name.split("_")[1]]
+                              for name in limits.__dataclass_fields__})  # fmt: skip
 
 
 def _scale_deck(d: LandingDeck | None, lam: float) -> LandingDeck | None:
@@ -173,6 +188,7 @@ def froude_scale(scenario: Scenario, factor: float, new_id: str | None = None) -
         title=f"{scenario.title} (Froude scale x{factor:g})",
         band_start=scenario.band_start * math.sqrt(lam),
         hoist=_scale_hoist(scenario.hoist, lam),
+        actuator=scale_limits(scenario.actuator, lam),
         controller_3d=_scale_3d(scenario.controller_3d, lam, scenario.estimator),
         landing=_scale_deck(scenario.landing, lam),
         criteria=replace(scenario.criteria,
