@@ -26,7 +26,11 @@ Action (``float32``, shape (1,), in [−1, 1]): the trolley force command as a f
 ``force_scale`` given to the constructor (default 10 (m_t + m_p) g: trolley and payload
 accelerated at 10 g, above the paper's FSMC, whose commands peak at about 4 g on fig5; a
 real crane's environment should give its drive's limit, ``simulation.force_limit``). The
-plant's own actuator (limit, delay, rig drive) acts on it as on any controller's command.
+plant's own actuator (limit, delay, rig drive, and the scenario's ``[actuator]`` speed,
+acceleration, jerk and power limits) acts on it as on any controller's command: those
+limits depend on the state (the speed, the rope's pull), so they are not a box the action
+space could follow: the action stays the command, and the drive clips the force it applies
+(the reward's F term is the command's).
 
 An episode has n = T / T_s steps: step k holds the command over [t_k, t_{k+1}] and
 observes the sample t_{k+1}, the last one t_n.

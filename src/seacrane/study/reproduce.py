@@ -23,17 +23,19 @@ import statistics
 import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import Executor, Future
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from seacrane import __version__
 from seacrane.io import atomic_write_text
 from seacrane.jit import NUMBA_AVAILABLE
+from seacrane.loop.config import Scenario
 from seacrane.loop.kernel import RunParam
 from seacrane.loop.metrics import compute_all
 from seacrane.loop.result import SimulationResult
 from seacrane.loop.simulate import prepare, simulate
+from seacrane.plant.actuator import ActuatorLimits
 from seacrane.plant.dynamics import Mode
 from seacrane.plant.vessel import SPECTRAL_BLOCK
 from seacrane.progress import ProgressBar
@@ -279,6 +281,38 @@ FULL_SCALE = ("sea-oblique", "landing")
 ``<id>-full-scale``."""
 FULL_SCALE_FACTOR = 25.0
 """λ of the full-scale versions: the 1:25 model of the mobile harbour."""
+FULL_SCALE_LIMITS = ActuatorLimits(trolley_speed_max=4.0, trolley_accel_max=0.5,
+                                   gantry_speed_max=0.75, gantry_accel_max=0.3)
+"""Drive limits of the full-scale versions (ship-to-shore crane figures, `docs/model.md`,
+"Actuator limits"): trolley 4 m/s (240 m/min) and 0.5 m/s², gantry 0.75 m/s (45 m/min) and
+0.3 m/s²; the powers follow from the crane (`full_scale_scenario`). The lab scenarios have
+none (the paper's ideal force actuator), so Froude scaling alone gives none either."""
+FULL_SCALE_HOIST_SPEED = 1.5
+"""The full-scale hoist's speed limit with a load [m/s] (90 m/min)."""
+FULL_SCALE_POWER_MARGIN = 1.2
+"""Drive power ratings over the power of the rated motion (hoist: m_p·g·v_max; trolley:
+(m_t + m_p)·a_max·v_max; gantry: (m_g + m_t + m_p)·a_max·v_max)."""
+
+
+def full_scale_scenario(sid: str) -> Scenario:
+    """``<sid>-full-scale``: the built-in ``sid`` Froude-scaled by `FULL_SCALE_FACTOR`
+    (`froude_scale`) with the drive limits of a real crane added (`FULL_SCALE_LIMITS`, the
+    hoist's speed capped at `FULL_SCALE_HOIST_SPEED`; motor powers
+    `FULL_SCALE_POWER_MARGIN` × the power of the rated motion of this crane's masses)."""
+    scaled = froude_scale(load_scenario(sid), FULL_SCALE_FACTOR, f"{sid}-full-scale")
+    crane, lim, k = scaled.crane, FULL_SCALE_LIMITS, FULL_SCALE_POWER_MARGIN
+    moving = crane.trolley_mass + crane.payload_mass
+    limits = replace(
+        lim, trolley_power_max=k * moving * lim.trolley_accel_max * lim.trolley_speed_max,
+        gantry_power_max=(k * (moving + crane.gantry_mass) * lim.gantry_accel_max
+                          * lim.gantry_speed_max))  # fmt: skip
+    hoist = scaled.hoist
+    if hoist is not None:
+        speed = min(hoist.speed_max, FULL_SCALE_HOIST_SPEED)
+        hoist = replace(hoist, speed_max=speed,
+                        power_max=k * crane.payload_mass * crane.gravity * speed)
+    return replace(scaled, actuator=limits, hoist=hoist,
+                   title=f"{scaled.title}, ship-to-shore drive limits")
 
 
 def _worst(sid: str, metric: str) -> Callable[[Metrics], float]:
@@ -340,16 +374,22 @@ THREE_D_CLAIMS: tuple[Claim, ...] = (
           f"landing, worst of {ENSEMBLE_SEEDS} deck phases: max(|touchdown_velocity| / "
           "0.02 m/s, touchdown_offset / 0.02 m) ≤ 1",
           _soft_landing, "<=", 1.0, "×", required=False),
-    Claim("3-D (e)", "Full scale (×25, a 17.5 m rope, a 15.6 t payload), oblique sea: the "
-          "3-D FSMC holds δ and the payload",
+    Claim("3-D (e)", "Full scale (×25, a 17.5 m rope, a 15.6 t payload, ship-to-shore drive "
+          "limits), oblique sea: the 3-D FSMC holds δ and the payload",
           "sea-oblique-full-scale max(delta_band_rad / 0.01 rad, payload_band_radius_m / "
           "0.5 m) ≤ 1",
           lambda r: max(r["sea-oblique-full-scale"]["delta_band_rad"] / 0.01,
                         r["sea-oblique-full-scale"]["payload_band_radius_m"] / 0.5),
           "<=", 1.0, "×", required=False,
-          note="Froude similarity is exact in seacrane (`seacrane.study.scaling`): the "
-          "full-scale run is the lab run in scaled units to ~1e-11 (lengths ×25, times ×5)."),
-    Claim("3-D (e)", "Full scale landing with compensation: soft touchdown",
+          note="Froude similarity is exact in seacrane (`seacrane.study.scaling`): without "
+          "drive limits the full-scale run is the lab run in scaled units to ~1e-11 (lengths "
+          "×25, times ×5). The full-scale versions add a real crane's drive limits "
+          "(`FULL_SCALE_LIMITS`: trolley 4 m/s, 0.5 m/s²; gantry 0.75 m/s, 0.3 m/s²; hoist "
+          "1.5 m/s; powers from the masses; `docs/model.md`, \"Actuator limits\"), which "
+          "the lab runs do not have: the lab tuning's gantry channel asks for up to "
+          "1.8 m/s² and, held to 0.3 m/s², loses δ (it holds with 0.5 m/s² or more)."),
+    Claim("3-D (e)", "Full scale landing with compensation (ship-to-shore drive limits): "
+          "soft touchdown",
           "landing-full-scale |touchdown_velocity_m_per_s| ≤ 0.1 m/s (0.02 m/s ×√25)",
           lambda r: abs(r["landing-full-scale"]["touchdown_velocity_m_per_s"]), "<=", 0.1,
           "m/s", required=False),
@@ -405,7 +445,8 @@ def claims_markdown(metrics: Metrics) -> str:
          "FSMC adds a gantry channel of the paper's form and a roll- and pitch-compensating "
          "gantry reference. Random seas are run over "
          f"{ENSEMBLE_SEEDS} seeds and judged on the worst; landings over {ENSEMBLE_SEEDS} "
-         "phases of the deck's motion; (e) runs (a) and (d) at full scale (Froude ×25).", "3-D"),
+         "phases of the deck's motion; (e) runs (a) and (d) at full scale (Froude ×25, with "
+         "a ship-to-shore crane's drive limits).", "3-D"),
     )
     counts = {"paper": [0, 0, 0], "3-D": [0, 0, 0]}  # held, required, not run
     for title, claims, intro, group in sections:
@@ -792,7 +833,7 @@ def _run_all(folder: Path, ids: list[str], metrics: Metrics,
             spread_figure(sid, envelope)
     for sid in FULL_SCALE:  # (e): the Froude-scaled full-scale versions
         if sid in results:
-            scaled = froude_scale(load_scenario(sid), FULL_SCALE_FACTOR, f"{sid}-full-scale")
+            scaled = full_scale_scenario(sid)
             result = simulate(scaled, engine=engine)
             results[scaled.id] = result
             metrics[scaled.id] = compute_all(result, compiled=fast)
