@@ -188,3 +188,29 @@ def test_bad_hoist_limits_name_the_field():
         bad = {**data, "hoist": {**data["hoist"], key: value}}
         with pytest.raises(SeacraneInputError, match=f"hoist.{key}"):
             parse_scenario(bad)
+
+
+def test_limits_are_fmu_parameters_where_the_scenario_gives_them(tmp_path: Path):
+    """The FMU exposes every real field of the scenario file: an [actuator] limit given in
+    the file is a parameter (one omitted is none, and not a parameter)."""
+    pytest.importorskip("pythonfmu")
+    fmpy = pytest.importorskip("fmpy")
+    from seacrane.fmu import export_fmu
+    from seacrane.study.scenarios import parse_scenario, scenario_source
+
+    src = (Path(__file__).resolve().parents[1] / "src" / "seacrane" / "builtin_scenarios"
+           / "fig5.toml").read_text()
+    f = tmp_path / "limited.toml"
+    f.write_text(src + "\n[actuator]\ntrolley_accel_max = 2.0\n")
+    path = export_fmu(str(f), tmp_path / "limited.fmu")
+    names = {v.name for v in fmpy.read_model_description(str(path)).modelVariables
+             if v.causality == "parameter"}
+    assert "actuator.trolley_accel_max" in names and "actuator.trolley_speed_max" not in names
+    got = fmpy.simulate_fmu(str(path), start_values={"actuator.trolley_accel_max": 1.0},
+                            stop_time=2.0, step_size=0.01, output_interval=0.01)
+    data, folder = scenario_source(str(f))
+    data["actuator"]["trolley_accel_max"] = 1.0
+    ref = simulate(parse_scenario(data, folder=folder).with_simulation(duration=2.0))
+    np.testing.assert_allclose(got["trolley_y"][: len(ref.time)], ref["trolley_y"], rtol=0,
+                               atol=1e-9)
+    assert np.max(np.abs(np.diff(ref["trolley_y_dot"]))) / 0.01 <= 1.0 + 0.05

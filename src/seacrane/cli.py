@@ -206,8 +206,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(f"{heading} ({wall:.2f} s wall)")
     print(f"  controller: {result.meta.get('controller', args.controller)} (recorded in the "
           "run's metadata)")
+    width = max(len(name) for name in metrics)
     for name, value in metrics.items():
-        print(f"  {name:<24} {value:12.6g} {METRICS[name][0]}")
+        print(f"  {name:<{width}} {value:12.6g} {METRICS[name][0]}")
     print(f"wrote {out / scenario.id}.{{{','.join(written)}}}")
     if not result.ok:
         what = "controller failed" if result.status == "failed" else "run diverged"
