@@ -305,8 +305,8 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
         print(f"{sid:<{width}} {sc.paper:<22} {sc.title}")
     for sid, name in zip(FULL_SCALE, full, strict=True):
         print(f"{name:<{width}} {'(reproduce only)':<22} {sid} Froude-scaled "
-              f"x{FULL_SCALE_FACTOR:g} to the full-scale ship, made by 'seacrane reproduce' "
-              f"(not an id for run)")
+              f"x{FULL_SCALE_FACTOR:g} to the full-scale ship with a ship-to-shore crane's "
+              f"drive limits, made by 'seacrane reproduce' (not an id for run)")
     return EXIT_OK
 
 
