@@ -202,8 +202,13 @@ def test_docs_campaign_tables_are_what_the_examples_give(tmp_path):
     pair = next(p for p in summary["paired"] if (p["a"], p["b"]) == ("fsmc", "smc"))
     d = pair["metrics"]["payload_band_m"]["mean_difference"]
     mean = summary["controllers"]["fsmc"]["metrics"]["payload_band_m"]["mean"]["estimate"]
-    assert (f"paired, FSMC's band is {1e3 * d['estimate']:.1f} mm [{1e3 * d['low']:.1f}, "
-            f"{1e3 * d['high']:.1f}] larger on a mean of {mean:.2f} m") in text
+    if d["estimate"] >= 0:
+        shown = (f"{1e3 * d['estimate']:.1f} mm [{1e3 * d['low']:.1f}, "
+                 f"{1e3 * d['high']:.1f}] larger")
+    else:  # the band is smaller: the interval's ends by size
+        shown = (f"{-1e3 * d['estimate']:.1f} mm [{-1e3 * d['high']:.1f}, "
+                 f"{-1e3 * d['low']:.1f}] smaller")
+    assert f"paired, FSMC's band is {shown} on a mean of {mean:.2f} m" in text, shown
     middle = [c for i, c in enumerate(result["controllers"]["fsmc"]["success"])
               if 2.0 <= result["hs_edges_m"][i] < 4.0][0]
     common = statistics.mode(round(v, 2) for v in middle if v is not None)

@@ -167,16 +167,29 @@ def test_froude_scaling_of_limits():
     ("[actuator]\ngantry_speed_max = 0.0", "actuator.gantry_speed_max"),
     ("[actuator]\ntrolley_power_max = \"fast\"", "actuator.trolley_power_max"),
     ("[actuator]\ntrolley_jerk_max = 1e9", "actuator.trolley_jerk_max"),
+    ("[actuator]\ntrolley_speed_max = inf", "actuator.trolley_speed_max"),
 ])
-def test_bad_limits_exit_2_naming_the_field(tmp_path: Path, line: str, path: str):
+def test_bad_limits_exit_2_naming_the_field(tmp_path: Path, capsys, line: str, path: str):
+    from seacrane.cli import main
+
     text = (Path(__file__).resolve().parents[1] / "src" / "seacrane" / "builtin_scenarios"
             / "fig5.toml").read_text() + "\n" + line + "\n"
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    assert main(["run", str(f), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert path in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_bad_limit_from_the_command_line_is_one_line_exit_2(tmp_path: Path):
+    text = (Path(__file__).resolve().parents[1] / "src" / "seacrane" / "builtin_scenarios"
+            / "fig5.toml").read_text() + "\n[actuator]\ntrolley_accel_max = -1.0\n"
     f = tmp_path / "bad.toml"
     f.write_text(text)
     p = subprocess.run([sys.executable, "-m", "seacrane", "run", str(f), "--out",
                         str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
     assert p.returncode == 2, p.stderr
-    assert path in p.stderr and "Traceback" not in p.stderr
+    assert "actuator.trolley_accel_max" in p.stderr and "Traceback" not in p.stderr
     assert len(p.stderr.strip().splitlines()) == 1
 
 

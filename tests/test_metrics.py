@@ -98,5 +98,6 @@ def test_three_d_metrics_of_an_old_result_are_nan_not_wrong():
 def test_every_metric_has_a_unit_and_a_definition():
     for name, (unit, text) in metrics.METRICS.items():
         assert unit and len(text) > 10, name
-        suffix = {"m": "_m", "rad": "_rad", "s": "_s", "N": "_N", "1": "", "m/s": "_m_per_s"}[unit]
+        suffix = {"m": "_m", "rad": "_rad", "s": "_s", "N": "_N", "1": "", "m/s": "_m_per_s",
+                  "m/s^2": "_m_per_s2"}[unit]
         assert name.endswith(suffix), name

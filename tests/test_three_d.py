@@ -258,7 +258,7 @@ def test_froude_scaled_three_d_scenarios_are_similar(sid):
 
     lam = 30.0
     unit = {"m": lam, "rad": 1.0, "s": math.sqrt(lam), "N": lam**3, "1": 1.0,
-            "m/s": math.sqrt(lam)}  # fmt: skip
+            "m/s": math.sqrt(lam), "m/s^2": 1.0}  # fmt: skip
     sc = load_scenario(sid).with_simulation(duration=25.0 if sid == "landing" else 10.0)
     lab, full = compute_all(simulate(sc)), compute_all(simulate(froude_scale(sc, lam)))
     for k, v in lab.items():

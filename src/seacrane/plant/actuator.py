@@ -344,6 +344,21 @@ def initial_actuator_state() -> np.ndarray:
     return out
 
 
+BIT_MARGIN = 1e-9
+"""A limit counts as acting (its `Limit` bit is set) when the value it clipped was beyond it
+by more than this fraction of their sizes: a value on the limit to round-off (a speed at
+v_max, an acceleration at a_max held over many samples) is not counted, so that the
+time-at-limit metrics do not flip with the last bit (clipping itself is exact)."""
+
+
+@jitable
+def _bit(value: float, limit: float, bit: float) -> float:
+    """``bit`` when ``value`` is beyond ``limit`` by more than `BIT_MARGIN`, else 0."""
+    if abs(value - limit) > BIT_MARGIN * (abs(value) + abs(limit)):
+        return bit
+    return 0.0
+
+
 @jitable
 def axis_limit(force: float, accel_free: float, gain: float, velocity: float,
                accel_previous: float, force_limit: float, ap: np.ndarray, base: int
@@ -385,34 +400,34 @@ def axis_limit(force: float, accel_free: float, gain: float, velocity: float,
             if room_down > 0.0:
                 lo = max(lo, -math.sqrt(2.0 * jmax * room_down))
         if target > hi:
+            bits += _bit(target, hi, _SPEED_BIT)
             target = hi
-            bits += _SPEED_BIT
         elif target < lo:
+            bits += _bit(target, lo, _SPEED_BIT)
             target = lo
-            bits += _SPEED_BIT
     if jmax < math.inf:
         step = jmax * ts
         if target > accel_previous + step:
+            bits += _bit(target, accel_previous + step, _JERK_BIT)
             target = accel_previous + step
-            bits += _JERK_BIT
         elif target < accel_previous - step:
+            bits += _bit(target, accel_previous - step, _JERK_BIT)
             target = accel_previous - step
-            bits += _JERK_BIT
     if target > amax:
+        bits += _bit(target, amax, _ACCEL_BIT)
         target = amax
-        bits += _ACCEL_BIT
     elif target < -amax:
+        bits += _bit(target, -amax, _ACCEL_BIT)
         target = -amax
-        bits += _ACCEL_BIT
-    if bits != 0.0:
+    if target != accel:
         force = (target - accel_free) / gain
     if pmax < math.inf and abs(force * velocity) > pmax:
         cap = pmax / abs(velocity)
+        bits += _bit(abs(force), cap, _POWER_BIT)
         force = cap if force > 0.0 else -cap
-        bits += _POWER_BIT
     if abs(force) > force_limit:
+        bits += _bit(abs(force), force_limit, _FORCE_BIT)
         force = force_limit if force > 0.0 else -force_limit
-        bits += _FORCE_BIT
     return force, accel_free + gain * force, bits
 
 
@@ -555,15 +570,15 @@ def hoist_law(t: float, length: float, length_dot: float, offset: float,
         cap = max(nxt * direction, 0.0) + math.sqrt(2.0 * amax * remaining)
         if v * direction > cap:
             v = cap * direction
-    bits = _SPEED_BIT if abs(v) > vmax else 0.0
+    bits = _bit(abs(v), vmax, _SPEED_BIT) if abs(v) > vmax else 0.0
     v = min(max(v, -vmax), vmax)
     if abs(v) > speed_cap:
+        bits += _bit(abs(v), speed_cap, _POWER_BIT)
         v = speed_cap if v > 0.0 else -speed_cap
-        bits = float(int(bits) | int(_POWER_BIT))
     lag = max(ap[ActuatorParam.HOIST_TIME_CONSTANT], ap[ActuatorParam.SAMPLE_PERIOD])
     a = (v - length_dot) / lag
     if abs(a) > amax:
-        bits += _ACCEL_BIT
+        bits += _bit(abs(a), amax, _ACCEL_BIT)
     return min(max(a, -amax), amax), bits, v
 
 
@@ -597,7 +612,7 @@ def hoist_drive(t: float, length: float, length_dot: float, offset: float,
         elif target < prev - step:
             target = prev - step
         if target != a:
-            bits = float(int(bits) | int(_JERK_BIT))
+            bits += _bit(target, a, _JERK_BIT)
         a = target
     st[ActuatorState.HOIST_ACCEL] = a
     return a, bits
