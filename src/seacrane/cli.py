@@ -217,8 +217,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(f"{heading} ({wall:.2f} s wall)")
     print(f"  controller: {result.meta.get('controller', args.controller)} (recorded in the "
           "run's metadata)")
+    width = max(len(name) for name in metrics)
     for name, value in metrics.items():
-        print(f"  {name:<24} {value:12.6g} {METRICS[name][0]}")
+        print(f"  {name:<{width}} {value:12.6g} {METRICS[name][0]}")
     print(f"wrote {out / scenario.id}.{{{','.join(written)}}}")
     if not result.ok:
         what = "controller failed" if result.status == "failed" else "run diverged"
@@ -316,8 +317,8 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
         print(f"{sid:<{width}} {sc.paper:<22} {sc.title}")
     for sid, name in zip(FULL_SCALE, full, strict=True):
         print(f"{name:<{width}} {'(reproduce only)':<22} {sid} Froude-scaled "
-              f"x{FULL_SCALE_FACTOR:g} to the full-scale ship, made by 'seacrane reproduce' "
-              f"(not an id for run)")
+              f"x{FULL_SCALE_FACTOR:g} to the full-scale ship with a ship-to-shore crane's "
+              f"drive limits, made by 'seacrane reproduce' (not an id for run)")
     return EXIT_OK
 
 
