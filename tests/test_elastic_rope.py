@@ -204,14 +204,14 @@ def _rigid_limit_difference(ea: float, dt: float = 2e-3, t_end: float = 2.0
     x[1] = 0.05
     rigid = x.copy()
     k = ea / FULL["l"]
-    x[PlantState.ROPE_STRETCH] = _full_sample(rigid, grid[:, 0], u, pp)[3] / k
+    x[PlantState.ROPE_STRETCH] = _full_sample(rigid, grid[:, 0], u, pp, 0.0)[3] / k
     d_theta = d_tension = 0.0
     for _ in range(round(t_end / 0.01)):
         _integrate(x, pp, sp_, grid, dt, round(0.01 / dt), u)
         _integrate(rigid, pp, sp_, grid, dt, round(0.01 / dt), u, rigid=True)
         d_theta = max(d_theta, abs(x[1] - rigid[1]))
         t_el = _elastic_sample(x, grid[:, 0], u, 0.0, pp)[3]
-        d_tension = max(d_tension, abs(t_el - _full_sample(rigid, grid[:, 0], u, pp)[3]))
+        d_tension = max(d_tension, abs(t_el - _full_sample(rigid, grid[:, 0], u, pp, 0.0)[3]))
     return d_theta, d_tension / (FULL["m_p"] * G)
 
 

@@ -394,7 +394,7 @@ def metrics_finish(acc: np.ndarray, mp: np.ndarray, out: np.ndarray) -> None:
     out[26] = acc[MetricAcc.SLACK_EVENTS]
     out[27] = acc[MetricAcc.SLACK_SAMPLES] * ts
     out[28] = acc[MetricAcc.SNAP_PEAK]
-    out[33] = acc[MetricAcc.PEAK_TROLLEY_ACCEL]
+    out[29] = acc[MetricAcc.PEAK_TROLLEY_ACCEL]
     out[30] = acc[MetricAcc.PEAK_GANTRY_ACCEL]
     out[31] = acc[MetricAcc.TROLLEY_LIMITED] * ts
     out[32] = acc[MetricAcc.GANTRY_LIMITED] * ts

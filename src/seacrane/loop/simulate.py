@@ -356,9 +356,9 @@ def initial_stretch(scenario: Scenario, x: np.ndarray, pp: np.ndarray,
     rigid = x.copy()
     rigid[PlantState.ROPE_STRETCH] = 0.0
     if gantry_free:
-        _, _, _, tension, _ = interpreted(gantry_sample)(rigid, ship, 0.0, 0.0, pp)
+        _, _, _, tension, _, _, _ = interpreted(gantry_sample)(rigid, ship, 0.0, 0.0, pp, 0.0)
     else:
-        _, _, _, tension, _ = interpreted(full_sample)(rigid, ship, 0.0, pp)
+        _, _, _, tension, _, _, _ = interpreted(full_sample)(rigid, ship, 0.0, pp, 0.0)
     assert scenario.rope is not None
     return float(tension) * scenario.rope_length / scenario.rope.stiffness
 
