@@ -439,7 +439,7 @@ _ROTATION_LIMITS = (0.2, 5.0)
 
 
 def check_plausible(omega: np.ndarray, heading: np.ndarray, values: dict[str, np.ndarray],
-                    source: str) -> None:  # fmt: skip
+                    source: str, field: str = "rao.file") -> None:  # fmt: skip
     """Compare the long-wave end of an RAO table with the quasi-static limits.
 
     In waves much longer than the hull, heave → 1 m/m and roll, pitch → the wave slope
@@ -458,7 +458,7 @@ def check_plausible(omega: np.ndarray, heading: np.ndarray, values: dict[str, np
         a = float(np.max(np.abs(values["heave"][0])))
         if not 0.5 <= a <= 2.0:
             raise SeacraneInputError(
-                f"rao.file: {source}: heave RAO in long waves (omega={w0:.3g} rad/s) is "
+                f"{field}: {source}: heave RAO in long waves (omega={w0:.3g} rad/s) is "
                 f"{a:.3g} m/m, expected about 1: a unit or scale mistake (heave in cm/m or "
                 f"ft/m? a non-dimensional file?)")
     for dof, weight in (("roll", np.abs(np.sin(rad))), ("pitch", np.abs(np.cos(rad)))):
@@ -479,5 +479,5 @@ def check_plausible(omega: np.ndarray, heading: np.ndarray, values: dict[str, np
             cause = (f"{ratio:.3g}× the wave slope: rad/m read as deg/m, or ULEN applied "
                      f"twice?")
         raise SeacraneInputError(
-            f"rao.file: {source}: {dof} RAO in long waves (omega={w0:.3g} rad/s, heading "
+            f"{field}: {source}: {dof} RAO in long waves (omega={w0:.3g} rad/s, heading "
             f"{heading[j]:g} deg) is {cause}")

@@ -465,6 +465,7 @@ class RaoTable:
         ulen: float | None = None,
         period_kind: str | None = None,
         check: bool = True,
+        field: str = "rao.file",
     ) -> RaoTable:
         """Read motion RAOs from a seacrane CSV, WAMIT ``.4``, MSS ``.mat`` or Capytaine
         NetCDF file, converted to seacrane's axes, heading, phase and units
@@ -489,6 +490,8 @@ class RaoTable:
         check : bool
             Refuse a table whose long-wave end is implausible (`bem.check_plausible`:
             deg/m read as rad/m, a non-dimensional file without ULEN).
+        field : str
+            The schema path its messages name (a scenario's ``ship.rao_file``).
         """
         from seacrane.plant import bem
 
@@ -512,7 +515,7 @@ class RaoTable:
                         speed=data.speed, heading_mode=heading_mode)  # fmt: skip
         if check:
             bem.check_plausible(table.omega, table.heading, dict(table.values),
-                                f"{str(path)!r}")  # fmt: skip
+                                f"{str(path)!r}", field)  # fmt: skip
         return table
 
     @classmethod

@@ -185,7 +185,7 @@ from seacrane.errors import SeacraneInputError
 from seacrane.io import read_input_text
 from seacrane.loop.config import MAX_ID_LENGTH, Criteria, Scenario, SimulationSettings
 from seacrane.plant.actuator import ActuatorLimits, HoistParameters
-from seacrane.plant.bem import format_from_path
+from seacrane.plant.bem import check_plausible, format_from_path
 from seacrane.plant.model import CraneParameters, ElasticRope
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
 from seacrane.plant.sensors import SensorParameters
@@ -541,7 +541,9 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
         try:
             fmt = format_from_path(path, options.pop("format", None))
             rao: Any = RaoTable.from_file(path, fmt, speed=speed if fmt == "mss" else None,
-                                          **options)  # fmt: skip
+                                          check=False, **options)  # fmt: skip
+            check_plausible(rao.omega, rao.heading, dict(rao.values),
+                            repr(table["rao_file"]), "ship.rao_file")  # fmt: skip
         except SeacraneInputError as exc:  # the reader's option names → the scenario's
             text = str(exc)
             for api, schema in (("rao.ulen", "ship.rao_ulen"), ("rao.format", "ship.rao_format"),
