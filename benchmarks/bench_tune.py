@@ -61,9 +61,17 @@ def main() -> None:
     naive_scores = []
     for e in first:
         values = {g.path: g.from_unit(z) for g, z in zip(gains, e.z, strict=True)}
+        # what a tuned file pins (tune.tuned_document): every gain of [controller], so that
+        # the auto design does not re-derive the ones that follow K
+        evaluated = tn.apply_values(problem.tuning[0], values).controller
+        pinned = {name: (list(getattr(evaluated, name)) if isinstance(getattr(evaluated, name),
+                                                                      tuple)
+                         else getattr(evaluated, name))
+                  for name in tn._WRITTEN_GAINS["controller"]}  # fmt: skip
         scs = []
         for s in samples:
             data = camp.scenario_data(s)
+            data.setdefault("controller", {}).update(pinned)
             for path, v in values.items():
                 section, name = path.split(".")
                 data.setdefault(section, {})[name] = v

@@ -236,7 +236,8 @@ def test_cli_tune_writes_everything_and_the_tuned_file_reproduces_it(short, tmp_
     out = tmp_path / "out"
     argv = ["tune", str(short), "--controller", "fsmc", "--out", str(out), "--population",
             "5", "--generations", "2", "--realisations", "8", "--held-out", "8", "--gains",
-            "controller.k1,controller.k2", "--baselines", "lqr", "--quiet"]
+            "controller.k1,controller.k2,controller.switching_gain", "--baselines", "lqr",
+            "--quiet"]
     assert main(argv) == 0
     names = ["fig5-short-tuned.toml", "tune.md", "tune.json", "convergence.png",
              "report.html", "tune-checkpoint.json"]
@@ -250,6 +251,10 @@ def test_cli_tune_writes_everything_and_the_tuned_file_reproduces_it(short, tmp_
     tuned = load_scenario(out / "fig5-short-tuned.toml")
     assert tuned.controller.k1 == doc["tuned"]["controller.k1"]
     assert tuned.controller.k2 == doc["tuned"]["controller.k2"]
+    # K is tuned: the fuzzy universes the auto design lets follow K are written out as
+    # evaluated, so that the file is the tuned controller (not a re-derived one)
+    assert tuned.controller.switching_gain == doc["tuned"]["controller.switching_gain"]
+    assert tuned.controller.fuzzy_gain_range == (10.0, 40.0)
     problem, _ = tn.load_problem(str(out / "fig5-short-tuned.toml"), "fsmc", 8, 8, 0)
     assert [s.seed for s in problem.tuning] == doc["tuning_seeds"]
     runs = tn.run_candidates(tn._Builder("fsmc"), problem.tuning, [{}])[0]

@@ -1053,13 +1053,40 @@ def tuned_document(result: TuneResult) -> dict[str, Any]:
 
     if is_user_spec(result.spec.controller):
         return doc
-    for path, value in result.tuned.items():
+    values: dict[str, Any] = {path: float(v) for path, v in result.tuned.items()}
+    # every gain of a tuned section is written out, not only the tuned ones: with
+    # [controller] design = "auto" a gain the file leaves out is designed and may follow a
+    # given one (λ and the fuzzy universes follow K), so the file must pin the values the
+    # candidate was evaluated with (`apply_values` changes only the tuned fields)
+    evaluated = apply_values(result.problem.tuning[0], result.tuned)
+    prefixes = {section: prefix for prefix, section in _SECTIONS.items()}
+    for section in {_split(path)[0] for path in result.tuned}:
+        params = getattr(evaluated, section)
+        for name in _WRITTEN_GAINS[section]:
+            value = getattr(params, name)
+            if value is None:
+                continue
+            path = prefixes[section] + name
+            values.setdefault(path, [float(v) for v in value] if isinstance(value, tuple)
+                              else float(value))  # fmt: skip
+    for path, value in values.items():
         node = doc
         parts = path.split(".")
         for part in parts[:-1]:
             node = node.setdefault(part, {})
-        node[parts[-1]] = float(value)
+        node[parts[-1]] = value
     return doc
+
+
+_WRITTEN_GAINS = {
+    "controller": ("k1", "k2", "switching_gain", "boundary_layer", "saturation_width",
+                   "sliding_range", "sliding_rate_range", "fuzzy_gain_range"),
+    "controller_3d": ("k1", "k2", "switching_gain", "boundary_layer", "saturation_width"),
+    "lqr": ("q_position", "q_sway", "q_velocity", "q_sway_rate", "r_force"),
+    "pd": ("kp", "kd", "k_theta", "k_theta_dot"),
+    "zvd": ("kp", "kd"),
+}
+"""The gains `tuned_document` writes out for each tuned section."""
 
 
 def _fmt_iv(d: dict[str, Any], scale: float = 1.0, digits: int = 4) -> str:
