@@ -278,7 +278,7 @@ def test_measurement_processor_reproduces_the_smc_processing():
             smc_params.k1, smc_params.k2, out.gain,
             smc_params.switching is Switching.SATURATION, smc_params.saturation_width,
             pack_nominal(NOMINAL), 0, *p.reference, p.trolley_y, p.trolley_y_dot,
-            p.sway_theta, p.sway_theta_dot, p.roll, p.roll_dot, p.roll_ddot)
+            p.sway_theta, p.sway_theta_dot, p.roll, p.roll_dot, p.roll_ddot, 0.0)
         assert force == pytest.approx(out.force, rel=1e-12, abs=1e-9)
 
 

@@ -38,7 +38,7 @@ def closed_loop_jacobian(params, rope, kappa, y_target=0.5, eps=1e-6):
         u = control_force(params.k1, params.k2, kappa,
                           params.switching is Switching.SATURATION, params.saturation_width,
                           pack_nominal(nominal), 0, y_target, 0.0, 0.0, y, yd, th, thd,
-                          0.0, 0.0, 0.0)
+                          0.0, 0.0, 0.0, 0.0)
         ydd, thdd, _ = accelerations_scalar(y, th, 0.0, yd, thd, 0.0, 0.0, 0.0, 0.0, 0.0,
                                             0.0, 0.0, 0.0, rope, 0.0, 0.0, u, 4.5, 1.0, 9.81,
                                             1.0, 0.0)

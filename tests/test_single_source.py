@@ -276,7 +276,10 @@ def test_layouts_are_consistent_with_the_python_records():
     assert [m.name.lower() for m in Meas] == list(Measurement.__dataclass_fields__)
     assert [o.name.lower() for o in Out] == list(ControlOutput.__dataclass_fields__)
     assert OUT_SIZE == len(Out) and EST_SIZE == len(Est)
-    assert ProcState.KALMAN + 17 == PROC_STATE
+    from seacrane.control.estimation import KALMAN_STATE_SIZE
+
+    assert ProcState.KALMAN + 17 == ProcState.BASE_X_KALMAN and KALMAN_STATE_SIZE == 17
+    assert ProcState.YAW_KALMAN + KALMAN_STATE_SIZE + 1 == ProcState.BASE_ACTIVE + 1 == PROC_STATE
     assert set(SIGNAL_NAMES) <= set(SIGNALS)
 
 

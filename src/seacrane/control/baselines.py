@@ -142,23 +142,24 @@ def feedforward_force(cp: np.ndarray, no: int, kind: float, cs: np.ndarray, eo: 
     return channel_feedforward(cp, no, kind, cs[eo + Est.TROLLEY_Y], cs[eo + Est.TROLLEY_Y_DOT],
                                cs[eo + Est.SWAY_THETA], cs[eo + Est.SWAY_THETA_DOT],
                                cs[eo + Est.ROLL], cs[eo + Est.ROLL_DOT], cs[eo + Est.ROLL_DDOT],
-                               yd, yd_dot, yd_ddot)  # fmt: skip
+                               yd, yd_dot, yd_ddot, cs[eo + Est.BASE_ACCEL_Y])  # fmt: skip
 
 
 @jitable
 def channel_feedforward(nominal: np.ndarray, no: int, kind: float, y: float, y_dot: float,
                         theta: float, theta_dot: float, roll: float, roll_dot: float,
-                        roll_ddot: float, yd: float, yd_dot: float,
-                        yd_ddot: float) -> float:  # fmt: skip
+                        roll_ddot: float, yd: float, yd_dot: float, yd_ddot: float,
+                        base_accel: float) -> float:  # fmt: skip
     """`feedforward_force` of one axis from explicit estimates: the axis position [m] and
     rate [m/s], its sway [rad] and rate [rad/s], the tilt in its plane [rad, rad/s,
-    rad/s²] and its reference (the gantry channel of the 3-D LQR passes x, −δ, −ψ)."""
+    rad/s²], its reference and the base's acceleration along it [m/s²] (the gantry channel
+    of the 3-D LQR passes x, −δ, −ψ, a_x)."""
     if kind == 2.0:
         return 0.0
     if kind != 1.0:
         y, y_dot, theta, theta_dot = yd, yd_dot, 0.0, 0.0
     m11, w11 = nominal_trolley_dynamics(nominal, no, y, theta, y_dot, theta_dot, roll,
-                                        roll_dot, roll_ddot)  # fmt: skip
+                                        roll_dot, roll_ddot, base_accel)  # fmt: skip
     return m11 * yd_ddot + w11
 
 
@@ -319,7 +320,8 @@ def _pack_linear(ctl: ProcessingController, kind: ControllerKind, step: object,
     """Pack a baseline into its kernel vectors and initialise the `KernelController`."""
     q = ctl.params  # type: ignore[attr-defined]
     proc = pack_processing(ctl.nominal, ctl.target_payload_y, ctl.estimator_params,
-                           q.roll_compensation, q.velocity_filter_tau)  # fmt: skip
+                           q.roll_compensation, q.velocity_filter_tau,
+                           q.base_compensation)  # fmt: skip
     law = np.zeros(LINEAR_SIZE)
     law[: NOMINAL_SIZE] = pack_nominal(ctl.nominal)
     law[LinearParam.FEEDFORWARD] = _FEEDFORWARD_CODE[q.feedforward.value]
@@ -460,6 +462,9 @@ class LqrParameters:
         Where u_ff = m11·ÿ_d + w11 is evaluated (module docstring).
     roll_compensation : bool
         Track eq. (4) (True) or the constant Y_d.
+    base_compensation : bool or None
+        Follow the base's measured surge, sway and yaw (the crane on deck,
+        `seacrane.control.trajectory.base_target`); None: as ``roll_compensation``.
     velocity_filter_tau : float
         Low-pass time constant on the differenced velocities [s], >= 0 (SMC default 0).
     """
@@ -472,6 +477,7 @@ class LqrParameters:
     design: LqrDesign = LqrDesign.DISCRETE
     feedforward: Feedforward = Feedforward.REFERENCE
     roll_compensation: bool = True
+    base_compensation: bool | None = None
     velocity_filter_tau: float = 0.0
 
     def __post_init__(self) -> None:
@@ -484,6 +490,8 @@ class LqrParameters:
         object.__setattr__(self, "feedforward",
                            _enum("controller.lqr.feedforward", self.feedforward, Feedforward))
         _flag("controller.lqr.roll_compensation", self.roll_compensation)
+        if self.base_compensation is not None:
+            _flag("controller.lqr.base_compensation", self.base_compensation)
         non_negative("controller.lqr.velocity_filter_tau", self.velocity_filter_tau, "s")
 
     @property
@@ -597,6 +605,9 @@ class PdParameters:
         Where u_ff = m11·ÿ_d + w11 is evaluated (module docstring).
     roll_compensation : bool
         Track eq. (4) (True) or the constant Y_d.
+    base_compensation : bool or None
+        Follow the base's measured surge, sway and yaw (the crane on deck,
+        `seacrane.control.trajectory.base_target`); None: as ``roll_compensation``.
     velocity_filter_tau : float
         Low-pass time constant on the differenced velocities [s], >= 0.
     """
@@ -607,6 +618,7 @@ class PdParameters:
     k_theta_dot: float = 1.5
     feedforward: Feedforward = Feedforward.REFERENCE
     roll_compensation: bool = True
+    base_compensation: bool | None = None
     velocity_filter_tau: float = 0.0
 
     def __post_init__(self) -> None:
@@ -617,6 +629,8 @@ class PdParameters:
         object.__setattr__(self, "feedforward",
                            _enum("controller.pd.feedforward", self.feedforward, Feedforward))
         _flag("controller.pd.roll_compensation", self.roll_compensation)
+        if self.base_compensation is not None:
+            _flag("controller.pd.base_compensation", self.base_compensation)
         non_negative("controller.pd.velocity_filter_tau", self.velocity_filter_tau, "s")
 
 
@@ -730,6 +744,9 @@ class ZvdShaperParameters:
         Where u_ff = m11·ÿ_d + w11 of the compensation term is evaluated.
     roll_compensation : bool
         Add the eq. (4) compensation (y_d − Y_d) to the shaped step.
+    base_compensation : bool or None
+        Follow the base's measured surge, sway and yaw in y_d; None: as
+        ``roll_compensation``.
     velocity_filter_tau : float
         Low-pass time constant on the differenced velocities [s], >= 0.
     """
@@ -741,6 +758,7 @@ class ZvdShaperParameters:
     damping_ratio: float | None = None
     feedforward: Feedforward = Feedforward.REFERENCE
     roll_compensation: bool = True
+    base_compensation: bool | None = None
     velocity_filter_tau: float = 0.0
 
     def __post_init__(self) -> None:
@@ -759,6 +777,8 @@ class ZvdShaperParameters:
         object.__setattr__(self, "feedforward",
                            _enum("controller.zvd.feedforward", self.feedforward, Feedforward))
         _flag("controller.zvd.roll_compensation", self.roll_compensation)
+        if self.base_compensation is not None:
+            _flag("controller.zvd.base_compensation", self.base_compensation)
         non_negative("controller.zvd.velocity_filter_tau", self.velocity_filter_tau, "s")
 
 

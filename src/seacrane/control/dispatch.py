@@ -124,14 +124,16 @@ def _smc3d(fuzzy: bool) -> Callable[[Any], KernelController]:
 
 def _lqr3d(sc: Any) -> KernelController:
     params_3d = sc.controller_3d if sc.controller_3d is not None else Smc3dParameters()
-    return Lqr3dController(replace(sc.lqr, roll_compensation=sc.controller.roll_compensation),
+    return Lqr3dController(replace(sc.lqr, roll_compensation=sc.controller.roll_compensation,
+                                   base_compensation=sc.controller.base_compensation),
                            params_3d, sc.nominal, sc.target_payload_y, sc.estimator)  # fmt: skip
 
 
 def _baseline(section: str, ctl_cls: type) -> Callable[[Any], KernelController]:
     def build(sc: Any) -> KernelController:
         params = replace(getattr(sc, section),
-                         roll_compensation=sc.controller.roll_compensation)
+                         roll_compensation=sc.controller.roll_compensation,
+                         base_compensation=sc.controller.base_compensation)
         return ctl_cls(params, sc.nominal, sc.target_payload_y, sc.estimator)  # type: ignore[no-any-return]
 
     return build
@@ -151,7 +153,8 @@ CONTROLLERS: dict[str, tuple[str, Callable[[Any], KernelController]]] = {
     "zvd": ("ZVD input shaper + PD trolley loop", _baseline("zvd", ZvdShapedController)),
 }
 """Name → (description, factory building the controller for a scenario). A factory reads
-the scenario's ``controller`` (SMC tuning, its ``roll_compensation``), ``lqr``, ``pd``,
+the scenario's ``controller`` (SMC tuning, its ``roll_compensation`` and
+``base_compensation``), ``lqr``, ``pd``,
 ``zvd`` (the baselines' tuning), ``nominal``, ``target_payload_y`` and ``estimator``."""
 
 

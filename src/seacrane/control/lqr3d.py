@@ -42,6 +42,7 @@ from seacrane.control.measurement import (
 from seacrane.control.protocol import ControllerKind, Out, ProcessingController
 from seacrane.control.smc3d import (
     Smc3dParameters,
+    Smc3Param,
     Smc3State,
     gantry_reference,
     hoist_offsets,
@@ -82,10 +83,12 @@ def lqr3d_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray
     ny, nx = s3 + Smc3State.NOMINAL_Y, s3 + Smc3State.NOMINAL_X
     uy = state_feedback(cp, L_Y + LinearParam.K, y - yd, theta, y_dot - yd_dot, theta_dot)
     fy = -uy + channel_feedforward(cs, ny, cp[L_Y + LinearParam.FEEDFORWARD], y, y_dot, theta,
-                                   theta_dot, phi, phi_dot, phi_ddot, yd, yd_dot, yd_ddot)
+                                   theta_dot, phi, phi_dot, phi_ddot, yd, yd_dot, yd_ddot,
+                                   cs[e + Est.BASE_ACCEL_Y])  # fmt: skip
     ux = state_feedback(cp, L_X + LinearParam.K, x - xd, -delta, x_dot - xd_dot, -delta_dot)
     fx = -ux + channel_feedforward(cs, nx, cp[L_X + LinearParam.FEEDFORWARD], x, x_dot, -delta,
-                                   -delta_dot, -psi, -psi_dot, -psi_ddot, xd, xd_dot, xd_ddot)
+                                   -delta_dot, -psi, -psi_dot, -psi_ddot, xd, xd_dot, xd_ddot,
+                                   cs[e + Est.BASE_ACCEL_X])  # fmt: skip
     out[Out.FORCE] = fy
     out[Out.FORCE_X] = fx
     out[Out.TROLLEY_Y_REF] = yd
@@ -129,8 +132,10 @@ class Lqr3dController(ProcessingController):
             nominal.rope_length)  # the gantry axis' cart: bridge and trolley
         self.K = lqr_gain(params, nominal, ts)
         self.K_x = lqr_gain(params, gantry_nominal, ts)
+        block = pack_3d_block(params_3d, nominal, estimator)
         proc = pack_processing(nominal, target_payload_y, estimator, params.roll_compensation,
-                               params.velocity_filter_tau)  # fmt: skip
+                               params.velocity_filter_tau, params.base_compensation,
+                               float(block[Smc3Param.TARGET_PAYLOAD_X]))  # fmt: skip
         laws = []
         for model, gains in ((nominal, self.K), (gantry_nominal, self.K_x)):
             law = np.zeros(LINEAR_SIZE)
@@ -138,7 +143,6 @@ class Lqr3dController(ProcessingController):
             law[LinearParam.FEEDFORWARD] = _FEEDFORWARD_CODE[params.feedforward.value]
             law[LinearParam.K : LinearParam.K + 4] = gains
             laws.append(law)
-        block = pack_3d_block(params_3d, nominal, estimator)
         cp = np.concatenate([proc, *laws, block])
         state3 = initial_3d_state(block, pack_nominal(nominal),
                                   crane.trolley_mass + crane.gantry_mass)  # fmt: skip

@@ -12,7 +12,11 @@ comparison needs the same information):
    Y_d without compensation;
 3. the absolute sway is θ = θ* + φ̂, and the velocities are backward differences of the
    encoder samples, ẏ = Δy/T_s and θ̇ = Δθ*/T_s + φ̂̇ (optionally low-passed; zero at the
-   first sample).
+   first sample);
+4. with base compensation (the crane on deck), the base's measured surge, sway and yaw are
+   filtered and predicted like the roll, and the target the references hold is the target
+   of the crane's mean frame seen from the moving base (`base_target`; eq. (4) with a
+   moving target, `moving_target_reference`).
 
 Every built-in controller's parameter vector starts with the processing block `ProcParam`
 (its Kalman filter included) and its state vector with `ProcState`; the law's own entries
@@ -38,9 +42,13 @@ from seacrane.control.estimation import (
     kalman_update,
     pack_kalman,
 )
-from seacrane.control.trajectory import compensated_reference
+from seacrane.control.trajectory import (
+    base_target,
+    compensated_reference,
+    moving_target_reference,
+)
 from seacrane.jit import interpreted, jitable
-from seacrane.plant.model import CraneParameters, planar_trolley_dynamics
+from seacrane.plant.model import CraneParameters, planar_base_trolley_dynamics
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
@@ -107,13 +115,15 @@ def pack_nominal(nominal: NominalModel) -> np.ndarray:
 
 @jitable
 def nominal_trolley_dynamics(cp: np.ndarray, no: int, y: float, theta: float, y_dot: float,
-                             theta_dot: float, roll: float, roll_dot: float,
-                             roll_ddot: float) -> tuple[float, float]:  # fmt: skip
+                             theta_dot: float, roll: float, roll_dot: float, roll_ddot: float,
+                             base_accel: float) -> tuple[float, float]:  # fmt: skip
     """(m11 [kg], w11 [N]) of eq. (9) in the nominal model at ``cp[no:]``
-    (`NominalParam`): the unmeasured δ, ψ, z̈ are taken as zero, so the planar form is
-    exact (`seacrane.plant.model.planar_trolley_dynamics`)."""
-    return planar_trolley_dynamics(
-        y, theta, y_dot, theta_dot, roll, roll_dot, roll_ddot,
+    (`NominalParam`) with the base's estimated acceleration along the axis ``base_accel``
+    [m/s²] (`Est.BASE_ACCEL_Y`, 0 without base compensation): the unmeasured δ, ψ, z̈ are
+    taken as zero, so the planar form is exact
+    (`seacrane.plant.model.planar_base_trolley_dynamics`)."""
+    return planar_base_trolley_dynamics(
+        y, theta, y_dot, theta_dot, roll, roll_dot, roll_ddot, base_accel,
         cp[no + NominalParam.ROPE_LENGTH], cp[no + NominalParam.TROLLEY_MASS],
         cp[no + NominalParam.PAYLOAD_MASS], cp[no + NominalParam.GRAVITY],
         cp[no + NominalParam.CRANE_HEIGHT],
@@ -146,6 +156,11 @@ class Measurement:
         Rope-length encoder l [m] (NaN: not given).
     deck_z : float
         Landing deck displacement from rest [m].
+    base_x, base_y : float
+        The crane origin's surge and sway in its mean frame n_c [m] (an MRU's position
+        outputs at the crane).
+    yaw : float
+        The crane's yaw from its mean heading [rad].
     """
 
     time: float
@@ -158,6 +173,9 @@ class Measurement:
     heave: float = 0.0
     rope_length: float = math.nan
     deck_z: float = 0.0
+    base_x: float = 0.0
+    base_y: float = 0.0
+    yaw: float = 0.0
 
     def vector(self) -> np.ndarray:
         """The `Meas` vector of this sample."""
@@ -172,6 +190,9 @@ class Measurement:
         out[Meas.HEAVE] = self.heave
         out[Meas.ROPE_LENGTH] = self.rope_length
         out[Meas.DECK_Z] = self.deck_z
+        out[Meas.BASE_X] = self.base_x
+        out[Meas.BASE_Y] = self.base_y
+        out[Meas.YAW] = self.yaw
         return out
 
     @classmethod
@@ -205,6 +226,14 @@ class Meas(enum.IntEnum):
     DECK_Z = 9
     """Landing deck's vertical displacement from its rest height [m] (a relative motion
     sensor; 0 without a deck)."""
+    BASE_X = 10
+    """The crane origin's surge in its mean frame n_c [m] (`seacrane.plant.ship.
+    transfer_to_crane`): an MRU's position output at a monitoring point on the crane; 0
+    where the base does not surge."""
+    BASE_Y = 11
+    """The crane origin's sway in n_c [m]."""
+    YAW = 12
+    """The crane's yaw from its mean heading [rad]."""
 
 
 MEAS_SIZE = len(Meas)
@@ -233,6 +262,23 @@ class Est(enum.IntEnum):
     """ẏ_d [m/s]."""
     TROLLEY_Y_REF_DDOT = 9
     """ÿ_d [m/s²]."""
+    TARGET_X = 10
+    """X_h, the payload target X_d seen in the base's frame h (`base_target`) [m]."""
+    TARGET_X_DOT = 11
+    """Ẋ_h [m/s]."""
+    TARGET_X_DDOT = 12
+    """Ẍ_h [m/s²]."""
+    TARGET_Y = 13
+    """Y_h [m]: the target the trolley reference holds (eq. (4) with a moving target)."""
+    TARGET_Y_DOT = 14
+    """Ẏ_h [m/s]."""
+    TARGET_Y_DDOT = 15
+    """Ÿ_h [m/s²]."""
+    BASE_ACCEL_Y = 16
+    """The base's predicted acceleration along y of h [m/s²] (the nominal models'
+    feedforward; 0 without base compensation)."""
+    BASE_ACCEL_X = 17
+    """The same along x [m/s²]."""
 
 
 EST_SIZE = len(Est)
@@ -251,7 +297,11 @@ class ProcParam(enum.IntEnum):
     """1: eq. (4) reference, 0: y_d = Y_d."""
     SAMPLE_PERIOD = 4
     """T_s [s]."""
-    KALMAN = 5
+    TARGET_PAYLOAD_X = 5
+    """X_d [m] (the gantry's position for a planar controller)."""
+    BASE_COMPENSATION = 6
+    """1: the references follow the base's measured surge, sway and yaw (`base_target`)."""
+    KALMAN = 7
     """The `seacrane.control.estimation.KalmanParam` vector."""
 
 
@@ -270,16 +320,29 @@ class ProcState(enum.IntEnum):
     """The estimates of the current sample (`Est` layout)."""
     KALMAN = 4 + EST_SIZE
     """The `seacrane.control.estimation.KalmanState` vector."""
+    BASE_X_KALMAN = 4 + EST_SIZE + KALMAN_STATE_SIZE
+    """The surge filter's state (the roll filter's tuning)."""
+    BASE_Y_KALMAN = 4 + EST_SIZE + 2 * KALMAN_STATE_SIZE
+    """The sway filter's."""
+    YAW_KALMAN = 4 + EST_SIZE + 3 * KALMAN_STATE_SIZE
+    """The yaw filter's."""
+    BASE_ACTIVE = 4 + EST_SIZE + 4 * KALMAN_STATE_SIZE
+    """1 from the first sample in which the base's surge, sway or yaw reads nonzero: the
+    base filters run from then on (a still base costs nothing and changes no bit)."""
 
 
-PROC_STATE = ProcState.KALMAN + KALMAN_STATE_SIZE
+PROC_STATE = ProcState.BASE_ACTIVE + 1
 """Length of the processing state; a law's state starts here."""
 
 
 def pack_processing(nominal: NominalModel, target_payload_y: float,
                     estimator: RollKalmanParameters, roll_compensation: bool,
-                    velocity_filter_tau: float) -> np.ndarray:  # fmt: skip
-    """The `ProcParam` block of a controller."""
+                    velocity_filter_tau: float, base_compensation: bool | None = None,
+                    target_payload_x: float | None = None) -> np.ndarray:  # fmt: skip
+    """The `ProcParam` block of a controller: Y_d [m], the nominal h [m], the velocity
+    low-pass τ [s], eq. (4) on or off, the base compensation (None: as
+    ``roll_compensation``), X_d [m] (None: the nominal gantry position) and the roll
+    filter."""
     ts = estimator.sample_period
     tau = non_negative("velocity_filter_tau", velocity_filter_tau, "s")
     out = np.zeros(PROC_PARAMS)
@@ -288,6 +351,11 @@ def pack_processing(nominal: NominalModel, target_payload_y: float,
     out[ProcParam.VELOCITY_ALPHA] = ts / (ts + tau)
     out[ProcParam.ROLL_COMPENSATION] = 1.0 if roll_compensation else 0.0
     out[ProcParam.SAMPLE_PERIOD] = ts
+    base = roll_compensation if base_compensation is None else base_compensation
+    out[ProcParam.BASE_COMPENSATION] = 1.0 if base else 0.0
+    out[ProcParam.TARGET_PAYLOAD_X] = (nominal.crane.gantry_position if target_payload_x is None
+                                       else finite("target.payload_x", target_payload_x,
+                                                   "m"))  # fmt: skip
     out[ProcParam.KALMAN :] = pack_kalman(estimator)
     return out
 
@@ -298,7 +366,10 @@ def initial_processing_state(params: np.ndarray) -> np.ndarray:
     out[ProcState.EST : ProcState.EST + EST_SIZE] = _NAN
     out[ProcState.TROLLEY_Y_PREV] = _NAN
     out[ProcState.ROPE_ANGLE_REL_PREV] = _NAN
-    out[ProcState.KALMAN :] = initial_kalman_state(params[ProcParam.KALMAN : PROC_PARAMS])
+    kalman = initial_kalman_state(params[ProcParam.KALMAN : PROC_PARAMS])
+    for slot in (ProcState.KALMAN, ProcState.BASE_X_KALMAN, ProcState.BASE_Y_KALMAN,
+                 ProcState.YAW_KALMAN):  # fmt: skip
+        out[slot : slot + KALMAN_STATE_SIZE] = kalman
     return out
 
 
@@ -315,13 +386,37 @@ def process_measurement(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> Non
     phi = cs[so + KalmanState.X]
     phi_dot = cs[so + KalmanState.X + 1]
     phi_ddot = cs[so + KalmanState.X + 2]
-    target = cp[ProcParam.TARGET_PAYLOAD_Y]
+    e = ProcState.EST
+    target_x, target = cp[ProcParam.TARGET_PAYLOAD_X], cp[ProcParam.TARGET_PAYLOAD_Y]
+    tx, tx1, tx2, ty, ty1, ty2 = target_x, 0.0, 0.0, target, 0.0, 0.0
+    ax, ay = 0.0, 0.0
+    if cp[ProcParam.BASE_COMPENSATION] != 0.0 and cs[ProcState.BASE_ACTIVE] == 0.0 and (
+            meas[Meas.BASE_X] != 0.0 or meas[Meas.BASE_Y] != 0.0 or meas[Meas.YAW] != 0.0):
+        cs[ProcState.BASE_ACTIVE] = 1.0
+    moving = cp[ProcParam.BASE_COMPENSATION] != 0.0 and cs[ProcState.BASE_ACTIVE] != 0.0
+    if moving:
+        bx, by, bz = ProcState.BASE_X_KALMAN, ProcState.BASE_Y_KALMAN, ProcState.YAW_KALMAN
+        kalman_update(cs, bx, cp, ko, meas[Meas.BASE_X])
+        kalman_update(cs, by, cp, ko, meas[Meas.BASE_Y])
+        kalman_update(cs, bz, cp, ko, meas[Meas.YAW])
+        x0, x1, x2 = kalman_predict(cs, bx, cp, ko)
+        y0, y1, y2 = kalman_predict(cs, by, cp, ko)
+        c0, c1, c2 = kalman_predict(cs, bz, cp, ko)
+        tx, tx1, tx2, ty, ty1, ty2 = base_target(target_x, target, x0, x1, x2, y0, y1, y2, c0,
+                                                 c1, c2)  # fmt: skip
+        cc, sc = math.cos(c0), math.sin(c0)
+        ax, ay = cc * x2 + sc * y2, cc * y2 - sc * x2
     if cp[ProcParam.ROLL_COMPENSATION] != 0.0:
         pp0, pp1, pp2 = kalman_predict(cs, so, cp, ko)
-        yd, yd_dot, yd_ddot = compensated_reference(target, cp[ProcParam.CRANE_HEIGHT], pp0,
-                                                    pp1, pp2)  # fmt: skip
+        if moving:
+            yd, yd_dot, yd_ddot = moving_target_reference(ty, ty1, ty2,
+                                                          cp[ProcParam.CRANE_HEIGHT], pp0, pp1,
+                                                          pp2)  # fmt: skip
+        else:
+            yd, yd_dot, yd_ddot = compensated_reference(target, cp[ProcParam.CRANE_HEIGHT], pp0,
+                                                        pp1, pp2)  # fmt: skip
     else:
-        yd, yd_dot, yd_ddot = target, 0.0, 0.0
+        yd, yd_dot, yd_ddot = ty, ty1, ty2
     y = meas[Meas.TROLLEY_Y]
     rel = meas[Meas.ROPE_ANGLE_REL]
     ts = cp[ProcParam.SAMPLE_PERIOD]
@@ -340,7 +435,6 @@ def process_measurement(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> Non
     cs[ProcState.ROPE_ANGLE_REL_DOT] = rel_dot
     cs[ProcState.TROLLEY_Y_PREV] = y
     cs[ProcState.ROPE_ANGLE_REL_PREV] = rel
-    e = ProcState.EST
     cs[e + Est.TROLLEY_Y] = y
     cs[e + Est.TROLLEY_Y_DOT] = y_dot
     cs[e + Est.SWAY_THETA] = rel + phi
@@ -351,6 +445,14 @@ def process_measurement(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> Non
     cs[e + Est.TROLLEY_Y_REF] = yd
     cs[e + Est.TROLLEY_Y_REF_DOT] = yd_dot
     cs[e + Est.TROLLEY_Y_REF_DDOT] = yd_ddot
+    cs[e + Est.TARGET_X] = tx
+    cs[e + Est.TARGET_X_DOT] = tx1
+    cs[e + Est.TARGET_X_DDOT] = tx2
+    cs[e + Est.TARGET_Y] = ty
+    cs[e + Est.TARGET_Y_DOT] = ty1
+    cs[e + Est.TARGET_Y_DDOT] = ty2
+    cs[e + Est.BASE_ACCEL_X] = ax
+    cs[e + Est.BASE_ACCEL_Y] = ay
 
 
 @jitable
@@ -384,6 +486,9 @@ class ProcessedMeasurement:
         Filtered roll φ̂ [rad], φ̂̇ [rad/s], φ̂̈ [rad/s²].
     reference : tuple of float
         Trolley reference (y_d [m], ẏ_d [m/s], ÿ_d [m/s²]).
+    target : tuple of float
+        The payload target seen in the base's frame h (X_h [m], Ẋ_h [m/s], Ẍ_h [m/s²],
+        Y_h [m], Ẏ_h [m/s], Ÿ_h [m/s²]); (X_d, 0, 0, Y_d, 0, 0) where the base is still.
     """
 
     time: float
@@ -395,6 +500,7 @@ class ProcessedMeasurement:
     roll_dot: float
     roll_ddot: float
     reference: tuple[float, float, float]
+    target: tuple[float, float, float, float, float, float] = (math.nan,) * 6
 
 
 class MeasurementProcessor:
@@ -412,6 +518,10 @@ class MeasurementProcessor:
         Eq. (4) reference (True) or y_d = Y_d (False).
     velocity_filter_tau : float
         First-order low-pass time constant on the differenced velocities [s], >= 0.
+    base_compensation : bool or None
+        Follow the base's measured surge, sway and yaw (None: as ``roll_compensation``).
+    target_payload_x : float or None
+        X_d [m]; None: the nominal gantry position.
     """
 
     def __init__(
@@ -422,10 +532,13 @@ class MeasurementProcessor:
         *,
         roll_compensation: bool = True,
         velocity_filter_tau: float = 0.0,
+        base_compensation: bool | None = None,
+        target_payload_x: float | None = None,
     ) -> None:
         self.nominal = nominal
         self.params = pack_processing(nominal, target_payload_y, estimator,
-                                      roll_compensation, velocity_filter_tau)  # fmt: skip
+                                      roll_compensation, velocity_filter_tau,
+                                      base_compensation, target_payload_x)  # fmt: skip
         self.target_payload_y = float(target_payload_y)
         self.sample_period = estimator.sample_period
         self.roll_compensation = bool(roll_compensation)
@@ -445,4 +558,6 @@ class MeasurementProcessor:
             roll=e[Est.ROLL], roll_dot=e[Est.ROLL_DOT], roll_ddot=e[Est.ROLL_DDOT],
             reference=(e[Est.TROLLEY_Y_REF], e[Est.TROLLEY_Y_REF_DOT],
                        e[Est.TROLLEY_Y_REF_DDOT]),
+            target=(e[Est.TARGET_X], e[Est.TARGET_X_DOT], e[Est.TARGET_X_DDOT],
+                    e[Est.TARGET_Y], e[Est.TARGET_Y_DOT], e[Est.TARGET_Y_DDOT]),
         )  # fmt: skip

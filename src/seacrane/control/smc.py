@@ -106,7 +106,7 @@ def sliding_function(k1: float, k2: float, trolley_error: float, trolley_error_d
 def control_force(
     k1: float, k2: float, kappa: float, saturation: bool, width: float, cp: np.ndarray,
     no: int, yd: float, yd_dot: float, yd_ddot: float, y: float, y_dot: float, theta: float,
-    theta_dot: float, roll: float, roll_dot: float, roll_ddot: float,
+    theta_dot: float, roll: float, roll_dot: float, roll_ddot: float, base_accel: float,
 ) -> float:  # fmt: skip
     """The control law u = m11·(η − κ·σ(s)) + w11 of eq. (12) [N].
 
@@ -127,13 +127,16 @@ def control_force(
         Estimates y [m], ẏ [m/s], θ [rad], θ̇ [rad/s].
     roll, roll_dot, roll_ddot : float
         Roll estimate φ̂ [rad], φ̂̇ [rad/s], φ̂̈ [rad/s²].
+    base_accel : float
+        The base's estimated acceleration along the axis [m/s²] (0 without base
+        compensation): the nominal model's feedforward of it.
     """
     e_dot = y_dot - yd_dot
     s = sliding_function(k1, k2, y - yd, e_dot, theta)
     sigma = switching_function(s, saturation, width)
     eta = yd_ddot - k1 * e_dot + k2 * theta_dot
     m11, w11 = nominal_trolley_dynamics(cp, no, y, theta, y_dot, theta_dot, roll, roll_dot,
-                                        roll_ddot)  # fmt: skip
+                                        roll_ddot, base_accel)  # fmt: skip
     return m11 * (eta - kappa * sigma) + w11
 
 
@@ -168,7 +171,7 @@ def smc_channel(
     cp: np.ndarray, p: int, fo: int, cs: np.ndarray, st: int, wo: int, ts: float,
     nominal: np.ndarray, no: int, y: float, y_dot: float, yd: float, yd_dot: float,
     yd_ddot: float, theta: float, theta_dot: float, roll: float, roll_dot: float,
-    roll_ddot: float,
+    roll_ddot: float, base_accel: float,
 ) -> tuple[float, float, float, float]:  # fmt: skip
     """One sliding-mode channel (an axis and its sway): s, ṡ (eq. 11), κ (eq. 13) and
     u = m11·(η − κ·σ(s)) + w11 (eq. 12). Returns (u [N], s [m/s], ṡ [m/s²], κ [m/s²]).
@@ -176,7 +179,8 @@ def smc_channel(
     ``cp[p:]`` is the law block (`SmcParam`, its table at ``cp[fo:]``), ``cs[st:]`` its
     state (`SmcState`, the scheduler's scratch at ``cs[wo:]``), ``nominal[no:]`` the
     nominal model (`seacrane.control.measurement.NominalParam`), ``ts`` the sample period
-    [s]; the estimates and references in the units of `control_force`. The paper's
+    [s]; the estimates, references and the base's acceleration along the axis
+    ``base_accel`` in the units of `control_force`. The paper's
     trolley channel is `smc_step`; the 3-D FSMC runs a second channel for the gantry.
     """
     k1 = cp[p + SmcParam.K1]
@@ -195,7 +199,7 @@ def smc_channel(
     force = control_force(
         k1, k2, kappa, cp[p + SmcParam.SATURATION] != 0.0, cp[p + SmcParam.SATURATION_WIDTH],
         nominal, no, yd, yd_dot, yd_ddot, y, y_dot, theta, theta_dot, roll, roll_dot,
-        roll_ddot,
+        roll_ddot, base_accel,
     )  # fmt: skip
     return force, s, s_dot, kappa
 
@@ -215,7 +219,7 @@ def smc_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) 
         cp, p, p + SmcParam.FUZZY_TABLE, cs, st, st + SmcState.SCRATCH,
         cp[ProcParam.SAMPLE_PERIOD], cp, p + SmcParam.NOMINAL, y, y_dot, yd, yd_dot,
         cs[e + Est.TROLLEY_Y_REF_DDOT], theta, cs[e + Est.SWAY_THETA_DOT], cs[e + Est.ROLL],
-        cs[e + Est.ROLL_DOT], cs[e + Est.ROLL_DDOT],
+        cs[e + Est.ROLL_DOT], cs[e + Est.ROLL_DDOT], cs[e + Est.BASE_ACCEL_Y],
     )  # fmt: skip
     out[Out.FORCE] = force
     out[Out.SLIDING] = s
@@ -250,6 +254,11 @@ class SlidingModeParameters:
         λ of sat(s, λ) [m/s], > 0.
     roll_compensation : bool
         Use eq. (4) for the trolley reference; False gives y_d = Y_d.
+    base_compensation : bool or None
+        Follow the base's measured surge, sway and yaw (the crane on deck: the target held
+        in the crane's mean frame, `seacrane.control.trajectory.base_target`, and the
+        base's predicted acceleration in the nominal model); None: as
+        ``roll_compensation``. Every baseline follows this switch.
     velocity_filter_tau : float
         Time constant of the first-order low-pass on the differenced velocities [s], >= 0
         (0 = plain backward difference).
@@ -267,6 +276,7 @@ class SlidingModeParameters:
     switching: Switching = Switching.SATURATION
     saturation_width: float = 0.5
     roll_compensation: bool = True
+    base_compensation: bool | None = None
     velocity_filter_tau: float = 0.0
     sliding_rate_filter_tau: float = 0.0
     sliding_range: tuple[float, float] = (-0.3, 0.3)
@@ -280,6 +290,9 @@ class SlidingModeParameters:
         positive("controller.boundary_layer", self.boundary_layer, "m/s")
         positive("controller.saturation_width", self.saturation_width, "m/s")
         non_negative("controller.velocity_filter_tau", self.velocity_filter_tau, "s")
+        if self.base_compensation is not None and not isinstance(self.base_compensation, bool):
+            raise SeacraneInputError(f"controller.base_compensation: must be true or false, "
+                                     f"got {self.base_compensation!r}")
         non_negative("controller.sliding_rate_filter_tau", self.sliding_rate_filter_tau, "s")
         if not isinstance(self.switching, Switching):
             try:
@@ -374,7 +387,8 @@ class SlidingModeController(ProcessingController):
         law[SmcParam.SLIDING_RATE_ALPHA] = ts / (ts + params.sliding_rate_filter_tau)
         table = self.scheduler.packed if self.scheduler is not None else np.zeros(0)
         proc = pack_processing(nominal, self.target_payload_y, estimator,
-                               params.roll_compensation, params.velocity_filter_tau)
+                               params.roll_compensation, params.velocity_filter_tau,
+                               params.base_compensation)  # fmt: skip
         state = np.concatenate([initial_processing_state(proc),
                                 [math.nan, 0.0], np.zeros(FUZZY_SCRATCH)])  # fmt: skip
         super().__init__(smc_step, np.concatenate([proc, law, table]), state,

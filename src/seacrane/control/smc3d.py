@@ -52,7 +52,10 @@ from seacrane.control.measurement import (
 )
 from seacrane.control.protocol import ControllerKind, Out, ProcessingController
 from seacrane.control.smc import SlidingModeController, SlidingModeParameters, SmcParam, smc_channel
-from seacrane.control.trajectory import compensated_gantry_reference
+from seacrane.control.trajectory import (
+    compensated_gantry_reference,
+    moving_target_gantry_reference,
+)
 from seacrane.jit import jitable
 from seacrane.validation import finite, non_negative, positive
 
@@ -71,7 +74,8 @@ class Smc3Param(enum.IntEnum):
     """Layout of the 3-D block of the parameter vector (from `P_3`)."""
 
     TARGET_PAYLOAD_X = 0
-    """X_d [m]."""
+    """X_d [m] (also the processing's `ProcParam.TARGET_PAYLOAD_X`, which the references
+    read)."""
     PITCH_COMPENSATION = 1
     """1: the gantry reference compensates roll and pitch; 0: x_d = X_d."""
     HEAVE_COMPENSATION = 2
@@ -154,11 +158,11 @@ def smc3d_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray
     xd, xd_dot, xd_ddot = gantry_reference(cp, cs, p3, s3, yd, yd_dot, yd_ddot)
     fy, sy, sdy, ky = smc_channel(
         cp, P_Y, P_TABLE, cs, S_Y, S_SCRATCH, ts, cs, s3 + Smc3State.NOMINAL_Y, y, y_dot, yd,
-        yd_dot, yd_ddot, theta, theta_dot, phi, phi_dot, phi_ddot,
+        yd_dot, yd_ddot, theta, theta_dot, phi, phi_dot, phi_ddot, cs[e + Est.BASE_ACCEL_Y],
     )  # fmt: skip
     fx, sx, _, kx = smc_channel(
         cp, P_X, P_TABLE, cs, S_X, S_SCRATCH, ts, cs, s3 + Smc3State.NOMINAL_X, x, x_dot, xd,
-        xd_dot, xd_ddot, -delta, -delta_dot, -psi, -psi_dot, -psi_ddot,
+        xd_dot, xd_ddot, -delta, -delta_dot, -psi, -psi_dot, -psi_ddot, cs[e + Est.BASE_ACCEL_X],
     )  # fmt: skip
     out[Out.FORCE] = fy
     out[Out.FORCE_X] = fx
@@ -181,17 +185,22 @@ def smc3d_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray
 @jitable
 def gantry_reference(cp: np.ndarray, cs: np.ndarray, p3: int, s3: int, yd: float,
                      yd_dot: float, yd_ddot: float) -> tuple[float, float, float]:  # fmt: skip
-    """(x_d [m], ẋ_d [m/s], ẍ_d [m/s²]): `compensated_gantry_reference` with the predicted
-    roll and pitch, or the constant X_d without pitch compensation; the trolley on its
-    reference (y_d, ẏ_d, ÿ_d)."""
-    target_x = cp[p3 + Smc3Param.TARGET_PAYLOAD_X]
+    """(x_d [m], ẋ_d [m/s], ẍ_d [m/s²]): `moving_target_gantry_reference` with the
+    predicted roll and pitch, or the target itself without pitch compensation; the trolley
+    on its reference (y_d, ẏ_d, ÿ_d). The target is the processing's X_h (`Est.TARGET_X`:
+    X_d, or X_d seen from the moving base with base compensation)."""
+    e = ProcState.EST
+    tx, tx1, tx2 = cs[e + Est.TARGET_X], cs[e + Est.TARGET_X_DOT], cs[e + Est.TARGET_X_DDOT]
     if cp[p3 + Smc3Param.PITCH_COMPENSATION] == 0.0:
-        return target_x, 0.0, 0.0
+        return tx, tx1, tx2
     r0, r1, r2 = kalman_predict(cs, ProcState.KALMAN, cp, ProcParam.KALMAN)
     q0, q1, q2 = kalman_predict(cs, s3 + Smc3State.PITCH_KALMAN, cp,
                                 p3 + Smc3Param.PITCH_KALMAN)  # fmt: skip
-    return compensated_gantry_reference(target_x, cp[ProcParam.CRANE_HEIGHT], yd, yd_dot,
-                                        yd_ddot, r0, r1, r2, q0, q1, q2)  # fmt: skip
+    if cs[ProcState.BASE_ACTIVE] == 0.0:  # a still base: the fixed target's reference
+        return compensated_gantry_reference(tx, cp[ProcParam.CRANE_HEIGHT], yd, yd_dot,
+                                            yd_ddot, r0, r1, r2, q0, q1, q2)  # fmt: skip
+    return moving_target_gantry_reference(tx, tx1, tx2, cp[ProcParam.CRANE_HEIGHT], yd, yd_dot,
+                                          yd_ddot, r0, r1, r2, q0, q1, q2)  # fmt: skip
 
 
 @jitable
@@ -409,6 +418,7 @@ class Fsmc3dController(ProcessingController):
         target_x = float(block[Smc3Param.TARGET_PAYLOAD_X])
         crane = nominal.crane
         cp = np.concatenate([tc[:P_X], gc[P_Y:P_X], block, tc[P_X:]])
+        cp[ProcParam.TARGET_PAYLOAD_X] = target_x
         state3 = initial_3d_state(block, tc[P_Y + SmcParam.NOMINAL:
                                             P_Y + SmcParam.NOMINAL + NOMINAL_SIZE],
                                   crane.trolley_mass + crane.gantry_mass)  # fmt: skip

@@ -169,7 +169,7 @@ class CraneEnv(gym.Env):
         return float(x), float(sc.target_payload_y)
 
     def _observe(self, meas: np.ndarray, roll: np.ndarray | None = None) -> np.ndarray:
-        """Observations of the measurements ``meas`` ((N, 10) or (10,)) with the roll held
+        """Observations of the measurements ``meas`` ((N, 13) or (13,)) with the roll held
         through dropouts in ``roll`` (N,) (this environment's own by default)."""
         meas = np.atleast_2d(meas)
         held = np.array([self._roll]) if roll is None else roll

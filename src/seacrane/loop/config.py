@@ -33,7 +33,7 @@ MAX_ID_LENGTH = 64
 """Longest scenario id [characters]."""
 MEMORY_BUDGET_BYTES = 2 * 2**30
 """The most one run may allocate [bytes] (2 GiB): checked before anything is allocated."""
-GRID_ROWS_BOUND = 15
+GRID_ROWS_BOUND = 18
 """Rows of the ship grid (`seacrane.plant.dynamics.GRID_ROWS`; a test keeps them equal)."""
 SAMPLE_ROWS_BOUND = 40
 AXIAL_STEPS_MIN = 20

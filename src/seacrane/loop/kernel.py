@@ -64,6 +64,7 @@ from seacrane.plant.dynamics import (
     base_column,
     deck_at,
     fill_harmonic_grid,
+    payload_in_mean_frame,
     rk4_elastic_gantry_period,
     rk4_elastic_period,
     rk4_full_period,
@@ -289,6 +290,9 @@ def sense(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarra
     meas[Meas.ROPE_LENGTH] = x[PlantState.ROPE_LENGTH]
     _, _, deck_z, _ = deck_at(meas[Meas.TIME], sp)
     meas[Meas.DECK_Z] = deck_z - sp[ShipSource.DECK_HEIGHT] if deck_z > -math.inf else 0.0
+    meas[Meas.BASE_X] = ship_now[ShipRow.BASE_X]
+    meas[Meas.BASE_Y] = ship_now[ShipRow.BASE_Y]
+    meas[Meas.YAW] = ship_now[ShipRow.YAW]
     encoders(k, x, rp, sens, draws, roll, ship_now[ShipRow.PITCH], meas)
 
 
@@ -311,6 +315,7 @@ def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: 
     px, py, pz, tension, vz, ydd, xdd = sample_plant(x, ship_now, force, force_x, pp,
                                                      int(rp[RunParam.MODE]),
                                                      hoist)  # fmt: skip
+    px, py = payload_in_mean_frame(px, py, ship_now)
     deck_x, deck_y, deck_z, deck_z_dot = deck_at(meas[Meas.TIME], sp)
     command = out[Out.FORCE]
     z_ref = pp[PlantParam.CRANE_HEIGHT] - planned_rope(meas[Meas.TIME], ap,
@@ -643,6 +648,7 @@ def _make_entries() -> tuple[Callable[..., Any], ...]:
         for r in range(x.shape[0]):
             px, py, pz, _, _, _, _ = sample_plant(x[r], ship_now[r], 0.0, 0.0, pp[r],
                                                   int(rp[r, RunParam.MODE]), 0.0)  # fmt: skip
+            px, py = payload_in_mean_frame(px, py, ship_now[r])
             out[r, 0] = px
             out[r, 1] = py
             out[r, 2] = pz

@@ -45,7 +45,8 @@ BAND_START_S = 5.0
 
 METRICS: dict[str, tuple[str, str]] = {
     "payload_band_m": ("m", "max |Y_p − Y_d| for t ≥ band_start, Y_p the payload's horizontal "
-                            "position in the reference frame"),
+                            "position in the reference frame (where the base surges, sways "
+                            "or yaws: the crane's mean, earth-fixed frame n_c)"),
     "sway_band_rad": ("rad", "max |θ| for t ≥ band_start"),
     "settle_time_s": ("s", "first time after which |Y_p − Y_d| ≤ 0.02 m for the rest of the "
                            "run (NaN if outside at the end)"),

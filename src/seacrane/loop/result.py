@@ -50,8 +50,9 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "ship_pitch_hat": ("rad", "Kalman pitch estimate ψ̂ (3-D controllers)"),
     "sway_delta_hat": ("rad", "lateral sway estimate δ̂ (3-D controllers)"),
     "trolley_y_ref": ("m", "trolley reference y_d"),
-    "payload_x": ("m", "payload position X, reference frame"),
-    "payload_y": ("m", "payload position Y, reference frame"),
+    "payload_x": ("m", "payload position X, reference frame (the crane's mean frame n_c "
+                       "where the base surges, sways or yaws)"),
+    "payload_y": ("m", "payload position Y, reference frame (n_c likewise)"),
     "payload_z": ("m", "payload position Z, reference frame"),
     "payload_z_dot": ("m/s", "payload vertical velocity Ż_p, reference frame (3-D runs)"),
     "deck_z": ("m", "height of the landing deck's spot, reference frame (-inf: no deck)"),

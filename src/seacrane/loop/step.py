@@ -8,7 +8,7 @@ compiled and parallel over the runs).
 
 >>> from seacrane.study.scenarios import load_scenario       # doctest: +SKIP
 >>> runs = StepRunner([load_scenario("fig5")] * 4)           # doctest: +SKIP
->>> meas = runs.reset()            # (4, 4): time, trolley_y, rope_angle_rel, roll
+>>> meas = runs.reset()            # (4, 13): the `Meas` layout
 >>> meas, state, status = runs.step(np.full(4, 10.0))        # 10 N on every trolley
 """
 
@@ -77,7 +77,7 @@ class StepRunner:
         return out
 
     def reset(self) -> np.ndarray:
-        """Start every run again; return the measurements at t = 0, shape (N, 10), ordered as
+        """Start every run again; return the measurements at t = 0, shape (N, 13), ordered as
         `seacrane.control.measurement.Meas`."""
         n = self.size
         self.k = np.zeros(n, dtype=np.int64)
@@ -159,7 +159,7 @@ class StepRunner:
         Returns
         -------
         (measurements, state, status) : tuple of ndarray
-            Measurements (N, 10) for the next period (`seacrane.control.measurement.Meas`),
+            Measurements (N, 13) for the next period (`seacrane.control.measurement.Meas`),
             the plant state (N, 12) ordered as `seacrane.plant.dynamics.PlantState`, and the
             status per run.
         """

@@ -69,6 +69,7 @@ __all__ = [
     "fill_base_rows",
     "base_column",
     "BASE_ROWS",
+    "payload_in_mean_frame",
     "planar_derivative",
     "full_derivative",
     "rk4_planar_steps",
@@ -222,6 +223,15 @@ class ShipRow(enum.IntEnum):
     """χ̇ [rad/s]."""
     YAW_DDOT = 14
     """χ̈ [rad/s²]."""
+    BASE_X = 15
+    """X_b: the base origin's surge in its mean frame (the crane's n_c) [m]. Not read by
+    the dynamics (the model sees surge only through a_x, a_y): the MRU measurement
+    (`seacrane.control.measurement.Meas.BASE_X`) and the payload's position in n_c
+    (`payload_in_mean_frame`)."""
+    BASE_Y = 16
+    """Y_b: the base origin's sway [m]."""
+    YAW = 17
+    """χ: the base's yaw [rad]."""
 
 
 GRID_ROWS = len(ShipRow)
@@ -237,7 +247,8 @@ SHIP_ROWS = tuple(r.name.lower() for r in ShipRow)[:9]
 """Names of the kinematic grid rows, as the fields of `seacrane.plant.ship.ShipKinematics`
 (followed by sin φ and cos φ, then the base rows `BASE_ROWS`)."""
 BASE_ROWS = (int(ShipRow.BASE_ACCEL_X), int(ShipRow.BASE_ACCEL_Y), int(ShipRow.YAW_DOT),
-             int(ShipRow.YAW_DDOT))  # fmt: skip
+             int(ShipRow.YAW_DDOT), int(ShipRow.BASE_X), int(ShipRow.BASE_Y),
+             int(ShipRow.YAW))  # fmt: skip
 """The rows of the base motions beyond heave, roll and pitch (surge, sway through a_x, a_y;
 yaw through χ̇, χ̈): zero for the paper's sources."""
 
@@ -406,9 +417,10 @@ def fill_harmonic_grid(sp: np.ndarray, half_dt: float, count: int, grid: np.ndar
 def fill_base_rows(kin: ShipKinematics, grid: np.ndarray) -> None:
     """The `BASE_ROWS` of a grid from a motion's kinematics (a
     `seacrane.plant.ship.ShipKinematics` on the grid; numpy): a_x, a_y
-    (`seacrane.plant.model.base_acceleration`), χ̇ and χ̈."""
+    (`seacrane.plant.model.base_acceleration`), χ̇, χ̈, and surge, sway and yaw."""
     shape = grid.shape[1:]
-    fields = (kin.surge_ddot, kin.sway_ddot, kin.yaw_dot, kin.yaw_ddot)
+    fields = (kin.surge_ddot, kin.sway_ddot, kin.yaw_dot, kin.yaw_ddot, kin.surge, kin.sway,
+              kin.yaw)  # fmt: skip
     if not any(np.any(f) for f in fields):  # the paper's motions: no trigonometry
         grid[_BASE_FIRST:] = 0.0
         return
@@ -417,6 +429,9 @@ def fill_base_rows(kin: ShipKinematics, grid: np.ndarray) -> None:
     grid[ShipRow.BASE_ACCEL_Y] = np.broadcast_to(a_y, shape)
     grid[ShipRow.YAW_DOT] = np.broadcast_to(kin.yaw_dot, shape)
     grid[ShipRow.YAW_DDOT] = np.broadcast_to(kin.yaw_ddot, shape)
+    grid[ShipRow.BASE_X] = np.broadcast_to(kin.surge, shape)
+    grid[ShipRow.BASE_Y] = np.broadcast_to(kin.sway, shape)
+    grid[ShipRow.YAW] = np.broadcast_to(kin.yaw, shape)
 
 
 def fill_roll_trig(grid: np.ndarray) -> None:
@@ -426,8 +441,20 @@ def fill_roll_trig(grid: np.ndarray) -> None:
 
 
 @jitable
+def payload_in_mean_frame(px: float, py: float, ship: np.ndarray) -> tuple[float, float]:
+    """(X, Y) [m]: the payload's horizontal position (X_h, Y_h) [m] of the base's frame h
+    (what the model's `payload_position` gives) in the base's mean frame, earth-fixed:
+    (X_b, Y_b) + R_z(χ)·(X_h, Y_h) with the ship point ``ship`` (`ShipRow` values). The
+    same bits where the base neither surges, sways nor yaws."""
+    c, s = math.cos(ship[ShipRow.YAW]), math.sin(ship[ShipRow.YAW])
+    return (ship[ShipRow.BASE_X] + (c * px - s * py),
+            ship[ShipRow.BASE_Y] + (s * px + c * py))  # fmt: skip
+
+
+@jitable
 def ship_point(sp: np.ndarray, grid: np.ndarray, i: int) -> tuple:
-    """Ship kinematics at grid point ``i``, in the order of `ShipRow` (15 values)."""
+    """Ship kinematics at grid point ``i``, in the order of `ShipRow` (its first 15 values,
+    the ones the dynamics read)."""
     j = i * int(sp[ShipSource.KIND] != 0.0)  # ShipKind.STILL: the grid is one still point
     b = base_column(sp, i)
     return (grid[0, j], grid[1, j], grid[2, j], grid[3, j], grid[4, j], grid[5, j],

@@ -38,6 +38,7 @@ __all__ = [
     "rope_elastic_energy",
     "solve_elastic_mass_matrix",
     "accelerations_scalar",
+    "planar_base_trolley_dynamics",
     "base_acceleration",
     "base_motion_args",
     "solve_mass_matrix",
@@ -409,6 +410,28 @@ def planar_trolley_dynamics(
         phi_ddot, l, m_t, m_p, g, h,
     )  # fmt: skip
     return m11, -s
+
+
+@jitable
+def planar_base_trolley_dynamics(
+    y: float, theta: float, y_dot: float, theta_dot: float, phi: float, phi_dot: float,
+    phi_ddot: float, a_y: float, l: float, m_t: float, m_p: float, g: float,  # noqa: E741
+    h: float,
+) -> tuple[float, float]:  # fmt: skip
+    """(m11 [kg], w11 [N]) of eq. (9) in the planar case with z̈ = 0 and the base's
+    acceleration a_y [m/s²] along y of the frame h (`planar_base_forcing` added to F, then
+    reduced as `planar_accelerations` does); arguments as `planar_trolley_dynamics`. With
+    a_y = 0 it is `planar_trolley_dynamics` (same bits)."""
+    if a_y == 0.0:
+        return planar_trolley_dynamics(y, theta, y_dot, theta_dot, phi, phi_dot, phi_ddot, l,
+                                       m_t, m_p, g, h)  # fmt: skip
+    sin_phi, cos_phi = math.sin(phi), math.cos(phi)
+    M11, M12, M22, F1, F2 = generated_planar_mass_matrix_and_forcing(
+        y, theta, y_dot, theta_dot, 0.0, sin_phi, cos_phi, phi_dot, phi_ddot, l, 0.0, m_t,
+        m_p, g, h)  # fmt: skip
+    b1, b2 = generated_planar_base_forcing(theta, a_y, cos_phi, l, m_t, m_p)
+    a2 = M12 / M22
+    return M11 - M12 * a2, -((F1 + b1) - M12 * ((F2 + b2) / M22))
 
 
 def accelerations_scalar(

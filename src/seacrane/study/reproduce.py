@@ -400,16 +400,17 @@ THREE_D_CLAIMS: tuple[Claim, ...] = (
           "payload_band_radius_m / 0.02 m) ≤ 1",
           lambda r: max(r["fpso-deck:worst"]["delta_band_rad"] / 0.01,
                         r["fpso-deck:worst"]["payload_band_radius_m"] / 0.02),
-          "<=", 1.0, "×", required=False,
+          "<=", 1.0, "×",
           note="The crane's motion is the rigid-body transfer of the FPSO's six motions to "
           "its deck position (`CraneOnDeck`, docs/sea.md \"The crane on deck\"): the lever "
           "arm triples the heave of the RAO reference point, and the model is driven by all "
           "six (the base's horizontal acceleration in the yaw-following frame, its yaw rate "
-          "and acceleration; docs/model.md). Reported, not required: it does not hold. "
-          "With the crane's surge, sway and yaw left out of the model (before issue 20) the "
-          "same ensemble measured 0.369×; the base's horizontal acceleration at a rail 45 m "
-          "above the reference point sways the payload, and neither eq. (4) nor the 3-D "
-          "channel compensates it (they compensate roll and pitch): only feedback acts."),
+          "and acceleration; docs/model.md). The payload is measured in the crane's mean "
+          "(earth-fixed) frame. The controller follows the base's measured surge, sway and "
+          "yaw (`controller.base_compensation`, docs/controllers.md \"The crane on deck\"); "
+          "without it the same ensemble measures 6.98× (eq. (4) and the 3-D channel alone "
+          "compensate roll and pitch about the crane's own origin, not the base's "
+          "translation)."),
 )
 """Beyond the paper: the claims of 3-D operation (gantry and hoist axes, roll, pitch and
 heave)."""

@@ -76,6 +76,8 @@ Schema (all keys optional unless marked; units in brackets)::
     switching = "sat"             # "sat" | "sign"
     saturation_width = 0.5        # lambda [m/s]
     roll_compensation = true
+    base_compensation = true      # follow the base's measured surge, sway and yaw (the
+                                  # crane on deck); default: as roll_compensation
     velocity_filter_tau = 0.0     # [s], 0: plain backward differences
     sliding_rate_filter_tau = 0.0 # [s]
     sliding_range = [-0.3, 0.3]   # fuzzy input s [m/s]
@@ -476,8 +478,8 @@ _SHIP_KEYS = {
     },
 }
 _BASELINES = {"lqr": LqrParameters, "pd": PdParameters, "zvd": ZvdShaperParameters}
-"""The baselines' sub-tables of ``[controller]`` (``roll_compensation`` follows
-``controller.roll_compensation``)."""
+"""The baselines' sub-tables of ``[controller]`` (``roll_compensation`` and
+``base_compensation`` follow ``controller``'s)."""
 _BASELINE_DESIGNS = {"lqr": design_lqr, "pd": design_pd, "zvd": design_zvd}
 """The rule of each baseline (`seacrane.control.design`)."""
 _BASELINE_TEXT = {"design", "feedforward", "shaped_mode"}
@@ -873,7 +875,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     ctl_kwargs: dict[str, Any] = {}
     for key, value in ctl_table.items():
         name = f"controller.{key}"
-        if key in {"fuzzy", "roll_compensation"}:
+        if key in {"fuzzy", "roll_compensation", "base_compensation"}:
             ctl_kwargs[key] = _typed(name, value, bool)
         elif key == "switching":
             ctl_kwargs[key] = _typed(name, value, str)
@@ -1021,7 +1023,7 @@ def _baseline_kwargs(key: str, table: Any) -> dict[str, Any]:
     baseline's tuning (`seacrane.control.baselines`), typed and checked."""
     cls = _BASELINES[key]
     section = f"controller.{key}"
-    allowed = {f.name for f in fields(cls)} - {"roll_compensation"}
+    allowed = {f.name for f in fields(cls)} - {"roll_compensation", "base_compensation"}
     table = _check_keys(section, table, allowed)
     kwargs = {k: (_typed(f"{section}.{k}", v, str) if k in _BASELINE_TEXT
                   else _typed(f"{section}.{k}", v, float)) for k, v in table.items()}
