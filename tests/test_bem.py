@@ -204,6 +204,22 @@ def _sea_scenario(tmp_path: Path, rao_file: Path, **ship: object) -> Path:
     return path
 
 
+@pytest.mark.parametrize(("name", "data"), [
+    ("short.mat", b"MATLAB"), ("bad.nc", b"x"), ("bad.csv", b"omega,heading_deg,dof\n1,2\n"),
+])  # fmt: skip
+def test_a_scenario_s_damaged_rao_file_names_ship_rao_file(tmp_path: Path, name: str,
+                                                           data: bytes) -> None:  # fmt: skip
+    """The readers' messages name the scenario's field, not the API's ``rao.file``."""
+    from seacrane.study.scenarios import load_scenario
+
+    (tmp_path / name).write_bytes(data)
+    with pytest.raises(SeacraneInputError, match=r"^sea-\w+\.toml: ship\.rao_file: ") as info:
+        load_scenario(_sea_scenario(tmp_path, tmp_path / name))
+    assert "rao.file" not in str(info.value)
+    with pytest.raises(SeacraneInputError, match=r"^rao\.file: "):  # the API's own name
+        RaoTable.from_file(tmp_path / name)
+
+
 @pytest.mark.parametrize("rao_file", [FPSO_4, FPSO_MAT], ids=lambda p: p.name)
 def test_a_scenario_reads_bem_files(tmp_path: Path, rao_file: Path) -> None:
     from seacrane.loop.simulate import simulate

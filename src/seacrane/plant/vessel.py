@@ -498,6 +498,21 @@ class RaoTable:
         field : str
             The schema path its messages name (a scenario's ``ship.rao_file``).
         """
+        try:
+            return cls._from_file(path, format, speed=speed, heading_mode=heading_mode,
+                                  ulen=ulen, period_kind=period_kind, check=check,
+                                  field=field)  # fmt: skip
+        except SeacraneInputError as exc:  # the readers name the file "rao.file"
+            text = str(exc)
+            if field != "rao.file" and text.startswith("rao.file:"):
+                raise SeacraneInputError(field + text[len("rao.file"):]) from None
+            raise
+
+    @classmethod
+    def _from_file(cls, path: str | Path, format: str | None, *,  # noqa: A002
+                   speed: float | None, heading_mode: str, ulen: float | None,
+                   period_kind: str | None, check: bool, field: str) -> RaoTable:  # fmt: skip
+        """`from_file` without the renaming of its messages."""
         from seacrane.plant import bem
 
         kind = bem.format_from_path(path, format)

@@ -591,7 +591,8 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
         try:
             fmt = format_from_path(path, options.pop("format", None))
             rao: Any = RaoTable.from_file(path, fmt, speed=speed if fmt == "mss" else None,
-                                          check=False, **options)  # fmt: skip
+                                          check=False, field="ship.rao_file",
+                                          **options)  # fmt: skip
             check_plausible(rao.omega, rao.heading, dict(rao.values),
                             repr(table["rao_file"]), "ship.rao_file")  # fmt: skip
         except SeacraneInputError as exc:  # the reader's option names → the scenario's
