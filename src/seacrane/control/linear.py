@@ -199,7 +199,7 @@ def state_feedback_gain(controller: Any) -> np.ndarray:
 
         def u(x: np.ndarray) -> float:
             return float(law(p.k1, p.k2, kappa, saturated, width, packed, 0, 0.0, 0.0, 0.0,
-                             x[0], x[2], x[1], x[3], 0.0, 0.0, 0.0))  # fmt: skip
+                             x[0], x[2], x[1], x[3], 0.0, 0.0, 0.0, 0.0))  # fmt: skip
 
         K = np.empty(4)
         for j in range(4):
