@@ -58,6 +58,18 @@
             <Variable simulator="controller" name="meas.deck_z"/>
         </VariableConnection>
         <VariableConnection>
+            <Variable simulator="plant" name="meas.base_x"/>
+            <Variable simulator="controller" name="meas.base_x"/>
+        </VariableConnection>
+        <VariableConnection>
+            <Variable simulator="plant" name="meas.base_y"/>
+            <Variable simulator="controller" name="meas.base_y"/>
+        </VariableConnection>
+        <VariableConnection>
+            <Variable simulator="plant" name="meas.yaw"/>
+            <Variable simulator="controller" name="meas.yaw"/>
+        </VariableConnection>
+        <VariableConnection>
             <Variable simulator="controller" name="force"/>
             <Variable simulator="plant" name="force"/>
         </VariableConnection>
