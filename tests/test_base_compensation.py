@@ -223,3 +223,78 @@ def test_a_bad_base_compensation_names_the_field(value: object) -> None:
     data = {"id": "x", "controller": {"base_compensation": value}}
     with pytest.raises(SeacraneInputError, match="controller.base_compensation"):
         parse_scenario(data)
+
+
+def _with_mru(sc, **mru):  # type: ignore[no-untyped-def]
+    from seacrane.plant.sensors import MruParameters
+
+    return dataclasses.replace(sc, sensors=dataclasses.replace(
+        sc.sensors, mru=MruParameters(**mru)))  # fmt: skip
+
+
+def test_with_an_mru_the_controller_reads_its_filtered_noisy_outputs_at_the_crane() -> None:
+    """`[sensors.mru]`: heave, surge, sway and yaw are the MRU's readings of the crane's
+    motion (high-passed translations, noise from the run's own ``mru`` stream), causal
+    (a longer run reads the same first samples), the same for the same seed."""
+    from seacrane.loop.simulate import prepare
+    from seacrane.loop.step import StepRunner
+    from seacrane.plant.sensors import MRU_LOOP_CHANNELS, MruParameters, mru_filtered
+    from seacrane.seeding import random_streams
+
+    motion = _base_motion(0.02)
+    sc = _with_mru(dataclasses.replace(load_scenario("harmonic-3d").with_simulation(
+        duration=1.0), ship=motion), highpass_period=20.0)  # fmt: skip
+    n = sc.simulation.samples + 1
+    ts = sc.simulation.control_period
+    t = np.arange(n) * ts
+    mru = sc.sensors.mru
+    clean = mru_filtered(motion, t, MruParameters(highpass_period=20.0))
+    noise = random_streams(sc.seed)["mru"].standard_normal((n, 4))
+    want = {"surge": clean["surge"] + 0.01 * noise[:, 0],
+            "sway": clean["sway"] + 0.01 * noise[:, 1],
+            "heave": clean["heave"] + 0.01 * noise[:, 2],
+            "yaw": clean["yaw"] + math.radians(0.1) * noise[:, 3]}  # fmt: skip
+    truth = motion.kinematics(t)
+    assert np.max(np.abs(want["surge"] - truth.surge)) > 1e-3  # filtered and noisy
+    runner = StepRunner([sc])
+    meas = runner.reset()[0]
+    for k in range(40):
+        assert meas[Meas.BASE_X] == want["surge"][k]
+        assert meas[Meas.BASE_Y] == want["sway"][k]
+        assert meas[Meas.HEAVE] == want["heave"][k]
+        assert meas[Meas.YAW] == want["yaw"][k]
+        out = np.full((1, OUT_SIZE), math.nan)
+        out[0, Out.FORCE_X] = 0.0
+        meas = runner.step([0.0], out)[0][0]
+    assert mru.highpass_period == 20.0 and MRU_LOOP_CHANNELS == ("surge", "sway", "heave", "yaw")
+    longer = prepare(sc.with_simulation(duration=2.0), traces=False).draws
+    here = prepare(sc, traces=False).draws
+    for c in range(4):  # causal: the first second reads the same in a run twice as long
+        m = 2 * n
+        assert np.array_equal(here[m + c * n : m + (c + 1) * n],
+                              longer[2 * (2 * n - 1) + c * (2 * n - 1):][:n])  # fmt: skip
+
+
+def test_a_real_mru_costs_part_of_the_compensation_not_all() -> None:
+    """The MRU's high-pass leads the wave-frequency motion and its noise enters the
+    filters: the payload is held less tightly than with the true motion, and still far
+    better than without base compensation."""
+    ideal = compute_all(_run("harmonic-3d", _base_motion(0.02), None, duration=15.0))
+    off = compute_all(_run("harmonic-3d", _base_motion(0.02), False, duration=15.0))
+    sc = load_scenario("harmonic-3d").with_simulation(duration=15.0)
+    sc = _with_mru(dataclasses.replace(sc, ship=_base_motion(0.02)), highpass_period=20.0,
+                   translation_noise_std=0.0005)  # 1:25 of 100 s and (near) 1 cm  # fmt: skip
+    real = compute_all(simulate(sc, engine="compiled"))
+    assert ideal["payload_band_radius_m"] < real["payload_band_radius_m"]
+    assert real["payload_band_radius_m"] < off["payload_band_radius_m"] / 3
+
+
+@pytest.mark.parametrize(("table", "field"), [
+    ({"mru": {"highpass_period": -1.0}}, "sensors.mru.highpass_period"),
+    ({"mru": {"position": [0.0, 0.0, 0.0]}}, "sensors.mru"),
+    ({"mru": 3}, "sensors.mru"),
+    ({"mru": {"translation_noise_std": "x"}}, "sensors.mru.translation_noise_std"),
+])  # fmt: skip
+def test_a_bad_mru_table_names_its_field(table: dict, field: str) -> None:
+    with pytest.raises(SeacraneInputError, match=f"^{field.replace('.', chr(92) + '.')}"):
+        parse_scenario({"id": "x", "sensors": table})

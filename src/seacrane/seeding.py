@@ -12,7 +12,7 @@ import numpy as np
 
 __all__ = ["STREAMS", "random_streams"]
 
-STREAMS = ("waves", "roll_sensor", "pitch_sensor")
+STREAMS = ("waves", "roll_sensor", "pitch_sensor", "mru")
 """Random streams spawned from a scenario's seed, in this fixed order (append only)."""
 
 

@@ -78,6 +78,7 @@ from seacrane.plant.dynamics import (
     sample_planar_only,
 )
 from seacrane.plant.sensors import (
+    SensorParam,
     encoder_position,
     encoder_readings,
     roll_measurement,
@@ -290,9 +291,17 @@ def sense(k: int, x: np.ndarray, rp: np.ndarray, sp: np.ndarray, grid: np.ndarra
     meas[Meas.ROPE_LENGTH] = x[PlantState.ROPE_LENGTH]
     _, _, deck_z, _ = deck_at(meas[Meas.TIME], sp)
     meas[Meas.DECK_Z] = deck_z - sp[ShipSource.DECK_HEIGHT] if deck_z > -math.inf else 0.0
-    meas[Meas.BASE_X] = ship_now[ShipRow.BASE_X]
-    meas[Meas.BASE_Y] = ship_now[ShipRow.BASE_Y]
-    meas[Meas.YAW] = ship_now[ShipRow.YAW]
+    if sens[SensorParam.MRU] != 0.0:  # the MRU's readings, after the roll and pitch draws
+        s1 = int(rp[RunParam.SAMPLES]) + 1
+        m = 2 * s1 + k
+        meas[Meas.BASE_X] = draws[m]
+        meas[Meas.BASE_Y] = draws[m + s1]
+        meas[Meas.HEAVE] = draws[m + 2 * s1]
+        meas[Meas.YAW] = draws[m + 3 * s1]
+    else:  # the true motion at the crane
+        meas[Meas.BASE_X] = ship_now[ShipRow.BASE_X]
+        meas[Meas.BASE_Y] = ship_now[ShipRow.BASE_Y]
+        meas[Meas.YAW] = ship_now[ShipRow.YAW]
     encoders(k, x, rp, sens, draws, roll, ship_now[ShipRow.PITCH], meas)
 
 

@@ -97,7 +97,7 @@ from seacrane.plant.dynamics import (
     pack_deck,
 )
 from seacrane.plant.model import base_motion_args
-from seacrane.plant.sensors import pack_sensors, sensor_draws
+from seacrane.plant.sensors import mru_loop_readings, pack_sensors, sensor_draws
 from seacrane.plant.ship import HarmonicMotion, HarmonicRoll, StillShip, grid_kinematics
 from seacrane.seeding import random_streams
 
@@ -346,6 +346,18 @@ def _draws(seed: int, samples: int, pitch: bool) -> np.ndarray:
     return _cached_draws(seed, samples, pitch).copy()
 
 
+def _run_draws(scenario: Scenario, samples: int, pitch: bool) -> np.ndarray:
+    """The draws vector of a run: the IMU's roll (and pitch) draws (`_draws`); with an MRU
+    (`sensors.mru`) the pitch block always, then the MRU's readings at the samples
+    (`seacrane.plant.sensors.mru_loop_readings`, its own stream ``mru``)."""
+    mru = scenario.sensors.mru
+    if mru is None:
+        return _draws(scenario.seed, samples, pitch)
+    readings = mru_loop_readings(scenario.ship, samples, scenario.simulation.control_period,
+                                 mru, random_streams(scenario.seed)["mru"])  # fmt: skip
+    return np.concatenate([_draws(scenario.seed, samples, True), readings])
+
+
 def _new_draws(seed: int, samples: int, pitch: bool) -> np.ndarray:
     streams = random_streams(seed)
     return sensor_draws(streams["roll_sensor"], samples,
@@ -463,7 +475,7 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
     return Prepared(
         scenario=scenario, controller=ctl, kind=kind, cp=cp, cs=cs, x=x, rp=rp, pp=pp,
         sp=sp, grid=grid, sens=pack_sensors(scenario.sensors, rig, 1.0 / ts),
-        draws=_draws(scenario.seed, n + 1, mode != Mode.PLANAR),
+        draws=_run_draws(scenario, n + 1, mode != Mode.PLANAR),
         ap=ap, ast=initial_actuator_state(),
         mp=_metric_parameters(scenario),
         traces=traces,

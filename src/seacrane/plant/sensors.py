@@ -50,6 +50,9 @@ __all__ = [
     "MruParameters",
     "mru_highpass",
     "mru_readings",
+    "mru_filtered",
+    "mru_loop_readings",
+    "MRU_LOOP_CHANNELS",
     "write_mru_log",
 ]
 
@@ -62,12 +65,22 @@ class SensorParameters:
     ----------
     roll_noise_std : float
         Standard deviation of the white noise added to each roll sample [rad], >= 0.
+    mru : MruParameters or None
+        The motion reference unit whose outputs at the crane (a virtual monitoring point)
+        the controller gets for heave, surge, sway and yaw: high-pass filtered
+        translations and noise (`MruParameters`; its ``position`` is not used, the
+        outputs are the crane's). None: the true motion at the crane.
     """
 
     roll_noise_std: float = 0.0
+    mru: MruParameters | None = None
 
     def __post_init__(self) -> None:
         non_negative("sensors.roll_noise_std", self.roll_noise_std, "rad")
+        if self.mru is not None and not isinstance(self.mru, MruParameters):
+            from seacrane.errors import SeacraneInputError
+
+            raise SeacraneInputError(f"sensors.mru: must be a table, got {self.mru!r}")
 
 
 class SensorParam(enum.IntEnum):
@@ -83,6 +96,9 @@ class SensorParam(enum.IntEnum):
     """Per-sample standard deviation of the roll noise [rad]."""
     ROLL_QUANTISATION = 4
     """Roll sensor resolution [rad] (0: none)."""
+    MRU = 5
+    """1: heave, surge, sway and yaw are the MRU's readings (`mru_loop_readings`, after
+    the roll and pitch draws in the draws vector); 0: the true motion at the crane."""
 
 
 SENSOR_SIZE = len(SensorParam)
@@ -166,10 +182,13 @@ def pack_sensors(sensors: SensorParameters, rig: object | None,
     """The `SensorParam` vector of a scenario: the ideal sensors of Sec. 4.1, or the rig's
     encoders and IMU (a `seacrane.plant.rig.RigParameters`) sampled at ``sample_rate``."""
     if rig is None:
-        return _vector(0.0, sensors.roll_noise_std, 0.0)
-    imu, enc = rig.imu, rig.encoders  # type: ignore[attr-defined]
-    return _vector(imu.bias, imu_noise_std(imu.noise_density, sample_rate), imu.quantisation,
-                   enc.trolley_resolution, enc.rope_angle_resolution)  # fmt: skip
+        out = _vector(0.0, sensors.roll_noise_std, 0.0)
+    else:
+        imu, enc = rig.imu, rig.encoders  # type: ignore[attr-defined]
+        out = _vector(imu.bias, imu_noise_std(imu.noise_density, sample_rate), imu.quantisation,
+                      enc.trolley_resolution, enc.rope_angle_resolution)  # fmt: skip
+    out[SensorParam.MRU] = 0.0 if sensors.mru is None else 1.0
+    return out
 
 
 def sensor_draws(rng: np.random.Generator, samples: int,
@@ -322,6 +341,23 @@ def mru_readings(motion: object, t: np.ndarray, mru: MruParameters,
     motion's `seacrane.plant.ship.grid_kinematics`). The noise draws come from ``rng``,
     one standard normal per channel and sample, channel by channel in `MRU_CHANNELS`
     order."""
+    clean = mru_filtered(motion, t, mru)
+    out: dict[str, np.ndarray] = {}
+    for name in MRU_CHANNELS:
+        out[name] = clean[name] + _mru_noise(mru, name) * rng.standard_normal(clean[name].size)
+    return out
+
+
+def _mru_noise(mru: MruParameters, name: str) -> float:
+    """The noise standard deviation of MRU channel ``name`` [m or rad]."""
+    if name in ("surge", "sway", "heave"):
+        return mru.translation_noise_std
+    return mru.heading_noise_std if name == "yaw" else mru.attitude_noise_std
+
+
+def mru_filtered(motion: object, t: np.ndarray, mru: MruParameters) -> dict[str, np.ndarray]:
+    """`mru_readings` without the noise: the true motion at the MRU's place on the uniform
+    grid ``t`` [s], its translations through the high-pass (`mru_highpass`)."""
     from seacrane.errors import SeacraneInputError
     from seacrane.plant.ship import grid_kinematics, transfer_to_crane
 
@@ -333,16 +369,39 @@ def mru_readings(motion: object, t: np.ndarray, mru: MruParameters,
         raise SeacraneInputError("mru.t: must be uniform and increasing (an MRU samples at "
                                  "a fixed rate)")  # fmt: skip
     k = transfer_to_crane(grid_kinematics(motion, tt), mru.position, 0.0)  # type: ignore[arg-type]
-    noise = {"surge": mru.translation_noise_std, "sway": mru.translation_noise_std,
-             "heave": mru.translation_noise_std, "roll": mru.attitude_noise_std,
-             "pitch": mru.attitude_noise_std, "yaw": mru.heading_noise_std}  # fmt: skip
     out: dict[str, np.ndarray] = {}
     for name in MRU_CHANNELS:
         true = np.broadcast_to(np.asarray(getattr(k, name), dtype=float), tt.shape)
         if name in ("surge", "sway", "heave"):
             true = mru_highpass(true, step, mru.highpass_period)
-        out[name] = true + noise[name] * rng.standard_normal(tt.size)
+        out[name] = np.array(true, dtype=float)
     return out
+
+
+MRU_LOOP_CHANNELS = ("surge", "sway", "heave", "yaw")
+"""The MRU channels the controller reads (`Meas.BASE_X`, `BASE_Y`, `HEAVE`, `YAW`), in the
+order of their blocks in the draws vector."""
+
+
+def mru_loop_readings(motion: object, samples: int, sample_period: float,
+                      mru: MruParameters, rng: np.random.Generator) -> np.ndarray:  # fmt: skip
+    """The MRU's readings the controller gets at t_k = k·T_s, k = 0 … ``samples`` − 1 (T_s
+    = ``sample_period`` [s]): `mru_filtered` of the crane's motion ``motion`` at the crane
+    itself (the MRU's ``position`` is not used) plus its noise, the `MRU_LOOP_CHANNELS` one
+    block after the other [m, m, m, rad]. The noise is drawn sample by sample (the four
+    channels of sample k, then k + 1) and the filter is causal, so a longer run reads the
+    same first samples."""
+    if samples < 2:
+        return np.zeros(len(MRU_LOOP_CHANNELS) * max(samples, 0))
+    t = np.arange(samples) * float(sample_period)
+    at_crane = MruParameters(attitude_noise_std=mru.attitude_noise_std,
+                             highpass_period=mru.highpass_period,
+                             translation_noise_std=mru.translation_noise_std,
+                             heading_noise_std=mru.heading_noise_std)  # fmt: skip
+    clean = mru_filtered(motion, t, at_crane)
+    draws = rng.standard_normal((samples, len(MRU_LOOP_CHANNELS)))
+    return np.concatenate([clean[name] + _mru_noise(mru, name) * draws[:, c]
+                           for c, name in enumerate(MRU_LOOP_CHANNELS)])  # fmt: skip
 
 
 def write_mru_log(path: str | object, t: np.ndarray, channels: dict[str, np.ndarray],

@@ -110,6 +110,11 @@ Schema (all keys optional unless marked; units in brackets)::
     [sensors]
     roll_noise_std = 0.0          # [rad]
 
+    [sensors.mru]                 # optional: the controller's heave, surge, sway and yaw
+    highpass_period = 100.0       # are an MRU's readings at the crane: T_hp [s] of its
+    translation_noise_std = 0.01  # 2nd-order translation high-pass, noise [m] and
+    heading_noise_std = 0.0017    # heading noise [rad]; without: the true motion
+
     [simulation]
     control_period = 0.01         # T_s [s]
     integrator_step = 0.002       # RK4 step [s], divides T_s
@@ -211,7 +216,7 @@ from seacrane.plant.actuator import ActuatorLimits, HoistParameters
 from seacrane.plant.bem import check_plausible, format_from_path
 from seacrane.plant.model import CraneParameters, ElasticRope
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
-from seacrane.plant.sensors import SensorParameters
+from seacrane.plant.sensors import MruParameters, SensorParameters
 from seacrane.plant.ship import (
     DECK_CHANNELS,
     MAX_ATTITUDE_AMPLITUDE,
@@ -316,6 +321,9 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "estimator.measurement_noise": (1e-12, 1e12, "rad^2 (as the filter's units)"),
     "estimator.prediction_steps": (0.0, 1000.0, "samples"),
     "sensors.roll_noise_std": (0.0, 1.0, "rad"),
+    "sensors.mru.highpass_period": (0.1, 1e4, "s"),
+    "sensors.mru.translation_noise_std": (0.0, 10.0, "m"),
+    "sensors.mru.heading_noise_std": (0.0, 0.5, "rad"),
     "simulation.control_period": (1e-5, 10.0, "s"),
     "simulation.integrator_step": (1e-6, 10.0, "s"),
     "simulation.force_limit": (1e-6, 1e9, "N"),
@@ -495,6 +503,9 @@ _CONTROLLER_3D_KEYS = {f.name for f in fields(Smc3dParameters)}
 _ROPE_KEYS = {f.name for f in fields(ElasticRope)}
 _ESTIMATOR_KEYS = {f.name for f in fields(RollKalmanParameters)} - {"sample_period"}
 _SENSOR_KEYS = {f.name for f in fields(SensorParameters)}
+_MRU_KEYS = {"highpass_period", "translation_noise_std", "heading_noise_std"}
+"""``[sensors.mru]``: the MRU's translation filter and noise (its attitude channels are the
+roll and pitch sensors', its outputs are at the crane)."""
 _SIM_KEYS = {f.name for f in fields(SimulationSettings)} - {"duration"}
 
 _CRANE_DEFAULTS = {
@@ -932,9 +943,20 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         est_kwargs["process_noise"] = design_estimator(basis)
     estimator = RollKalmanParameters(**est_kwargs)
 
-    sensors = SensorParameters(
-        **_float_table("sensors", _check_keys("sensors", data.get("sensors", {}), _SENSOR_KEYS))
-    )
+    sensors_table = dict(_check_keys("sensors", data.get("sensors", {}), _SENSOR_KEYS))
+    mru_table = sensors_table.pop("mru", None)
+    mru = None
+    if mru_table is not None:
+        if not isinstance(mru_table, dict):
+            raise SeacraneInputError(f"sensors.mru: must be a table, got {shown(mru_table)}")
+        try:
+            mru = MruParameters(**_float_table("sensors.mru", _check_keys(
+                "sensors.mru", mru_table, _MRU_KEYS)))  # fmt: skip
+        except SeacraneInputError as exc:  # MruParameters names its fields "mru.…"
+            text = str(exc)
+            raise SeacraneInputError("sensors." + text if text.startswith("mru.")
+                                     else text) from None
+    sensors = SensorParameters(**_float_table("sensors", sensors_table), mru=mru)
     rig = _build_rig(data["rig"]) if "rig" in data else None
     hoist = _build_hoist(data["hoist"]) if "hoist" in data else None
     if hoist is not None and design == "auto" and "gain" not in data["hoist"]:
