@@ -298,3 +298,83 @@ def test_a_real_mru_costs_part_of_the_compensation_not_all() -> None:
 def test_a_bad_mru_table_names_its_field(table: dict, field: str) -> None:
     with pytest.raises(SeacraneInputError, match=f"^{field.replace('.', chr(92) + '.')}"):
         parse_scenario({"id": "x", "sensors": table})
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_each_channel_s_base_feedforward_gives_the_gantry_plant_its_acceleration(
+        seed: int) -> None:  # fmt: skip
+    """The wiring and the sign of the base's acceleration in both channels of the 3-D
+    controllers: in the decoupled states of the 4-coordinate (gantry) plant, a force
+    u = m11·a + w11 of the channel's nominal model — the trolley's with (y, θ, φ, a_y), the
+    gantry's with (x, −δ, −ψ, a_x) and the cart m_g + m_t, as `smc3d_step` and
+    `lqr3d_step` call it — gives the plant, base terms included, the acceleration a; with
+    the base term left out or of the other sign it does not."""
+    from seacrane.control.measurement import NominalModel, nominal_trolley_dynamics, pack_nominal
+    from seacrane.plant.dynamics import Mode, PlantParam, PlantState, accelerations
+    from seacrane.plant.model import CraneParameters
+
+    rng = np.random.default_rng(seed)
+    m_t, m_p, m_g, h, rope, g = 4.5, 1.0, 10.0, 1.0, 0.7, 9.81
+    crane = CraneParameters(trolley_mass=m_t, payload_mass=m_p, gravity=g, crane_height=h,
+                            gantry_position=0.3, gantry_mass=m_g)  # fmt: skip
+    nom_y = pack_nominal(NominalModel(crane, rope))
+    nom_x = pack_nominal(NominalModel(dataclasses.replace(crane, trolley_mass=m_t + m_g), rope))
+    pp = np.zeros(dynamics.PLANT_SIZE)
+    for name, value in (("TROLLEY_MASS", m_t), ("PAYLOAD_MASS", m_p), ("GRAVITY", g),
+                        ("CRANE_HEIGHT", h), ("ROPE_LENGTH", rope), ("GANTRY_MASS", m_g),
+                        ("GANTRY_POSITION", 0.3)):  # fmt: skip
+        pp[PlantParam[name]] = value
+    law = interpreted(nominal_trolley_dynamics)
+    acc_of = interpreted(accelerations)
+    for _ in range(5):
+        a_x, a_y, acc = rng.normal(size=3) * [0.5, 0.5, 1.0]
+        x = np.zeros(dynamics.PLANT_STATE_SIZE)
+        x[PlantState.ROPE_LENGTH] = rope
+        x[PlantState.GANTRY_X], x[PlantState.GANTRY_X_DOT] = rng.normal(size=2) * [0.3, 0.2]
+        x[PlantState.TROLLEY_Y], x[PlantState.TROLLEY_Y_DOT] = rng.normal(size=2) * [0.3, 0.2]
+        ship = np.zeros(GRID_ROWS)
+        ship[ShipRow.COS_ROLL] = 1.0
+        ship[ShipRow.BASE_ACCEL_X], ship[ShipRow.BASE_ACCEL_Y] = a_x, a_y
+        # the gantry channel: θ = 0, no roll; δ and pitch free
+        x[PlantState.SWAY_THETA] = x[PlantState.SWAY_THETA_DOT] = 0.0
+        x[PlantState.SWAY_DELTA], x[PlantState.SWAY_DELTA_DOT] = rng.normal(size=2) * 0.1
+        psi, psi_dot, psi_ddot = rng.normal(size=3) * [0.05, 0.1, 0.2]
+        ship[ShipRow.PITCH], ship[ShipRow.PITCH_DOT], ship[ShipRow.PITCH_DDOT] = (
+            psi, psi_dot, psi_ddot)  # fmt: skip
+        args = (x[PlantState.GANTRY_X], -x[PlantState.SWAY_DELTA], x[PlantState.GANTRY_X_DOT],
+                -x[PlantState.SWAY_DELTA_DOT], -psi, -psi_dot, -psi_ddot)  # fmt: skip
+        for base, close in ((a_x, True), (0.0, False), (-a_x, False)):
+            m11, w11 = law(nom_x, 0, *args, base)
+            _, xdd = acc_of(x, ship, 0.0, m11 * acc + w11, 0.0, pp, int(Mode.GANTRY))
+            assert (abs(xdd - acc) < 1e-9) == close, (base, xdd, acc)
+        # the trolley channel: δ = 0, no pitch; θ and roll free
+        ship[ShipRow.PITCH] = ship[ShipRow.PITCH_DOT] = ship[ShipRow.PITCH_DDOT] = 0.0
+        x[PlantState.SWAY_DELTA] = x[PlantState.SWAY_DELTA_DOT] = 0.0
+        x[PlantState.SWAY_THETA], x[PlantState.SWAY_THETA_DOT] = rng.normal(size=2) * 0.1
+        phi, phi_dot, phi_ddot = rng.normal(size=3) * [0.05, 0.1, 0.2]
+        ship[ShipRow.ROLL], ship[ShipRow.ROLL_DOT], ship[ShipRow.ROLL_DDOT] = (
+            phi, phi_dot, phi_ddot)  # fmt: skip
+        ship[ShipRow.SIN_ROLL], ship[ShipRow.COS_ROLL] = math.sin(phi), math.cos(phi)
+        ship[ShipRow.BASE_ACCEL_X] = 0.0
+        args = (x[PlantState.TROLLEY_Y], x[PlantState.SWAY_THETA], x[PlantState.TROLLEY_Y_DOT],
+                x[PlantState.SWAY_THETA_DOT], phi, phi_dot, phi_ddot)  # fmt: skip
+        for base, close in ((a_y, True), (0.0, False), (-a_y, False)):
+            m11, w11 = law(nom_y, 0, *args, base)
+            ydd, _ = acc_of(x, ship, m11 * acc + w11, 0.0, 0.0, pp, int(Mode.GANTRY))
+            assert (abs(ydd - acc) < 1e-9) == close, (base, ydd, acc)
+
+
+def test_the_animation_draws_the_crane_and_the_payload_in_one_frame() -> None:
+    """On a base that surges, sways and yaws the logged payload is in n_c; the animation
+    moves the crane (trolley, hull, rail) into n_c too, so the rope it draws has the
+    rope's length."""
+    from seacrane.study.animation import scene
+
+    sc = dataclasses.replace(load_scenario("harmonic-3d").with_simulation(duration=3.0),
+                             ship=_base_motion(0.05))  # fmt: skip
+    r = simulate(sc, engine="compiled")
+    assert np.max(np.abs(r["ship_surge"])) > 0.02 and np.max(np.abs(r["ship_yaw"])) > 0.02
+    for k in (0, 77, 150, 299):
+        s = scene(r, k)
+        rope = math.dist(s.trolley, s.payload)
+        assert rope == pytest.approx(float(r["rope_length"][k]), abs=1e-9), k

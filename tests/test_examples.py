@@ -72,12 +72,13 @@ def test_bem_vessel_examples_run_with_the_crane_on_deck(name, rao, position, yaw
     m = compute_all(r)
     assert r.ok
     # the designed 3-D FSMC keeps the container within the example's own criteria (payload
-    # band 0.5 m, sway 0.05 rad) and, following the base's measured surge, sway and yaw
-    # (`controller.base_compensation`), near its target in the crane's mean frame: measured
-    # 0.020 / 0.046 m, 0.0008 / 0.0030 rad, horizontal radius 0.053 / 0.056 m, δ 0.0012 /
-    # 0.0021 rad (FPSO / S175; the same to 6 digits at dt/2). Without base compensation the
-    # radius is 0.60 / 0.76 m and δ 0.018 / 0.032 rad: the payload rides with the base.
+    # band 0.5 m, sway 0.05 rad) and, following the base's surge, sway and yaw as the
+    # example's MRU reads them (`controller.base_compensation`, `[sensors.mru]`), near its
+    # target in the crane's mean frame: measured 0.105 / 0.076 m, 0.0031 / 0.0050 rad,
+    # horizontal radius 0.124 / 0.107 m, δ 0.0026 / 0.0037 rad (FPSO / S175; the same to 6
+    # digits at dt/2). With the true motion instead of the MRU's: radius 0.053 / 0.056 m;
+    # without base compensation 0.60 / 0.76 m and δ 0.018 / 0.032 rad.
     assert m["payload_band_m"] <= sc.criteria.payload_band
     assert m["sway_band_rad"] <= sc.criteria.sway_band
-    assert m["delta_band_rad"] < 0.005 and m["payload_band_radius_m"] < 0.1
+    assert m["delta_band_rad"] < 0.005 and m["payload_band_radius_m"] < 0.15
     assert abs(np.mean(r["payload_y"][r.time > 60.0]) - sc.target_payload_y) < 0.05

@@ -586,6 +586,11 @@ def test_the_inputs_doc_lists_every_bound_and_the_budget():
     text = (ROOT / "docs" / "inputs.md").read_text(encoding="utf-8")
     assert bounds_markdown() in text  # regenerate the table from BOUNDS when it changes
     assert GRID_ROWS_BOUND == GRID_ROWS
+    from seacrane.loop.config import SAMPLE_ROWS_BOUND
+    from seacrane.loop.kernel import LOG_ROWS
+    from seacrane.plant.sensors import MRU_LOOP_CHANNELS
+
+    assert SAMPLE_ROWS_BOUND == LOG_ROWS + 2 + len(MRU_LOOP_CHANNELS)
     assert all(lo <= hi for lo, hi, _ in BOUNDS.values())
 
 

@@ -35,7 +35,9 @@ MEMORY_BUDGET_BYTES = 2 * 2**30
 """The most one run may allocate [bytes] (2 GiB): checked before anything is allocated."""
 GRID_ROWS_BOUND = 18
 """Rows of the ship grid (`seacrane.plant.dynamics.GRID_ROWS`; a test keeps them equal)."""
-SAMPLE_ROWS_BOUND = 40
+SAMPLE_ROWS_BOUND = 54
+"""Rows kept per sample: the log (`seacrane.loop.kernel.LOG_ROWS`, 48) and the draws (roll,
+pitch and the MRU's four channels); a test keeps them equal."""
 AXIAL_STEPS_MIN = 20
 """RK4 steps an elastic rope's shortest axial period must span at least: ω·dt <= 2π/20
 (≈ 0.31). RK4's relative amplitude error of an oscillation is about (ω·dt)⁶/144 per step,

@@ -223,6 +223,9 @@ class LogRow(enum.IntEnum):
     HOIST_LIMITS = 42
     DECK_X = 43
     DECK_Y = 44
+    SHIP_SURGE = 45
+    SHIP_SWAY = 46
+    SHIP_YAW = 47
 
 
 LOG_ROWS = len(LogRow)
@@ -376,6 +379,9 @@ def _record(k: int, x: np.ndarray, meas: np.ndarray, out: np.ndarray, ship_now: 
         log[LogRow.TROLLEY_LIMITS, k] = limits
         log[LogRow.GANTRY_LIMITS, k] = limits_x
         log[LogRow.HOIST_LIMITS, k] = limits_hoist
+        log[LogRow.SHIP_SURGE, k] = ship_now[ShipRow.BASE_X]
+        log[LogRow.SHIP_SWAY, k] = ship_now[ShipRow.BASE_Y]
+        log[LogRow.SHIP_YAW, k] = ship_now[ShipRow.YAW]
     return tension
 
 

@@ -54,6 +54,10 @@ SIGNALS: dict[str, tuple[str, str]] = {
                        "where the base surges, sways or yaws)"),
     "payload_y": ("m", "payload position Y, reference frame (n_c likewise)"),
     "payload_z": ("m", "payload position Z, reference frame"),
+    "ship_surge": ("m", "the crane origin's surge in its mean frame n_c (0: the base does "
+                        "not surge)"),
+    "ship_sway": ("m", "the crane origin's sway in n_c"),
+    "ship_yaw": ("rad", "the crane's yaw from its mean heading"),
     "payload_z_dot": ("m/s", "payload vertical velocity Ż_p, reference frame (3-D runs)"),
     "deck_z": ("m", "height of the landing deck's spot, reference frame (-inf: no deck)"),
     "deck_z_dot": ("m/s", "its vertical velocity"),

@@ -216,6 +216,25 @@ def ship_to_reference(x_s: np.ndarray, y_s: np.ndarray, z_s: np.ndarray, roll: f
     return cq * x_s + sq * z1, y1, -sq * x_s + cq * z1 + heave
 
 
+def base_to_mean_frame(x: np.ndarray, y: np.ndarray, z: np.ndarray, surge: float,
+                       sway: float, yaw: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Points of the base's frame h [m] in the crane's mean frame n_c, where the logged
+    payload is (`seacrane.plant.dynamics.payload_in_mean_frame`): turned by the yaw χ
+    [rad] and shifted by the surge and sway [m]; the identity for a base that neither
+    surges, sways nor yaws."""
+    if surge == 0.0 and sway == 0.0 and yaw == 0.0:
+        return x, y, z
+    c, s = math.cos(yaw), math.sin(yaw)
+    return surge + (c * x - s * y), sway + (s * x + c * y), z
+
+
+def _base(result: SimulationResult, k: int) -> tuple[float, float, float]:
+    """(surge [m], sway [m], yaw [rad]) of the base at sample k (zeros in a log that
+    predates them)."""
+    return tuple(float(result[n][k]) if n in result.signals else 0.0
+                 for n in ("ship_surge", "ship_sway", "ship_yaw"))  # type: ignore[return-value]
+
+
 @dataclass(frozen=True)
 class Scene:
     """What one frame draws, in reference-frame coordinates [m].
@@ -284,8 +303,11 @@ def scene(result: SimulationResult, k: int,
     pitch = float(result["ship_pitch"][k])
     heave = float(result["ship_heave"][k])
     h = float(result.meta["crane_height_m"])
-    trolley = gen.trolley_position(float(result["trolley_y"][k]), roll, pitch, heave, h,
-                                   float(result["gantry_x"][k]))  # fmt: skip
+    base = _base(result, k)
+    trolley = base_to_mean_frame(*gen.trolley_position(float(result["trolley_y"][k]), roll,
+                                                       pitch, heave, h,
+                                                       float(result["gantry_x"][k])),
+                                 *base)  # fmt: skip
     payload = (float(result["payload_x"][k]), float(result["payload_y"][k]),
                float(result["payload_z"][k]))  # fmt: skip
     target = (float(result.meta.get("target_payload_x_m", 0.0)), float(result.target_payload_y),
@@ -296,7 +318,8 @@ def scene(result: SimulationResult, k: int,
                 float(result.meta.get("deck_y_m", target[1])), float(result["deck_z"][k]))
     if deck is not None:
         target = deck  # a landing: the spot on the deck
-    moved = {name: ship_to_reference(*pts, roll, pitch, heave) for name, pts in outline.items()}
+    moved = {name: base_to_mean_frame(*ship_to_reference(*pts, roll, pitch, heave), *base)
+             for name, pts in outline.items()}  # fmt: skip
     return Scene(float(result.time[k]), tuple(trolley), payload, target, moved["hull"],
                  moved["rail"], moved["hull_side"], moved["rail_side"], deck)
 

@@ -221,7 +221,7 @@ ENSEMBLE_SEEDS = 20
 holds for the worst of them, not for one lucky realisation."""
 
 ENSEMBLES = {"sea-oblique": "seed", "sea-oblique-planar": "seed", "landing": "deck phase",
-             "landing-nocomp": "deck phase", "fpso-deck": "seed"}
+             "landing-nocomp": "deck phase", "fpso-deck": "seed", "fpso-deck-mru": "seed"}
 """Built-ins run over `ENSEMBLE_SEEDS` realisations — seeds (new seas and noise), or phases
 of the landing deck's heave and roll (18°·k and 47°·k: touchdowns all over the deck's
 cycle); their metrics are kept as ``<id>:worst``, ``<id>:best`` and ``<id>:mean_abs`` (the
@@ -411,6 +411,19 @@ THREE_D_CLAIMS: tuple[Claim, ...] = (
           "without it the same ensemble measures 6.98× (eq. (4) and the 3-D channel alone "
           "compensate roll and pitch about the crane's own origin, not the base's "
           "translation)."),
+    Claim("3-D (f)", "The same with a real MRU in the loop: the controller's heave, surge, "
+          "sway and yaw are the MRU's high-passed, noisy outputs (20 s corner, 100 s at "
+          "full scale) instead of the true motion",
+          f"fpso-deck-mru, worst of {ENSEMBLE_SEEDS} seas: max(delta_band_rad / 0.01 rad, "
+          "payload_band_radius_m / 0.02 m) ≤ 1",
+          lambda r: max(r["fpso-deck-mru:worst"]["delta_band_rad"] / 0.01,
+                        r["fpso-deck-mru:worst"]["payload_band_radius_m"] / 0.02),
+          "<=", 1.0, "×", required=False,
+          note="Reported, not required: it does not hold. The MRU's translation high-pass "
+          "leads the wave-frequency motion (about 8° at a 10 s wave for a 100 s corner) and "
+          "its noise enters the base filters, so the compensating references follow the "
+          "base less exactly; the true-motion claim above is the controller's limit, this "
+          "one a real sensor's (docs/controllers.md, \"The crane on deck\")."),
 )
 """Beyond the paper: the claims of 3-D operation (gantry and hoist axes, roll, pitch and
 heave)."""
