@@ -64,7 +64,8 @@ def _grid_point(ship: ShipKinematics) -> tuple:
     """The `ShipRow` values of one instant (as a grid column), as `ship_point`'s tuple."""
     a_x, a_y, chi_dot, chi_ddot = model.base_motion_args(ship)
     row = [float(getattr(ship, n)) for n in dynamics.SHIP_ROWS]
-    row += [math.sin(ship.roll), math.cos(ship.roll), a_x, a_y, chi_dot, chi_ddot]
+    row += [math.sin(ship.roll), math.cos(ship.roll), a_x, a_y, chi_dot, chi_ddot,
+            float(ship.surge), float(ship.sway), float(ship.yaw)]
     assert len(row) == GRID_ROWS
     return tuple(row)
 
