@@ -378,3 +378,41 @@ def test_the_animation_draws_the_crane_and_the_payload_in_one_frame() -> None:
         s = scene(r, k)
         rope = math.dist(s.trolley, s.payload)
         assert rope == pytest.approx(float(r["rope_length"][k]), abs=1e-9), k
+
+
+def test_the_base_filters_have_their_own_tuning() -> None:
+    """``[estimator.base]``: the surge, sway and yaw filters' tuning, parsed with the keys
+    of ``[estimator]`` and the control period; on a still base it changes no bit, on
+    fpso-deck-mru (an MRU's noise in the loop) the tuning matched to the MRU calms the
+    gantry force the roll filter's tuning makes chatter."""
+    from seacrane.control.estimation import RollKalmanParameters
+
+    sc = parse_scenario({"id": "x", "estimator": {"base": {"measurement_noise": 1e-7,
+                                                           "process_noise": [1e-12, 1e-12, 1e-4]}}})
+    assert sc.estimator.base == RollKalmanParameters(
+        sample_period=sc.simulation.control_period, measurement_noise=1e-7,
+        process_noise=(1e-12, 1e-12, 1e-4))  # fmt: skip
+    still = load_scenario("harmonic-3d").with_simulation(duration=3.0)
+    tuned = dataclasses.replace(still, estimator=dataclasses.replace(
+        still.estimator, base=sc.estimator.base))  # fmt: skip
+    a, b = simulate(still, engine="compiled"), simulate(tuned, engine="compiled")
+    assert np.array_equal(a["force_x"], b["force_x"]) and np.array_equal(a["force"], b["force"])
+    mru = load_scenario("fpso-deck-mru").with_simulation(duration=10.0)
+    assert mru.estimator.base is not None
+    roll_tuned = dataclasses.replace(mru, estimator=dataclasses.replace(mru.estimator,
+                                                                        base=None))
+    chatter = [np.std(np.diff(simulate(s, engine="compiled")["force_x"][500:]))
+               for s in (mru, roll_tuned)]  # fmt: skip
+    assert chatter[0] < chatter[1] / 3, chatter
+
+
+@pytest.mark.parametrize(("table", "field"), [
+    ({"base": {"measurement_noise": -1.0}}, "estimator.base.measurement_noise"),
+    ({"base": {"foo": 1.0}}, "estimator.base"),
+    ({"base": {"base": {}}}, "estimator.base"),
+    ({"base": {"process_noise": [1.0, 2.0]}}, "estimator.base.process_noise"),
+    ({"base": 3}, "estimator.base"),
+])  # fmt: skip
+def test_a_bad_base_filter_table_names_its_field(table: dict, field: str) -> None:
+    with pytest.raises(SeacraneInputError, match=f"^{field.replace('.', chr(92) + '.')}"):
+        parse_scenario({"id": "x", "estimator": table})

@@ -72,6 +72,10 @@ class RollKalmanParameters:
         Diagonal of P_0 [rad², rad²/s², rad²/s⁴].
     prediction_steps : int
         k of the k-step-ahead prediction used downstream (0 = filtered estimate).
+    base : RollKalmanParameters or None
+        The tuning of the three filters of the base's surge [m], sway [m] and yaw [rad]
+        (`seacrane.control.measurement`, base compensation; its variances in m² and the
+        like); its ``sample_period`` must be this one's. None: this filter's tuning.
     """
 
     sample_period: float = 0.01
@@ -79,9 +83,18 @@ class RollKalmanParameters:
     measurement_noise: float = 1.0
     initial_covariance: tuple[float, float, float] = (1.0, 1.0, 1.0)
     prediction_steps: int = 1
+    base: RollKalmanParameters | None = None
 
     def __post_init__(self) -> None:
         positive("estimator.sample_period", self.sample_period, "s")
+        if self.base is not None:
+            if not isinstance(self.base, RollKalmanParameters) or self.base.base is not None:
+                raise SeacraneInputError("estimator.base: must be a filter tuning (the keys "
+                                         "of [estimator], without base)")  # fmt: skip
+            if self.base.sample_period != self.sample_period:
+                raise SeacraneInputError(
+                    f"estimator.base.sample_period: must be the control period "
+                    f"{self.sample_period:g} s, got {self.base.sample_period:g} s")
         for name in ("process_noise", "initial_covariance"):
             values = tuple(getattr(self, name))
             if len(values) != 3:

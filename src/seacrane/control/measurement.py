@@ -303,9 +303,11 @@ class ProcParam(enum.IntEnum):
     """1: the references follow the base's measured surge, sway and yaw (`base_target`)."""
     KALMAN = 7
     """The `seacrane.control.estimation.KalmanParam` vector."""
+    BASE_KALMAN = 7 + KALMAN_SIZE
+    """The base filters' (`RollKalmanParameters.base`, else the roll filter's)."""
 
 
-PROC_PARAMS = ProcParam.KALMAN + KALMAN_SIZE
+PROC_PARAMS = ProcParam.BASE_KALMAN + KALMAN_SIZE
 """Length of the processing block; a law's parameters start here."""
 
 
@@ -356,7 +358,8 @@ def pack_processing(nominal: NominalModel, target_payload_y: float,
     out[ProcParam.TARGET_PAYLOAD_X] = (nominal.crane.gantry_position if target_payload_x is None
                                        else finite("target.payload_x", target_payload_x,
                                                    "m"))  # fmt: skip
-    out[ProcParam.KALMAN :] = pack_kalman(estimator)
+    out[ProcParam.KALMAN : ProcParam.BASE_KALMAN] = pack_kalman(estimator)
+    out[ProcParam.BASE_KALMAN :] = pack_kalman(estimator.base or estimator)
     return out
 
 
@@ -366,10 +369,11 @@ def initial_processing_state(params: np.ndarray) -> np.ndarray:
     out[ProcState.EST : ProcState.EST + EST_SIZE] = _NAN
     out[ProcState.TROLLEY_Y_PREV] = _NAN
     out[ProcState.ROPE_ANGLE_REL_PREV] = _NAN
-    kalman = initial_kalman_state(params[ProcParam.KALMAN : PROC_PARAMS])
-    for slot in (ProcState.KALMAN, ProcState.BASE_X_KALMAN, ProcState.BASE_Y_KALMAN,
-                 ProcState.YAW_KALMAN):  # fmt: skip
-        out[slot : slot + KALMAN_STATE_SIZE] = kalman
+    roll = initial_kalman_state(params[ProcParam.KALMAN : ProcParam.BASE_KALMAN])
+    base = initial_kalman_state(params[ProcParam.BASE_KALMAN : PROC_PARAMS])
+    out[ProcState.KALMAN : ProcState.KALMAN + KALMAN_STATE_SIZE] = roll
+    for slot in (ProcState.BASE_X_KALMAN, ProcState.BASE_Y_KALMAN, ProcState.YAW_KALMAN):
+        out[slot : slot + KALMAN_STATE_SIZE] = base
     return out
 
 
@@ -396,12 +400,13 @@ def process_measurement(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> Non
     moving = cp[ProcParam.BASE_COMPENSATION] != 0.0 and cs[ProcState.BASE_ACTIVE] != 0.0
     if moving:
         bx, by, bz = ProcState.BASE_X_KALMAN, ProcState.BASE_Y_KALMAN, ProcState.YAW_KALMAN
-        kalman_update(cs, bx, cp, ko, meas[Meas.BASE_X])
-        kalman_update(cs, by, cp, ko, meas[Meas.BASE_Y])
-        kalman_update(cs, bz, cp, ko, meas[Meas.YAW])
-        x0, x1, x2 = kalman_predict(cs, bx, cp, ko)
-        y0, y1, y2 = kalman_predict(cs, by, cp, ko)
-        c0, c1, c2 = kalman_predict(cs, bz, cp, ko)
+        bk = ProcParam.BASE_KALMAN
+        kalman_update(cs, bx, cp, bk, meas[Meas.BASE_X])
+        kalman_update(cs, by, cp, bk, meas[Meas.BASE_Y])
+        kalman_update(cs, bz, cp, bk, meas[Meas.YAW])
+        x0, x1, x2 = kalman_predict(cs, bx, cp, bk)
+        y0, y1, y2 = kalman_predict(cs, by, cp, bk)
+        c0, c1, c2 = kalman_predict(cs, bz, cp, bk)
         tx, tx1, tx2, ty, ty1, ty2 = base_target(target_x, target, x0, x1, x2, y0, y1, y2, c0,
                                                  c1, c2)  # fmt: skip
         cc, sc = math.cos(c0), math.sin(c0)

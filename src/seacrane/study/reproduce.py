@@ -413,7 +413,7 @@ THREE_D_CLAIMS: tuple[Claim, ...] = (
           "translation)."),
     Claim("3-D (f)", "The same with a real MRU in the loop: the controller's heave, surge, "
           "sway and yaw are the MRU's high-passed, noisy outputs (20 s corner, 100 s at "
-          "full scale) instead of the true motion",
+          "full scale) instead of the true motion, the base filters tuned to the MRU",
           f"fpso-deck-mru, worst of {ENSEMBLE_SEEDS} seas: max(delta_band_rad / 0.01 rad, "
           "payload_band_radius_m / 0.02 m) ≤ 1",
           lambda r: max(r["fpso-deck-mru:worst"]["delta_band_rad"] / 0.01,
@@ -423,7 +423,10 @@ THREE_D_CLAIMS: tuple[Claim, ...] = (
           "leads the wave-frequency motion (about 8° at a 10 s wave for a 100 s corner) and "
           "its noise enters the base filters, so the compensating references follow the "
           "base less exactly; the true-motion claim above is the controller's limit, this "
-          "one a real sensor's (docs/controllers.md, \"The crane on deck\")."),
+          "one a real sensor's. The base filters are tuned to the MRU's noise "
+          "(`[estimator.base]`); with the roll filter's tuning the claim reads 1.73× and "
+          "the gantry force chatters four times as much (docs/controllers.md, \"The crane "
+          "on deck\")."),
 )
 """Beyond the paper: the claims of 3-D operation (gantry and hoist axes, roll, pitch and
 heave)."""

@@ -107,6 +107,10 @@ Schema (all keys optional unless marked; units in brackets)::
     initial_covariance = [1.0, 1.0, 1.0]
     prediction_steps = 1
 
+    [estimator.base]              # the base's surge, sway and yaw filters (the crane on
+    measurement_noise = 1.6e-7    # deck): keys as [estimator], variances in m^2 (yaw
+                                  # rad^2); default: the roll filter's tuning
+
     [sensors]
     roll_noise_std = 0.0          # [rad]
 
@@ -399,8 +403,9 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "simulation.initial_sway_delta": (-1.2, 1.2, "rad"),
     "estimator.process_noise": (1e-12, 1e12, "variance per sample (each of the 3)"),
     "estimator.initial_covariance": (0.0, 1e12, "variance (each of the 3)"),
-    **{f"controller_3d.{e}.{k}": bounds for e in ("pitch_estimator", "heave_estimator",
-                                                  "deck_estimator")
+    **{f"{e}.{k}": bounds for e in ("controller_3d.pitch_estimator",
+                                    "controller_3d.heave_estimator",
+                                    "controller_3d.deck_estimator", "estimator.base")
        for k, bounds in (("measurement_noise", (1e-12, 1e12, "as the filter's units")),
                          ("prediction_steps", (0.0, 1000.0, "samples")),
                          ("process_noise", (1e-12, 1e12, "variance per sample (each)")),
@@ -501,7 +506,7 @@ _LANDING_KEYS = ({f.name for f in fields(LandingDeck)}
                  | {f"{a}_amplitude_deg" for a in ("roll", "pitch", "yaw")})
 _CONTROLLER_3D_KEYS = {f.name for f in fields(Smc3dParameters)}
 _ROPE_KEYS = {f.name for f in fields(ElasticRope)}
-_ESTIMATOR_KEYS = {f.name for f in fields(RollKalmanParameters)} - {"sample_period"}
+_ESTIMATOR_KEYS = {f.name for f in fields(RollKalmanParameters)} - {"sample_period", "base"}
 _SENSOR_KEYS = {f.name for f in fields(SensorParameters)}
 _MRU_KEYS = {"highpass_period", "translation_noise_std", "heading_noise_std"}
 """``[sensors.mru]``: the MRU's translation filter and noise (its attitude channels are the
@@ -799,6 +804,29 @@ def _build_rope(table: Any) -> ElasticRope:
     return ElasticRope(**_float_table("rope", table))
 
 
+def _nested_estimator(name: str, value: Any, sample_period: float) -> RollKalmanParameters:
+    """A filter tuning in a table of its own (``[controller_3d.pitch_estimator]``,
+    ``[estimator.base]``): the keys of ``[estimator]``, its errors naming ``name``."""
+    est = _check_keys(name, value, _ESTIMATOR_KEYS)
+    est_kwargs: dict[str, Any] = {"sample_period": sample_period}
+    for k, v in est.items():
+        if k == "prediction_steps":
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise SeacraneInputError(f"{name}.{k}: must be an integer >= 0, got {v!r}")
+            est_kwargs[k] = v
+        elif k in {"process_noise", "initial_covariance"}:
+            if not isinstance(v, list):
+                raise SeacraneInputError(f"{name}.{k}: must be a list of 3 variances, "
+                                         f"got {v!r}")  # fmt: skip
+            est_kwargs[k] = tuple(_typed(f"{name}.{k}[{i}]", x, float) for i, x in enumerate(v))
+        else:
+            est_kwargs[k] = _typed(f"{name}.{k}", v, float)
+    try:
+        return RollKalmanParameters(**est_kwargs)
+    except SeacraneInputError as exc:  # name the nested section, not [estimator]
+        raise SeacraneInputError(str(exc).replace("estimator.", f"{name}.", 1)) from None
+
+
 def _build_controller_3d(table: Any, sample_period: float) -> Smc3dParameters:
     """``[controller_3d]``: the 3-D FSMC's gantry and hoist channels."""
     table = _check_keys("controller_3d", table, _CONTROLLER_3D_KEYS)
@@ -808,27 +836,7 @@ def _build_controller_3d(table: Any, sample_period: float) -> Smc3dParameters:
         if key in {"pitch_compensation", "heave_compensation", "deck_compensation"}:
             kwargs[key] = _typed(name, value, bool)
         elif key in {"pitch_estimator", "heave_estimator", "deck_estimator"}:
-            est = _check_keys(name, value, _ESTIMATOR_KEYS)
-            est_kwargs: dict[str, Any] = {"sample_period": sample_period}
-            for k, v in est.items():
-                if k == "prediction_steps":
-                    if isinstance(v, bool) or not isinstance(v, int):
-                        raise SeacraneInputError(f"{name}.{k}: must be an integer >= 0, "
-                                                 f"got {v!r}")
-                    est_kwargs[k] = v
-                elif k in {"process_noise", "initial_covariance"}:
-                    if not isinstance(v, list):
-                        raise SeacraneInputError(f"{name}.{k}: must be a list of 3 variances, "
-                                                 f"got {v!r}")
-                    est_kwargs[k] = tuple(_typed(f"{name}.{k}[{i}]", x, float)
-                                          for i, x in enumerate(v))
-                else:
-                    est_kwargs[k] = _typed(f"{name}.{k}", v, float)
-            try:
-                kwargs[key] = RollKalmanParameters(**est_kwargs)
-            except SeacraneInputError as exc:  # name the nested section, not [estimator]
-                raise SeacraneInputError(str(exc).replace("estimator.", f"{name}.", 1)
-                                         ) from None  # fmt: skip
+            kwargs[key] = _nested_estimator(name, value, sample_period)
         else:
             kwargs[key] = _typed(name, value, float)
     return Smc3dParameters(**kwargs)
@@ -925,8 +933,12 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         {**_BASELINE_DESIGNS[key](basis), **kwargs} if design == "auto" else kwargs))
         for key, kwargs in baseline_given.items()}  # fmt: skip
 
-    est_table = _check_keys("estimator", data.get("estimator", {}), _ESTIMATOR_KEYS)
+    est_table = dict(_check_keys("estimator", data.get("estimator", {}),
+                                 _ESTIMATOR_KEYS | {"base"}))  # fmt: skip
     est_kwargs: dict[str, Any] = {"sample_period": simulation.control_period}
+    if "base" in est_table:
+        est_kwargs["base"] = _nested_estimator("estimator.base", est_table.pop("base"),
+                                               simulation.control_period)  # fmt: skip
     for key, value in est_table.items():
         name = f"estimator.{key}"
         if key == "prediction_steps":
