@@ -206,6 +206,30 @@ class TestForceAnnotation:
             plt.close(fig)
 
 
+    def test_drive_limits_without_a_force_limit_are_named(self):
+        """A run with [actuator] limits but no force limit does not say "actuator limits
+        not modelled": it names the limits that act."""
+        import dataclasses
+
+        import matplotlib.pyplot as plt
+
+        from seacrane.loop.simulate import simulate
+        from seacrane.plant.actuator import ActuatorLimits
+        from seacrane.study.plots import three_d_figure
+        from seacrane.study.scenarios import load_scenario
+
+        sc = load_scenario("harmonic-3d").with_simulation(duration=2.0)
+        sc = dataclasses.replace(sc, actuator=ActuatorLimits(trolley_accel_max=2.0,
+                                                             gantry_speed_max=1.0))
+        fig = three_d_figure(simulate(sc))
+        try:
+            text = _texts(fig)
+            assert "drive limits: trolley accel, gantry speed" in text
+            assert "not modelled" not in text
+        finally:
+            plt.close(fig)
+
+
 class TestSeedSpread:
     """A multi-seed claim's figure says which seed it draws and shades the spread."""
 

@@ -23,7 +23,7 @@ import math
 import threading
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -613,6 +613,8 @@ def _result(p: Prepared, log: np.ndarray, count: int, status: str, message: str
             **({} if sc.simulation.gantry_force_limit is None
                else {"gantry_force_limit_N": sc.simulation.gantry_force_limit}),
             **_metric_targets(sc),
+            "drive_limits": ", ".join(f.name for f in fields(sc.actuator)
+                                      if math.isfinite(getattr(sc.actuator, f.name))),
             **({} if sc.rope is None else {"rope_stiffness_N": sc.rope.stiffness,
                                            "rope_damping": sc.rope.damping}),
             "controller": _controller_name(p.controller),

@@ -326,8 +326,15 @@ def _force_note(ax: plt.Axes, result: SimulationResult, gantry: bool) -> None:
         return
     if "voltage" in result.signals:  # the rig's DC-motor drive
         tail = "the rig's DC-motor drive: its voltage clipped to the supply limit"
-    elif all(x is None for x in limits):
+    elif all(x is None for x in limits) and not meta.get("drive_limits"):
         tail = "no force limit set: an ideal drive (actuator limits not modelled)"
+    elif all(x is None for x in limits):
+        kinds: dict[str, list[str]] = {}
+        for item in str(meta["drive_limits"]).split(", "):  # e.g. "trolley_speed_max"
+            axis, _, rest = item.partition("_")
+            kinds.setdefault(axis, []).append(rest.removesuffix("_max"))
+        tail = "no force limit; drive limits: " + ", ".join(
+            f"{axis} {'/'.join(k)}" for axis, k in kinds.items())
     else:
         tail = "limit: " + ", ".join(x for x in limits if x is not None)
     ax.text(0.01, 0.97, "\n".join([*parts, tail]), transform=ax.transAxes, ha="left",
