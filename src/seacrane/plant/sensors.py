@@ -393,12 +393,10 @@ def mru_loop_readings(motion: object, samples: int, sample_period: float,
     same first samples."""
     if samples < 2:
         return np.zeros(len(MRU_LOOP_CHANNELS) * max(samples, 0))
+    from dataclasses import replace
+
     t = np.arange(samples) * float(sample_period)
-    at_crane = MruParameters(attitude_noise_std=mru.attitude_noise_std,
-                             highpass_period=mru.highpass_period,
-                             translation_noise_std=mru.translation_noise_std,
-                             heading_noise_std=mru.heading_noise_std)  # fmt: skip
-    clean = mru_filtered(motion, t, at_crane)
+    clean = mru_filtered(motion, t, replace(mru, position=(0.0, 0.0, 0.0)))
     draws = rng.standard_normal((samples, len(MRU_LOOP_CHANNELS)))
     return np.concatenate([clean[name] + _mru_noise(mru, name) * draws[:, c]
                            for c, name in enumerate(MRU_LOOP_CHANNELS)])  # fmt: skip

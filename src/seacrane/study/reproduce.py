@@ -330,6 +330,13 @@ def _soft_landing(r: Metrics) -> float:
     return max(max(abs(v[0]), abs(v[1])) / 0.02, r["landing:worst"]["touchdown_offset_m"] / 0.02)
 
 
+def _held_on_deck(sid: str) -> Callable[[Metrics], float]:
+    """The crane-on-deck criterion of ``sid``'s worst sea: max(δ band / 0.01 rad, payload
+    radius / 0.02 m) [×]."""
+    return lambda r: max(r[f"{sid}:worst"]["delta_band_rad"] / 0.01,
+                         r[f"{sid}:worst"]["payload_band_radius_m"] / 0.02)
+
+
 THREE_D_CLAIMS: tuple[Claim, ...] = (
     Claim("3-D (a)", "Oblique sea: the 3-D FSMC holds the out-of-plane sway in a band of "
           "0.01 rad", f"sea-oblique delta_band_rad, worst of {ENSEMBLE_SEEDS} seas ≤ 0.01 rad",
@@ -398,8 +405,7 @@ THREE_D_CLAIMS: tuple[Claim, ...] = (
           "3-D FSMC holds δ and the payload in a bow-quartering sea (Hs 4 m, Tp 10 s)",
           f"fpso-deck, worst of {ENSEMBLE_SEEDS} seas: max(delta_band_rad / 0.01 rad, "
           "payload_band_radius_m / 0.02 m) ≤ 1",
-          lambda r: max(r["fpso-deck:worst"]["delta_band_rad"] / 0.01,
-                        r["fpso-deck:worst"]["payload_band_radius_m"] / 0.02),
+          _held_on_deck("fpso-deck"),
           "<=", 1.0, "×",
           note="The crane's motion is the rigid-body transfer of the FPSO's six motions to "
           "its deck position (`CraneOnDeck`, docs/sea.md \"The crane on deck\"): the lever "
@@ -416,8 +422,7 @@ THREE_D_CLAIMS: tuple[Claim, ...] = (
           "full scale) instead of the true motion, the base filters tuned to the MRU",
           f"fpso-deck-mru, worst of {ENSEMBLE_SEEDS} seas: max(delta_band_rad / 0.01 rad, "
           "payload_band_radius_m / 0.02 m) ≤ 1",
-          lambda r: max(r["fpso-deck-mru:worst"]["delta_band_rad"] / 0.01,
-                        r["fpso-deck-mru:worst"]["payload_band_radius_m"] / 0.02),
+          _held_on_deck("fpso-deck-mru"),
           "<=", 1.0, "×", required=False,
           note="Reported, not required: it does not hold. The MRU's translation high-pass "
           "leads the wave-frequency motion (about 8° at a 10 s wave for a 100 s corner) and "
