@@ -20,6 +20,7 @@ from seacrane.control.linear import (
     linearize,
     linearize_crane,
 )
+from seacrane.control.planner import ReferenceSettings
 from seacrane.control.smc import SlidingModeParameters
 from seacrane.control.smc3d import Smc3dParameters
 from seacrane.errors import SeacraneInputError
@@ -200,7 +201,9 @@ def test_the_lab_gains_do_not_hold_the_user_crane():
     from seacrane.loop.simulate import simulate
 
     data = load_scenario(USER_CRANE)
-    lab = dataclasses.replace(data, controller=SlidingModeParameters())
+    # on the paper's step reference (a planned move hides part of it: tests/test_planner.py)
+    lab = dataclasses.replace(data, controller=SlidingModeParameters(),
+                              reference=ReferenceSettings("step"))
     m = compute_all(simulate(lab, engine="compiled"))
     assert m["sway_band_rad"] > 0.05 or m["payload_band_m"] > 1.0
 
@@ -220,14 +223,15 @@ def test_lab_gains_on_the_user_crane_warn_in_check(tmp_path, capsys):
     path = _user_crane_with_lab_gains(tmp_path)
     assert main(["check", str(path)]) == 0
     out, err = capsys.readouterr()
-    lines = err.splitlines()
+    # the gains' warning, then the compensation scaled to the drive (control.motion)
+    lines = [ln for ln in err.splitlines() if "compensation of the ship's motion" not in ln]
     assert len(lines) == 1 and lines[0].startswith("seacrane: warning: fsmc: ")
     assert 'design = "auto"' in lines[0] and "seacrane tune" in lines[0]
     assert "closed-loop poles on the nominal crane" in out
-    # the designed controller: poles, no warning
+    # the designed controller: poles, no warning of its gains
     assert main(["check", str(USER_CRANE)]) == 0
     out, err = capsys.readouterr()
-    assert err == "" and "fsmc: closed-loop poles on the nominal crane" in out
+    assert "fsmc:" not in err and "fsmc: closed-loop poles on the nominal crane" in out
 
 
 def test_warning_in_compare_names_each_controller(tmp_path, capsys):

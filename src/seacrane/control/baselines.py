@@ -62,6 +62,7 @@ from seacrane.control.measurement import (
     PROC_STATE,
     Est,
     Meas,
+    MotionPlan,
     NominalModel,
     ProcessedMeasurement,
     ProcParam,
@@ -72,6 +73,7 @@ from seacrane.control.measurement import (
     pack_processing,
     process_measurement,
 )
+from seacrane.control.planner import PlanParam, plan_state
 from seacrane.control.protocol import ControllerKind, Out, ProcessingController
 from seacrane.errors import SeacraneInputError
 from seacrane.jit import interpreted, jitable
@@ -142,22 +144,26 @@ def feedforward_force(cp: np.ndarray, no: int, kind: float, cs: np.ndarray, eo: 
     return channel_feedforward(cp, no, kind, cs[eo + Est.TROLLEY_Y], cs[eo + Est.TROLLEY_Y_DOT],
                                cs[eo + Est.SWAY_THETA], cs[eo + Est.SWAY_THETA_DOT],
                                cs[eo + Est.ROLL], cs[eo + Est.ROLL_DOT], cs[eo + Est.ROLL_DDOT],
-                               yd, yd_dot, yd_ddot, cs[eo + Est.BASE_ACCEL_Y])  # fmt: skip
+                               yd, yd_dot, yd_ddot, cs[eo + Est.BASE_ACCEL_Y],
+                               cs[eo + Est.SWAY_THETA_REF],
+                               cs[eo + Est.SWAY_THETA_REF_DOT])  # fmt: skip
 
 
 @jitable
 def channel_feedforward(nominal: np.ndarray, no: int, kind: float, y: float, y_dot: float,
                         theta: float, theta_dot: float, roll: float, roll_dot: float,
                         roll_ddot: float, yd: float, yd_dot: float, yd_ddot: float,
-                        base_accel: float) -> float:  # fmt: skip
+                        base_accel: float, theta_ref: float = 0.0,
+                        theta_ref_dot: float = 0.0) -> float:  # fmt: skip
     """`feedforward_force` of one axis from explicit estimates: the axis position [m] and
     rate [m/s], its sway [rad] and rate [rad/s], the tilt in its plane [rad, rad/s,
-    rad/s²], its reference and the base's acceleration along it [m/s²] (the gantry channel
-    of the 3-D LQR passes x, −δ, −ψ, a_x)."""
+    rad/s²], its reference, the base's acceleration along it [m/s²] (the gantry channel
+    of the 3-D LQR passes x, −δ, −ψ, a_x) and the planned sway [rad] and rate [rad/s]
+    (the reference state's sway: 0 for a step)."""
     if kind == 2.0:
         return 0.0
     if kind != 1.0:
-        y, y_dot, theta, theta_dot = yd, yd_dot, 0.0, 0.0
+        y, y_dot, theta, theta_dot = yd, yd_dot, theta_ref, theta_ref_dot
     m11, w11 = nominal_trolley_dynamics(nominal, no, y, theta, y_dot, theta_dot, roll,
                                         roll_dot, roll_ddot, base_accel)  # fmt: skip
     return m11 * yd_ddot + w11
@@ -251,8 +257,10 @@ def lqr_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) 
     process_measurement(cp, cs, meas)
     e, p = ProcState.EST, PROC_PARAMS
     yd, yd_dot, yd_ddot = _reference(cs)
-    u = state_feedback(cp, p + LinearParam.K, cs[e + Est.TROLLEY_Y] - yd, cs[e + Est.SWAY_THETA],
-                       cs[e + Est.TROLLEY_Y_DOT] - yd_dot, cs[e + Est.SWAY_THETA_DOT])
+    u = state_feedback(cp, p + LinearParam.K, cs[e + Est.TROLLEY_Y] - yd,
+                       cs[e + Est.SWAY_THETA] - cs[e + Est.SWAY_THETA_REF],
+                       cs[e + Est.TROLLEY_Y_DOT] - yd_dot,
+                       cs[e + Est.SWAY_THETA_DOT] - cs[e + Est.SWAY_THETA_REF_DOT])
     ff = feedforward_force(cp, p + LinearParam.NOMINAL, cp[p + LinearParam.FEEDFORWARD], cs, e,
                            yd, yd_dot, yd_ddot)  # fmt: skip
     _report(out, -u + ff, yd, yd_dot, yd_ddot, cs)
@@ -269,8 +277,9 @@ def pd_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) -
     total = cp[p + LinearParam.NOMINAL] + cp[p + LinearParam.NOMINAL + 1]
     err = cs[e + Est.TROLLEY_Y] - yd
     err_dot = cs[e + Est.TROLLEY_Y_DOT] - yd_dot
-    acc = (-cp[k] * err - cp[k + 2] * err_dot + cp[k + 1] * cs[e + Est.SWAY_THETA]
-           + cp[k + 3] * cs[e + Est.SWAY_THETA_DOT])  # fmt: skip
+    acc = (-cp[k] * err - cp[k + 2] * err_dot
+           + cp[k + 1] * (cs[e + Est.SWAY_THETA] - cs[e + Est.SWAY_THETA_REF])
+           + cp[k + 3] * (cs[e + Est.SWAY_THETA_DOT] - cs[e + Est.SWAY_THETA_REF_DOT]))
     ff = feedforward_force(cp, p + LinearParam.NOMINAL, cp[p + LinearParam.FEEDFORWARD], cs, e,
                            yd, yd_dot, yd_ddot)  # fmt: skip
     _report(out, total * acc + ff, yd, yd_dot, yd_ddot, cs)
@@ -290,6 +299,26 @@ def shaped_fraction(t: float, start: float, sample_period: float, cp: np.ndarray
 
 
 @jitable
+def shaped_plan(cp: np.ndarray, t: float, yd: float, yd_dot: float,
+                yd_ddot: float) -> tuple[float, float, float]:  # fmt: skip
+    """The ZVD shaper applied to the trolley's planned rigid profile p(t) at ``t`` [s]:
+    the reference (y_d [m], ẏ_d [m/s], ÿ_d [m/s²]) with p, ṗ, p̈ replaced by
+    Σ A_i·p(t − t_i) and its derivatives (the impulses of `LinearParam`)."""
+    p = PROC_PARAMS
+    off = ProcParam.TROLLEY_PLAN
+    q0, q1, q2, _, _ = plan_state(cp, off, t, t)
+    s0, s1, s2 = 0.0, 0.0, 0.0
+    for i in range(3):
+        ti = t - cp[p + LinearParam.IMPULSE_TIMES + i]
+        a_i = cp[p + LinearParam.IMPULSE_AMPLITUDES + i]
+        r0, r1, r2, _, _ = plan_state(cp, off, ti, ti)
+        s0 += a_i * r0
+        s1 += a_i * r1
+        s2 += a_i * r2
+    return yd - q0 + s0, yd_dot - q1 + s1, yd_ddot - q2 + s2
+
+
+@jitable
 def zvd_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) -> None:
     """One sample of `ZvdShapedController`: the ZVD-shaped step (plus the eq. (4) term)
     tracked by u = (m_t + m_p)(−k_p e − k_d ė) + u_ff."""
@@ -301,6 +330,19 @@ def zvd_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) 
         cs[st + ZvdState.START_Y] = meas[Meas.TROLLEY_Y]
     target = cp[ProcParam.TARGET_PAYLOAD_Y]
     yd, yd_dot, yd_ddot = _reference(cs)
+    if cp[ProcParam.TROLLEY_PLAN + PlanParam.ACTIVE] != 0.0:
+        # a planned (rigid) move: the shaper convolves the profile, Σ A_i·p(t − t_i),
+        # in place of the profile the reference holds (its compensation part stays)
+        yd, yd_dot, yd_ddot = shaped_plan(cp, t, yd, yd_dot, yd_ddot)
+        err = cs[e + Est.TROLLEY_Y] - yd
+        err_dot = cs[e + Est.TROLLEY_Y_DOT] - yd_dot
+        ff = feedforward_force(cp, p + LinearParam.NOMINAL, cp[p + LinearParam.FEEDFORWARD],
+                               cs, e, yd, yd_dot, yd_ddot)  # fmt: skip
+        k = p + LinearParam.K
+        total = cp[p + LinearParam.NOMINAL] + cp[p + LinearParam.NOMINAL + 1]
+        _report(out, total * (-cp[k] * err - cp[k + 2] * err_dot) + ff, yd, yd_dot, yd_ddot,
+                cs)  # fmt: skip
+        return
     frac = shaped_fraction(t, cs[st + ZvdState.START_TIME], cp[ProcParam.SAMPLE_PERIOD], cp,
                            p + LinearParam.IMPULSE_TIMES, p + LinearParam.IMPULSE_AMPLITUDES, 3)
     y0 = cs[st + ZvdState.START_Y]
@@ -321,7 +363,8 @@ def _pack_linear(ctl: ProcessingController, kind: ControllerKind, step: object,
     q = ctl.params  # type: ignore[attr-defined]
     proc = pack_processing(ctl.nominal, ctl.target_payload_y, ctl.estimator_params,
                            q.roll_compensation, q.velocity_filter_tau,
-                           q.base_compensation)  # fmt: skip
+                           q.base_compensation,
+                           motion=ctl.motion)  # type: ignore[attr-defined]  # fmt: skip
     law = np.zeros(LINEAR_SIZE)
     law[: NOMINAL_SIZE] = pack_nominal(ctl.nominal)
     law[LinearParam.FEEDFORWARD] = _FEEDFORWARD_CODE[q.feedforward.value]
@@ -335,7 +378,9 @@ def _pack_linear(ctl: ProcessingController, kind: ControllerKind, step: object,
 
 
 def _common(ctl: object, params: object, nominal: NominalModel, target_payload_y: float,
-            estimator: RollKalmanParameters) -> None:  # fmt: skip
+            estimator: RollKalmanParameters,
+            motion: MotionPlan | None = None) -> None:  # fmt: skip
+    ctl.motion = motion  # type: ignore[attr-defined]
     ctl.params = params  # type: ignore[attr-defined]
     ctl.nominal = nominal  # type: ignore[attr-defined]
     ctl.estimator_params = estimator  # type: ignore[attr-defined]
@@ -556,6 +601,8 @@ class LqrController(ProcessingController):
         Y_d [m].
     estimator : RollKalmanParameters
         Roll filter; its ``sample_period`` is T_s.
+    motion : MotionPlan, optional
+        The planned transfer and the compensation's limits (None: a step to Y_d).
     """
 
     def __init__(
@@ -564,8 +611,9 @@ class LqrController(ProcessingController):
         nominal: NominalModel,
         target_payload_y: float,
         estimator: RollKalmanParameters,
+        motion: MotionPlan | None = None,
     ) -> None:
-        _common(self, params, nominal, target_payload_y, estimator)
+        _common(self, params, nominal, target_payload_y, estimator, motion)
         self.K = lqr_gain(params, nominal, self.sample_period)
         _pack_linear(self, ControllerKind.LQR, lqr_step, self.K, name="lqr")
 
@@ -653,8 +701,9 @@ class PdAntiSwayController(ProcessingController):
         nominal: NominalModel,
         target_payload_y: float,
         estimator: RollKalmanParameters,
+        motion: MotionPlan | None = None,
     ) -> None:
-        _common(self, params, nominal, target_payload_y, estimator)
+        _common(self, params, nominal, target_payload_y, estimator, motion)
         c = nominal.crane
         self.total_mass = c.trolley_mass + c.payload_mass
         _check_stable("pd", self.closed_loop_matrix(), discrete=True)
@@ -818,8 +867,9 @@ class ZvdShapedController(ProcessingController):
         nominal: NominalModel,
         target_payload_y: float,
         estimator: RollKalmanParameters,
+        motion: MotionPlan | None = None,
     ) -> None:
-        _common(self, params, nominal, target_payload_y, estimator)
+        _common(self, params, nominal, target_payload_y, estimator, motion)
         c = nominal.crane
         self.total_mass = c.trolley_mass + c.payload_mass
         _check_stable("zvd", self.closed_loop_matrix(), discrete=True)

@@ -23,6 +23,7 @@ from seacrane.control.baselines import (
     zvd_step,
 )
 from seacrane.control.lqr3d import Lqr3dController, lqr3d_step
+from seacrane.control.motion import motion_for
 from seacrane.control.protocol import ControllerKind, KernelController
 from seacrane.control.smc import SlidingModeController, Switching, smc_step
 from seacrane.control.smc3d import Fsmc3dController, Smc3dParameters, smc3d_step
@@ -107,7 +108,8 @@ def is_builtin(controller: object) -> bool:
 def _smc(**changes: object) -> Callable[[Any], KernelController]:
     def build(sc: Any) -> KernelController:
         return SlidingModeController(
-            replace(sc.controller, **changes), sc.nominal, sc.target_payload_y, sc.estimator
+            replace(sc.controller, **changes), sc.nominal, sc.target_payload_y, sc.estimator,
+            motion_for(sc),
         )
 
     return build
@@ -117,7 +119,8 @@ def _smc3d(fuzzy: bool) -> Callable[[Any], KernelController]:
     def build(sc: Any) -> KernelController:
         params_3d = sc.controller_3d if sc.controller_3d is not None else Smc3dParameters()
         return Fsmc3dController(replace(sc.controller, fuzzy=fuzzy), params_3d, sc.nominal,
-                                sc.target_payload_y, sc.estimator)  # fmt: skip
+                                sc.target_payload_y, sc.estimator,
+                                motion_for(sc, gantry=True))  # fmt: skip
 
     return build
 
@@ -126,7 +129,8 @@ def _lqr3d(sc: Any) -> KernelController:
     params_3d = sc.controller_3d if sc.controller_3d is not None else Smc3dParameters()
     return Lqr3dController(replace(sc.lqr, roll_compensation=sc.controller.roll_compensation,
                                    base_compensation=sc.controller.base_compensation),
-                           params_3d, sc.nominal, sc.target_payload_y, sc.estimator)  # fmt: skip
+                           params_3d, sc.nominal, sc.target_payload_y, sc.estimator,
+                           motion_for(sc, gantry=True))  # fmt: skip
 
 
 def _baseline(section: str, ctl_cls: type) -> Callable[[Any], KernelController]:
@@ -134,7 +138,8 @@ def _baseline(section: str, ctl_cls: type) -> Callable[[Any], KernelController]:
         params = replace(getattr(sc, section),
                          roll_compensation=sc.controller.roll_compensation,
                          base_compensation=sc.controller.base_compensation)
-        return ctl_cls(params, sc.nominal, sc.target_payload_y, sc.estimator)  # type: ignore[no-any-return]
+        return ctl_cls(params, sc.nominal, sc.target_payload_y, sc.estimator,  # type: ignore[no-any-return]
+                       motion_for(sc, rigid=section == "zvd"))
 
     return build
 

@@ -336,7 +336,8 @@ def own_controller_name(scenario: Any) -> str | None:
 def fit_warnings(scenario: Any, names: Any = None) -> list[str]:
     """The `fit_warning` lines of the built-in controllers ``names`` (default: the
     scenario's own; user controllers, ``file.py:name``, are skipped), one per controller
-    that does not fit, each starting ``seacrane: warning: ``."""
+    that does not fit, then one per drive whose compensation is scaled back
+    (`seacrane.control.motion.reference_warnings`), each starting ``seacrane: warning: ``."""
     from seacrane.control.user import is_user_spec
 
     if names is None:
@@ -352,4 +353,11 @@ def fit_warnings(scenario: Any, names: Any = None) -> list[str]:
             continue  # failure: a crane the linear analysis cannot handle gets none
         if text is not None:
             lines.append(f"seacrane: warning: {text}")
+    from seacrane.control.motion import reference_warnings
+
+    gantry = any(n in ("fsmc-3d", "smc-3d", "lqr-3d") for n in names)
+    try:
+        lines += [f"seacrane: warning: {t}" for t in reference_warnings(scenario, gantry)]
+    except (AttributeError, ArithmeticError, ValueError):  # an advice, never a failure
+        pass
     return lines

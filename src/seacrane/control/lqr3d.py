@@ -33,6 +33,7 @@ from seacrane.control.measurement import (
     PROC_STATE,
     Est,
     Meas,
+    MotionPlan,
     NominalModel,
     ProcState,
     initial_processing_state,
@@ -81,14 +82,18 @@ def lqr3d_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray
     x, x_dot = meas[Meas.GANTRY_X], cs[s3 + Smc3State.GANTRY_X_DOT]
     xd, xd_dot, xd_ddot = gantry_reference(cp, cs, p3, s3, yd, yd_dot, yd_ddot)
     ny, nx = s3 + Smc3State.NOMINAL_Y, s3 + Smc3State.NOMINAL_X
-    uy = state_feedback(cp, L_Y + LinearParam.K, y - yd, theta, y_dot - yd_dot, theta_dot)
+    tr, trd = cs[e + Est.SWAY_THETA_REF], cs[e + Est.SWAY_THETA_REF_DOT]
+    gr, grd = cs[e + Est.GANTRY_SWAY_REF], cs[e + Est.GANTRY_SWAY_REF_DOT]
+    uy = state_feedback(cp, L_Y + LinearParam.K, y - yd, theta - tr, y_dot - yd_dot,
+                        theta_dot - trd)  # fmt: skip
     fy = -uy + channel_feedforward(cs, ny, cp[L_Y + LinearParam.FEEDFORWARD], y, y_dot, theta,
                                    theta_dot, phi, phi_dot, phi_ddot, yd, yd_dot, yd_ddot,
-                                   cs[e + Est.BASE_ACCEL_Y])  # fmt: skip
-    ux = state_feedback(cp, L_X + LinearParam.K, x - xd, -delta, x_dot - xd_dot, -delta_dot)
+                                   cs[e + Est.BASE_ACCEL_Y], tr, trd)  # fmt: skip
+    ux = state_feedback(cp, L_X + LinearParam.K, x - xd, -delta - gr, x_dot - xd_dot,
+                        -delta_dot - grd)  # fmt: skip
     fx = -ux + channel_feedforward(cs, nx, cp[L_X + LinearParam.FEEDFORWARD], x, x_dot, -delta,
                                    -delta_dot, -psi, -psi_dot, -psi_ddot, xd, xd_dot, xd_ddot,
-                                   cs[e + Est.BASE_ACCEL_X])  # fmt: skip
+                                   cs[e + Est.BASE_ACCEL_X], gr, grd)  # fmt: skip
     out[Out.FORCE] = fy
     out[Out.FORCE_X] = fx
     out[Out.TROLLEY_Y_REF] = yd
@@ -118,13 +123,16 @@ class Lqr3dController(ProcessingController):
         Y_d [m].
     estimator : RollKalmanParameters
         Roll filter; its sample period is the control period.
+    motion : MotionPlan, optional
+        The planned transfers of both axes and the compensation's limits (None: steps).
     """
 
     drives_gantry = True
 
     def __init__(self, params: LqrParameters, params_3d: Smc3dParameters,
                  nominal: NominalModel, target_payload_y: float,
-                 estimator: RollKalmanParameters) -> None:  # fmt: skip
+                 estimator: RollKalmanParameters,
+                 motion: MotionPlan | None = None) -> None:  # fmt: skip
         ts = estimator.sample_period
         crane = nominal.crane
         gantry_nominal = NominalModel(
@@ -135,7 +143,8 @@ class Lqr3dController(ProcessingController):
         block = pack_3d_block(params_3d, nominal, estimator)
         proc = pack_processing(nominal, target_payload_y, estimator, params.roll_compensation,
                                params.velocity_filter_tau, params.base_compensation,
-                               float(block[Smc3Param.TARGET_PAYLOAD_X]))  # fmt: skip
+                               float(block[Smc3Param.TARGET_PAYLOAD_X]),
+                               motion=motion)  # fmt: skip
         laws = []
         for model, gains in ((nominal, self.K), (gantry_nominal, self.K_x)):
             law = np.zeros(LINEAR_SIZE)

@@ -42,17 +42,20 @@ from seacrane.control.estimation import (
     kalman_update,
     pack_kalman,
 )
+from seacrane.control.planner import PLAN_SIZE, MovePlan, PlanParam, pack_plan, plan_state
 from seacrane.control.trajectory import (
     base_target,
     compensated_reference,
     moving_target_reference,
 )
+from seacrane.errors import SeacraneInputError
 from seacrane.jit import interpreted, jitable
 from seacrane.plant.model import CraneParameters, planar_base_trolley_dynamics
 from seacrane.validation import finite, non_negative, positive
 
 __all__ = [
     "NominalModel",
+    "MotionPlan",
     "Measurement",
     "NominalParam",
     "pack_nominal",
@@ -91,6 +94,41 @@ class NominalModel:
 
     def __post_init__(self) -> None:
         positive("controller.nominal.rope_length", self.rope_length, "m")
+
+
+@dataclass(frozen=True)
+class MotionPlan:
+    """How a controller's references move (`pack_processing`): the planned transfers and
+    what the compensating references may ask of the drives.
+
+    Parameters
+    ----------
+    trolley, gantry : MovePlan or None
+        The planned rest-to-rest moves of the suspension point towards Y_d and X_d
+        (`seacrane.control.planner.plan_move`), starting at t = 0; None: the target is
+        held as a step (the paper's reference).
+    compensation_scale : float
+        c_r in [0, 1]: the fraction of the predicted roll and pitch the compensating
+        references follow (1: eq. (4) as it is).
+    accel_limit_y, accel_limit_x : float
+        The trolley's and gantry's acceleration limits [m/s²] (> 0, inf: none): the
+        references' accelerations are held within them.
+    """
+
+    trolley: MovePlan | None = None
+    gantry: MovePlan | None = None
+    compensation_scale: float = 1.0
+    accel_limit_y: float = math.inf
+    accel_limit_x: float = math.inf
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.compensation_scale <= 1.0:
+            raise SeacraneInputError(f"reference.compensation_scale: must be in [0, 1], got "
+                                     f"{self.compensation_scale!r}")  # fmt: skip
+        for name in ("accel_limit_y", "accel_limit_x"):
+            if not getattr(self, name) > 0.0:  # inf: none
+                raise SeacraneInputError(f"reference.{name}: must be > 0 m/s^2 (inf: none), "
+                                         f"got {getattr(self, name)!r}")  # fmt: skip
 
 
 class NominalParam(enum.IntEnum):
@@ -279,6 +317,16 @@ class Est(enum.IntEnum):
     feedforward; 0 without base compensation)."""
     BASE_ACCEL_X = 17
     """The same along x [m/s²]."""
+    SWAY_THETA_REF = 18
+    """ϑ_ref: the planned move's sway of the nominal pendulum in the trolley channel [rad]
+    (`seacrane.control.planner`; 0 without a plan): the sway the laws leave alone."""
+    SWAY_THETA_REF_DOT = 19
+    """Its rate [rad/s]."""
+    GANTRY_SWAY_REF = 20
+    """The gantry channel's planned sway, in the channel's convention −δ [rad] (0 without
+    a plan)."""
+    GANTRY_SWAY_REF_DOT = 21
+    """Its rate [rad/s]."""
 
 
 EST_SIZE = len(Est)
@@ -305,9 +353,23 @@ class ProcParam(enum.IntEnum):
     """The `seacrane.control.estimation.KalmanParam` vector."""
     BASE_KALMAN = 7 + KALMAN_SIZE
     """The base filters' (`RollKalmanParameters.base`, else the roll filter's)."""
+    COMPENSATION_SCALE = 7 + 2 * KALMAN_SIZE
+    """c_r in [0, 1]: the fraction of the predicted roll and pitch the compensating
+    references follow (1: all of it, eq. (4); below 1 where the compensation needs more
+    acceleration than the drive gives, `seacrane.control.planner`)."""
+    ACCEL_LIMIT_Y = 8 + 2 * KALMAN_SIZE
+    """a_max of the trolley drive [m/s²] (inf: none): the reference's acceleration ÿ_d is
+    held within it (what is reachable)."""
+    ACCEL_LIMIT_X = 9 + 2 * KALMAN_SIZE
+    """a_max of the gantry drive [m/s²] (inf: none)."""
+    TROLLEY_PLAN = 10 + 2 * KALMAN_SIZE
+    """The trolley's planned move (`seacrane.control.planner.PlanParam`, `PLAN_SIZE`
+    entries; inactive: the target Y_d is held as a step)."""
+    GANTRY_PLAN = 10 + 2 * KALMAN_SIZE + PLAN_SIZE
+    """The gantry's planned move (inactive for a planar controller)."""
 
 
-PROC_PARAMS = ProcParam.BASE_KALMAN + KALMAN_SIZE
+PROC_PARAMS = ProcParam.GANTRY_PLAN + PLAN_SIZE
 """Length of the processing block; a law's parameters start here."""
 
 
@@ -340,11 +402,13 @@ PROC_STATE = ProcState.BASE_ACTIVE + 1
 def pack_processing(nominal: NominalModel, target_payload_y: float,
                     estimator: RollKalmanParameters, roll_compensation: bool,
                     velocity_filter_tau: float, base_compensation: bool | None = None,
-                    target_payload_x: float | None = None) -> np.ndarray:  # fmt: skip
+                    target_payload_x: float | None = None,
+                    motion: MotionPlan | None = None) -> np.ndarray:  # fmt: skip
     """The `ProcParam` block of a controller: Y_d [m], the nominal h [m], the velocity
     low-pass τ [s], eq. (4) on or off, the base compensation (None: as
-    ``roll_compensation``), X_d [m] (None: the nominal gantry position) and the roll
-    filter."""
+    ``roll_compensation``), X_d [m] (None: the nominal gantry position), the roll
+    filter and the planned motion (`MotionPlan`; None: the targets held as steps, full
+    compensation, no acceleration limit on the references)."""
     ts = estimator.sample_period
     tau = non_negative("velocity_filter_tau", velocity_filter_tau, "s")
     out = np.zeros(PROC_PARAMS)
@@ -359,7 +423,18 @@ def pack_processing(nominal: NominalModel, target_payload_y: float,
                                        else finite("target.payload_x", target_payload_x,
                                                    "m"))  # fmt: skip
     out[ProcParam.KALMAN : ProcParam.BASE_KALMAN] = pack_kalman(estimator)
-    out[ProcParam.BASE_KALMAN :] = pack_kalman(estimator.base or estimator)
+    out[ProcParam.BASE_KALMAN : ProcParam.COMPENSATION_SCALE] = pack_kalman(estimator.base
+                                                                             or estimator)
+    motion = motion if motion is not None else MotionPlan()
+    out[ProcParam.COMPENSATION_SCALE] = motion.compensation_scale
+    out[ProcParam.ACCEL_LIMIT_Y] = motion.accel_limit_y
+    out[ProcParam.ACCEL_LIMIT_X] = motion.accel_limit_x
+    if motion.trolley is not None:  # the move from the start towards Y_d
+        out[ProcParam.TROLLEY_PLAN : ProcParam.GANTRY_PLAN] = pack_plan(
+            motion.trolley, out[ProcParam.TARGET_PAYLOAD_Y] - motion.trolley.distance)
+    if motion.gantry is not None:
+        out[ProcParam.GANTRY_PLAN : PROC_PARAMS] = pack_plan(
+            motion.gantry, out[ProcParam.TARGET_PAYLOAD_X] - motion.gantry.distance)
     return out
 
 
@@ -392,7 +467,16 @@ def process_measurement(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> Non
     phi_ddot = cs[so + KalmanState.X + 2]
     e = ProcState.EST
     target_x, target = cp[ProcParam.TARGET_PAYLOAD_X], cp[ProcParam.TARGET_PAYLOAD_Y]
-    tx, tx1, tx2, ty, ty1, ty2 = target_x, 0.0, 0.0, target, 0.0, 0.0
+    vx_p, ax_p, vy_p, ay_p = 0.0, 0.0, 0.0, 0.0
+    th_ref, thd_ref, gx_ref, gxd_ref = 0.0, 0.0, 0.0, 0.0
+    t = meas[Meas.TIME]
+    planned = cp[ProcParam.TROLLEY_PLAN + PlanParam.ACTIVE] != 0.0 or (
+        cp[ProcParam.GANTRY_PLAN + PlanParam.ACTIVE] != 0.0)
+    if cp[ProcParam.TROLLEY_PLAN + PlanParam.ACTIVE] != 0.0:
+        target, vy_p, ay_p, th_ref, thd_ref = plan_state(cp, ProcParam.TROLLEY_PLAN, t, t)
+    if cp[ProcParam.GANTRY_PLAN + PlanParam.ACTIVE] != 0.0:
+        target_x, vx_p, ax_p, gx_ref, gxd_ref = plan_state(cp, ProcParam.GANTRY_PLAN, t, t)
+    tx, tx1, tx2, ty, ty1, ty2 = target_x, vx_p, ax_p, target, vy_p, ay_p
     ax, ay = 0.0, 0.0
     if cp[ProcParam.BASE_COMPENSATION] != 0.0 and cs[ProcState.BASE_ACTIVE] == 0.0 and (
             meas[Meas.BASE_X] != 0.0 or meas[Meas.BASE_Y] != 0.0 or meas[Meas.YAW] != 0.0):
@@ -407,13 +491,17 @@ def process_measurement(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> Non
         x0, x1, x2 = kalman_predict(cs, bx, cp, bk)
         y0, y1, y2 = kalman_predict(cs, by, cp, bk)
         c0, c1, c2 = kalman_predict(cs, bz, cp, bk)
-        tx, tx1, tx2, ty, ty1, ty2 = base_target(target_x, target, x0, x1, x2, y0, y1, y2, c0,
-                                                 c1, c2)  # fmt: skip
+        tx, tx1, tx2, ty, ty1, ty2 = base_target(target_x, target, x0, x1 - vx_p, x2 - ax_p,
+                                                 y0, y1 - vy_p, y2 - ay_p, c0, c1,
+                                                 c2)  # fmt: skip
         cc, sc = math.cos(c0), math.sin(c0)
         ax, ay = cc * x2 + sc * y2, cc * y2 - sc * x2
     if cp[ProcParam.ROLL_COMPENSATION] != 0.0:
         pp0, pp1, pp2 = kalman_predict(cs, so, cp, ko)
-        if moving:
+        scale = cp[ProcParam.COMPENSATION_SCALE]
+        if scale != 1.0:  # the compensation the drive can deliver
+            pp0, pp1, pp2 = scale * pp0, scale * pp1, scale * pp2
+        if moving or planned:
             yd, yd_dot, yd_ddot = moving_target_reference(ty, ty1, ty2,
                                                           cp[ProcParam.CRANE_HEIGHT], pp0, pp1,
                                                           pp2)  # fmt: skip
@@ -422,6 +510,8 @@ def process_measurement(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> Non
                                                         pp1, pp2)  # fmt: skip
     else:
         yd, yd_dot, yd_ddot = ty, ty1, ty2
+    limit = cp[ProcParam.ACCEL_LIMIT_Y]  # what the drive can reach (inf: as it is)
+    yd_ddot = min(max(yd_ddot, -limit), limit)
     y = meas[Meas.TROLLEY_Y]
     rel = meas[Meas.ROPE_ANGLE_REL]
     ts = cp[ProcParam.SAMPLE_PERIOD]
@@ -458,6 +548,10 @@ def process_measurement(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray) -> Non
     cs[e + Est.TARGET_Y_DDOT] = ty2
     cs[e + Est.BASE_ACCEL_X] = ax
     cs[e + Est.BASE_ACCEL_Y] = ay
+    cs[e + Est.SWAY_THETA_REF] = th_ref
+    cs[e + Est.SWAY_THETA_REF_DOT] = thd_ref
+    cs[e + Est.GANTRY_SWAY_REF] = gx_ref
+    cs[e + Est.GANTRY_SWAY_REF_DOT] = gxd_ref
 
 
 @jitable

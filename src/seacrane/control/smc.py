@@ -37,6 +37,7 @@ from seacrane.control.measurement import (
     PROC_PARAMS,
     PROC_STATE,
     Est,
+    MotionPlan,
     NominalModel,
     ProcParam,
     ProcState,
@@ -107,6 +108,7 @@ def control_force(
     k1: float, k2: float, kappa: float, saturation: bool, width: float, cp: np.ndarray,
     no: int, yd: float, yd_dot: float, yd_ddot: float, y: float, y_dot: float, theta: float,
     theta_dot: float, roll: float, roll_dot: float, roll_ddot: float, base_accel: float,
+    theta_ref: float = 0.0, theta_ref_dot: float = 0.0,
 ) -> float:  # fmt: skip
     """The control law u = m11·(η − κ·σ(s)) + w11 of eq. (12) [N].
 
@@ -130,11 +132,15 @@ def control_force(
     base_accel : float
         The base's estimated acceleration along the axis [m/s²] (0 without base
         compensation): the nominal model's feedforward of it.
+    theta_ref, theta_ref_dot : float
+        The planned move's sway ϑ_ref [rad] and its rate [rad/s]
+        (`seacrane.control.planner`; 0 for a step): s and η take the sway relative to
+        it, s = ė_y + k1·e_y − k2·(θ − ϑ_ref), η = ÿ_d − k1·ė_y + k2·(θ̇ − ϑ̇_ref).
     """
     e_dot = y_dot - yd_dot
-    s = sliding_function(k1, k2, y - yd, e_dot, theta)
+    s = sliding_function(k1, k2, y - yd, e_dot, theta - theta_ref)
     sigma = switching_function(s, saturation, width)
-    eta = yd_ddot - k1 * e_dot + k2 * theta_dot
+    eta = yd_ddot - k1 * e_dot + k2 * (theta_dot - theta_ref_dot)
     m11, w11 = nominal_trolley_dynamics(cp, no, y, theta, y_dot, theta_dot, roll, roll_dot,
                                         roll_ddot, base_accel)  # fmt: skip
     return m11 * (eta - kappa * sigma) + w11
@@ -171,7 +177,7 @@ def smc_channel(
     cp: np.ndarray, p: int, fo: int, cs: np.ndarray, st: int, wo: int, ts: float,
     nominal: np.ndarray, no: int, y: float, y_dot: float, yd: float, yd_dot: float,
     yd_ddot: float, theta: float, theta_dot: float, roll: float, roll_dot: float,
-    roll_ddot: float, base_accel: float,
+    roll_ddot: float, base_accel: float, theta_ref: float = 0.0, theta_ref_dot: float = 0.0,
 ) -> tuple[float, float, float, float]:  # fmt: skip
     """One sliding-mode channel (an axis and its sway): s, ṡ (eq. 11), κ (eq. 13) and
     u = m11·(η − κ·σ(s)) + w11 (eq. 12). Returns (u [N], s [m/s], ṡ [m/s²], κ [m/s²]).
@@ -180,12 +186,13 @@ def smc_channel(
     state (`SmcState`, the scheduler's scratch at ``cs[wo:]``), ``nominal[no:]`` the
     nominal model (`seacrane.control.measurement.NominalParam`), ``ts`` the sample period
     [s]; the estimates, references and the base's acceleration along the axis
-    ``base_accel`` in the units of `control_force`. The paper's
+    ``base_accel`` and the planned sway ``theta_ref``, ``theta_ref_dot`` in the units of
+    `control_force`. The paper's
     trolley channel is `smc_step`; the 3-D FSMC runs a second channel for the gantry.
     """
     k1 = cp[p + SmcParam.K1]
     k2 = cp[p + SmcParam.K2]
-    s = sliding_function(k1, k2, y - yd, y_dot - yd_dot, theta)
+    s = sliding_function(k1, k2, y - yd, y_dot - yd_dot, theta - theta_ref)
     s_prev = cs[st + SmcState.SLIDING_PREV]
     s_dot_raw = 0.0 if math.isnan(s_prev) else (s - s_prev) / ts
     s_dot = cs[st + SmcState.SLIDING_DOT] + cp[p + SmcParam.SLIDING_RATE_ALPHA] * (
@@ -199,7 +206,7 @@ def smc_channel(
     force = control_force(
         k1, k2, kappa, cp[p + SmcParam.SATURATION] != 0.0, cp[p + SmcParam.SATURATION_WIDTH],
         nominal, no, yd, yd_dot, yd_ddot, y, y_dot, theta, theta_dot, roll, roll_dot,
-        roll_ddot, base_accel,
+        roll_ddot, base_accel, theta_ref, theta_ref_dot,
     )  # fmt: skip
     return force, s, s_dot, kappa
 
@@ -220,6 +227,7 @@ def smc_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray) 
         cp[ProcParam.SAMPLE_PERIOD], cp, p + SmcParam.NOMINAL, y, y_dot, yd, yd_dot,
         cs[e + Est.TROLLEY_Y_REF_DDOT], theta, cs[e + Est.SWAY_THETA_DOT], cs[e + Est.ROLL],
         cs[e + Est.ROLL_DOT], cs[e + Est.ROLL_DDOT], cs[e + Est.BASE_ACCEL_Y],
+        cs[e + Est.SWAY_THETA_REF], cs[e + Est.SWAY_THETA_REF_DOT],
     )  # fmt: skip
     out[Out.FORCE] = force
     out[Out.SLIDING] = s
@@ -343,6 +351,9 @@ class SlidingModeController(ProcessingController):
         Y_d, desired payload position in the reference frame [m].
     estimator : RollKalmanParameters
         Roll filter tuning; its ``sample_period`` is the control period.
+    motion : MotionPlan, optional
+        The planned transfer and the compensation's limits (None: a step to Y_d, the
+        paper's reference).
 
     Examples
     --------
@@ -362,10 +373,12 @@ class SlidingModeController(ProcessingController):
         nominal: NominalModel,
         target_payload_y: float,
         estimator: RollKalmanParameters,
+        motion: MotionPlan | None = None,
     ) -> None:
         self.params = params
         self.nominal = nominal
         self.estimator = estimator
+        self.motion = motion
         self.target_payload_y = finite("target.payload_y", target_payload_y, "m")
         self.sample_period = estimator.sample_period
         self.scheduler: FuzzyGainScheduler | None = (
@@ -388,7 +401,7 @@ class SlidingModeController(ProcessingController):
         table = self.scheduler.packed if self.scheduler is not None else np.zeros(0)
         proc = pack_processing(nominal, self.target_payload_y, estimator,
                                params.roll_compensation, params.velocity_filter_tau,
-                               params.base_compensation)  # fmt: skip
+                               params.base_compensation, motion=motion)  # fmt: skip
         state = np.concatenate([initial_processing_state(proc),
                                 [math.nan, 0.0], np.zeros(FUZZY_SCRATCH)])  # fmt: skip
         super().__init__(smc_step, np.concatenate([proc, law, table]), state,

@@ -43,6 +43,7 @@ from seacrane.control.measurement import (
     PROC_STATE,
     Est,
     Meas,
+    MotionPlan,
     NominalModel,
     NominalParam,
     ProcParam,
@@ -50,6 +51,7 @@ from seacrane.control.measurement import (
     process_measurement,
     rope_direction_from_encoder,
 )
+from seacrane.control.planner import PLAN_SIZE, pack_plan
 from seacrane.control.protocol import ControllerKind, Out, ProcessingController
 from seacrane.control.smc import SlidingModeController, SlidingModeParameters, SmcParam, smc_channel
 from seacrane.control.trajectory import (
@@ -159,10 +161,12 @@ def smc3d_step(cp: np.ndarray, cs: np.ndarray, meas: np.ndarray, out: np.ndarray
     fy, sy, sdy, ky = smc_channel(
         cp, P_Y, P_TABLE, cs, S_Y, S_SCRATCH, ts, cs, s3 + Smc3State.NOMINAL_Y, y, y_dot, yd,
         yd_dot, yd_ddot, theta, theta_dot, phi, phi_dot, phi_ddot, cs[e + Est.BASE_ACCEL_Y],
+        cs[e + Est.SWAY_THETA_REF], cs[e + Est.SWAY_THETA_REF_DOT],
     )  # fmt: skip
     fx, sx, _, kx = smc_channel(
         cp, P_X, P_TABLE, cs, S_X, S_SCRATCH, ts, cs, s3 + Smc3State.NOMINAL_X, x, x_dot, xd,
         xd_dot, xd_ddot, -delta, -delta_dot, -psi, -psi_dot, -psi_ddot, cs[e + Est.BASE_ACCEL_X],
+        cs[e + Est.GANTRY_SWAY_REF], cs[e + Est.GANTRY_SWAY_REF_DOT],
     )  # fmt: skip
     out[Out.FORCE] = fy
     out[Out.FORCE_X] = fx
@@ -191,16 +195,24 @@ def gantry_reference(cp: np.ndarray, cs: np.ndarray, p3: int, s3: int, yd: float
     X_d, or X_d seen from the moving base with base compensation)."""
     e = ProcState.EST
     tx, tx1, tx2 = cs[e + Est.TARGET_X], cs[e + Est.TARGET_X_DOT], cs[e + Est.TARGET_X_DDOT]
+    limit = cp[ProcParam.ACCEL_LIMIT_X]  # what the gantry drive can reach (inf: as it is)
     if cp[p3 + Smc3Param.PITCH_COMPENSATION] == 0.0:
-        return tx, tx1, tx2
+        return tx, tx1, min(max(tx2, -limit), limit)
     r0, r1, r2 = kalman_predict(cs, ProcState.KALMAN, cp, ProcParam.KALMAN)
     q0, q1, q2 = kalman_predict(cs, s3 + Smc3State.PITCH_KALMAN, cp,
                                 p3 + Smc3Param.PITCH_KALMAN)  # fmt: skip
-    if cs[ProcState.BASE_ACTIVE] == 0.0:  # a still base: the fixed target's reference
-        return compensated_gantry_reference(tx, cp[ProcParam.CRANE_HEIGHT], yd, yd_dot,
-                                            yd_ddot, r0, r1, r2, q0, q1, q2)  # fmt: skip
-    return moving_target_gantry_reference(tx, tx1, tx2, cp[ProcParam.CRANE_HEIGHT], yd, yd_dot,
-                                          yd_ddot, r0, r1, r2, q0, q1, q2)  # fmt: skip
+    scale = cp[ProcParam.COMPENSATION_SCALE]
+    if scale != 1.0:  # the compensation the drives can deliver
+        r0, r1, r2, q0, q1, q2 = (scale * r0, scale * r1, scale * r2, scale * q0, scale * q1,
+                                  scale * q2)  # fmt: skip
+    if cs[ProcState.BASE_ACTIVE] == 0.0 and tx1 == 0.0 and tx2 == 0.0:  # a fixed target
+        xd, xd_dot, xd_ddot = compensated_gantry_reference(
+            tx, cp[ProcParam.CRANE_HEIGHT], yd, yd_dot, yd_ddot, r0, r1, r2, q0, q1, q2)
+    else:
+        xd, xd_dot, xd_ddot = moving_target_gantry_reference(
+            tx, tx1, tx2, cp[ProcParam.CRANE_HEIGHT], yd, yd_dot, yd_ddot, r0, r1, r2, q0, q1,
+            q2)  # fmt: skip
+    return xd, xd_dot, min(max(xd_ddot, -limit), limit)
 
 
 @jitable
@@ -403,14 +415,17 @@ class Fsmc3dController(ProcessingController):
         Y_d [m].
     estimator : RollKalmanParameters
         Roll filter; its sample period is the control period.
+    motion : MotionPlan, optional
+        The planned transfers of both axes and the compensation's limits (None: steps).
     """
 
     drives_gantry = True
 
     def __init__(self, params: SlidingModeParameters, params_3d: Smc3dParameters,
                  nominal: NominalModel, target_payload_y: float,
-                 estimator: RollKalmanParameters) -> None:  # fmt: skip
-        trolley = SlidingModeController(params, nominal, target_payload_y, estimator)
+                 estimator: RollKalmanParameters,
+                 motion: MotionPlan | None = None) -> None:  # fmt: skip
+        trolley = SlidingModeController(params, nominal, target_payload_y, estimator, motion)
         gantry = SlidingModeController(params_3d.gantry_law(params), nominal,
                                        target_payload_y, estimator)  # fmt: skip
         tc, gc = trolley.parameter_vector, gantry.parameter_vector
@@ -419,6 +434,9 @@ class Fsmc3dController(ProcessingController):
         crane = nominal.crane
         cp = np.concatenate([tc[:P_X], gc[P_Y:P_X], block, tc[P_X:]])
         cp[ProcParam.TARGET_PAYLOAD_X] = target_x
+        if motion is not None and motion.gantry is not None:  # the move towards X_d
+            cp[ProcParam.GANTRY_PLAN : ProcParam.GANTRY_PLAN + PLAN_SIZE] = pack_plan(
+                motion.gantry, target_x - motion.gantry.distance)
         state3 = initial_3d_state(block, tc[P_Y + SmcParam.NOMINAL:
                                             P_Y + SmcParam.NOMINAL + NOMINAL_SIZE],
                                   crane.trolley_mass + crane.gantry_mass)  # fmt: skip

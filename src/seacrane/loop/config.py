@@ -13,6 +13,7 @@ from typing import Any
 from seacrane.control.baselines import LqrParameters, PdParameters, ZvdShaperParameters
 from seacrane.control.estimation import RollKalmanParameters
 from seacrane.control.measurement import NominalModel
+from seacrane.control.planner import ReferenceSettings
 from seacrane.control.smc import SlidingModeParameters
 from seacrane.control.smc3d import Smc3dParameters
 from seacrane.errors import SeacraneInputError
@@ -213,6 +214,10 @@ class Scenario:
         Tuning of the baselines ``lqr``/``lqr-3d``, ``pd`` and ``zvd``
         (``[controller.lqr]``, ``[controller.pd]``, ``[controller.zvd]``); their
         ``roll_compensation`` is the scenario's ``controller.roll_compensation``.
+    reference : ReferenceSettings
+        ``[reference]``: the paper's step to the target (this class's default) or the
+        planned transfer within the drives' limits (a scenario file's default,
+        `seacrane.control.planner`).
     rope : ElasticRope or None
         An elastic hoisting wire (``[rope]``): the payload's distance from the trolley
         becomes a coordinate, the wire goes slack when it would push; None for the rigid
@@ -246,6 +251,7 @@ class Scenario:
     pd: PdParameters = PdParameters()
     zvd: ZvdShaperParameters = ZvdShaperParameters()
     rope: ElasticRope | None = None
+    reference: ReferenceSettings = ReferenceSettings()
 
     def __post_init__(self) -> None:
         identifier("id", self.id, MAX_ID_LENGTH)

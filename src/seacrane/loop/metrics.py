@@ -42,6 +42,10 @@ __all__ = [
 
 BAND_START_S = 5.0
 """Default start of the window of the band metrics [s]."""
+TRANSFER_TOLERANCE_PER_ROPE = 1.0 / 250.0
+"""The transfer's payload tolerance per metre of rope [m/m] (0.1 m on a 25 m rope)."""
+TRANSFER_SWAY_BAND_RAD = 0.01
+"""The transfer's sway band [rad]."""
 
 METRICS: dict[str, tuple[str, str]] = {
     "payload_band_m": ("m", "max |Y_p − Y_d| for t ≥ band_start, Y_p the payload's horizontal "
@@ -110,6 +114,18 @@ METRICS: dict[str, tuple[str, str]] = {
     "hoist_limit_time_s": ("s", "time during which a hoist limit acted (speed, acceleration, "
                                 "jerk or power: the hoist_limits signal is not 0; 0: "
                                 "constant rope)"),
+    "transfer_time_s": ("s", "first time after which the horizontal payload error stays "
+                             "within the transfer tolerance (l/250: 0.1 m on a 25 m rope) "
+                             "and both sway angles within 0.01 rad for the rest of the run "
+                             "(NaN if outside at the end)"),
+    "transfer_time_bound_s": ("s", "the minimum time of the transfer: the rest-to-rest move "
+                                   "with zero residual sway of the linearised pendulum "
+                                   "within the drives' speed, acceleration and jerk limits "
+                                   "(seacrane.control.planner; NaN without an acceleration "
+                                   "limit; 0 without a move)"),
+    "payload_overshoot_m": ("m", "max of the payload's travel past Y_d in the direction of "
+                                 "the move, (Y_p − Y_d)·sgn(Y_d − y(0)), 0 if it never "
+                                 "passes (NaN without a move)"),
 }
 """Name → (unit, definition) of every reported metric, in the accumulator's order."""
 
@@ -142,6 +158,14 @@ class MetricParam(enum.IntEnum):
     """Y of the landing spot at rest [m] (likewise)."""
     DECK_HEIGHT = 10
     """Z of the landing spot with its vessel at rest [m] (NaN: no deck)."""
+    TRANSFER_TOLERANCE = 11
+    """The transfer's payload tolerance [m] (NaN: the transfer metrics are NaN)."""
+    TRANSFER_SWAY_BAND = 12
+    """The transfer's sway band [rad]."""
+    MOVE_DIRECTION = 13
+    """sgn(Y_d − y(0)) (0: no move)."""
+    TRANSFER_TIME_BOUND = 14
+    """The minimum transfer time [s] (`seacrane.control.planner.minimum_transfer_time`)."""
 
 
 METRIC_PARAMS = len(MetricParam)
@@ -191,6 +215,9 @@ class MetricAcc(enum.IntEnum):
     """Samples at which a trolley limit acted."""
     GANTRY_LIMITED = 36
     HOIST_LIMITED = 37
+    TRANSFER_LAST_OUT = 38
+    """The last sample outside the transfer's tolerance or sway band (−1: none)."""
+    OVERSHOOT = 39
 
 
 METRIC_ACC = len(MetricAcc)
@@ -201,10 +228,16 @@ def metric_parameters(target_payload_y: float, band_start: float, sample_period:
                       target_payload_x: float = 0.0, target_payload_z: float = math.nan,
                       static_tension: float = math.nan, deck_x: float = math.nan,
                       deck_y: float = math.nan, deck_height: float = math.nan,
+                      transfer_tolerance: float = math.nan,
+                      transfer_sway_band: float = TRANSFER_SWAY_BAND_RAD,
+                      move_direction: float = 0.0,
+                      transfer_time_bound: float = math.nan,
                       ) -> np.ndarray:  # fmt: skip
     """The `MetricParam` vector: Y_d [m], band start [s], T_s [s], tolerance [m], fraction
     [-], X_d [m], Z_d [m] and the static tension m_p g [N] (NaN: the Z and tension metrics
-    are NaN), the landing spot's X, Y [m] and its height at rest [m] (NaN: no deck)."""
+    are NaN), the landing spot's X, Y [m] and its height at rest [m] (NaN: no deck), the
+    transfer's tolerance [m] and sway band [rad] (NaN tolerance: no transfer metrics), the
+    move's direction sgn(Y_d − y(0)) and its minimum time [s]."""
     out = np.zeros(METRIC_PARAMS)
     out[MetricParam.TARGET_PAYLOAD_Y] = target_payload_y
     out[MetricParam.BAND_START] = band_start
@@ -217,6 +250,10 @@ def metric_parameters(target_payload_y: float, band_start: float, sample_period:
     out[MetricParam.DECK_X] = deck_x
     out[MetricParam.DECK_Y] = deck_y
     out[MetricParam.DECK_HEIGHT] = deck_height
+    out[MetricParam.TRANSFER_TOLERANCE] = transfer_tolerance
+    out[MetricParam.TRANSFER_SWAY_BAND] = transfer_sway_band
+    out[MetricParam.MOVE_DIRECTION] = move_direction
+    out[MetricParam.TRANSFER_TIME_BOUND] = transfer_time_bound
     return out
 
 
@@ -246,6 +283,7 @@ def initial_metrics(acc: np.ndarray) -> None:
     acc[MetricAcc.TENSION_MIN] = np.inf
     acc[MetricAcc.SLACK_PREVIOUS] = -1.0
     acc[MetricAcc.SNAP_PEAK] = np.nan
+    acc[MetricAcc.TRANSFER_LAST_OUT] = -1.0
 
 
 @jitable
@@ -314,6 +352,14 @@ def metrics_update(acc: np.ndarray, mp: np.ndarray, k: int, sway_theta: float,
         acc[MetricAcc.BAND_SAMPLES] += 1.0
     if abs(err) > mp[MetricParam.SETTLE_TOLERANCE]:
         acc[MetricAcc.PAYLOAD_LAST_OUT] = k
+    ex = payload_x - mp[MetricParam.TARGET_PAYLOAD_X]
+    band = mp[MetricParam.TRANSFER_SWAY_BAND]
+    if not (math.sqrt(ex * ex + err * err) <= mp[MetricParam.TRANSFER_TOLERANCE]
+            and abs(sway_theta) <= band and abs(sway_delta) <= band):  # fmt: skip
+        acc[MetricAcc.TRANSFER_LAST_OUT] = k
+    past = err * mp[MetricParam.MOVE_DIRECTION]
+    if past > acc[MetricAcc.OVERSHOOT]:
+        acc[MetricAcc.OVERSHOOT] = past
     if abs(trolley_y - target) > abs(mp[MetricParam.TROLLEY_FRACTION] * target):
         acc[MetricAcc.TROLLEY_LAST_OUT] = k
     if ship_roll != 0.0 or ship_pitch != 0.0 or ship_heave != 0.0:
@@ -404,6 +450,12 @@ def metrics_finish(acc: np.ndarray, mp: np.ndarray, out: np.ndarray) -> None:
     out[31] = acc[MetricAcc.TROLLEY_LIMITED] * ts
     out[32] = acc[MetricAcc.GANTRY_LIMITED] * ts
     out[33] = acc[MetricAcc.HOIST_LIMITED] * ts
+    if mp[MetricParam.TRANSFER_TOLERANCE] == mp[MetricParam.TRANSFER_TOLERANCE]:
+        out[34] = _settle(acc[MetricAcc.TRANSFER_LAST_OUT], count, ts)
+    else:
+        out[34] = np.nan
+    out[35] = mp[MetricParam.TRANSFER_TIME_BOUND]
+    out[36] = acc[MetricAcc.OVERSHOOT] if mp[MetricParam.MOVE_DIRECTION] != 0.0 else np.nan
 
 
 def _series_metrics(mp: np.ndarray, theta: np.ndarray, delta: np.ndarray,
@@ -466,7 +518,12 @@ def compute_all(result: SimulationResult, *, band_start: float | None = None,
                            static_tension=float(meta.get("static_tension_N", math.nan)),
                            deck_x=float(meta.get("deck_x_m", math.nan)),
                            deck_y=float(meta.get("deck_y_m", math.nan)),
-                           deck_height=float(meta.get("deck_z_m", math.nan)))  # fmt: skip
+                           deck_height=float(meta.get("deck_z_m", math.nan)),
+                           transfer_tolerance=float(meta.get("transfer_tolerance_m",
+                                                             math.nan)),
+                           move_direction=float(meta.get("move_direction", 0.0)),
+                           transfer_time_bound=float(meta.get("transfer_time_bound_s",
+                                                              math.nan)))  # fmt: skip
 
     def sig(name: str, missing: float = math.nan) -> np.ndarray:
         if name not in result.signals:  # a result written before the signal existed

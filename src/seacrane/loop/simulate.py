@@ -31,6 +31,7 @@ import numpy as np
 from seacrane import __version__
 from seacrane.control.dispatch import CONTROL_BY_KIND, is_builtin, make_controller
 from seacrane.control.measurement import Meas, Measurement
+from seacrane.control.motion import motion_for
 from seacrane.control.protocol import (
     OUT_SIZE,
     ControllerKind,
@@ -71,6 +72,7 @@ from seacrane.loop.metrics import (
     METRIC_ACC,
     METRICS,
     N_METRICS,
+    TRANSFER_TOLERANCE_PER_ROPE,
     compute_all,
     initial_metrics,
     metric_parameters,
@@ -156,20 +158,26 @@ def interpreted_estimate_s(samples: int, substeps: int, mode: int) -> float:
 def scenario_controller(scenario: Scenario) -> SlidingModeController | Fsmc3dController:
     """The scenario's own controller (its SMC/FSMC, or the 3-D FSMC where the scenario has
     a ``controller_3d``), freshly built."""
+    motion = motion_for(scenario, gantry=scenario.controller_3d is not None)
     if scenario.controller_3d is not None:
         return Fsmc3dController(scenario.controller, scenario.controller_3d, scenario.nominal,
-                                scenario.target_payload_y, scenario.estimator)  # fmt: skip
+                                scenario.target_payload_y, scenario.estimator,
+                                motion)  # fmt: skip
     return SlidingModeController(scenario.controller, scenario.nominal,
-                                 scenario.target_payload_y, scenario.estimator)  # fmt: skip
+                                 scenario.target_payload_y, scenario.estimator,
+                                 motion)  # fmt: skip
 
 
 @functools.lru_cache(maxsize=512)
 def _packed_controller(params: Any, nominal: Any, target: float, estimator: Any,
-                       params_3d: Any = None) -> tuple[int, np.ndarray, np.ndarray]:  # fmt: skip
-    """(kind, parameter vector, initial state) of an SMC/FSMC, built once per tuning (the
-    frozen dataclasses are the key; building costs more than a short run)."""
-    ctl = (SlidingModeController(params, nominal, target, estimator) if params_3d is None
-           else Fsmc3dController(params, params_3d, nominal, target, estimator))
+                       params_3d: Any = None,
+                       motion: Any = None) -> tuple[int, np.ndarray, np.ndarray]:  # fmt: skip
+    """(kind, parameter vector, initial state) of an SMC/FSMC, built once per tuning and
+    motion plan (the frozen dataclasses are the key; building costs more than a short
+    run)."""
+    ctl = (SlidingModeController(params, nominal, target, estimator, motion)
+           if params_3d is None
+           else Fsmc3dController(params, params_3d, nominal, target, estimator, motion))
     cp = ctl.parameter_vector
     cp.flags.writeable = False
     return int(ctl.kind), cp, ctl.initial_state
@@ -311,7 +319,11 @@ def _metric_targets(scenario: Scenario) -> dict[str, float]:
            "target_payload_z_m": float(crane.crane_height - scenario.rope_length),
            "static_tension_N": float(crane.payload_mass * crane.gravity),
            "criteria_payload_band_m": float(scenario.criteria.payload_band),
-           "criteria_sway_band_rad": float(scenario.criteria.sway_band)}  # fmt: skip
+           "criteria_sway_band_rad": float(scenario.criteria.sway_band),
+           "transfer_tolerance_m": float(scenario.rope_length * TRANSFER_TOLERANCE_PER_ROPE),
+           "move_direction": float(np.sign(scenario.target_payload_y
+                                           - scenario.simulation.initial_trolley_y)),
+           "transfer_time_bound_s": transfer_time_bound(scenario)}  # fmt: skip
     if deck is not None:
         out["deck_x_m"], out["deck_y_m"] = float(deck.target_x), float(deck.target_y)
         out["deck_z_m"] = float(deck.height)  # at rest: the Z metrics' deck reference
@@ -327,7 +339,36 @@ def _metric_parameters(scenario: Scenario) -> np.ndarray:
                              static_tension=t["static_tension_N"],
                              deck_x=t.get("deck_x_m", math.nan),
                              deck_y=t.get("deck_y_m", math.nan),
-                             deck_height=t.get("deck_z_m", math.nan))  # fmt: skip
+                             deck_height=t.get("deck_z_m", math.nan),
+                             transfer_tolerance=t["transfer_tolerance_m"],
+                             move_direction=t["move_direction"],
+                             transfer_time_bound=t["transfer_time_bound_s"])  # fmt: skip
+
+
+def transfer_time_bound(scenario: Scenario) -> float:
+    """The minimum transfer time of the scenario's move [s]: the rest-to-rest move of the
+    trolley (and of the gantry towards ``controller_3d.target_payload_x``) with zero
+    residual sway of the plant's linearised pendulum within the drives' full limits
+    (`seacrane.control.planner.minimum_transfer_time`; the slower axis); NaN where an
+    axis that moves has no finite acceleration limit, 0 without a move."""
+    from seacrane.control.motion import axis_limits
+    from seacrane.control.planner import minimum_transfer_time
+
+    crane = scenario.crane
+    moves = [(scenario.target_payload_y - scenario.simulation.initial_trolley_y, False)]
+    p3 = scenario.controller_3d
+    if p3 is not None and p3.target_payload_x is not None:
+        moves.append((p3.target_payload_x - crane.gantry_position, True))
+    bound = 0.0
+    for distance, gantry in moves:
+        if distance == 0.0:
+            continue
+        a_lim, _, speed, jerk = axis_limits(scenario, gantry)
+        if not math.isfinite(a_lim):
+            return math.nan
+        bound = max(bound, minimum_transfer_time(float(distance), float(scenario.rope_length),
+                                                 float(crane.gravity), speed, a_lim, jerk))
+    return bound
 
 
 def _drives_gantry(scenario: Scenario, ctl: Any) -> bool:
@@ -463,7 +504,9 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
         kind, cp, cs0 = _packed_controller(scenario.controller, scenario.nominal,
                                            float(scenario.target_payload_y),
                                            scenario.estimator,
-                                           scenario.controller_3d)  # fmt: skip
+                                           scenario.controller_3d,
+                                           motion_for(scenario, gantry=(
+                                               scenario.controller_3d is not None)))  # fmt: skip
         cs = cs0.copy()
     elif isinstance(ctl, KernelController):
         kind, cp, cs = int(ctl.kind), ctl.parameter_vector.view(), ctl.initial_state.copy()

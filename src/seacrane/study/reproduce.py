@@ -294,12 +294,14 @@ FULL_SCALE_POWER_MARGIN = 1.2
 (m_t + m_p)·a_max·v_max; gantry: (m_g + m_t + m_p)·a_max·v_max)."""
 
 
-def full_scale_scenario(sid: str) -> Scenario:
+def full_scale_scenario(sid: str, seed: int | None = None) -> Scenario:
     """``<sid>-full-scale``: the built-in ``sid`` Froude-scaled by `FULL_SCALE_FACTOR`
     (`froude_scale`) with the drive limits of a real crane added (`FULL_SCALE_LIMITS`, the
     hoist's speed capped at `FULL_SCALE_HOIST_SPEED`; motor powers
-    `FULL_SCALE_POWER_MARGIN` × the power of the rated motion of this crane's masses)."""
-    scaled = froude_scale(load_scenario(sid), FULL_SCALE_FACTOR, f"{sid}-full-scale")
+    `FULL_SCALE_POWER_MARGIN` × the power of the rated motion of this crane's masses);
+    ``seed`` another realisation (default: the built-in's seed)."""
+    scaled = froude_scale(load_scenario(sid, seed=seed), FULL_SCALE_FACTOR,
+                          f"{sid}-full-scale")  # fmt: skip
     crane, lim, k = scaled.crane, FULL_SCALE_LIMITS, FULL_SCALE_POWER_MARGIN
     moving = crane.trolley_mass + crane.payload_mass
     limits = replace(

@@ -169,6 +169,12 @@ Schema (all keys optional unless marked; units in brackets)::
                                   # yaw_phase_deg (frequencies default to 1 rad/s)
     lever_x = 0.0                 # the spot's x distance from the rotation centre [m]
 
+    [reference]                   # how the payload is moved (seacrane.control.planner)
+    kind = "planned"              # "planned" (default): the minimum-time rest-to-rest move
+                                  # with zero residual sway within the drives' limits,
+                                  # tracked by every built-in controller; "step": the
+                                  # paper's step to the target (every paper scenario)
+
     [rope]                        # an elastic hoisting wire; omit for the rigid rope
     stiffness = 1.9e8             # required: axial stiffness EA [N] of all falls together;
                                   # the spring rate is EA / l at the paid-out length l
@@ -210,6 +216,7 @@ from seacrane.control.design import (
 )
 from seacrane.control.estimation import RollKalmanParameters
 from seacrane.control.measurement import NominalModel
+from seacrane.control.planner import ReferenceSettings
 from seacrane.control.smc import SlidingModeParameters
 from seacrane.control.smc3d import Smc3dParameters
 from seacrane.control.user import split_spec
@@ -471,7 +478,8 @@ def _check_bounds(data: dict[str, Any]) -> None:
 
 _TOP_KEYS = {"id", "title", "paper", "seed", "duration", "target_payload_y", "band_start"}
 _SECTIONS = {"crane", "ship", "controller", "estimator", "sensors", "simulation", "rig",
-             "hoist", "controller_3d", "landing", "criteria", "actuator", "rope"}
+             "hoist", "controller_3d", "landing", "criteria", "actuator", "rope",
+             "reference"}
 _RIG_PARTS = {"drive": DriveParameters, "encoders": EncoderParameters, "imu": ImuParameters}
 _CRANE_KEYS = {f.name for f in fields(CraneParameters)} | {"rope_length"}
 _DECK_KEYS = {"position", "yaw_on_deck_deg"}
@@ -915,9 +923,12 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     actuator = ActuatorLimits(**_float_table("actuator", _check_keys(
         "actuator", data.get("actuator", {}), _ACTUATOR_KEYS)))
     target_payload_y = _typed("target_payload_y", data.get("target_payload_y", 0.5), float)
+    reference = _build_reference(data.get("reference", {}))
     basis = DesignBasis(
         crane=nominal_crane, rope_length=nominal_rope, sample_period=simulation.control_period,
-        transfer=abs(target_payload_y - simulation.initial_trolley_y),
+        # a planned move is tracked, not a step: the gains are not capped by the transfer
+        transfer=(0.0 if reference.planned
+                  else abs(target_payload_y - simulation.initial_trolley_y)),
         trolley_accel_max=actuator.trolley_accel_max,
         trolley_speed_max=actuator.trolley_speed_max,
         force_limit=math.inf if simulation.force_limit is None else simulation.force_limit,
@@ -1017,7 +1028,20 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         actuator=actuator,
         **baselines,
         rope=elastic,
+        reference=reference,
     )
+
+
+def _build_reference(table: Any) -> ReferenceSettings:
+    """``[reference]``: ``kind = "planned"`` (default) or ``"step"``."""
+    if not isinstance(table, dict):
+        raise SeacraneInputError(f"reference: must be a table, got {shown(table)}")
+    table = _check_keys("reference", table, {"kind"})
+    kind = table.get("kind", "planned")
+    if not isinstance(kind, str):
+        raise SeacraneInputError(f"reference.kind: must be \"planned\" or \"step\", got "
+                                 f"{shown(kind)}")  # fmt: skip
+    return ReferenceSettings(kind=kind)
 
 
 def _deck_place(deck: dict[str, Any]) -> tuple[tuple[float, float, float], float]:
