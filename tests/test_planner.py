@@ -212,3 +212,39 @@ def test_the_full_scale_oblique_sea_is_no_worse_than_without_compensation():
         off = compute_all(simulate(replace(sc, controller=replace(
             sc.controller, roll_compensation=False)), engine="compiled"))
         assert on["payload_band_radius_m"] <= 1.05 * off["payload_band_radius_m"], seed
+
+
+def test_the_plan_follows_the_hoists_rope():
+    # planned for the rope the hoist pays out (l θ̈ + 2 l̇ θ̇ + g θ = −a), the move leaves
+    # no sway on the true time-varying pendulum; the constant-rope plan would
+    from scipy.integrate import solve_ivp
+
+    profile = ((0.0, 0.9), (0.5, 0.9), (2.5, 0.4), (8.0, 0.4))
+    state = interpreted(plan_state)
+
+    def residual(plan):
+        block = pack_plan(plan, 0.0)
+
+        def rhs(t, z):
+            length = np.interp(t, [p[0] for p in profile], [p[1] for p in profile])
+            rate = -0.25 if 0.5 <= t < 2.5 else 0.0
+            a = state(block, 0, t, t)[2]
+            return [z[1], (-a - 2.0 * rate * z[1] - G * z[0]) / length]
+
+        end = plan.duration + 0.5
+        sol = solve_ivp(rhs, (0.0, end), [0.0, 0.0], max_step=2e-3, rtol=1e-9, atol=1e-12)
+        th, thd = sol.y[:, -1]
+        return math.hypot(th, thd / math.sqrt(G / 0.4))
+
+    hoisted = plan_move(0.5, 0.9, G, 2.0, 0.9, rope_profile=profile)
+    fixed = plan_move(0.5, 0.9, G, 2.0, 0.9)
+    assert residual(hoisted) < 2e-3 < 0.05 < residual(fixed)
+
+
+def test_hoist_transfer_plans_with_its_hoist():
+    data = builtin_data("hoist-transfer")
+    planned = compute_all(simulate(parse_scenario(copy.deepcopy(data)), engine="compiled"))
+    data["reference"] = {"kind": "step"}
+    step = compute_all(simulate(parse_scenario(data), engine="compiled"))
+    assert planned["sway_band_rad"] < 0.2 * step["sway_band_rad"]
+    assert planned["payload_overshoot_m"] < 0.03 * 0.5 < step["payload_overshoot_m"]

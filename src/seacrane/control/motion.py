@@ -13,7 +13,8 @@ For each axis (the trolley; the gantry for the 3-D controllers):
    more without running away;
 4. the plan (``[reference] kind = "planned"``) takes what is left,
    (a_lim − c·a_comp)·`ACCEL_MARGIN`, `SPEED_MARGIN`·v_max and `JERK_MARGIN`·j_max:
-   the minimum-time rest-to-rest move with zero residual sway (`plan_move`; the ZVD
+   the minimum-time rest-to-rest move with zero residual sway (`plan_move`, for the
+   hoist's planned rope where the scenario hoists during the move; the ZVD
    shaper gets the rigid profile and shapes it itself); the trolley's and the gantry's
    moves end together (the shorter is re-planned to the longer's duration).
 """
@@ -39,7 +40,8 @@ from seacrane.control.planner import (
 from seacrane.control.trajectory import compensated_gantry_reference, compensated_reference
 from seacrane.jit import interpreted
 
-__all__ = ["motion_for", "axis_limits", "compensation_needs", "reference_warnings"]
+__all__ = ["motion_for", "axis_limits", "compensation_needs", "reference_warnings",
+           "rope_profile"]
 
 _NEED_STEP = 0.05
 """Grid of the compensation's need [s]."""
@@ -125,7 +127,16 @@ def _axis_plan(sc: Any, distance: float, gantry: bool, rigid: bool, need: float,
     accel = max(a_lim - scale * need, 0.05 * a_lim) * ACCEL_MARGIN
     return plan_move(float(distance), float(sc.nominal.rope_length), float(g),
                      speed * SPEED_MARGIN, accel, jerk * JERK_MARGIN, zero_sway=not rigid,
-                     duration=duration)  # fmt: skip
+                     duration=duration, rope_profile=rope_profile(sc))  # fmt: skip
+
+
+def rope_profile(sc: Any) -> tuple[tuple[float, float], ...] | None:
+    """The hoist's planned rope ((t [s], l [m]) waypoints) where the scenario hoists
+    (the plan is made for the pendulum whose rope changes so), None for a constant rope."""
+    hoist = getattr(sc, "hoist", None)
+    if hoist is None or len({length for _, length in hoist.profile}) < 2:
+        return None
+    return tuple((float(t), float(length)) for t, length in hoist.profile)
 
 
 def _target_x(sc: Any) -> float:

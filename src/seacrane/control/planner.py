@@ -44,6 +44,7 @@ import enum
 import functools
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -77,9 +78,10 @@ class PlanParam(enum.IntEnum):
     STEP = 4
     """h = T/N [s]."""
     OMEGA = 5
-    """ω = √(g/l) of the nominal pendulum [rad/s]."""
+    """ω = √(g/l) of the nominal pendulum at the start [rad/s]."""
     SWAY_GAIN = 6
-    """c of ϑ̈ + ω²ϑ = c·a [1/m] (−1/l; 0 for a rigid plan: no sway reference)."""
+    """c of ϑ̈ + ω²ϑ = c·a [1/m] at the start (−1/l; 0 for a rigid plan: no sway
+    reference)."""
     ACCEL = 7
     """Knot accelerations a_k [m/s²]."""
     POSITION = 7 + (PLAN_INTERVALS + 1)
@@ -90,9 +92,14 @@ class PlanParam(enum.IntEnum):
     """Knot sway ϑ_k [rad]."""
     SWAY_RATE = 7 + 4 * (PLAN_INTERVALS + 1)
     """Knot sway rates ϑ̇_k [rad/s]."""
+    INTERVAL_OMEGA = 7 + 5 * (PLAN_INTERVALS + 1)
+    """ω_k of each interval [rad/s] (the rope at its middle; N + 1 entries, the last
+    repeats)."""
+    INTERVAL_GAIN = 7 + 6 * (PLAN_INTERVALS + 1)
+    """c_k = −1/l_k of each interval [1/m] (0: a rigid plan)."""
 
 
-PLAN_SIZE = PlanParam.SWAY_RATE + PLAN_INTERVALS + 1
+PLAN_SIZE = PlanParam.INTERVAL_GAIN + PLAN_INTERVALS + 1
 """Length of a packed plan."""
 
 
@@ -115,6 +122,9 @@ class MovePlan:
     zero_sway : bool
         True: planned for zero residual sway (the sway reference is the pendulum's
         response); False: a rigid profile (no sway reference).
+    rope_profile : tuple of (float, float) or None
+        The hoist's planned rope (t [s], l [m]) waypoints where the rope changes during
+        the move (`interval_ropes`); None: the constant ``rope_length``.
     """
 
     distance: float
@@ -123,6 +133,7 @@ class MovePlan:
     rope_length: float
     gravity: float
     zero_sway: bool
+    rope_profile: tuple[tuple[float, float], ...] | None = None
 
     def __post_init__(self) -> None:  # a tuple: the plan is hashable (a cache key)
         object.__setattr__(self, "accelerations",
@@ -138,10 +149,16 @@ class MovePlan:
         """ω = √(g/l) [rad/s]."""
         return math.sqrt(self.gravity / self.rope_length)
 
+    def ropes(self) -> tuple[np.ndarray, np.ndarray]:
+        """(l_k [m], l̇_k [m/s]) of each interval (`interval_ropes`)."""
+        return interval_ropes(self.intervals, self.duration, self.rope_length,
+                              self.rope_profile)  # fmt: skip
+
     def knots(self) -> np.ndarray:
         """(N + 1, 4): position from the start [m], velocity [m/s], sway ϑ [rad] and its
         rate [rad/s] at the knots (the sway of the nominal pendulum, c = −1/l)."""
-        maps = _knot_maps(self.intervals, self.duration, self.omega, -1.0 / self.rope_length)
+        ropes, rates = self.ropes()
+        maps = _knot_maps(self.intervals, self.duration, self.gravity, ropes, rates)
         return np.einsum("kij,j->ki", maps, np.asarray(self.accelerations))
 
     def peak_speed(self) -> float:
@@ -168,26 +185,78 @@ def _interval_maps(h: float, omega: float, c: float) -> tuple[np.ndarray, np.nda
     return phi, g0, g1
 
 
-def _knot_maps(n: int, duration: float, omega: float, c: float) -> np.ndarray:
+def _hoisting_maps(h: float, gravity: float, rope: float,
+                   rate: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """`_interval_maps` of a rope paid out at l̇ = ``rate`` [m/s] about l = ``rope`` [m]:
+    the linearised l ϑ̈ + 2 l̇ ϑ̇ + g ϑ = −a with l, l̇ frozen at the interval's middle,
+    solved by the matrix exponential of (ϑ, ϑ̇, a_k, σ·s, σ)."""
+    from scipy.linalg import expm
+
+    a = np.zeros((5, 5))
+    a[0, 1] = 1.0
+    a[1, 0], a[1, 1] = -gravity / rope, -2.0 * rate / rope
+    a[1, 2] = a[1, 3] = -1.0 / rope
+    a[3, 4] = 1.0
+    e = expm(a * h)
+    phi = np.array([[1.0, h, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0],
+                    [0.0, 0.0, e[0, 0], e[0, 1]], [0.0, 0.0, e[1, 0], e[1, 1]]])  # fmt: skip
+    # a_k enters as itself and through σ = (a_{k+1} − a_k)/h
+    g0 = np.array([h * h / 3.0, h / 2.0, e[0, 2] - e[0, 4] / h, e[1, 2] - e[1, 4] / h])
+    g1 = np.array([h * h / 6.0, h / 2.0, e[0, 4] / h, e[1, 4] / h])
+    return phi, g0, g1
+
+
+def interval_ropes(n: int, duration: float, rope_length: float,
+                   profile: tuple[tuple[float, float], ...] | None,
+                   ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """(l_k [m], l̇_k [m/s]) at the middle of each of the ``n`` intervals of a move of
+    ``duration`` [s]: the hoist's planned rope (``profile``, (t [s], l [m]) waypoints,
+    linear between them, held outside) or the constant ``rope_length`` [m]."""
+    if profile is None or duration == 0.0:
+        return np.full(n, float(rope_length)), np.zeros(n)
+    times = np.array([p[0] for p in profile])
+    lengths = np.array([p[1] for p in profile])
+    mid = (np.arange(n) + 0.5) * (duration / n)
+    ropes = np.interp(mid, times, lengths)
+    if len(times) < 2:
+        return ropes, np.zeros(n)
+    seg = np.clip(np.searchsorted(times, mid, side="right") - 1, 0, len(times) - 2)
+    slopes = np.diff(lengths) / np.diff(times)
+    inside = (mid >= times[0]) & (mid < times[-1])
+    return ropes, np.where(inside, slopes[seg], 0.0)
+
+
+def _knot_maps(n: int, duration: float, gravity: float, ropes: np.ndarray,
+               rates: np.ndarray) -> np.ndarray:  # fmt: skip
     """(N + 1, 4, N + 1): the knot states z_k = M_k a as linear maps of the knot
-    accelerations (z_0 = 0)."""
-    phi, g0, g1 = _interval_maps(duration / n, omega, c)
+    accelerations (z_0 = 0), the rope of interval k ``ropes[k]`` [m] paid out at
+    ``rates[k]`` [m/s]."""
+    h = duration / n
     maps = np.zeros((n + 1, 4, n + 1))
+    cache: dict[tuple[float, float], tuple] = {}
     for k in range(n):
+        key = (float(ropes[k]), float(rates[k]))
+        if key not in cache:
+            cache[key] = (_interval_maps(h, math.sqrt(gravity / key[0]), -1.0 / key[0])
+                          if key[1] == 0.0 else _hoisting_maps(h, gravity, *key))
+        phi, g0, g1 = cache[key]
         maps[k + 1] = phi @ maps[k]
         maps[k + 1][:, k] += g0
         maps[k + 1][:, k + 1] += g1
     return maps
 
 
-def _solve(n: int, duration: float, distance: float, omega: float, c: float,
-           speed_max: float, accel_max: float, jerk_max: float,
-           zero_sway: bool) -> np.ndarray | None:  # fmt: skip
+def _solve(n: int, duration: float, distance: float, gravity: float, rope_length: float,
+           profile: tuple[tuple[float, float], ...] | None, speed_max: float,
+           accel_max: float, jerk_max: float, zero_sway: bool) -> np.ndarray | None:  # fmt: skip
     """The knot accelerations of least Σ|a_k| that move ``distance`` in ``duration``
     within the limits (None: infeasible)."""
     from scipy.optimize import linprog
 
-    maps = _knot_maps(n, duration, omega, c)
+    ropes, rates = interval_ropes(n, duration, rope_length, profile)
+    maps = _knot_maps(n, duration, gravity, ropes, rates)
+    omega = math.sqrt(gravity / float(ropes[-1]))
+    c = -1.0 / float(ropes[-1])
     h = duration / n
     m = n + 1
     # variables: a (m), u (m) with u >= |a|; minimise Σ u
@@ -247,8 +316,9 @@ def _check_limits(speed_max: float, accel_max: float, jerk_max: float) -> None:
 @functools.lru_cache(maxsize=256)
 def plan_move(distance: float, rope_length: float, gravity: float, speed_max: float,
               accel_max: float, jerk_max: float = math.inf, *, zero_sway: bool = True,
-              duration: float | None = None,
-              intervals: int = PLAN_INTERVALS) -> MovePlan:  # fmt: skip
+              duration: float | None = None, intervals: int = PLAN_INTERVALS,
+              rope_profile: tuple[tuple[float, float], ...] | None = None,
+              ) -> MovePlan:  # fmt: skip
     """The minimum-time rest-to-rest move (or, with ``duration``, the move of that
     duration of least Σ|a_k|).
 
@@ -267,27 +337,34 @@ def plan_move(distance: float, rope_length: float, gravity: float, speed_max: fl
         make the trolley and the gantry end together).
     intervals : int
         N.
+    rope_profile : tuple of (float, float), optional
+        The hoist's planned rope, (t [s], l [m]) waypoints: the move is planned for the
+        pendulum whose rope changes so (re-planned as the rope changes while hoisting);
+        ``rope_length`` is then its length at the start.
 
     Returns
     -------
     MovePlan
     """
     _check_limits(speed_max, accel_max, jerk_max)
-    omega = math.sqrt(gravity / rope_length)
-    c = -1.0 / rope_length
+    profile = rope_profile if zero_sway else None
+    omega = math.sqrt(gravity / max([rope_length] + [p[1] for p in (profile or ())]))
 
     def solve(t: float) -> np.ndarray | None:
-        return _solve(intervals, t, distance, omega, c, speed_max, accel_max, jerk_max,
-                      zero_sway)  # fmt: skip
+        return _solve(intervals, t, distance, gravity, rope_length, profile, speed_max,
+                      accel_max, jerk_max, zero_sway)  # fmt: skip
+
+    def made(t: float, a: Any) -> MovePlan:
+        return MovePlan(distance, t, a, rope_length, gravity, zero_sway, profile)
 
     if distance == 0.0:
-        return MovePlan(0.0, 0.0, np.zeros(intervals + 1), rope_length, gravity, zero_sway)
+        return made(0.0, np.zeros(intervals + 1))
     if duration is not None:
         a = solve(duration)
         if a is None:
             raise SeacraneInputError(f"reference: no move of {distance:g} m in {duration:g} s "
                                      f"within the limits")  # fmt: skip
-        return MovePlan(distance, duration, a, rope_length, gravity, zero_sway)
+        return made(duration, a)
     lo = _lower_bound(distance, speed_max, accel_max)
     period = 2.0 * math.pi / omega
     hi = lo + (0.5 * period if zero_sway else 0.0)  # a ZV-shaped bang-bang is feasible
@@ -310,20 +387,21 @@ def plan_move(distance: float, rope_length: float, gravity: float, speed_max: fl
             lo = mid
         else:
             hi, a_hi = mid, a_mid
-    return MovePlan(distance, hi, a_hi, rope_length, gravity, zero_sway)
+    return made(hi, a_hi)
 
 
 def minimum_transfer_time(distance: float, rope_length: float, gravity: float,
-                          speed_max: float, accel_max: float,
-                          jerk_max: float = math.inf) -> float:  # fmt: skip
+                          speed_max: float, accel_max: float, jerk_max: float = math.inf,
+                          rope_profile: tuple[tuple[float, float], ...] | None = None,
+                          ) -> float:  # fmt: skip
     """The minimum time [s] of a rest-to-rest move of ``distance`` [m] with zero residual
-    sway of the linearised pendulum of length ``rope_length`` [m] (g [m/s²]) within
-    v_max [m/s], a_max [m/s²] and j_max [m/s³], on the fine grid `BOUND_INTERVALS`: the
-    reported ``transfer_time_bound_s``."""
+    sway of the linearised pendulum of length ``rope_length`` [m] (or the hoist's
+    ``rope_profile``; g [m/s²]) within v_max [m/s], a_max [m/s²] and j_max [m/s³], on the
+    fine grid `BOUND_INTERVALS`: the reported ``transfer_time_bound_s``."""
     if distance == 0.0:
         return 0.0
     return plan_move(distance, rope_length, gravity, speed_max, accel_max, jerk_max,
-                     intervals=BOUND_INTERVALS).duration  # fmt: skip
+                     intervals=BOUND_INTERVALS, rope_profile=rope_profile).duration  # fmt: skip
 
 
 def residual_sway(plan: MovePlan, rope_length: float) -> float:
@@ -333,7 +411,9 @@ def residual_sway(plan: MovePlan, rope_length: float) -> float:
     omega = math.sqrt(plan.gravity / rope_length)
     if plan.duration == 0.0:
         return 0.0
-    maps = _knot_maps(plan.intervals, plan.duration, omega, -1.0 / rope_length)
+    n = plan.intervals
+    maps = _knot_maps(n, plan.duration, plan.gravity, np.full(n, float(rope_length)),
+                      np.zeros(n))  # fmt: skip
     z = maps[-1] @ np.asarray(plan.accelerations)
     return float(math.hypot(z[2], z[3] / omega))
 
@@ -359,6 +439,12 @@ def pack_plan(plan: MovePlan | None, start: float) -> np.ndarray:
     out[PlanParam.STEP] = plan.duration / PLAN_INTERVALS
     out[PlanParam.OMEGA] = plan.omega
     out[PlanParam.SWAY_GAIN] = -1.0 / plan.rope_length if plan.zero_sway else 0.0
+    ropes, _ = plan.ropes()
+    ropes = np.append(ropes, ropes[-1])
+    out[PlanParam.INTERVAL_OMEGA : PlanParam.INTERVAL_OMEGA + n1] = np.sqrt(plan.gravity
+                                                                            / ropes)
+    if plan.zero_sway:
+        out[PlanParam.INTERVAL_GAIN : PlanParam.INTERVAL_GAIN + n1] = -1.0 / ropes
     out[PlanParam.ACCEL : PlanParam.ACCEL + n1] = plan.accelerations
     out[PlanParam.POSITION : PlanParam.POSITION + n1] = knots[:, 0]
     out[PlanParam.VELOCITY : PlanParam.VELOCITY + n1] = knots[:, 1]
@@ -392,10 +478,10 @@ def plan_state(cp: np.ndarray, off: int, t: float, clock: float) -> tuple:
     a = a0 + slope * s
     v = v0 + a0 * s + 0.5 * slope * s * s
     p = p0 + v0 * s + 0.5 * a0 * s * s + slope * s * s * s / 6.0
-    c = cp[off + PlanParam.SWAY_GAIN]
+    c = cp[off + PlanParam.INTERVAL_GAIN + k]
     if c == 0.0:
         return start + p, v, a, 0.0, 0.0
-    w = cp[off + PlanParam.OMEGA]
+    w = cp[off + PlanParam.INTERVAL_OMEGA + k]
     w2 = w * w
     big_a = cp[off + PlanParam.SWAY + k] - c * a0 / w2
     big_b = (cp[off + PlanParam.SWAY_RATE + k] - c * slope / w2) / w

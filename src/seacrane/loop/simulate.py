@@ -351,7 +351,7 @@ def transfer_time_bound(scenario: Scenario) -> float:
     residual sway of the plant's linearised pendulum within the drives' full limits
     (`seacrane.control.planner.minimum_transfer_time`; the slower axis); NaN where an
     axis that moves has no finite acceleration limit, 0 without a move."""
-    from seacrane.control.motion import axis_limits
+    from seacrane.control.motion import axis_limits, rope_profile
     from seacrane.control.planner import minimum_transfer_time
 
     crane = scenario.crane
@@ -367,7 +367,8 @@ def transfer_time_bound(scenario: Scenario) -> float:
         if not math.isfinite(a_lim):
             return math.nan
         bound = max(bound, minimum_transfer_time(float(distance), float(scenario.rope_length),
-                                                 float(crane.gravity), speed, a_lim, jerk))
+                                                 float(crane.gravity), speed, a_lim, jerk,
+                                                 rope_profile(scenario)))
     return bound
 
 
