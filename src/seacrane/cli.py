@@ -15,10 +15,11 @@ import math
 import os
 import sys
 import time
+import warnings
 from pathlib import Path
 
 from seacrane import __version__
-from seacrane.errors import SeacraneClusterError, SeacraneInputError
+from seacrane.errors import SeacraneClusterError, SeacraneInputError, SeacraneWarning
 from seacrane.io import check_output_folder
 from seacrane.validation import did_you_mean
 
@@ -30,6 +31,17 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _show_warning(message: Warning | str, category: type[Warning], filename: str,
+                  lineno: int, file: object = None, line: str | None = None) -> None:
+    """`warnings.showwarning` of the command line: a `SeacraneWarning` as one
+    ``seacrane: warning: ...`` line on stderr (other warnings as Python shows them)."""
+    if issubclass(category, SeacraneWarning):
+        print(f"seacrane: warning: {' '.join(str(message).split())}", file=sys.stderr,
+              flush=True)  # fmt: skip
+        return
+    sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
 
 
 def _progress(line: str) -> None:
@@ -123,6 +135,10 @@ def _keep_inputs(folder: Path, names: list[str], scenario: str,
 
     check_own_outputs(folder, names)
 
+
+SUMMARY_LEAD = ("payload_band_radius_m", "sway_band_rad", "delta_band_rad")
+"""The metrics `seacrane run` prints first: the horizontal payload error and the sway in
+both planes (θ, δ), so that an out-of-plane swing is not hidden below in-plane numbers."""
 
 RUN_FORMATS = ("csv", "npz", "mat")
 """The run files `seacrane run --format` writes."""
@@ -219,8 +235,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(f"  controller: {result.meta.get('controller', args.controller)} (recorded in the "
           "run's metadata)")
     width = max(len(name) for name in metrics)
-    for name, value in metrics.items():
-        print(f"  {name:<{width}} {value:12.6g} {METRICS[name][0]}")
+    for name in (*SUMMARY_LEAD, *(n for n in metrics if n not in SUMMARY_LEAD)):
+        print(f"  {name:<{width}} {metrics[name]:12.6g} {METRICS[name][0]}")
     print(f"wrote {out / scenario.id}.{{{','.join(written)}}}")
     if not result.ok:
         what = "controller failed" if result.status == "failed" else "run diverged"
@@ -723,7 +739,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return EXIT_INPUT
     try:
-        return int(args.func(args))
+        with warnings.catch_warnings():
+            warnings.simplefilter("default", SeacraneWarning)  # each text once per command
+            warnings.showwarning = _show_warning
+            return int(args.func(args))
     except SeacraneInputError as exc:
         print(f"seacrane: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return EXIT_INPUT

@@ -326,11 +326,11 @@ def format_poles(poles: np.ndarray) -> str:
 
 def own_controller_name(scenario: Any) -> str | None:
     """The name of the scenario's own controller (``fsmc``, ``smc``, ``fsmc-3d``,
-    ``smc-3d``), None for a user controller."""
+    ``smc-3d``: 3-D where ``scenario.own_3d`` is given), None for a user controller."""
     if scenario.user_controller is not None:
         return None
     base = "fsmc" if scenario.controller.fuzzy else "smc"
-    return f"{base}-3d" if scenario.controller_3d is not None else base
+    return f"{base}-3d" if scenario.own_3d is not None else base
 
 
 def fit_warnings(scenario: Any, names: Any = None) -> list[str]:

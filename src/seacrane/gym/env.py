@@ -124,14 +124,16 @@ class CraneEnv(gym.Env):
                  force_scale: float | None = None) -> None:  # fmt: skip
         self._source = scenario
         self.scenario = sc = load_scenario(scenario)
-        if self.three_d and sc.controller_3d is None:
+        if self.three_d and sc.own_3d is None:
             raise SeacraneInputError(
                 f"scenario: {sc.id} has no [controller_3d]: seacrane/Crane3D-v0 drives the "
                 "trolley and the gantry of a 3-D scenario; use seacrane/Crane-v0")
-        if not self.three_d and (sc.controller_3d is not None or sc.landing is not None):
+        if not self.three_d and (sc.own_3d is not None or sc.landing is not None):
+            why = ("" if sc.default_3d is None else " (its base leaves the crane's plane and "
+                   "a gantry is declared; [controller] kind = \"planar\" keeps it planar)")
             raise SeacraneInputError(
-                f"scenario: {sc.id} is a 3-D scenario; seacrane/Crane-v0 drives the trolley "
-                "of a planar one (seacrane/Crane3D-v0 drives this one)")
+                f"scenario: {sc.id} is a 3-D scenario{why}; seacrane/Crane-v0 drives the "
+                "trolley of a planar one (seacrane/Crane3D-v0 drives this one)")
         self.reward_weights = reward if reward is not None else RewardWeights()
         crane = sc.crane
         if force_scale is not None:

@@ -24,13 +24,16 @@ from seacrane.plant.ship import LandingDeck, RecordedMotion, ShipMotion
 from seacrane.validation import finite, identifier, non_negative, positive, shown, text_line
 
 __all__ = ["SimulationSettings", "Scenario", "MAX_ID_LENGTH", "MEMORY_BUDGET_BYTES",
-           "AXIAL_STEPS_MIN"]
+           "AXIAL_STEPS_MIN", "CONTROLLER_KINDS"]
 
 MAX_SEED = 2**63 - 1
 """The largest seed: numpy seeds take any integer, but stores and manifests keep int64."""
 
 MAX_ID_LENGTH = 64
 """Longest scenario id [characters]."""
+CONTROLLER_KINDS = ("auto", "planar")
+"""``[controller] kind``: ``"auto"`` (the 3-D FSMC where the run leaves the plane and a
+gantry is declared) or ``"planar"`` (the planar SMC/FSMC always)."""
 MEMORY_BUDGET_BYTES = 2 * 2**30
 """The most one run may allocate [bytes] (2 GiB): checked before anything is allocated."""
 GRID_ROWS_BOUND = 18
@@ -200,7 +203,18 @@ class Scenario:
         The hoist and its rope-length profile; None for a constant rope.
     controller_3d : Smc3dParameters or None
         The 3-D FSMC's gantry and hoist channels: when given, the scenario's own controller
-        is the 3-D FSMC (`seacrane.control.smc3d`), whose trolley channel is ``controller``.
+        is the 3-D FSMC (`seacrane.control.smc3d`), whose trolley channel is ``controller``;
+        the named 3-D controllers (``fsmc-3d``, ``lqr-3d``) take their gantry channel from it.
+    controller_kind : str
+        ``[controller] kind``: ``"auto"`` (default) lets the scenario's own controller be
+        the 3-D FSMC where the run leaves the plane and a gantry is declared (``default_3d``);
+        ``"planar"`` keeps the planar SMC/FSMC.
+    default_3d : Smc3dParameters or None
+        The gantry and hoist channels the scenario's own controller takes by the rule of
+        ``controller_kind = "auto"`` (no ``controller_3d``, the base pitches, surges or
+        yaws, ``crane.gantry_mass > 0``), designed for the crane as a ``[controller_3d]``
+        would be; None otherwise. Only the scenario's own controller reads it: the named
+        controllers (``fsmc``, ``fsmc-3d``, ...) are as without it. See `own_3d`.
     landing : LandingDeck or None
         A landing spot on a second vessel: the run ends when the payload touches it (the
         payload's targets are the spot's X and Y; a hoist must lower it there).
@@ -246,6 +260,8 @@ class Scenario:
     pd: PdParameters = PdParameters()
     zvd: ZvdShaperParameters = ZvdShaperParameters()
     rope: ElasticRope | None = None
+    controller_kind: str = "auto"
+    default_3d: Smc3dParameters | None = None
 
     def __post_init__(self) -> None:
         identifier("id", self.id, MAX_ID_LENGTH)
@@ -270,6 +286,17 @@ class Scenario:
             raise SeacraneInputError(
                 "controller_3d: a user controller (controller.user) replaces the built-in "
                 "laws, so [controller_3d] would be ignored; remove one of them")
+        if self.controller_kind not in CONTROLLER_KINDS:
+            raise SeacraneInputError(
+                f"controller.kind: must be one of {', '.join(map(repr, CONTROLLER_KINDS))} "
+                f"(\"auto\": the 3-D FSMC where the run leaves the plane and a gantry is "
+                f"declared; \"planar\": the planar SMC/FSMC), got {shown(self.controller_kind)}")
+        if self.default_3d is not None and (self.controller_3d is not None
+                                            or self.user_controller is not None
+                                            or self.controller_kind != "auto"):  # fmt: skip
+            raise SeacraneInputError(
+                "default_3d: only for the scenario's own built-in controller of kind \"auto\" "
+                "without a [controller_3d] (controller_3d gives the 3-D channels otherwise)")
         if (self.controller_3d is not None and self.controller_3d.deck_compensation
                 and self.landing is None):  # fmt: skip
             raise SeacraneInputError(
@@ -304,6 +331,12 @@ class Scenario:
             self._check_landing(self.landing)
         if self.rope is not None:
             self._check_axial_mode(self.rope)
+
+    @property
+    def own_3d(self) -> Smc3dParameters | None:
+        """The gantry and hoist channels of the scenario's own controller: ``controller_3d``,
+        else ``default_3d``; None where the own controller is the planar SMC/FSMC."""
+        return self.controller_3d if self.controller_3d is not None else self.default_3d
 
     @property
     def shortest_rope(self) -> float:

@@ -22,6 +22,7 @@ import functools
 import math
 import threading
 import time
+import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, fields
 from typing import Any
@@ -40,7 +41,7 @@ from seacrane.control.protocol import (
 )
 from seacrane.control.smc import SlidingModeController
 from seacrane.control.smc3d import Fsmc3dController
-from seacrane.errors import SeacraneInputError
+from seacrane.errors import SeacraneInputError, SeacraneWarning
 from seacrane.jit import (
     NUMBA_AVAILABLE,
     compile_kernel,
@@ -110,6 +111,8 @@ __all__ = [
     "run_batch",
     "RunSummary",
     "scenario_controller",
+    "leaves_plane",
+    "plane_warnings",
     "warm_up",
     "COMPILE_BUDGET_S",
     "interpreted_estimate_s",
@@ -155,9 +158,10 @@ def interpreted_estimate_s(samples: int, substeps: int, mode: int) -> float:
 
 def scenario_controller(scenario: Scenario) -> SlidingModeController | Fsmc3dController:
     """The scenario's own controller (its SMC/FSMC, or the 3-D FSMC where the scenario has
-    a ``controller_3d``), freshly built."""
-    if scenario.controller_3d is not None:
-        return Fsmc3dController(scenario.controller, scenario.controller_3d, scenario.nominal,
+    a ``controller_3d`` or the default rule makes it 3-D, ``Scenario.own_3d``), freshly
+    built."""
+    if scenario.own_3d is not None:
+        return Fsmc3dController(scenario.controller, scenario.own_3d, scenario.nominal,
                                 scenario.target_payload_y, scenario.estimator)  # fmt: skip
     return SlidingModeController(scenario.controller, scenario.nominal,
                                  scenario.target_payload_y, scenario.estimator)  # fmt: skip
@@ -230,6 +234,17 @@ def _ship_source(motion: Any, size: int, dt: float, grid_out: np.ndarray | None
     return sp, grid, in_plane
 
 
+def leaves_plane(ship: Any, simulation: Any) -> bool:
+    """Whether a run of ``simulation`` on ``ship`` is out of the crane's plane by the loop's
+    own test (the one that picks the plant model in `prepare`): the base pitches, surges
+    (a_x) or yaws somewhere on the run's integrator grid, or the sway starts with δ ≠ 0.
+    In the plane the out-of-plane sway δ stays 0 and the planar model is exact."""
+    n_sub = simulation.substeps
+    size = 2 * simulation.samples * n_sub + 1
+    _, _, in_plane = _ship_source(ship, size, simulation.control_period / n_sub, None)
+    return not in_plane or simulation.initial_sway_delta != 0.0
+
+
 _OUT_OF_PLANE_ROWS = (ShipRow.PITCH, ShipRow.PITCH_DOT, ShipRow.PITCH_DDOT,
                       ShipRow.BASE_ACCEL_X, ShipRow.YAW_DOT, ShipRow.YAW_DDOT)  # fmt: skip
 """Grid rows whose motion makes δ ≡ 0 inexact (the planar model is used only without)."""
@@ -293,6 +308,8 @@ class Prepared:
     ast: np.ndarray
     mp: np.ndarray
     traces: bool
+    out_of_plane: bool = False
+    """The run leaves the crane's plane (`leaves_plane`)."""
 
     @property
     def samples(self) -> int:
@@ -334,7 +351,7 @@ def _drives_gantry(scenario: Scenario, ctl: Any) -> bool:
     """Whether the controller commands the gantry force (a 3-D controller): the gantry is
     then an actuated axis of the plant."""
     if isinstance(ctl, _OwnController):
-        return scenario.controller_3d is not None
+        return scenario.own_3d is not None
     return bool(getattr(ctl, "drives_gantry", False))
 
 
@@ -414,7 +431,7 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
     sim = scenario.simulation
     ts, n_sub, n = sim.control_period, sim.substeps, sim.samples
     dt = ts / n_sub
-    ctl = (_OWN[(bool(scenario.controller.fuzzy), scenario.controller_3d is not None)]
+    ctl = (_OWN[(bool(scenario.controller.fuzzy), scenario.own_3d is not None)]
            if controller is None and scenario.user_controller is None
            else _resolve_controller(scenario, controller))
     sp, grid, in_plane = _ship_source(scenario.ship, 2 * n * n_sub + 1, dt, grid_out)
@@ -463,7 +480,7 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
         kind, cp, cs0 = _packed_controller(scenario.controller, scenario.nominal,
                                            float(scenario.target_payload_y),
                                            scenario.estimator,
-                                           scenario.controller_3d)  # fmt: skip
+                                           scenario.own_3d)  # fmt: skip
         cs = cs0.copy()
     elif isinstance(ctl, KernelController):
         kind, cp, cs = int(ctl.kind), ctl.parameter_vector.view(), ctl.initial_state.copy()
@@ -479,6 +496,7 @@ def prepare(scenario: Scenario, controller: Any = None, *, traces: bool = True,
         ap=ap, ast=initial_actuator_state(),
         mp=_metric_parameters(scenario),
         traces=traces,
+        out_of_plane=not in_plane or sim.initial_sway_delta != 0.0,
     )  # fmt: skip
 
 
@@ -783,20 +801,64 @@ def simulate(scenario: Scenario, controller: Any = None, *,
         Series at the control instants; ``status`` is ``"diverged"`` when the run stopped
         early (or ``"failed"`` when a Python controller failed), with the samples up to
         that point and the reason in ``message``.
+
+    Warns (`seacrane.errors.SeacraneWarning`, through `warnings`) where a 3-D controller
+    drives a gantry of ``crane.gantry_mass = 0``, and where the run leaves the crane's
+    plane while the scenario's own controller stays planar for want of a declared gantry
+    (`plane_warnings`).
     """
     compiled = _check_engine(engine)
     sim = scenario.simulation
     p = prepare(scenario, controller,
                 grid_out=_thread_grid(2 * sim.samples * sim.substeps + 1))  # fmt: skip
     if isinstance(p.controller, KernelController | _OwnController):
-        return _run_kernel(p, compiled, auto=engine == "auto")
-    if not (callable(getattr(p.controller, "step", None))
-            and callable(getattr(p.controller, "reset", None))):  # fmt: skip
-        raise SeacraneInputError(
-            f"controller: must be a controller name, a KernelController or an object with "
-            f"reset() and step(Measurement), got {type(p.controller).__name__}"
-        )
-    return _run_python_controller(p, compiled)
+        result = _run_kernel(p, compiled, auto=engine == "auto")
+    else:
+        if not (callable(getattr(p.controller, "step", None))
+                and callable(getattr(p.controller, "reset", None))):  # fmt: skip
+            raise SeacraneInputError(
+                f"controller: must be a controller name, a KernelController or an object "
+                f"with reset() and step(Measurement), got {type(p.controller).__name__}"
+            )
+        result = _run_python_controller(p, compiled)
+    for text in plane_warnings(p, result):
+        warnings.warn(text, SeacraneWarning, stacklevel=2)
+    return result
+
+
+def plane_warnings(p: Prepared, result: SimulationResult) -> list[str]:
+    """The warnings of a run about the two sway planes (each one line, without a prefix).
+
+    * A controller that drives the gantry (``fsmc-3d``, a ``[controller_3d]``, ...) on a
+      crane with ``crane.gantry_mass = 0``: the model then takes the gantry bridge as
+      massless, the gantry drive moving only the trolley and the payload.
+    * A run out of the crane's plane (`leaves_plane`) whose own controller stays the planar
+      SMC/FSMC because no gantry is declared (``crane.gantry_mass = 0``,
+      ``[controller] kind = "auto"``): the out-of-plane sway δ is left alone; the warning
+      gives the δ band and the horizontal payload radius the run measured.
+    """
+    sc = p.scenario
+    name = _controller_name(p.controller)
+    out: list[str] = []
+    if sc.crane.gantry_mass == 0.0 and _drives_gantry(sc, p.controller):
+        out.append(
+            f"{sc.id}: {name} drives the gantry, but crane.gantry_mass = 0: the model takes "
+            f"the gantry bridge as massless (the gantry drive moves only the trolley and the "
+            f"payload); declare the bridge's mass with [crane] gantry_mass [kg]")
+    if (p.out_of_plane and isinstance(p.controller, _OwnController)
+            and sc.own_3d is None and sc.crane.gantry_mass == 0.0
+            and sc.controller_kind == "auto"):  # fmt: skip
+        m = compute_all(result)
+        out.append(
+            f"{sc.id}: the run leaves the crane's plane (the base pitches, surges or yaws) "
+            f"but the scenario's own controller is the planar {name}, which leaves the "
+            f"out-of-plane sway alone: delta_band_rad {m['delta_band_rad']:.3g} rad, "
+            f"payload_band_radius_m {m['payload_band_radius_m']:.3g} m (sway_band_rad "
+            f"{m['sway_band_rad']:.3g} rad) after band_start; no gantry is declared: give "
+            f"[crane] gantry_mass [kg] (the gantry bridge, > 0) and the own controller "
+            f"becomes the 3-D FSMC that holds both planes, or set [controller] kind = "
+            f"\"planar\" to keep the planar one")
+    return out
 
 
 # --------------------------------------------------------------------------------------

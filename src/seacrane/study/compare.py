@@ -57,7 +57,7 @@ def default_metrics(scenario: Scenario, names: list[str]) -> list[str]:
     or a controller of ``names`` is 3-D, the hoist's with a ``[hoist]`` and the touchdown's
     with a ``[landing]`` (``--metrics all`` gives every metric)."""
     chosen = list(PLANAR_METRICS)
-    if scenario.controller_3d is not None or any(n.endswith("-3d") for n in names):
+    if scenario.own_3d is not None or any(n.endswith("-3d") for n in names):
         chosen += THREE_D_METRICS
     if scenario.hoist is not None:
         chosen += HOIST_METRICS

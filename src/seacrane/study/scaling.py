@@ -215,6 +215,7 @@ def froude_scale(scenario: Scenario, factor: float, new_id: str | None = None) -
         hoist=_scale_hoist(scenario.hoist, lam),
         actuator=scale_limits(scenario.actuator, lam),
         controller_3d=_scale_3d(scenario.controller_3d, lam, scenario.estimator),
+        default_3d=_scale_3d(scenario.default_3d, lam, scenario.estimator),
         landing=_scale_deck(scenario.landing, lam),
         criteria=replace(scenario.criteria,
                          payload_band=scenario.criteria.payload_band * lam),

@@ -215,7 +215,14 @@ from seacrane.control.smc3d import Smc3dParameters
 from seacrane.control.user import split_spec
 from seacrane.errors import SeacraneInputError
 from seacrane.io import read_input_text
-from seacrane.loop.config import MAX_ID_LENGTH, Criteria, Scenario, SimulationSettings
+from seacrane.loop.config import (
+    CONTROLLER_KINDS,
+    MAX_ID_LENGTH,
+    Criteria,
+    Scenario,
+    SimulationSettings,
+)
+from seacrane.loop.simulate import leaves_plane
 from seacrane.plant.actuator import ActuatorLimits, HoistParameters
 from seacrane.plant.bem import check_plausible, format_from_path
 from seacrane.plant.model import CraneParameters, ElasticRope
@@ -498,7 +505,7 @@ _BASELINE_DESIGNS = {"lqr": design_lqr, "pd": design_pd, "zvd": design_zvd}
 _BASELINE_TEXT = {"design", "feedforward", "shaped_mode"}
 _DESIGN_MODES = ("auto", "given")
 _CONTROLLER_KEYS = ({f.name for f in fields(SlidingModeParameters)}
-                    | {"nominal", "user", "design"} | set(_BASELINES))
+                    | {"nominal", "user", "design", "kind"} | set(_BASELINES))
 _ACTUATOR_KEYS = {f.name for f in fields(ActuatorLimits)}
 _HOIST_KEYS = {f.name for f in fields(HoistParameters)}
 _LANDING_KEYS = ({f.name for f in fields(LandingDeck)}
@@ -879,6 +886,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
 
     ctl_table = dict(_check_keys("controller", data.get("controller", {}), _CONTROLLER_KEYS))
     design = _design_mode(ctl_table.pop("design", "auto"))
+    kind = _controller_kind(ctl_table.pop("kind", "auto"))
     baseline_given = {key: _baseline_kwargs(key, ctl_table.pop(key, {})) for key in _BASELINES}
     nominal_table = ctl_table.pop("nominal", {})
     user = ctl_table.pop("user", None)
@@ -984,6 +992,13 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     if landing is not None and controller_3d is not None and (
             controller_3d.target_payload_x is None):
         controller_3d = replace(controller_3d, target_payload_x=landing.target_x)
+    default_3d = None  # the rule of controller.kind = "auto" (docs/controllers.md)
+    if (kind == "auto" and controller_3d is None and user is None
+            and crane.gantry_mass > 0.0 and leaves_plane(ship, simulation)):  # fmt: skip
+        default_3d = Smc3dParameters(target_payload_x=None if landing is None
+                                     else landing.target_x)  # fmt: skip
+        if design == "auto":
+            default_3d = replace(default_3d, **design_smc3d(basis, controller, {}))
     band_start = _typed("band_start", data.get("band_start", DEFAULT_BAND_START), float)
     if band_start >= simulation.duration:
         given = (f"got {band_start:g} s" if "band_start" in data else
@@ -1017,6 +1032,8 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         actuator=actuator,
         **baselines,
         rope=elastic,
+        controller_kind=kind,
+        default_3d=default_3d,
     )
 
 
@@ -1050,6 +1067,17 @@ def _design_mode(value: Any) -> str:
             f"controller.design: must be one of {', '.join(map(repr, _DESIGN_MODES))} "
             f"(\"auto\": gains not given are designed for this crane; \"given\": they take "
             f"the paper's lab defaults), got {shown(value)}")
+    return str(value)
+
+
+def _controller_kind(value: Any) -> str:
+    """``controller.kind``: ``"auto"`` (default) or ``"planar"`` (`CONTROLLER_KINDS`)."""
+    if value not in CONTROLLER_KINDS:
+        raise SeacraneInputError(
+            f"controller.kind: must be one of {', '.join(map(repr, CONTROLLER_KINDS))} "
+            f"(\"auto\": the scenario's own controller is the 3-D FSMC where the run leaves "
+            f"the crane's plane and crane.gantry_mass > 0; \"planar\": the planar SMC/FSMC "
+            f"always), got {shown(value)}")
     return str(value)
 
 
