@@ -290,7 +290,7 @@ class Scenario:
             raise SeacraneInputError(
                 f"controller.kind: must be one of {', '.join(map(repr, CONTROLLER_KINDS))} "
                 f"(\"auto\": the 3-D FSMC where the run leaves the plane and a gantry is "
-                f"declared; \"planar\": the planar SMC/FSMC), got {shown(self.controller_kind)}")
+                f"declared), got {shown(self.controller_kind)}")
         if self.default_3d is not None and (self.controller_3d is not None
                                             or self.user_controller is not None
                                             or self.controller_kind != "auto"):  # fmt: skip

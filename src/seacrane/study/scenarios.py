@@ -1075,9 +1075,8 @@ def _controller_kind(value: Any) -> str:
     if value not in CONTROLLER_KINDS:
         raise SeacraneInputError(
             f"controller.kind: must be one of {', '.join(map(repr, CONTROLLER_KINDS))} "
-            f"(\"auto\": the scenario's own controller is the 3-D FSMC where the run leaves "
-            f"the crane's plane and crane.gantry_mass > 0; \"planar\": the planar SMC/FSMC "
-            f"always), got {shown(value)}")
+            f"(\"auto\": the 3-D FSMC where the run leaves the plane and a gantry is "
+            f"declared), got {shown(value)}")
     return str(value)
 
 
