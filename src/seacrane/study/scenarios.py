@@ -68,6 +68,9 @@ Schema (all keys optional unless marked; units in brackets)::
                                   # estimator.process_noise and hoist.gain is designed for
                                   # the nominal crane and its limits (seacrane.control.design);
                                   # "given": gains not given take the paper's lab defaults
+    kind = "auto"                 # "auto" (default): the 3-D FSMC where the run leaves the
+                                  # plane (pitch, surge, yaw) and crane.gantry_mass > 0;
+                                  # "planar": the planar SMC/FSMC always
     fuzzy = true                  # FSMC (true) or SMC (false)
     k1 = 1.83                     # [1/s]
     k2 = 2.5                      # [m/(s rad)]
