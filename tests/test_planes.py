@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import copy
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +20,8 @@ from seacrane.loop.metrics import compute_all
 from seacrane.loop.simulate import leaves_plane, simulate
 from seacrane.study.scaling import froude_scale
 from seacrane.study.scenarios import builtin_data, load_scenario, parse_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _pitching(**changes: dict) -> dict:
@@ -37,6 +40,11 @@ def _no_gantry(**changes: dict) -> dict:
     data["crane"].pop("gantry_mass")
     data["id"] = "pitching-no-gantry"
     return data
+
+
+def _e(value: float) -> str:
+    """``8.2e-5`` (two digits, the exponent without its leading zero)."""
+    return f"{value:.1e}".replace("e-0", "e-")
 
 
 def _run(scenario, controller=None):
@@ -61,6 +69,11 @@ def test_pitching_sea_with_a_gantry_holds_delta_by_default_planar_kind_does_not(
     # measured: delta band 8.2e-5 rad (3-D FSMC) vs 1.8e-3 rad (planar), radius 3.1 vs 15.7 mm
     assert m3["delta_band_rad"] < 0.1 * m2["delta_band_rad"]
     assert m3["payload_band_radius_m"] < 0.5 * m2["payload_band_radius_m"]
+    doc = " ".join((ROOT / "docs" / "controllers.md").read_text(encoding="utf-8").split())
+    assert (f"δ band {_e(m3['delta_band_rad'])} rad and horizontal radius "
+            f"{m3['payload_band_radius_m'] * 1e3:.1f} mm by default against "
+            f"{_e(m2['delta_band_rad'])} rad and {m2['payload_band_radius_m'] * 1e3:.1f} mm "
+            f'with `kind = "planar"`') in doc
     # the default 3-D FSMC is the one an empty [controller_3d] table gives (same bits)
     declared = parse_scenario({**_pitching(), "controller_3d": {}})
     rd = simulate(declared)
@@ -130,9 +143,20 @@ def test_named_controllers_are_unchanged_by_the_default_rule():
 
 
 def test_sea_oblique_planar_keeps_the_planar_fsmc_and_the_scale_keeps_the_rule():
+    """sea-oblique-planar is the planar FSMC by kind = "planar" (claim 3-D (a)); without
+    the key the rule makes it the 3-D FSMC (docs/controllers.md's numbers)."""
     sc = load_scenario("sea-oblique-planar")
     assert sc.controller_kind == "planar" and sc.own_3d is None
     assert own_controller_name(sc) == "fsmc"
+    data = copy.deepcopy(builtin_data("sea-oblique-planar"))
+    del data["controller"]["kind"]
+    auto = parse_scenario(data)
+    assert own_controller_name(auto) == "fsmc-3d"
+    m3, m2 = compute_all(simulate(auto)), compute_all(simulate(sc))
+    doc = " ".join((ROOT / "docs" / "controllers.md").read_text(encoding="utf-8").split())
+    assert (f"with `kind` removed: {m3['delta_band_rad']:.3f} rad and "
+            f"{m3['payload_band_radius_m'] * 1e3:.1f} mm against {m2['delta_band_rad']:.3f} "
+            f"rad and {m2['payload_band_radius_m']:.2f} m") in doc
     big = froude_scale(parse_scenario(_pitching()), 25.0)
     assert big.default_3d is not None and own_controller_name(big) == "fsmc-3d"
 
