@@ -8,10 +8,11 @@ per worker (no oversubscription), and workers that die with the parent: on Linux
 worker asks the kernel for ``SIGKILL`` when its parent exits or is killed
 (``PR_SET_PDEATHSIG``), so a ``kill -9`` of the command leaves no orphan behind.
 
-`guarded_map` runs calls into user code (user controllers) in a child process under a
-wall-clock watchdog: a call that overruns its limit is killed and reported as failed, a
-child that exits without reporting (``os._exit`` in user code, a crash) is a failed call,
-and the remaining calls go on in a fresh child.
+`GuardWorker` runs calls into user code (user controllers) in a long-lived child process
+under a wall-clock watchdog: a call that overruns its limit is killed and reported as
+failed, a child that exits without reporting (``os._exit`` in user code, a crash) is a
+failed call, and the next calls go on in a fresh child; `guarded_map` is its calls over a
+sequence.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["DEFAULT_CONTROLLER_TIMEOUT_S", "MAX_CONTROLLER_TIMEOUT_S", "Guarded",
+__all__ = ["DEFAULT_CONTROLLER_TIMEOUT_S", "MAX_CONTROLLER_TIMEOUT_S", "Guarded", "GuardWorker",
            "SINGLE_THREAD_ENV", "die_with_parent", "guarded_map", "process_pool"]
 
 DEFAULT_CONTROLLER_TIMEOUT_S = 600.0
@@ -134,31 +135,61 @@ class Guarded:
 
 
 def _send(fd: int, obj: Any) -> None:
-    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    _send_bytes(fd, pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def _send_bytes(fd: int, data: bytes) -> None:
     view = memoryview(len(data).to_bytes(8, "little") + data)
     while view:
         view = view[os.write(fd, view):]
 
 
+def _read_exact(stream: Any, size: int) -> bytes | None:
+    data = b""
+    while len(data) < size:
+        block = stream.read(size - len(data))
+        if not block:
+            return None
+        data += block
+    return data
+
+
 def _guard_main(fd: int) -> None:  # pragma: no cover - runs in the guard process
-    """The guard process: read ``(parent pid, func, items)`` from stdin, report
-    ``("ready",)`` and then ``("ok", value)`` or ``("raised", text)`` per item on ``fd``."""
-    parent, func, items = pickle.loads(sys.stdin.buffer.read())
-    die_with_parent(parent)
+    """The guard process: read the parent's pid from stdin, report ``("ready",)`` on
+    ``fd``, then for every framed ``(func, item)`` on stdin report ``("ok", value)`` or
+    ``("raised", text)``, until stdin ends."""
+    stdin = sys.stdin.buffer
+    head = _read_exact(stdin, 8)
+    if head is None:
+        return
+    die_with_parent(int.from_bytes(head, "little"))
     _send(fd, ("ready",))
-    for item in items:
+    while True:
+        size = _read_exact(stdin, 8)
+        if size is None:
+            break
+        data = _read_exact(stdin, int.from_bytes(size, "little"))
+        if data is None:
+            break
         try:
+            func, item = pickle.loads(data)
             msg: tuple = ("ok", func(item))
         except BaseException as exc:  # noqa: BLE001 - user code (SystemExit too): a failed call
             msg = ("raised", f"{type(exc).__name__}: {' '.join(str(exc).split())[:300]}")
-        _send(fd, msg)
+        try:
+            data = pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception as exc:  # noqa: BLE001 - a value that does not pickle: a failed call
+            data = pickle.dumps(("raised", f"its result cannot be sent back: "
+                                           f"{type(exc).__name__}: "
+                                           f"{' '.join(str(exc).split())[:200]}"))
+        _send_bytes(fd, data)
     os.close(fd)
 
 
 class _Child:
-    """One guard process and the reading end of its report pipe."""
+    """One guard process, its request pipe (its stdin) and its report pipe."""
 
-    def __init__(self, func: Callable[[Any], Any], items: Sequence[Any]) -> None:
+    def __init__(self) -> None:
         r, w = os.pipe()
         env = {**os.environ, **{k: os.environ.get(k, "1") for k in SINGLE_THREAD_ENV}}
         code = f"from seacrane.workers import _guard_main; _guard_main({w})"
@@ -169,13 +200,22 @@ class _Child:
             os.close(w)
         self.fd = r
         self.buf = b""
+        self.write(os.getpid().to_bytes(8, "little"))
+
+    def write(self, data: bytes) -> bool:
+        """Send ``data`` to the child's stdin; False when the child is gone."""
         try:
             assert self.proc.stdin is not None
-            self.proc.stdin.write(pickle.dumps((os.getpid(), func, list(items)),
-                                               protocol=pickle.HIGHEST_PROTOCOL))
-            self.proc.stdin.close()
-        except BrokenPipeError:
-            pass  # the child died at once: seen as an exit without a report
+            self.proc.stdin.write(data)
+            self.proc.stdin.flush()
+        except (BrokenPipeError, ValueError, OSError):
+            return False  # the child died: seen as an exit without a report
+        return True
+
+    def request(self, func: Callable[[Any], Any], item: Any) -> bool:
+        """Send one call (framed); False when the child is gone."""
+        data = pickle.dumps((func, item), protocol=pickle.HIGHEST_PROTOCOL)
+        return self.write(len(data).to_bytes(8, "little") + data)
 
     def receive(self, deadline: float) -> tuple | None:
         """The next message, None when the child closed the pipe (it exited), or raise
@@ -200,10 +240,106 @@ class _Child:
         """Kill the child (if it still runs) and return its exit status."""
         with contextlib.suppress(OSError):
             os.close(self.fd)
+        with contextlib.suppress(OSError, ValueError):
+            assert self.proc.stdin is not None
+            self.proc.stdin.close()
         if self.proc.poll() is None:
             with contextlib.suppress(OSError):
                 self.proc.kill()
         return self.proc.wait()
+
+
+class GuardWorker:
+    """A long-lived guard process for calls into user code, each under a wall-clock limit.
+
+    The process (spawned: a fresh interpreter with one BLAS/OpenMP/numba thread, which
+    dies with this process) is started at the first call and kept for the next ones, so
+    what the user code compiles or caches (a numba kernel) is done once. A call that
+    overruns its limit is killed with its process; one whose process exits without
+    reporting (``os._exit`` or a crash in user code) is failed too; in both cases the next
+    call starts a fresh process. A call that raises is failed with the exception's type
+    and message. Use it as a context manager (or call `close`).
+
+    Parameters
+    ----------
+    what : str
+        What a call is, for the reasons (``"run"``).
+    """
+
+    def __init__(self, what: str = "run") -> None:
+        self.what = what
+        self.child: _Child | None = None
+        self.starts = 0
+
+    def __enter__(self) -> GuardWorker:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """End the guard process (if one runs)."""
+        if self.child is not None:
+            self.child.close()
+            self.child = None
+
+    def _start(self, limit_s: float) -> _Child:
+        child = _Child()
+        self.starts += 1
+        try:
+            first = child.receive(time.monotonic() + max(STARTUP_LIMIT_S, limit_s))
+        except TimeoutError:
+            first = None
+        if first != ("ready",):
+            status = child.close()
+            raise RuntimeError(f"guard process did not start (exit status {status}); "
+                               f"is seacrane importable by {sys.executable}?")
+        return child
+
+    def call(self, func: Callable[[Any], Any], item: Any, limit_s: float, *,
+             what: str | None = None) -> Guarded:
+        """``func(item)`` in the guard process, under ``limit_s`` [s] of wall-clock time.
+
+        Parameters
+        ----------
+        func : callable
+            A module-level function (pickled by reference).
+        item : Any
+            Its picklable argument.
+        limit_s : float
+            Wall-clock limit of the call [s]; a fresh process's start has its own limit,
+            `STARTUP_LIMIT_S` (or ``limit_s`` when longer).
+        what : str, optional
+            What the call is, for its reason (default: the worker's ``what``).
+
+        Returns
+        -------
+        Guarded
+            The value, or why the call failed.
+        """
+        what = self.what if what is None else what
+        if self.child is None:
+            self.child = self._start(limit_s)
+        child = self.child
+        msg: tuple | None
+        if not child.request(func, item):
+            msg = None
+        else:
+            try:
+                msg = child.receive(time.monotonic() + limit_s)
+            except TimeoutError:
+                self.close()
+                return Guarded(False, reason=f"the {what} exceeded its wall-clock limit of "
+                                             f"{limit_s:g} s and was stopped")
+        if msg is None:
+            self.child = None
+            status = child.close()
+            return Guarded(False, reason=f"the {what}'s process exited (status {status}) "
+                                         f"without reporting a result (os._exit or a crash "
+                                         f"in user code)")
+        if msg[0] == "ok":
+            return Guarded(True, value=msg[1])
+        return Guarded(False, reason=str(msg[1]))
 
 
 def guarded_map(func: Callable[[Any], Any], items: Sequence[Any], limit_s: float, *,
@@ -234,37 +370,5 @@ def guarded_map(func: Callable[[Any], Any], items: Sequence[Any], limit_s: float
     list of Guarded
         One per item, in order.
     """
-    out: list[Guarded] = []
-    todo = list(items)
-    while len(out) < len(todo):
-        child = _Child(func, todo[len(out):])
-        try:
-            try:
-                first = child.receive(time.monotonic() + max(STARTUP_LIMIT_S, limit_s))
-            except TimeoutError:
-                first = None
-            if first != ("ready",):
-                status = child.close()
-                raise RuntimeError(f"guard process did not start (exit status {status}); "
-                                   f"is seacrane importable by {sys.executable}?")
-            while len(out) < len(todo):
-                try:
-                    msg = child.receive(time.monotonic() + limit_s)
-                except TimeoutError:
-                    child.close()
-                    out.append(Guarded(False, reason=f"the {what} exceeded its wall-clock "
-                                                     f"limit of {limit_s:g} s and was stopped"))
-                    break
-                if msg is None:
-                    status = child.close()
-                    out.append(Guarded(False, reason=f"the {what}'s process exited (status "
-                                                     f"{status}) without reporting a result "
-                                                     f"(os._exit or a crash in user code)"))
-                    break
-                if msg[0] == "ok":
-                    out.append(Guarded(True, value=msg[1]))
-                else:
-                    out.append(Guarded(False, reason=str(msg[1])))
-        finally:
-            child.close()
-    return out
+    with GuardWorker(what) as worker:
+        return [worker.call(func, item, limit_s) for item in items]
