@@ -459,23 +459,18 @@ def _tune_command_line(args: argparse.Namespace, baselines: list[str]) -> str:
         if value is not None:
             parts += [flag, value]
     parts += ["--baselines", ",".join(baselines) if baselines else "none"]
+    if args.controller_timeout is not None:
+        parts += ["--controller-timeout", f"{args.controller_timeout:g}"]
+    if args.force:
+        parts += ["--force"]
     return shlex.join(parts)
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:
-    from seacrane.campaign.tune import (
-        CHECKPOINT,
-        build_spec,
-        held_out_comparison,
-        load_problem,
-        output_names,
-        tune,
-        write_outputs,
-    )
+    from seacrane.campaign.tune import CHECKPOINT
     from seacrane.control.dispatch import CONTROLLERS, parse_controller_list
     from seacrane.control.user import is_user_spec
-    from seacrane.io import check_own_outputs
-    from seacrane.progress import ProgressBar
+    from seacrane.loop.guarded import check_timeout
 
     start = time.perf_counter()
     if not is_user_spec(args.controller) and args.controller not in CONTROLLERS:
@@ -489,6 +484,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
                                 ("--generations", args.generations, 0, 100000)):
         if not lo <= value <= hi:
             raise SeacraneInputError(f"{name}: must be an integer in [{lo}, {hi}], got {value}")
+    limit = check_timeout(args.controller_timeout)
     out = check_output_folder(args.out)
     ckpt = out / CHECKPOINT
     if args.resume and not ckpt.is_file():
@@ -496,39 +492,85 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     if not args.resume and (ckpt.exists() or ckpt.is_symlink()):
         raise SeacraneInputError(f"--out: {str(out)!r} holds the checkpoint of a tune; give "
                                  f"--resume to continue it, or another --out folder")
-    problem, sha = load_problem(args.file, args.controller, args.realisations, args.held_out,
-                                args.seed)
-    if args.baselines is None:
-        baselines = ([c for c in problem.campaign.controllers if c != args.controller]
-                     if problem.source_kind == "campaign" else [])
-    elif args.baselines.strip() == "none":
-        baselines = []
-    else:
-        baselines = [b.strip() for b in args.baselines.split(",") if b.strip()]
-        for b in baselines:
+    if args.baselines is not None and args.baselines.strip() != "none":
+        for b in (b.strip() for b in args.baselines.split(",") if b.strip()):
             if not b.endswith(".json"):
                 parse_controller_list(b, "--baselines")
             elif not Path(b).is_file():
                 raise SeacraneInputError(f"--baselines: no such file {b!r}")
+    from seacrane.campaign.tune import ControllerGuard
+
+    # a user controller is imported and run only in its guard process, one for the tune
+    with ControllerGuard(limit) as guard:
+        return _tune_in(args, out, ckpt, guard, start)
+
+
+def _tune_baselines(args: argparse.Namespace, campaign: object, kind: str) -> list[str]:
+    """The held-out baselines: ``--baselines``, else a campaign's other controllers (none
+    for a scenario)."""
+    if args.baselines is None:
+        controllers = getattr(campaign, "controllers", ())
+        return [c for c in controllers if c != args.controller] if kind == "campaign" else []
+    if args.baselines.strip() == "none":
+        return []
+    return [b.strip() for b in args.baselines.split(",") if b.strip()]
+
+
+def _tune_in(args: argparse.Namespace, out: Path, ckpt: Path, guard: object,
+             start: float) -> int:
+    from seacrane.campaign.tune import (
+        build_spec,
+        check_budget,
+        failure_text,
+        held_out_comparison,
+        load_problem,
+        output_names,
+        tune,
+        write_outputs,
+    )
+    from seacrane.io import check_own_outputs
+    from seacrane.progress import ProgressBar
+
+    estimate: list[str] = []
+
+    def budget(campaign: object, kind: str) -> None:  # before the realisations are drawn
+        estimate.append(check_budget(
+            campaign, args.controller, realisations=args.realisations,  # type: ignore[arg-type]
+            held_out=args.held_out, population=args.population,
+            generations=args.generations, baselines=_tune_baselines(args, campaign, kind),
+            force=args.force))
+
+    problem, sha = load_problem(args.file, args.controller, args.realisations, args.held_out,
+                                args.seed, before_draw=budget)
+    baselines = _tune_baselines(args, problem.campaign, problem.source_kind)
     spec = build_spec(args.file, args.controller, problem, gains=args.gains,
                       bounds=args.bounds, method=args.method, objective=args.objective,
                       alpha=args.alpha, seed=args.seed, population=args.population,
                       generations=args.generations, realisations=args.realisations,
-                      held_out=args.held_out, baselines=baselines, source_sha256=sha)
+                      held_out=args.held_out, baselines=baselines, source_sha256=sha,
+                      guard=guard)  # type: ignore[arg-type]
     names = output_names(problem.base_id)
     check_own_outputs(out, names)
     command = _tune_command_line(args, baselines)
     gains = ", ".join(g.path for g in spec.gains)
     _progress(f"seacrane {__version__}: tuning {args.controller} ({gains}) on "
               f"{args.realisations} realisations of {args.file} ({spec.method}, population "
-              f"{spec.population}, {spec.generations} generations) into {out}/")
+              f"{spec.population}, {spec.generations} generations; {estimate[0]}) into "
+              f"{out}/")
     args.resume_hint = (f"the finished generations are kept in {ckpt}; continue with: "
                         f"{command} --resume")
     total = (spec.generations + 1) * spec.population * spec.realisations
     with ProgressBar(total, "tune", "runs", enabled=False if args.quiet else None) as bar:
         result = tune(spec, problem, checkpoint=ckpt, resume_from=ckpt if args.resume else None,
-                      bar=bar)
-    held = held_out_comparison(result)
+                      bar=bar, guard=guard)  # type: ignore[arg-type]
+    if result.failed_runs:  # a user controller's: one line, the first with its reason
+        _progress("seacrane: warning: " + failure_text("on the tuning set", result.failed_runs,
+                                                       result.first_failure))
+    held = held_out_comparison(result, guard=guard)  # type: ignore[arg-type]
+    if held.get("failed_runs"):
+        _progress("seacrane: warning: " + failure_text("on the held-out set",
+                                                       held["failed_runs"],
+                                                       held["first_failure"]))
     write_outputs(result, held, out, command)
     b, t = result.before_score, result.tuned_score
     print(f"tuned {', '.join(f'{k} = {v:.4g}' for k, v in result.tuned.items())}")
@@ -666,8 +708,9 @@ def build_parser() -> argparse.ArgumentParser:
         "and baselines on a held-out set of realisations (docs/controllers.md).",
         epilog="Writes ID-tuned.toml, tune.md, tune.json, convergence.png, report.html and "
         "tune-checkpoint.json into --out. Exit status: 0 ok, 1 the tuned controller "
-        "diverged on a held-out realisation, 2 bad input, 130 interrupted (continue with "
-        "--resume).")
+        "diverged (or failed) on a held-out realisation, 2 bad input (a tune estimated "
+        "above 24 CPU-hours without --force; a checkpoint that is damaged or whose scores "
+        "its re-simulation contradicts), 130 interrupted (continue with --resume).")
     p.add_argument("file", metavar="FILE", help="campaign TOML, scenario TOML or built-in id")
     p.add_argument("--controller", required=True, metavar="NAME",
                    help=f"the controller to tune: {builtin_controllers}, or "
@@ -702,6 +745,13 @@ def build_parser() -> argparse.ArgumentParser:
                    "controllers, none for a scenario; 'none' for none")
     p.add_argument("--resume", action="store_true",
                    help="continue the tune whose checkpoint is in --out")
+    p.add_argument("--controller-timeout", type=float, metavar="SECONDS",
+                   help="wall-clock limit of each run of a user controller, in [1, 86400] "
+                   "(default: 600 s); a run over it is stopped and counted as a failed run "
+                   "(the tune goes on)")
+    p.add_argument("--force", action="store_true",
+                   help="run a tune estimated above the CPU-time budget (24 CPU-hours); "
+                   "it overrides nothing else")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_tune)
     return parser

@@ -155,14 +155,17 @@ def _read_exact(stream: Any, size: int) -> bytes | None:
 
 
 def _guard_main(fd: int) -> None:  # pragma: no cover - runs in the guard process
-    """The guard process: read the parent's pid from stdin, report ``("ready",)`` on
-    ``fd``, then for every framed ``(func, item)`` on stdin report ``("ok", value)`` or
+    """The guard process: read the framed ``(parent pid, func)`` from stdin (``func``'s
+    module is imported now, within the start's limit), report ``("ready",)`` on ``fd``,
+    then for every framed ``(func, item)`` on stdin report ``("ok", value)`` or
     ``("raised", text)``, until stdin ends."""
     stdin = sys.stdin.buffer
     head = _read_exact(stdin, 8)
-    if head is None:
+    data = None if head is None else _read_exact(stdin, int.from_bytes(head, "little"))
+    if data is None:
         return
-    die_with_parent(int.from_bytes(head, "little"))
+    parent, _ = pickle.loads(data)
+    die_with_parent(parent)
     _send(fd, ("ready",))
     while True:
         size = _read_exact(stdin, 8)
@@ -189,7 +192,7 @@ def _guard_main(fd: int) -> None:  # pragma: no cover - runs in the guard proces
 class _Child:
     """One guard process, its request pipe (its stdin) and its report pipe."""
 
-    def __init__(self) -> None:
+    def __init__(self, func: Callable[[Any], Any]) -> None:
         r, w = os.pipe()
         env = {**os.environ, **{k: os.environ.get(k, "1") for k in SINGLE_THREAD_ENV}}
         code = f"from seacrane.workers import _guard_main; _guard_main({w})"
@@ -200,7 +203,8 @@ class _Child:
             os.close(w)
         self.fd = r
         self.buf = b""
-        self.write(os.getpid().to_bytes(8, "little"))
+        data = pickle.dumps((os.getpid(), func), protocol=pickle.HIGHEST_PROTOCOL)
+        self.write(len(data).to_bytes(8, "little") + data)
 
     def write(self, data: bytes) -> bool:
         """Send ``data`` to the child's stdin; False when the child is gone."""
@@ -283,8 +287,8 @@ class GuardWorker:
             self.child.close()
             self.child = None
 
-    def _start(self, limit_s: float) -> _Child:
-        child = _Child()
+    def _start(self, limit_s: float, func: Callable[[Any], Any]) -> _Child:
+        child = _Child(func)
         self.starts += 1
         try:
             first = child.receive(time.monotonic() + max(STARTUP_LIMIT_S, limit_s))
@@ -319,7 +323,7 @@ class GuardWorker:
         """
         what = self.what if what is None else what
         if self.child is None:
-            self.child = self._start(limit_s)
+            self.child = self._start(limit_s, func)
         child = self.child
         msg: tuple | None
         if not child.request(func, item):

@@ -1037,6 +1037,13 @@ class Campaign:
         (1 + RK4 steps per period) x `COMPILED_STEP_S` (built-in controllers) or
         `PYTHON_STEP_S` (user controllers); the campaign is that times ``samples``.
         """
+        per_sample = sum(self.run_cpu_s(c) for c in self.controllers)
+        return per_sample * self.samples, per_sample / len(self.controllers)
+
+    def run_cpu_s(self, controller: str) -> float:
+        """Estimated CPU time of one run of ``controller`` on the first realisation [s]:
+        its control periods x (1 + RK4 steps per period) x `COMPILED_STEP_S` (a built-in
+        controller) or `PYTHON_STEP_S` (a user controller)."""
         try:
             sim = self.scenario(0).simulation
         except SeacraneInputError:
@@ -1046,9 +1053,7 @@ class Campaign:
         units = periods * (1.0 + round(sim.control_period / sim.integrator_step))
         from seacrane.control.user import is_user_spec
 
-        per_sample = sum(units * (PYTHON_STEP_S if is_user_spec(c) else COMPILED_STEP_S)
-                         for c in self.controllers)  # fmt: skip
-        return per_sample * self.samples, per_sample / len(self.controllers)
+        return units * (PYTHON_STEP_S if is_user_spec(controller) else COMPILED_STEP_S)
 
     def check_budget(self, force: bool = False) -> str:
         """The line that states the CPU-time estimate; refuse (`SeacraneInputError`) a

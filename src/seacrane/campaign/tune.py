@@ -60,13 +60,14 @@ Checkpoint and resume
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import inspect
 import json
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -77,11 +78,13 @@ from seacrane.campaign.spec import Campaign, Criterion, parse_campaign
 from seacrane.errors import SeacraneInputError
 from seacrane.io import atomic_write_text
 from seacrane.loop.config import Scenario
+from seacrane.workers import DEFAULT_CONTROLLER_TIMEOUT_S, GuardWorker
 
 __all__ = ["METHODS", "OBJECTIVES", "CVAR_PENALTY", "Tunable", "TuneSpec", "Problem",
            "registry", "default_tunables", "parse_bounds", "parse_gains", "load_problem",
            "apply_values", "current_value", "default_campaign_text", "objective_value",
-           "tune", "TuneResult", "TuneStoppedError", "held_out_comparison", "CHECKPOINT"]
+           "tune", "TuneResult", "TuneStoppedError", "held_out_comparison", "CHECKPOINT",
+           "ControllerGuard", "check_budget", "failure_text"]
 
 METHODS = ("de", "cmaes")
 OBJECTIVES = ("success", "cvar")
@@ -230,13 +233,17 @@ def _clip_to_schema(path: str, lo: float, hi: float) -> tuple[float, float]:
     return lo, hi
 
 
-def default_tunables(controller: str, scenario: Scenario) -> list[Tunable]:
+def default_tunables(controller: str, scenario: Scenario,
+                     guard: ControllerGuard | None = None) -> list[Tunable]:
     """The tunables of ``controller`` with their default bounds for ``scenario`` (module
-    docstring); a user factory's are its ``TUNABLE``."""
-    from seacrane.control.user import is_user_spec, user_tunables
+    docstring); a user factory's are its ``TUNABLE`` (read in the guard process
+    ``guard``, or a new one: the user's file is not imported here)."""
+    from seacrane.control.user import is_user_spec
 
     if is_user_spec(controller):
-        table = user_tunables(controller)
+        with _guarded(controller, guard) as g:
+            assert g is not None
+            table = g.declaration(controller)[0]
         if not table:
             raise SeacraneInputError(
                 f"--controller: {controller!r} declares no TUNABLE; give the factory an "
@@ -511,8 +518,13 @@ def _criterion_band(criterion: Criterion, metric: str, fallback: float) -> float
 
 
 def load_problem(source: str, controller: str, realisations: int, held_out: int,
-                 seed: int) -> tuple[Problem, str]:
+                 seed: int, before_draw: Callable[[Campaign, str], Any] | None = None
+                 ) -> tuple[Problem, str]:  # fmt: skip
     """The realisations of a tune and the SHA-256 of its inputs' texts.
+
+    ``before_draw`` is called with the campaign and its kind (``"campaign"``: FILE is
+    one, ``"scenario"``: the default spreads) before the realisations are drawn (the
+    command's CPU budget check, `check_budget`: refused before any work).
 
     Raises
     ------
@@ -543,6 +555,8 @@ def load_problem(source: str, controller: str, realisations: int, held_out: int,
         camp = parse_campaign(text, source=f"{Path(source).name} (default spreads)",
                               folder=None if folder is None else folder)
         kind = "scenario"
+    if before_draw is not None:
+        before_draw(camp, kind)
     base_data = camp.base_data
     sha = hashlib.sha256((camp.text + "\0" + camp.base_text).encode()).hexdigest()
     tuning = [camp.scenario(i) for i in range(realisations)]
@@ -569,29 +583,192 @@ def _three_d(controller: str, scenario: Scenario) -> bool:
 # Running candidates
 
 
+def check_budget(campaign: Campaign, controller: str, *, realisations: int, held_out: int,
+                 population: int, generations: int, baselines: Sequence[str] = (),
+                 force: bool = False) -> str:
+    """The line that states a tune's CPU-time estimate; refuse (`SeacraneInputError`) a
+    tune estimated above the campaigns' budget (`seacrane.campaign.spec.CPU_BUDGET_S`)
+    unless ``force``.
+
+    The runs: the start and (generations + 1) x population candidates on the R tuning
+    realisations, before and tuned and every baseline on the H held-out ones; each costs
+    what a campaign's run of its controller on the first realisation is estimated at
+    (`seacrane.campaign.spec.Campaign.run_cpu_s`; a ``tune.json`` baseline: as the tuned
+    controller).
+    """
+    from seacrane.campaign.spec import CPU_BUDGET_S, _duration
+
+    per_run = campaign.run_cpu_s(controller)
+    tuning_runs = realisations * (1 + (generations + 1) * population)
+    total = per_run * (tuning_runs + 2 * held_out)
+    for b in baselines:
+        total += held_out * (per_run if b.endswith(".json") else campaign.run_cpu_s(b))
+    runs = tuning_runs + (2 + len(baselines)) * held_out
+    line = f"estimated CPU time {_duration(total)} ({runs} runs of about {per_run:.3g} s)"
+    if total > CPU_BUDGET_S and not force:
+        raise SeacraneInputError(
+            f"--population/--generations/--realisations: population {population} x "
+            f"{generations + 1} generations x {realisations} realisations (and "
+            f"{2 + len(baselines)} x {held_out} held-out runs): {line}, above the budget of "
+            f"{_duration(CPU_BUDGET_S)}; make them smaller, or give --force to run it anyway")
+    return line
+
+
+class _FailureLog:
+    """The failed runs of a tune's user controller (it raised, overran its limit or its
+    process exited) since `begin`: how many, and the first (where and why, one line)."""
+
+    def __init__(self) -> None:
+        self.first = ""
+        self.count = 0
+
+    def begin(self) -> None:
+        """Count from here (the optimisation, then the held-out comparison)."""
+        self.first, self.count = "", 0
+
+    def record(self, where: str, message: str) -> None:
+        """Log a failed run: ``where`` it ran and its ``message``."""
+        self.count += 1
+        if not self.first:
+            self.first = " ".join(f"{where}: {message}".split())[:500]
+
+
+class ControllerGuard:
+    """The guard process of a tune's user controller: one long-lived process
+    (`seacrane.workers.GuardWorker`) for every run of the tune, so a user kernel compiles
+    once; each run has the wall-clock limit ``limit_s`` [s]. A run over the limit, or whose
+    process exits without reporting, is a failed run with its reason (the next run starts
+    a fresh process). Built-in controllers do not use it (they run compiled in-process).
+
+    Attributes
+    ----------
+    limit_s : float
+        Wall-clock limit of one run (and of reading the factory's ``TUNABLE``) [s].
+    failures : _FailureLog
+        The first failed run and the count.
+    """
+
+    def __init__(self, limit_s: float = DEFAULT_CONTROLLER_TIMEOUT_S) -> None:
+        self.limit_s = float(limit_s)
+        self.worker = GuardWorker("run")
+        self.failures = _FailureLog()
+        self._declarations: dict[str, tuple[dict[str, Any], dict[str, float]]] = {}
+
+    def __enter__(self) -> ControllerGuard:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """End the guard process."""
+        self.worker.close()
+
+    def declaration(self, spec: str) -> tuple[dict[str, tuple[float, float, str]],
+                                              dict[str, float]]:  # fmt: skip
+        """(``TUNABLE``, the factory's numeric keyword defaults) of user factory ``spec``,
+        read in the guard process (`SeacraneInputError` naming ``--controller``)."""
+        if spec not in self._declarations:
+            got = self.worker.call(_guard_declaration, spec, self.limit_s,
+                                   what="controller's import")
+            if not got.ok:
+                raise SeacraneInputError(f"--controller: {spec!r}: {got.reason}")
+            if isinstance(got.value, str):
+                raise SeacraneInputError(got.value)
+            self._declarations[spec] = got.value
+        table, defaults = self._declarations[spec]
+        return table, defaults
+
+    def run(self, spec: str, scenario: Scenario, values: dict[str, float],
+            engine: str) -> Any:
+        """The `RunSummary` of one run of ``spec`` with gains ``values`` (a failed one
+        with the reason when it overran the limit or its process exited)."""
+        from seacrane.loop.metrics import METRICS
+        from seacrane.loop.simulate import RunSummary
+
+        got = self.worker.call(_guard_run, (spec, scenario, values, engine), self.limit_s)
+        if not got.ok:
+            return RunSummary("failed", f"controller {spec!r} failed: {got.reason}",
+                              dict.fromkeys(METRICS, math.nan))
+        if isinstance(got.value, str):  # the factory refused the gains: bad input
+            raise SeacraneInputError(got.value)
+        return got.value
+
+
+def _guard_declaration(spec: str) -> tuple[dict[str, Any], dict[str, float]] | str:
+    """(In the guard process) `ControllerGuard.declaration`, or the input error's text."""
+    from seacrane.control.user import _user_object, user_tunables
+
+    try:
+        table = user_tunables(spec)
+        obj = _user_object(spec, "--controller")
+    except SeacraneInputError as exc:
+        return str(exc)
+    defaults: dict[str, float] = {}
+    try:
+        params = inspect.signature(obj).parameters
+    except (TypeError, ValueError):
+        return table, defaults
+    for name in table:
+        p = params.get(name)
+        d = None if p is None else p.default
+        if isinstance(d, int | float) and not isinstance(d, bool) and math.isfinite(d):
+            defaults[name] = float(d)
+    return table, defaults
+
+
+def _guard_run(item: tuple[str, Scenario, dict[str, float], str]) -> Any:
+    """(In the guard process) one run of a user factory with the candidate's gains: its
+    `RunSummary`, or the text of the input error that stopped its build."""
+    from seacrane.control.user import user_controller
+    from seacrane.loop.simulate import run_batch
+
+    spec, scenario, values, engine = item
+    try:
+        ctl = user_controller(spec, scenario, "--controller", gains=values)
+    except SeacraneInputError as exc:
+        return str(exc)
+    with np.errstate(all="ignore"):
+        return run_batch([scenario], [ctl], engine=engine)[0]
+
+
+@contextlib.contextmanager
+def _guarded(controller: str, guard: ControllerGuard | None
+             ) -> Iterator[ControllerGuard | None]:  # fmt: skip
+    """``guard``; for a user controller without one, a new guard for the block."""
+    from seacrane.control.user import is_user_spec
+
+    if guard is not None or not is_user_spec(controller):
+        yield guard
+        return
+    with ControllerGuard() as fresh:
+        yield fresh
+
+
 class _Builder:
     """Controllers for (candidate, realisation) pairs, each distinct one built once.
 
     A built-in's factory reads only the scenario's ``controller``, ``lqr``, ``pd``,
     ``zvd``, ``controller_3d``, ``nominal``, ``target_payload_y`` and ``estimator``
     (`seacrane.control.dispatch.CONTROLLERS`), so those are the cache key; a user
-    factory is called per run with the candidate's keyword gains.
+    factory is built and run per run in the guard process ``guard`` (`ControllerGuard`)
+    with the candidate's keyword gains.
     """
 
-    def __init__(self, controller: str) -> None:
+    def __init__(self, controller: str, guard: ControllerGuard | None = None) -> None:
         from seacrane.control.user import is_user_spec
 
         self.controller = controller
         self.user = is_user_spec(controller)
+        self.guard = guard
         self.cache: dict[Any, Any] = {}
+        if self.user and guard is None:
+            raise ValueError("_Builder: a user controller runs in a ControllerGuard")
 
     def scenario_and_controller(self, sc: Scenario, values: dict[str, float]
                                 ) -> tuple[Scenario, Any]:  # fmt: skip
         from seacrane.control.dispatch import make_controller
-        from seacrane.control.user import user_controller
 
-        if self.user:
-            return sc, user_controller(self.controller, sc, "--controller", gains=values)
         sc2 = apply_values(sc, values) if values else sc
         key = (sc2.controller, sc2.lqr, sc2.pd, sc2.zvd, sc2.controller_3d, sc2.nominal,
                sc2.target_payload_y, sc2.estimator)
@@ -605,13 +782,28 @@ class _Builder:
 
 def run_candidates(builder: _Builder, scenarios: Sequence[Scenario],
                    candidates: Sequence[dict[str, float]],
-                   engine: str = "compiled") -> list[list[Any]]:
+                   engine: str = "compiled", where: str = "") -> list[list[Any]]:
     """Every candidate on every scenario, all in one compiled batch (the runs of a
     generation are independent): ``out[c][r]`` is the `RunSummary` of candidate c on
     scenario r. ``engine="interpreted"`` gives the same bits slower (tests of user
-    kernels, which would otherwise compile for a minute)."""
+    kernels, which would otherwise compile for a minute). A user controller's runs go one
+    by one through its guard process, in the same order; its failed runs are logged
+    (``where`` names the batch: "generation 2")."""
     from seacrane.loop.simulate import run_batch
 
+    m = len(candidates)
+    if builder.user:
+        guard = builder.guard
+        assert guard is not None
+        flat = []
+        for r, sc in enumerate(scenarios):
+            for c, values in enumerate(candidates):
+                s = guard.run(builder.controller, sc, values, engine)
+                if s.status == "failed":
+                    guard.failures.record(f"{where or 'run'}, candidate {c}, realisation {r} "
+                                          f"(seed {sc.seed})", s.message)
+                flat.append(s)
+        return [flat[c::m] for c in range(m)]
     runs, ctls = [], []
     for sc in scenarios:  # realisation-major: a realisation's runs share its sensor draws
         for values in candidates:
@@ -620,7 +812,6 @@ def run_candidates(builder: _Builder, scenarios: Sequence[Scenario],
             ctls.append(ctl)
     with np.errstate(all="ignore"):
         out = run_batch(runs, ctls, engine=engine) if runs else []
-    m = len(candidates)
     return [list(out[c::m]) for c in range(m)]
 
 
@@ -710,13 +901,62 @@ class Evaluation:
         return {"z": list(self.z), "generation": self.generation, **self.score.to_dict()}
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> Evaluation:
-        """Inverse of `to_dict`."""
-        names = [f.name for f in dataclasses.fields(Score)]
-        vals = {k: (math.nan if d.get(k) is None else d[k]) for k in names}
-        for k in ("successes", "runs", "diverged"):
-            vals[k] = int(vals[k])
-        return cls(tuple(float(x) for x in d["z"]), int(d["generation"]), Score(**vals))
+    def from_dict(cls, d: Any, where: str = "evaluation", dims: int | None = None
+                  ) -> Evaluation:  # fmt: skip
+        """Inverse of `to_dict`, checked: `SeacraneInputError` naming the field (``where``
+        and its key) of a record of the wrong shape or type; ``dims``: the length of
+        ``z``."""
+        if not isinstance(d, dict):
+            raise SeacraneInputError(f"{where}: must be an object (a JSON table), got "
+                                     f"{_kind(d)}")
+        z = d.get("z")
+        if (not isinstance(z, list) or (dims is not None and len(z) != dims)
+                or not all(_is_number(x) and 0.0 <= x <= 1.0 for x in z)):
+            n = "" if dims is None else f"{dims} "
+            raise SeacraneInputError(f"{where}.z: must be a list of {n}numbers in [0, 1], "
+                                     f"got {_kind(z)}")
+        vals: dict[str, Any] = {}
+        for k in ("generation", "successes", "runs", "diverged"):
+            v = d.get(k)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise SeacraneInputError(f"{where}.{k}: must be an integer >= 0, got "
+                                         f"{_kind(v)}")
+            vals[k] = v
+        for k in ("successes", "diverged"):
+            if vals[k] > vals["runs"]:
+                raise SeacraneInputError(f"{where}.{k}: must be at most runs ({vals['runs']}), "
+                                         f"got {vals[k]}")
+        for k in ("objective", "wilson_low", "mean_tv", "cvar"):
+            v = d.get(k)
+            if v is None and k != "objective":
+                vals[k] = math.nan
+            elif _is_number(v):
+                vals[k] = float(v)
+            else:
+                raise SeacraneInputError(f"{where}.{k}: must be a finite number"
+                                         f"{'' if k == 'objective' else ' or null'}, got "
+                                         f"{_kind(v)}")
+        generation = vals.pop("generation")
+        return cls(tuple(float(x) for x in z), generation, Score(**vals))
+
+
+def _is_number(v: Any) -> bool:
+    return not isinstance(v, bool) and isinstance(v, int | float) and math.isfinite(v)
+
+
+def _kind(v: Any) -> str:
+    """A short description of a JSON value (for messages)."""
+    if v is None:
+        return "null"
+    if isinstance(v, bool | int | float):
+        return repr(v)
+    if isinstance(v, str):
+        return f"text {v[:40]!r}"
+    if isinstance(v, list):
+        return f"a list of {len(v)}"
+    if isinstance(v, dict):
+        return "an object"
+    return type(v).__name__
 
 
 @dataclass
@@ -739,6 +979,11 @@ class TuneResult:
         Candidates simulated in this process (the others came from the checkpoint).
     wall_s : float
         Wall time of the optimisation [s].
+    failed_runs : int
+        Runs of a user controller that failed in this process (it raised, overran
+        ``--controller-timeout`` or its process exited).
+    first_failure : str
+        The first of them: where and why (one line), "" when none failed.
     """
 
     spec: TuneSpec
@@ -751,6 +996,8 @@ class TuneResult:
     simulated: int
     wall_s: float
     problem: Problem | None = field(default=None, repr=False)
+    failed_runs: int = 0
+    first_failure: str = ""
 
 
 def _lhs(n: int, d: int, rng: np.random.Generator) -> np.ndarray:
@@ -761,27 +1008,19 @@ def _lhs(n: int, d: int, rng: np.random.Generator) -> np.ndarray:
     return out
 
 
-def _before_values(spec: TuneSpec, scenario: Scenario) -> dict[str, float] | None:
-    """The scenario's own gains (a user factory's keyword defaults), None where one is
-    missing."""
+def _before_values(spec: TuneSpec, scenario: Scenario,
+                   guard: ControllerGuard | None) -> dict[str, float] | None:
+    """The scenario's own gains (a user factory's keyword defaults, read in its guard
+    process), None where one is missing."""
     from seacrane.control.user import is_user_spec
 
     if not is_user_spec(spec.controller):
         return {g.path: current_value(scenario, g.path) for g in spec.gains}
-    from seacrane.control.user import _user_object
-
-    obj = _user_object(spec.controller, "--controller")
-    try:
-        params = inspect.signature(obj).parameters
-    except (TypeError, ValueError):
+    assert guard is not None
+    defaults = guard.declaration(spec.controller)[1]
+    if any(g.path not in defaults for g in spec.gains):
         return None
-    out = {}
-    for g in spec.gains:
-        p = params.get(g.path)
-        if p is None or p.default is inspect.Parameter.empty:
-            return None
-        out[g.path] = float(p.default)
-    return out
+    return {g.path: defaults[g.path] for g in spec.gains}
 
 
 class TuneStoppedError(Exception):
@@ -795,37 +1034,110 @@ def _checkpoint_doc(spec: TuneSpec, evals: list[Evaluation], tv_ref: float,
             "evaluations": [e.to_dict() for e in evals]}
 
 
-def read_checkpoint(path: Path, spec: TuneSpec) -> tuple[dict[tuple[float, ...], Score],
-                                                         float | None]:  # fmt: skip
-    """The recorded candidates of checkpoint ``path`` (coordinates → score) and its TV
-    reference; refuse (`SeacraneInputError` naming ``--resume``) one of another spec."""
+@dataclass
+class _Recorded:
+    """What a checkpoint holds: its candidates (coordinates → score, and the index of each
+    record), its TV reference and its path (for the messages)."""
+
+    scores: dict[tuple[float, ...], Score]
+    index: dict[tuple[float, ...], int]
+    tv_ref: float | None
+    path: Path
+
+
+def read_checkpoint(path: Path, spec: TuneSpec) -> _Recorded:
+    """The recorded candidates of checkpoint ``path``; refuse (`SeacraneInputError` naming
+    ``--resume``, the file and the field) one of another spec, or one whose fields are of
+    the wrong type or shape."""
+    from seacrane.io import MAX_INPUT_BYTES, read_input_text
+
+    # a record is at most a few hundred bytes: the limit follows the spec's size
+    limit = max(MAX_INPUT_BYTES, (spec.population * (spec.generations + 1) + 1)
+                * (400 + 30 * len(spec.gains)))  # fmt: skip
+    name = str(path)
+    text = read_input_text(path, "--resume", limit)
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise SeacraneInputError(f"--resume: cannot read {str(path)!r}: {exc}") from None
+        doc = json.loads(text)
+    except ValueError as exc:
+        raise SeacraneInputError(f"--resume: cannot read {name!r}: {exc}") from None
+    except RecursionError:
+        raise SeacraneInputError(f"--resume: {name!r}: nested too deeply") from None
     if not isinstance(doc, dict) or doc.get("format") != "seacrane-tune-checkpoint":
-        raise SeacraneInputError(f"--resume: {str(path)!r} is not a tune checkpoint")
+        raise SeacraneInputError(f"--resume: {name!r} is not a tune checkpoint")
+    where = f"--resume: {name}"
+    got_spec = doc.get("spec")
+    if not isinstance(got_spec, dict):
+        raise SeacraneInputError(f"{where}: spec: must be an object, got {_kind(got_spec)}")
     # the baselines are only compared on the held-out set: a resume may change them
     want = {k: v for k, v in json.loads(json.dumps(spec.to_dict())).items()
             if k != "baselines"}
-    got = {k: v for k, v in doc.get("spec", {}).items() if k != "baselines"}
+    got = {k: v for k, v in got_spec.items() if k != "baselines"}
     if got != want:
         diff = sorted(k for k in set(want) | set(got) if want.get(k) != got.get(k))
         raise SeacraneInputError(
             f"--resume: the checkpoint in {str(path.parent)!r} is of another tune (it "
             f"differs in {', '.join(diff)}); give the same FILE and options, or another --out")
-    try:
-        evals = [Evaluation.from_dict(e) for e in doc["evaluations"]]
-        tv_ref = doc.get("tv_ref")
-    except (KeyError, TypeError, ValueError) as exc:
-        raise SeacraneInputError(f"--resume: {str(path)!r} is damaged: {exc}") from None
-    return {e.z: e.score for e in evals}, (None if tv_ref is None else float(tv_ref))
+    tv_ref = doc.get("tv_ref")
+    if tv_ref is not None and not (_is_number(tv_ref) and tv_ref > 0.0):
+        raise SeacraneInputError(f"{where}: tv_ref: must be a number > 0 or null, got "
+                                 f"{_kind(tv_ref)}")
+    records = doc.get("evaluations")
+    if not isinstance(records, list):
+        raise SeacraneInputError(f"{where}: evaluations: must be a list, got "
+                                 f"{_kind(records)}")
+    scores: dict[tuple[float, ...], Score] = {}
+    index: dict[tuple[float, ...], int] = {}
+    for i, record in enumerate(records):
+        e = Evaluation.from_dict(record, f"{where}: evaluations[{i}]", len(spec.gains))
+        if e.score.runs != spec.realisations:
+            raise SeacraneInputError(f"{where}: evaluations[{i}].runs: must be "
+                                     f"{spec.realisations} (--realisations), got "
+                                     f"{e.score.runs}")
+        if e.z in scores and scores[e.z] != e.score:
+            raise SeacraneInputError(f"{where}: evaluations[{i}]: the candidate of "
+                                     f"evaluations[{index[e.z]}] with another score")
+        scores.setdefault(e.z, e.score)
+        index.setdefault(e.z, i)
+    return _Recorded(scores, index, None if tv_ref is None else float(tv_ref), path)
+
+
+_SCORE_TOLERANCE = 1e-9
+"""Relative difference of a recorded and a re-simulated score's numbers that is taken as
+equal (the same build gives the same bits; another machine's libraries may not)."""
+
+
+def _differs(recorded: Score, simulated: Score) -> str | None:
+    """The first field in which a recorded score differs from a re-simulated one."""
+    for f in dataclasses.fields(Score):
+        a, b = getattr(recorded, f.name), getattr(simulated, f.name)
+        if isinstance(a, int) and isinstance(b, int):
+            if a != b:
+                return f.name
+        elif math.isnan(a) or math.isnan(b):
+            if not (math.isnan(a) and math.isnan(b)):
+                return f.name
+        elif not math.isclose(a, b, rel_tol=_SCORE_TOLERANCE, abs_tol=1e-300):
+            return f.name
+    return None
+
+
+def _forged(recorded: _Recorded, what: str, field_: str, got: Any, want: Any) -> None:
+    raise SeacraneInputError(
+        f"--resume: {str(recorded.path)}: {field_}: the recorded {what} is {got!r} but its "
+        f"re-simulation on the tuning set gives {want!r}: the checkpoint was edited or "
+        f"damaged, and is not used; run the tune again into another --out")
 
 
 def tune(spec: TuneSpec, problem: Problem, *, checkpoint: Path | None = None,
          resume_from: Path | None = None, bar: Any = None,
-         stop_after_generations: int | None = None, engine: str = "compiled") -> TuneResult:
+         stop_after_generations: int | None = None, engine: str = "compiled",
+         guard: ControllerGuard | None = None) -> TuneResult:
     """Optimise ``spec.gains`` of ``spec.controller`` on ``problem.tuning``.
+
+    A resumed tune re-simulates the start and the best candidate when their scores come
+    from the checkpoint, before it returns: a recorded score (or TV reference) that
+    differs from its re-simulation is refused (`SeacraneInputError` naming ``--resume``,
+    the checkpoint and the field), so an edited checkpoint cannot make the result.
 
     Parameters
     ----------
@@ -843,16 +1155,30 @@ def tune(spec: TuneSpec, problem: Problem, *, checkpoint: Path | None = None,
         (Tests) stop with `TuneStoppedError` after this many generations were checkpointed.
     engine : str
         ``"compiled"`` or ``"interpreted"`` (`run_candidates`).
+    guard : ControllerGuard, optional
+        The guard process of a user controller (default: a new one for this call).
     """
+    with _guarded(spec.controller, guard) as g:
+        return _tune(spec, problem, checkpoint, resume_from, bar, stop_after_generations,
+                     engine, g)
+
+
+def _tune(spec: TuneSpec, problem: Problem, checkpoint: Path | None,
+          resume_from: Path | None, bar: Any, stop_after_generations: int | None,
+          engine: str, guard: ControllerGuard | None) -> TuneResult:
     start = time.perf_counter()
-    builder = _Builder(spec.controller)
+    builder = _Builder(spec.controller, guard)
+    if guard is not None:
+        guard.failures.begin()
     gains = list(spec.gains)
     d = len(gains)
     cache: dict[tuple[float, ...], Score] = {}
     tv_ref: float | None = None
+    recorded: _Recorded | None = None
     if resume_from is not None:
-        cache, tv_ref = read_checkpoint(resume_from, spec)
-    before = _before_values(spec, problem.tuning[0])
+        recorded = read_checkpoint(resume_from, spec)
+        cache, tv_ref = dict(recorded.scores), recorded.tv_ref
+    before = _before_values(spec, problem.tuning[0], guard)
     z0 = None
     if before is not None and all(g.low <= before[g.path] <= g.high for g in gains):
         z0 = np.array([g.to_unit(before[g.path]) for g in gains])
@@ -869,23 +1195,34 @@ def tune(spec: TuneSpec, problem: Problem, *, checkpoint: Path | None = None,
     # the TV reference: the scenario's own gains (or the bounds' centre) on the tuning set
     ref_z = tuple(float(x) for x in (z0 if z0 is not None else np.full(d, 0.5)))
     ref_values = values_of(ref_z)
-    if tv_ref is None or ref_z not in cache:
-        ref_runs = run_candidates(builder, problem.tuning, [ref_values], engine)[0]
-        tvs = [_tv(s.metrics) for s in ref_runs if s.ok]
-        if tv_ref is None:
-            tv_ref = float(np.mean([t for t in tvs if math.isfinite(t)])) if any(
-                math.isfinite(t) for t in tvs) else 1.0
+
+    def reference(runs: list[Any]) -> float:
+        tvs = [_tv(s.metrics) for s in runs if s.ok]
+        return float(np.mean([t for t in tvs if math.isfinite(t)])) if any(
+            math.isfinite(t) for t in tvs) else 1.0
+
+    ref_simulated = tv_ref is None or ref_z not in cache
+    if ref_simulated:
+        ref_runs = run_candidates(builder, problem.tuning, [ref_values], engine,
+                                  "the start")[0]
+        fresh = reference(ref_runs)
+        if tv_ref is not None and recorded is not None and not math.isclose(
+                tv_ref, fresh, rel_tol=_SCORE_TOLERANCE):
+            _forged(recorded, "TV reference of the start", "tv_ref", tv_ref, fresh)
+        tv_ref = fresh if tv_ref is None else tv_ref
         cache[ref_z] = objective_value(ref_runs, problem, spec.objective, tv_ref, spec.alpha,
                                        spec.level)
         counters["simulated"] += 1
-    before_score = cache[ref_z]
+    # the candidates whose scores are the checkpoint's, not simulated here
+    served = set() if recorded is None else set(recorded.scores) - (
+        {ref_z} if ref_simulated else set())
 
     def evaluate(zs: np.ndarray) -> np.ndarray:
         keys = [tuple(float(x) for x in z) for z in zs]
         todo = [k for k in dict.fromkeys(keys) if k not in cache]
         if todo:
             runs = run_candidates(builder, problem.tuning, [values_of(k) for k in todo],
-                                  engine)
+                                  engine, f"generation {counters['generation']}")
             for k, r in zip(todo, runs, strict=True):
                 cache[k] = objective_value(r, problem, spec.objective, tv_ref, spec.alpha,
                                            spec.level)
@@ -933,20 +1270,43 @@ def tune(spec: TuneSpec, problem: Problem, *, checkpoint: Path | None = None,
             xs = es.ask()
             es.tell(xs, list(evaluate(np.array(xs))))
     best = min(evals, key=lambda e: e.score.objective)  # the first of equal minima
+    if recorded is not None:  # the result may not rest on a recorded score: re-simulate
+        check = [k for k in dict.fromkeys([ref_z, best.z]) if k in served]
+        if check:
+            runs = run_candidates(builder, problem.tuning, [values_of(k) for k in check],
+                                  engine, "the re-simulation of the checkpoint")
+            for k, r in zip(check, runs, strict=True):
+                i = recorded.index.get(k, -1)
+                what = "start's score" if k == ref_z else "tuned candidate's score"
+                if k == ref_z and not math.isclose(tv_ref, reference(r),
+                                                   rel_tol=_SCORE_TOLERANCE):
+                    _forged(recorded, "TV reference of the start", "tv_ref", tv_ref,
+                            reference(r))
+                again = objective_value(r, problem, spec.objective, tv_ref, spec.alpha,
+                                        spec.level)
+                bad = _differs(cache[k], again)
+                if bad is not None:
+                    _forged(recorded, what, f"evaluations[{i}].{bad}",
+                            getattr(cache[k], bad), getattr(again, bad))
+            counters["simulated"] += len(check)
     if checkpoint is not None:
         atomic_write_text(checkpoint, json.dumps(_checkpoint_doc(spec, evals, tv_ref, True)))
     before_vals = ref_values
+    failures = None if guard is None else guard.failures
     return TuneResult(spec=spec, before=dict(before_vals), tuned=values_of(best.z),
-                      before_score=before_score, tuned_score=best.score, evaluations=evals,
+                      before_score=cache[ref_z], tuned_score=best.score, evaluations=evals,
                       best_per_generation=best_hist, simulated=counters["simulated"],
-                      wall_s=time.perf_counter() - start, problem=problem)
+                      wall_s=time.perf_counter() - start, problem=problem,
+                      failed_runs=0 if failures is None else failures.count,
+                      first_failure="" if failures is None else failures.first)
 
 
 # ---------------------------------------------------------------------------------------
 # The held-out comparison
 
 
-def _baseline_runs(problem: Problem, name: str, engine: str = "compiled"
+def _baseline_runs(problem: Problem, name: str, engine: str = "compiled",
+                   guard: ControllerGuard | None = None, controller: str = ""
                    ) -> tuple[str, list[Any]]:  # fmt: skip
     """(label, runs) of a baseline on the held-out set: a built-in name (the scenario's own
     tuning), or a ``tune.json`` of an earlier tune on the same realisations (its tuned
@@ -956,8 +1316,10 @@ def _baseline_runs(problem: Problem, name: str, engine: str = "compiled"
     if name.endswith(".json"):
         p = Path(name)
         try:
-            doc = json.loads(p.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as exc:
+            from seacrane.io import read_input_text
+
+            doc = json.loads(read_input_text(p, "--baselines"))
+        except (ValueError, RecursionError) as exc:
             raise SeacraneInputError(f"--baselines: cannot read {name!r}: {exc}") from None
         if not isinstance(doc, dict) or doc.get("format") != "seacrane-tune":
             raise SeacraneInputError(f"--baselines: {name!r} is not a tune.json of seacrane "
@@ -967,10 +1329,26 @@ def _baseline_runs(problem: Problem, name: str, engine: str = "compiled"
             raise SeacraneInputError(f"--baselines: {name!r} was tuned on other realisations "
                                      f"(its held-out set differs): give the same FILE, "
                                      f"--realisations, --held-out (and --seed for a scenario)")
-        ctl, values = doc["controller"], {k: float(v) for k, v in doc["tuned"].items()}
-        builder = _Builder(ctl)
-        return f"{ctl} (tuned, {p.parent.name}/{p.name})", run_candidates(
-            builder, problem.held_out, [values], engine)[0]
+        ctl, tuned = doc.get("controller"), doc.get("tuned")
+        from seacrane.control.user import is_user_spec
+
+        if not (isinstance(ctl, str) and (ctl in CONTROLLERS or is_user_spec(ctl))):
+            raise SeacraneInputError(f"--baselines: {name!r}: controller: must be a "
+                                     f"controller name, got {_kind(ctl)}")
+        if not (isinstance(tuned, dict) and all(_is_number(v) for v in tuned.values())):
+            raise SeacraneInputError(f"--baselines: {name!r}: tuned: must be an object of "
+                                     f"finite numbers, got {_kind(tuned)}")
+        values = {str(k): float(v) for k, v in tuned.items()}
+        label = f"{ctl} (tuned, {p.parent.name}/{p.name})"
+        if is_user_spec(ctl) and ctl != controller:
+            # code named in a results file is not run: only the controller of this tune
+            raise SeacraneInputError(
+                f"--baselines: {name!r} tuned the user controller {ctl!r}; seacrane does "
+                f"not run code named in a results file: compare it in a tune of "
+                f"--controller {ctl}")
+        with _guarded(ctl, guard) as g:
+            return label, run_candidates(_Builder(ctl, g), problem.held_out, [values],
+                                         engine, f"held-out, {label}")[0]
     if name not in CONTROLLERS:
         raise SeacraneInputError(f"--baselines: unknown controller {name!r}; allowed: "
                                  f"{', '.join(CONTROLLERS)} or a tune.json")
@@ -986,22 +1364,34 @@ def _metric_array(runs: Sequence[Any], name: str) -> np.ndarray:
 
 
 def held_out_comparison(result: TuneResult, n_boot: int = 2000,
-                        engine: str = "compiled") -> dict[str, Any]:
+                        engine: str = "compiled",
+                        guard: ControllerGuard | None = None) -> dict[str, Any]:
     """Before, tuned and every baseline on the held-out set: P(success) with its Wilson
     interval, the payload band, peak force and force TV with bootstrap intervals, and the
-    paired differences tuned − other (`seacrane.campaign.stats`)."""
+    paired differences tuned − other (`seacrane.campaign.stats`); a user controller runs
+    in ``guard`` (default: a new guard process for this call), and the first of its
+    runs that failed here is ``"first_failure"`` ("" when none did)."""
+    with _guarded(result.spec.controller, guard) as g:
+        return _held_out(result, n_boot, engine, g)
+
+
+def _held_out(result: TuneResult, n_boot: int, engine: str,
+              guard: ControllerGuard | None) -> dict[str, Any]:
     from seacrane.campaign.stats import bootstrap_ci, paired_difference, wilson_interval
 
     problem = result.problem
     assert problem is not None
     spec = result.spec
-    builder = _Builder(spec.controller)
+    if guard is not None:
+        guard.failures.begin()
+    builder = _Builder(spec.controller, guard)
     runs_before, runs_tuned = run_candidates(builder, problem.held_out,
-                                             [result.before, result.tuned], engine)
+                                             [result.before, result.tuned], engine,
+                                             "held-out (candidate 0: before, 1: tuned)")
     groups: list[tuple[str, list[Any]]] = [(f"{spec.controller} (before)", runs_before),
                                            (f"{spec.controller} (tuned)", runs_tuned)]
     for b in spec.baselines:
-        groups.append(_baseline_runs(problem, b, engine))
+        groups.append(_baseline_runs(problem, b, engine, guard, spec.controller))
     metrics = [problem.band_metric, "sway_band_rad", "peak_force_N", "control_tv_N"]
     if problem.three_d:
         metrics += ["delta_band_rad", "peak_gantry_force_N"]
@@ -1034,8 +1424,13 @@ def held_out_comparison(result: TuneResult, n_boot: int = 2000,
             entry["metrics"][m] = {"mean_difference": iv.to_dict(),
                                    "share_tuned_better": None if math.isnan(share) else share}
         paired.append(entry)
+    failures: dict[str, Any] = {}
+    if guard is not None and guard.failures.count:
+        failures = {"failed_runs": guard.failures.count,
+                    "first_failure": guard.failures.first}
     return {"metrics": metrics, "controllers": per, "paired": paired,
-            "held_out_seeds_sha256": _seeds_sha([sc.seed for sc in problem.held_out])}
+            "held_out_seeds_sha256": _seeds_sha([sc.seed for sc in problem.held_out]),
+            **failures}
 
 
 # ---------------------------------------------------------------------------------------
@@ -1129,6 +1524,7 @@ def tune_markdown(result: TuneResult, held: dict[str, Any], command: str) -> str
              + (f" (resumed: {len(result.evaluations) - result.simulated} candidates "
                 "served from the checkpoint)" if result.simulated < len(result.evaluations)
                 else "") + " |", "",
+             *_failure_lines(result, held),
              "## Gains", "",
              "| gain | unit | before | tuned | lower | upper | scale |",
              "|---|---|---|---|---|---|---|"]
@@ -1169,6 +1565,25 @@ def tune_markdown(result: TuneResult, held: dict[str, Any], command: str) -> str
                      f"{' | '.join(cells)} |")
     lines.append("")
     return "\n".join(lines)
+
+
+def failure_text(where: str, count: int, first: str) -> str:
+    """The line that reports ``count`` failed runs of the user controller ``where`` ("on
+    the tuning set") and the first of them ("" when none failed)."""
+    if not count:
+        return ""
+    return (f"{count} run{'s' if count > 1 else ''} of the controller failed {where} in this "
+            f"process (counted as diverged); the first: {first}")
+
+
+def _failure_lines(result: TuneResult, held: dict[str, Any]) -> list[str]:
+    texts = [t for t in (failure_text("on the tuning set", result.failed_runs,
+                                      result.first_failure),
+                         failure_text("on the held-out set", held.get("failed_runs", 0),
+                                      held.get("first_failure", ""))) if t]
+    if not texts:
+        return []
+    return ["## Failed runs", "", *(f"- {t}" for t in texts), ""]
 
 
 def convergence_figure(result: TuneResult, path: Path) -> Path:
@@ -1237,6 +1652,7 @@ def write_outputs(result: TuneResult, held: dict[str, Any], out: Path, command: 
                       "tuned": result.tuned_score.to_dict()},
            "best_per_generation": result.best_per_generation,
            "held_out": held, "held_out_seeds_sha256": held["held_out_seeds_sha256"],
+           "failed_runs": result.failed_runs, "first_failure": result.first_failure,
            "tuning_seeds": [sc.seed for sc in problem.tuning],
            "held_out_seeds": [sc.seed for sc in problem.held_out],
            "wall_s": result.wall_s}
@@ -1264,8 +1680,10 @@ def build_spec(source: str, controller: str, problem: Problem, *, gains: str | N
                bounds: str | None = None, method: str = "de", objective: str = "success",
                alpha: float = 0.9, seed: int = 0, population: int = 20, generations: int = 10,
                realisations: int = 100, held_out: int = 200, level: float = 0.95,
-               baselines: Sequence[str] = (), source_sha256: str = "") -> TuneSpec:
-    """A validated `TuneSpec` (every problem one `SeacraneInputError` naming the option)."""
+               baselines: Sequence[str] = (), source_sha256: str = "",
+               guard: ControllerGuard | None = None) -> TuneSpec:
+    """A validated `TuneSpec` (every problem one `SeacraneInputError` naming the option;
+    a user factory's ``TUNABLE`` is read in ``guard``, `default_tunables`)."""
     if method not in METHODS:
         raise SeacraneInputError(f"--method: must be one of {', '.join(METHODS)}, got "
                                  f"{method!r}")
@@ -1282,8 +1700,8 @@ def build_spec(source: str, controller: str, problem: Problem, *, gains: str | N
     if not 0 <= generations <= 100000:
         raise SeacraneInputError(f"--generations: must be an integer in [0, 100000], got "
                                  f"{generations}")
-    tunables = parse_bounds(bounds, parse_gains(gains, default_tunables(controller,
-                                                                        problem.tuning[0])))
+    tunables = parse_bounds(bounds, parse_gains(gains, default_tunables(
+        controller, problem.tuning[0], guard)))
     if method == "cmaes" and len(tunables) < 2:
         raise SeacraneInputError("--method cmaes: needs at least 2 gains (use --method de for "
                                  "one)")
