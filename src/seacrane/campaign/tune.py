@@ -1288,7 +1288,6 @@ def _tune(spec: TuneSpec, problem: Problem, checkpoint: Path | None,
                 if bad is not None:
                     _forged(recorded, what, f"evaluations[{i}].{bad}",
                             getattr(cache[k], bad), getattr(again, bad))
-            counters["simulated"] += len(check)
     if checkpoint is not None:
         atomic_write_text(checkpoint, json.dumps(_checkpoint_doc(spec, evals, tv_ref, True)))
     before_vals = ref_values
