@@ -911,10 +911,10 @@ class Evaluation:
                                      f"{_kind(d)}")
         z = d.get("z")
         if (not isinstance(z, list) or (dims is not None and len(z) != dims)
-                or not all(_is_number(x) and 0.0 <= x <= 1.0 for x in z)):
+                or not all(_is_number(x) for x in z)):
             n = "" if dims is None else f"{dims} "
-            raise SeacraneInputError(f"{where}.z: must be a list of {n}numbers in [0, 1], "
-                                     f"got {_kind(z)}")
+            raise SeacraneInputError(f"{where}.z: must be a list of {n}finite numbers (the "
+                                     f"candidate's coordinates), got {_kind(z)}")
         vals: dict[str, Any] = {}
         for k in ("generation", "successes", "runs", "diverged"):
             v = d.get(k)
