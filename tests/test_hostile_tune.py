@@ -9,6 +9,7 @@ never in a hang, a traceback, an internal error (exit 3) or a forged result.
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -70,11 +71,29 @@ def _tune_argv(source: Path, out: Path, controller: str = "fsmc", *extra: str) -
             "--held-out", "1", "--baselines", "none", "--quiet", *extra]
 
 
-def _seacrane(argv: list[str], timeout: float = 60.0) -> subprocess.CompletedProcess:
-    """The command in a subprocess (a hang is a failed test, not a hung suite)."""
+def _seacrane(argv: list[str], folder: Path, timeout: float = 60.0
+              ) -> subprocess.CompletedProcess:  # fmt: skip
+    """The command in a subprocess (a hang is a failed test, not a hung suite), whose peak
+    memory must stay under 256 MiB."""
     env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
-    return subprocess.run([sys.executable, "-m", "seacrane", *argv], capture_output=True,
-                          text=True, timeout=timeout, env=env)
+    with open(folder / "stdout.txt", "w+") as out, open(folder / "stderr.txt", "w+") as err:
+        proc = subprocess.Popen([sys.executable, "-m", "seacrane", *argv], stdout=out,
+                                stderr=err, env=env, text=True)
+        deadline = time.monotonic() + timeout
+        while True:
+            pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+            if pid:
+                break
+            if time.monotonic() > deadline:
+                proc.kill()
+                proc.wait()
+                raise subprocess.TimeoutExpired(proc.args, timeout)
+            time.sleep(0.05)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        assert usage.ru_maxrss * 1024 <= 256 * 2**20, f"peak memory {usage.ru_maxrss} KiB"
+        out.seek(0)
+        err.seek(0)
+        return subprocess.CompletedProcess(proc.args, proc.returncode, out.read(), err.read())
 
 
 def _one_error(err: str, *needles: str) -> str:
@@ -99,7 +118,7 @@ def test_a_sleeping_user_controller_is_a_failed_run_and_the_tune_goes_on(tmp_pat
     out = tmp_path / "out"
     t0 = time.perf_counter()
     done = _seacrane(_tune_argv(_short(tmp_path), out, f"{ctl}:make", "--controller-timeout",
-                                "2"))
+                                "2"), tmp_path)
     assert time.perf_counter() - t0 < 30.0
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr
@@ -130,6 +149,18 @@ def test_a_raising_user_controller_shows_its_exception(tmp_path, capsys):
     assert "## Failed runs" in md and md.count("raised ValueError: no sway estimate") == 2
 
 
+def test_a_controller_that_hangs_at_import_is_one_line(tmp_path, capsys):
+    # its file is imported in the guard process only, under the limit
+    ctl = _write(tmp_path / "slow.py", "import time\ntime.sleep(3600)\n" + FACTORY.format(
+        body="pass"))
+    t0 = time.perf_counter()
+    assert main(_tune_argv(_short(tmp_path, 0.2), tmp_path / "out", f"{ctl}:make",
+                           "--controller-timeout", "1")) == 2
+    assert time.perf_counter() - t0 < 30.0
+    _one_error(capsys.readouterr().err, "--controller", "slow.py:make",
+               "exceeded its wall-clock limit of 1 s")
+
+
 @pytest.mark.parametrize(("value", "needle"), [("0.5", "[1, 86400]"), ("1e9", "[1, 86400]"),
                                                ("nan", "finite")])
 def test_the_timeout_is_checked(tmp_path, capsys, value, needle):
@@ -146,7 +177,7 @@ def test_a_tune_above_the_budget_is_refused_at_once(tmp_path):
     t0 = time.perf_counter()
     done = _seacrane(["tune", "fig5", "--controller", "fsmc", "--out", str(tmp_path / "o"),
                       "--population", "10000", "--generations", "100000", "--realisations",
-                      "500000", "--quiet"])
+                      "500000", "--quiet"], tmp_path)
     assert time.perf_counter() - t0 < 30.0
     assert done.returncode == 2
     line = _one_error(done.stderr, "--population/--generations/--realisations",
