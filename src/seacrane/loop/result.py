@@ -64,8 +64,9 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "deck_x": ("m", "X of the landing deck's spot, reference frame (NaN: no deck)"),
     "deck_y": ("m", "Y of the landing deck's spot, reference frame (NaN: no deck)"),
     "payload_z_ref": ("m", "planned payload height Z_d = h − l_ref, reference frame"),
-    "rope_tension": ("N", "rope tension T: rigid rope, from the payload's equation of motion; "
-                          "elastic ([rope]), the wire's max(0, k e + c ė), 0 when slack"),
+    "rope_tension": ("N", "rope tension T: rigid rope, from the payload's equation of motion "
+                          "(with the hoist's l̈ of the period); elastic ([rope]), the wire's "
+                          "max(0, k e + c ė), 0 when slack"),
     "rope_stretch": ("m", "stretch e of an elastic rope: trolley-payload distance minus the "
                           "paid-out length l (0: rigid rope; < 0: slack)"),
     "rope_stretch_dot": ("m/s", "its rate ė"),

@@ -838,19 +838,19 @@ def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray,
                 rope_ddot: float) -> tuple[float, float, float, float, float, float,
                                                  float]:  # fmt: skip
     """`planar_sample` of the full model with the gantry fixed (`rope_tension`, ÿ from
-    `full_derivative`); the rope length and its rate are the state's (the hoist's
-    acceleration does not enter T; the reported ÿ is the one under the hoist's
-    ``rope_ddot`` [m/s²] of the period)."""
+    `full_derivative`); the rope length and its rate are the state's, its acceleration the
+    hoist's ``rope_ddot`` [m/s²] of the period (the l̈ the RK4 step integrates from this
+    sample on): both T, through its −m_p·l̈ term, and ÿ are under it."""
     sh = _ship_tuple(ship)
     rope = x[PlantState.ROPE_LENGTH]
     ydd, _, _, _, _ = full_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], 0.0,
                                       0.0, f, 0.0, sh, rope, x[PlantState.ROPE_LENGTH_DOT],
-                                      0.0, pp, pp, 0, False)  # fmt: skip
+                                      rope_ddot, pp, pp, 0, False)  # fmt: skip
     h, xg = pp[PlantParam.CRANE_HEIGHT], pp[PlantParam.GANTRY_POSITION]
     px, py, pz = generated_payload_position(x[0], x[1], x[2], sh[3], sh[6], sh[0], rope, h,
                                             xg)  # fmt: skip
     tension = generated_rope_tension(x[0], x[1], x[2], x[3], x[4], x[5], ydd, sh[2], sh[3],
-                                     sh[4], sh[5], sh[6], sh[7], sh[8], rope, 0.0,
+                                     sh[4], sh[5], sh[6], sh[7], sh[8], rope, rope_ddot,
                                      pp[PlantParam.PAYLOAD_MASS], pp[PlantParam.GRAVITY], h,
                                      xg)  # fmt: skip
     if _base_moves(sh):
@@ -862,10 +862,6 @@ def full_sample(x: np.ndarray, ship: np.ndarray, f: float, pp: np.ndarray,
     _, _, vz = generated_payload_velocity(xg, x[0], x[1], x[2], 0.0, x[3], x[4], x[5], sh[1],
                                           sh[3], sh[4], sh[6], sh[7], rope,
                                           x[PlantState.ROPE_LENGTH_DOT], h)  # fmt: skip
-    if rope_ddot != 0.0:
-        ydd, _, _, _, _ = full_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], 0.0,
-                                          0.0, f, 0.0, sh, rope, x[PlantState.ROPE_LENGTH_DOT],
-                                          rope_ddot, pp, pp, 0, False)  # fmt: skip
     return px, py, pz, tension, vz, ydd, 0.0
 
 
@@ -874,20 +870,21 @@ def gantry_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.
                   rope_ddot: float) -> tuple[float, float, float, float, float, float,
                                                    float]:  # fmt: skip
     """`planar_sample` of the gantry model (`gantry_rope_tension`, ÿ and ẍ from
-    `gantry_derivative` under the trolley force ``f`` and the gantry force ``f_x`` [N]; the
-    reported ÿ, ẍ under the hoist's ``rope_ddot`` [m/s²], as in `full_sample`)."""
+    `gantry_derivative` under the trolley force ``f`` and the gantry force ``f_x`` [N]; T,
+    ÿ and ẍ under the hoist's ``rope_ddot`` [m/s²], as in `full_sample`)."""
     sh = _ship_tuple(ship)
     rope = x[PlantState.ROPE_LENGTH]
     ydd, _, _, xdd, _ = gantry_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], 0.0,
                                           0.0, f, f_x, sh, rope,
-                                          x[PlantState.ROPE_LENGTH_DOT], 0.0, pp, pp, 0,
+                                          x[PlantState.ROPE_LENGTH_DOT], rope_ddot, pp, pp, 0,
                                           False)  # fmt: skip
     h = pp[PlantParam.CRANE_HEIGHT]
     px, py, pz = generated_payload_position(x[0], x[1], x[2], sh[3], sh[6], sh[0], rope, h,
                                             x[6])  # fmt: skip
     tension = generated_gantry_rope_tension(x[6], x[0], x[1], x[2], x[7], x[3], x[4], x[5],
                                             xdd, ydd, sh[2], sh[3], sh[4], sh[5], sh[6], sh[7],
-                                            sh[8], rope, 0.0, pp[PlantParam.PAYLOAD_MASS],
+                                            sh[8], rope, rope_ddot,
+                                            pp[PlantParam.PAYLOAD_MASS],
                                             pp[PlantParam.GRAVITY], h)  # fmt: skip
     if _base_moves(sh):
         tension += generated_base_rope_tension(x[6], x[0], x[1], x[2], x[7], x[3], x[4], x[5],
@@ -898,11 +895,6 @@ def gantry_sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.
     _, _, vz = generated_payload_velocity(x[6], x[0], x[1], x[2], x[7], x[3], x[4], x[5], sh[1],
                                           sh[3], sh[4], sh[6], sh[7], rope,
                                           x[PlantState.ROPE_LENGTH_DOT], h)  # fmt: skip
-    if rope_ddot != 0.0:
-        ydd, _, _, xdd, _ = gantry_derivative(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7],
-                                              0.0, 0.0, f, f_x, sh, rope,
-                                              x[PlantState.ROPE_LENGTH_DOT], rope_ddot, pp, pp,
-                                              0, False)  # fmt: skip
     return px, py, pz, tension, vz, ydd, xdd
 
 
@@ -933,7 +925,8 @@ def sample(x: np.ndarray, ship: np.ndarray, f: float, f_x: float, pp: np.ndarray
            mode: int, rope_ddot: float) -> tuple:  # fmt: skip
     """`planar_sample`, `full_sample`, `gantry_sample` or `elastic_sample` by ``mode``
     (`Mode`): (X, Y, Z [m], T [N], Ż_p [m/s], ÿ, ẍ [m/s²]); ``rope_ddot`` [m/s²] is the
-    hoist's l̈ of the period (it enters ÿ and ẍ, not T)."""
+    hoist's l̈ of the period (it enters the rigid rope's T, ÿ and ẍ; the elastic wire's T
+    is its constitutive law's)."""
     if mode == _PLANAR:
         return planar_sample(x, ship, f, pp)
     if mode == _GANTRY:
