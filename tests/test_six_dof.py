@@ -153,8 +153,8 @@ def test_full_model_equals_newton_euler_with_all_six_motions(seed: int) -> None:
     """Independent of the Lagrangian: the trolley on its rail y_s (the rail's reaction
     normal to it) and the payload on the rope (tension T along −u), Newton's law in the
     inertial frame n with the base surging, swaying, heaving, rolling, pitching and yawing,
-    solved for (ÿ, θ̈, δ̈, T); against `generalized_accelerations`, the compiled loop's
-    `full_derivative` and the tension of `full_sample`."""
+    solved for (ÿ, θ̈, δ̈, T) with the hoist's l̈; against `generalized_accelerations`, the
+    compiled loop's `full_derivative` and the tension of `full_sample`."""
     rng = np.random.default_rng(200 + seed)
     m = _random_motion(rng)
     u_ = rng.uniform
@@ -202,16 +202,7 @@ def test_full_model_equals_newton_euler_with_all_six_motions(seed: int) -> None:
     xs[dynamics.PlantState.ROPE_LENGTH_DOT] = st["l_dot"]
     out = interpreted(dynamics.full_sample)(xs, np.array(sh), f_y, pp, st["l_ddot"])
     assert out[5] == pytest.approx(want[0], rel=1e-10)  # ÿ under the hoist's l̈
-    # the sample's tension is the one at l̈ = 0 (as without the base terms): Newton's there
-    subs0 = {**subs, S["l_ddot"]: 0.0}
-    acc0, _, _ = _newton_euler([("t", derivation.trolley_position_expr()),
-                                ("p", derivation.payload_position_expr())],
-                               derivation._CHAIN, qdd, subs0)  # fmt: skip
-    (at0, Jt), (ap0, Jp) = acc0["t"], acc0["p"]
-    A[:3, :3], b[:3] = m_p * Jp, -m_p * g * ez - m_p * ap0
-    A[3, :3], b[3] = m_t * ys @ Jt, f_y - m_t * g * (ez @ ys) - m_t * ys @ at0
-    tension_at = np.linalg.solve(A, b)[3]
-    assert out[3] == pytest.approx(tension_at, rel=1e-10)
+    assert out[3] == pytest.approx(want[3], rel=1e-10)  # and T, with its −m_p l̈ term
 
 
 def _gantry_state(rng: np.random.Generator) -> dict[str, float]:
@@ -226,11 +217,10 @@ def _gantry_state(rng: np.random.Generator) -> dict[str, float]:
 def test_gantry_model_equals_newton_euler_with_all_six_motions(seed: int) -> None:
     """`gantry_derivative` and the tension of `gantry_sample` against Newton's law in n:
     the payload, the trolley along y_s and gantry + trolley along x_s, solved for
-    (ẍ, ÿ, θ̈, δ̈, T)."""
+    (ẍ, ÿ, θ̈, δ̈, T) with the hoist's l̈."""
     rng = np.random.default_rng(300 + seed)
     m = _random_motion(rng)
     st = _gantry_state(rng)
-    st["l_ddot"] = 0.0  # the sample's tension is at the state (l̈ does not enter T)
     m_g, m_t, m_p, h, g = rng.uniform(5, 30), rng.uniform(1, 10), rng.uniform(0.5, 8), 1.3, 9.81
     f_x, f_y = rng.uniform(-50, 50, 2)
     subs = {S[k]: v for k, v in {**st, **m}.items() if k in S}
@@ -261,7 +251,7 @@ def test_gantry_model_equals_newton_euler_with_all_six_motions(seed: int) -> Non
     x = np.zeros(dynamics.PLANT_STATE_SIZE)
     x[:6] = [st[k] for k in ("y", "theta", "delta", "y_dot", "theta_dot", "delta_dot")]
     x[6], x[7], x[8], x[9] = st["x"], st["x_dot"], st["l"], st["l_dot"]
-    out = interpreted(dynamics.gantry_sample)(x, np.array(sh), f_y, f_x, pp, 0.0)
+    out = interpreted(dynamics.gantry_sample)(x, np.array(sh), f_y, f_x, pp, st["l_ddot"])
     assert out[3] == pytest.approx(want[4], rel=1e-10)
     assert (out[5], out[6]) == pytest.approx((want[1], want[0]), rel=1e-10)
 
