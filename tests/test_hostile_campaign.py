@@ -220,6 +220,15 @@ def _user_store(folder: Path, gain: float = 0.0, body: str = "pass") -> tuple[Pa
     return path, out
 
 
+def _rehash_texts(m: dict) -> None:
+    """Recompute a manifest's provenance.texts_sha256 after its texts were edited."""
+    from seacrane.campaign.store import texts_sha256
+
+    m["provenance"]["texts_sha256"] = texts_sha256(
+        m["campaign_text"], m["base_text"], m["scatter_text"], m["campaign_folder"],
+        m["base_folder"], m["layout"]["chunk_size"])
+
+
 def _tamper(out: Path, edit) -> None:
     m = json.loads((out / "manifest.json").read_text())
     edit(m)
@@ -292,6 +301,7 @@ class TestResultsFolderCode:
             elif source == "inside":  # a campaign file of the folder's own, naming evil.py
                 _write(out / "c.toml", text)
                 m["inputs"]["campaign_file"] = str(out / "c.toml")
+            _rehash_texts(m)  # a forger who also recomputes the texts' provenance hash
 
         _tamper(out, edit)
         capsys.readouterr()

@@ -9,8 +9,9 @@ import os
 import re
 import stat
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import BinaryIO
 
 __all__ = [
     "MAX_INPUT_BYTES",
@@ -18,6 +19,8 @@ __all__ = [
     "atomic_write_text",
     "check_output_folder",
     "file_sha256",
+    "NotRegularFileError",
+    "open_regular",
     "read_input_bytes",
     "read_input_text",
     "recorded_inputs",
@@ -32,10 +35,33 @@ tables) [bytes]: 64 MiB, far above any real one (a 10 Hz roll record of a day is
 
 SEACRANE_TOML_MARK = "# Written by seacrane"
 """First line of every TOML file seacrane writes (`written_by_seacrane` knows it by it)."""
-SEACRANE_JSON_FORMATS = ("seacrane-tune-checkpoint", "seacrane-tune")
+SEACRANE_JSON_FORMATS = ("seacrane-tune-checkpoint", "seacrane-tune",
+                         "seacrane-campaign-summary", "seacrane-operability")
 """``format`` values of the JSON documents seacrane writes with the format named first."""
 
 _RECORDERS: list[dict[str, str]] = []
+
+
+class NotRegularFileError(OSError):
+    """`open_regular` was given a FIFO, a socket, a device or a folder."""
+
+
+def open_regular(path: str | Path) -> BinaryIO:
+    """Open a file for reading only if it is a regular file (symbolic links followed).
+
+    The file is opened non-blocking and checked with ``fstat`` on the open descriptor, so
+    a FIFO (whose ``open`` would wait for a writer), a socket, a device such as
+    ``/dev/zero`` (endless) or a folder is never read, even when swapped in after a
+    check. Raises `NotRegularFileError` for those, `OSError` when it cannot be opened.
+    """
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise NotRegularFileError(f"{os.fspath(path)!r} is not a regular file")
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
 
 
 def read_input_bytes(path: str | Path, field: str, limit: int = MAX_INPUT_BYTES) -> bytes:
@@ -57,8 +83,11 @@ def read_input_bytes(path: str | Path, field: str, limit: int = MAX_INPUT_BYTES)
         raise SeacraneInputError(f"{field}: {str(p)!r} has {info.st_size} bytes, more than "
                                  f"the {limit} allowed")  # fmt: skip
     try:
-        with open(p, "rb") as fh:
+        with open_regular(p) as fh:
             data = fh.read(limit + 1)
+    except NotRegularFileError:  # replaced by a FIFO or a device since the stat
+        raise SeacraneInputError(f"{field}: {str(p)!r} is not a regular file; give a file"
+                                 ) from None  # fmt: skip
     except OSError as exc:
         raise SeacraneInputError(f"{field}: cannot read {str(p)!r}: "
                                  f"{exc.strerror or exc}") from None  # fmt: skip
@@ -244,15 +273,18 @@ def written_by_seacrane(path: str | Path) -> bool:
     return False
 
 
-def check_own_outputs(folder: Path, names: list[str], field: str = "--out") -> None:
+def check_own_outputs(folder: Path, names: list[str], field: str = "--out",
+                      also_ours: Callable[[Path], bool] | None = None) -> None:
     """Refuse (`SeacraneInputError` naming ``field``) to write ``names`` into ``folder``
-    when one of them exists and is not a file seacrane wrote (`written_by_seacrane`):
-    seacrane never replaces a user's file."""
+    when one of them exists and is not a file seacrane wrote (`written_by_seacrane`, or
+    ``also_ours``: a caller's own test, e.g. a campaign's JSON reports written before they
+    named their format): seacrane never replaces a user's file."""
     from seacrane.errors import SeacraneInputError
 
     for name in names:
         target = Path(folder) / name
-        if (target.exists() or target.is_symlink()) and not written_by_seacrane(target):
+        if (target.exists() or target.is_symlink()) and not written_by_seacrane(target) \
+                and not (also_ours is not None and also_ours(target)):
             raise SeacraneInputError(
                 f"{field}: {str(target)!r} exists and seacrane did not write it; move it "
                 "or choose another --out folder (seacrane never replaces a file of yours)")

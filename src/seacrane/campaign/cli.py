@@ -44,7 +44,8 @@ from seacrane import __version__
 from seacrane.errors import SeacraneClusterError, SeacraneInputError
 from seacrane.io import check_output_folder
 
-__all__ = ["add_campaign_parser", "write_reports", "main"]
+__all__ = ["add_campaign_parser", "check_reports", "report_names", "write_reports",
+           "main"]
 
 EXIT_OK, EXIT_RUN_ERRORS, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_CLUSTER = 4
@@ -71,6 +72,56 @@ def _workers(value: int | None) -> int | None:
     return value
 
 
+SUMMARY_FORMAT = "seacrane-campaign-summary"
+OPERABILITY_FORMAT = "seacrane-operability"
+"""``format`` (the first key) of ``summary.json`` / ``operability.json``
+(`seacrane.io.SEACRANE_JSON_FORMATS`: seacrane knows its own reports by it)."""
+
+
+def report_names(campaign: Any) -> list[str]:
+    """The files `write_reports` writes into a results folder for ``campaign``."""
+    names = ["summary.json", "summary.md", "summary.png", "report.html"]
+    plan = campaign.operability
+    if plan is not None:
+        names += ["operability.json", "operability.md", "limits.csv", "operability.png",
+                  "limits.png", *[f"operability-{c}.png" for c in campaign.controllers]]
+        if plan.forecast is not None:
+            names.append("forecast_limits.csv")
+    return names
+
+
+def check_reports(folder: Path, campaign: Any, provenance: Any = None,
+                  field: str = "--out") -> None:
+    """Refuse (one line naming ``field`` and the file) to write the reports of ``campaign``
+    into ``folder`` when one of them is a file seacrane did not write
+    (`seacrane.io.check_own_outputs`, as ``run`` and ``tune`` do): ``run --force`` into a
+    folder of the user's never replaces their ``summary.md``. A JSON report of an older
+    seacrane (no ``format``) is known by the results folder's ``provenance``."""
+    from seacrane.io import check_own_outputs, read_input_text
+
+    def older_report(path: Path) -> bool:
+        if provenance is None or path.suffix != ".json":
+            return False
+        try:
+            data = json.loads(read_input_text(path, "report"))
+        except (SeacraneInputError, ValueError, RecursionError):
+            return False
+        return isinstance(data, dict) and data.get("provenance") == _json_clean(provenance)
+
+    check_own_outputs(Path(folder), report_names(campaign), field, also_ours=older_report)
+
+
+def _stored_provenance(folder: Path) -> Any:
+    """The provenance of the results folder ``folder``, or None when it holds none."""
+    from seacrane.campaign.store import MANIFEST, CampaignStore
+
+    if not (Path(folder) / MANIFEST).exists():
+        return None
+    with contextlib.suppress(SeacraneInputError):
+        return CampaignStore.open(folder).manifest["provenance"]
+    return None
+
+
 def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
     """Write the summary (and the operability tables and figures) of a results folder.
 
@@ -94,6 +145,7 @@ def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
     from seacrane.loop.metrics import METRICS
 
     folder = store.folder
+    check_reports(folder, campaign, store.manifest["provenance"])  # never a file of the user's
     summary = summarise_store(store, campaign)
     units = {m: unit for m, (unit, _) in METRICS.items()}
     descriptions = {m: text for m, (_, text) in METRICS.items()}
@@ -106,21 +158,22 @@ def write_reports(store: Any, campaign: Any, echo: bool = True) -> list[Path]:
             f"{campaign.seed}).\n\n")
     md = (head + summary_markdown(summary, units, campaign.criterion.text, descriptions)
           + _by_choice(store, campaign))
-    written = [atomic_write_text(folder / "summary.json",
-                                 json.dumps(_json_clean(summary), indent=1) + "\n"),
+    written = [atomic_write_text(folder / "summary.json", json.dumps(
+                   {"format": SUMMARY_FORMAT, **_json_clean(summary)}, indent=1) + "\n"),
                atomic_write_text(folder / "summary.md", md),
                _summary_figure(store, campaign)]
     if echo:
         print(md, end="")
     if campaign.operability is not None and summary["complete"]:
         written += _write_operability(store, campaign, echo)
+    from seacrane.io import read_input_text
     from seacrane.study.report import write_campaign_report
 
     op_json, op_md = folder / "operability.json", folder / "operability.md"
     has_op = campaign.operability is not None and summary["complete"]
     written.append(write_campaign_report(
-        folder, md, json.loads(op_json.read_text(encoding="utf-8")) if has_op else None,
-        op_md.read_text(encoding="utf-8") if has_op else ""))  # fmt: skip
+        folder, md, json.loads(read_input_text(op_json, "report")) if has_op else None,
+        read_input_text(op_md, "report") if has_op else ""))  # fmt: skip
     return written
 
 
@@ -232,7 +285,8 @@ def _write_operability(store: Any, campaign: Any, echo: bool) -> list[Path]:
               if plan.headings_deg else "")
     md = (f"# Operability: {campaign.id}\n\n" + operability_markdown(result) + pooled
           + limits_markdown(results, plan.forecast) + _operability_by_choice(store, campaign))
-    record = {**result.to_dict(), "provenance": store.manifest["provenance"]}
+    record = {"format": OPERABILITY_FORMAT, **result.to_dict(),
+              "provenance": store.manifest["provenance"]}
     if plan.headings_deg:
         record["headings"] = {r.heading: r.to_dict()["controllers"] for r in results}
         record["rose"] = dict(zip([f"{h:g}" for h in plan.headings_deg], plan.rose,
@@ -402,6 +456,7 @@ def _cmd_run(args: argparse.Namespace, need_operability: bool = False) -> int:
     budget = campaign.check_budget(getattr(args, "force", False))  # before any work
     out = Path(args.out) if args.out else Path("out") / campaign.id
     check_output_folder(out, "--out")
+    check_reports(out, campaign, _stored_provenance(out))  # before any work
     _warn_fit(campaign)
     from seacrane.campaign.store import FolderLock
 
@@ -425,6 +480,7 @@ def _cmd_resume(args: argparse.Namespace) -> int:
     _check_execution(args)
     store = CampaignStore.open(args.dir)
     campaign = store.campaign()
+    check_reports(store.folder, campaign, store.manifest["provenance"], "DIR")
     args.resume_hint = (f"completed chunks are kept; resume with: seacrane campaign resume "
                         f"{args.dir}")
     from seacrane.campaign.store import FolderLock

@@ -59,9 +59,11 @@ import datetime as _dt
 import hashlib
 import io
 import json
+import math
 import os
 import platform
 import re
+import stat
 import subprocess
 import sys
 import time
@@ -99,6 +101,10 @@ __all__ = [
     "run_campaign",
     "resume_campaign",
     "dask_client",
+    "probe_scheduler",
+    "texts_sha256",
+    "chunk_file_bytes",
+    "CHUNK_DIGESTS",
     "execute",
     "summarise_store",
     "tables_identical",
@@ -117,6 +123,13 @@ CHUNKS = "chunks"
 _CHUNK_RE = re.compile(r"^chunk-(\d{6,})\.parquet$")
 _META_KEY = b"seacrane"
 LOCK = ".seacrane.lock"
+CHUNK_DIGESTS = "chunk_digests"
+"""Manifest key: {chunk id: SHA-256 of its decoded content (`table_digest`)}, recorded
+before the chunk file is renamed into place (absent in folders of older seacranes)."""
+SAVE_INTERVAL_S = 1.0
+"""Completed chunks are written with their checksums in the manifest in batches, at most
+one manifest write per this many seconds (a kill loses at most that much work)."""
+_WARNED: set[str] = set()
 _ARROW_NAMES = {"float64": "double", "bool": "bool", "int64": "int64", "string": "string"}
 """Arrow's names of the column types a manifest lists."""
 _OWN_TEMP_RE = re.compile(r"^\.(?:chunk-\d{6,}\.parquet|manifest\.json|results\.parquet|"
@@ -158,6 +171,24 @@ def table_digest(table: Any) -> str:
             h.update("\x1f".join("" if v is None else str(v)
                                   for v in col.to_pylist()).encode("utf-8"))
     return h.hexdigest()
+
+
+def texts_sha256(campaign_text: str, base_text: str, scatter_text: str | None,
+                 campaign_folder: str | None, base_folder: str | None, chunk_size: int) -> str:
+    """SHA-256 of everything a stored campaign is rebuilt from (`CampaignStore.campaign`):
+    the campaign, base scenario and scatter texts, the folders their relative paths are
+    resolved in, and the chunk size. Recorded in the provenance (``texts_sha256``) of the
+    manifest and of every chunk: a manifest whose texts were edited (another crane) is
+    refused, and a chunk of other texts is never taken for one of these."""
+    doc = [campaign_text, base_text, scatter_text, campaign_folder, base_folder, chunk_size]
+    return hashlib.sha256(json.dumps(doc, ensure_ascii=False).encode("utf-8")).hexdigest()
+
+
+def _campaign_texts_sha256(campaign: Campaign) -> str:
+    plan = campaign.operability
+    return texts_sha256(campaign.text, campaign.base_text,
+                        None if plan is None else plan.scatter_text, campaign.folder,
+                        campaign.base_folder, campaign.chunk_size)
 
 
 def campaign_inputs(campaign: Campaign) -> dict[str, Any]:
@@ -222,8 +253,6 @@ def input_sha256(path: str | Path) -> tuple[str | None, str]:
     """``(sha256, "")`` of an input file, or ``(None, why not)``: only a regular file of at
     most `seacrane.io.MAX_INPUT_BYTES` is read, checked with ``os.stat`` first and opened
     non-blocking (a FIFO, a device such as ``/dev/zero`` or a folder is never read)."""
-    import stat
-
     from seacrane.io import MAX_INPUT_BYTES
 
     try:
@@ -406,13 +435,36 @@ class FolderLock:
         self.fd: int | None = None
 
     def acquire(self) -> FolderLock:
-        """Take the lock or raise `SeacraneInputError` naming the holder."""
+        """Take the lock or raise `SeacraneInputError` naming the holder.
+
+        The lock file is opened without following a symbolic link (``O_NOFOLLOW``) and
+        non-blocking, and must then be a regular file with one name (not a FIFO, a device,
+        a folder or a hard link to another file): only such a file is truncated to hold
+        the pid, so a results folder from elsewhere cannot make seacrane empty a file.
+        """
         try:
             import fcntl
         except ImportError:  # pragma: no cover - not POSIX: no lock
             return self
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        flags = (os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0)
+                 | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+        fix = (f"it must be the regular file seacrane creates; remove {self.path} if no "
+               f"seacrane process uses the folder")
+        try:
+            fd = os.open(self.path, flags, 0o644)
+        except OSError as exc:
+            what = ("is a symbolic link" if os.path.islink(self.path)
+                    else f"cannot be opened ({exc.strerror or exc})")
+            raise SeacraneInputError(f"--out: the lock file {self.path} {what}; {fix}"
+                                     ) from None  # fmt: skip
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1:
+            os.close(fd)
+            what = ("is not a regular file (a FIFO, socket or device)"
+                    if not stat.S_ISREG(info.st_mode) else
+                    f"has {info.st_nlink} names (a hard link to another file)")
+            raise SeacraneInputError(f"--out: the lock file {self.path} {what}; {fix}")
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -476,6 +528,7 @@ def provenance(campaign: Campaign, runner: str) -> dict[str, Any]:
         "pyarrow": pa_version,
         "campaign_file": campaign.source,
         "campaign_sha256": campaign.sha256,
+        "texts_sha256": _campaign_texts_sha256(campaign),
         "campaign_id": campaign.id,
         "campaign_seed": campaign.seed,
         "base_scenario": {"ref": campaign.base, "id": campaign.base_id,
@@ -554,13 +607,39 @@ def _check_manifest(m: dict[str, Any], path: Path) -> None:
     if hashlib.sha256(m["campaign_text"].encode("utf-8")).hexdigest() != prov["campaign_sha256"]:
         raise SeacraneInputError(f"campaign: {path}: campaign_text does not match its "
                                  f"provenance.campaign_sha256; the manifest is damaged")
+    columns = m.get("columns")
+    if columns is not None and not (isinstance(columns, list) and all(
+            isinstance(c, dict) and isinstance(c.get("name"), str)
+            and c.get("type") in _ARROW_NAMES for c in columns)):
+        raise SeacraneInputError(f"campaign: {path}: columns: must be a list of {{name, type}} "
+                                 f"with a type of {', '.join(_ARROW_NAMES)}, got "
+                                 f"{shown(columns)}; the manifest is damaged")
+    if CHUNK_DIGESTS not in m:
+        return  # written before the texts and chunks were anchored (a warning on open)
+    anchors = m[CHUNK_DIGESTS]
+    if not isinstance(anchors, dict) or not all(
+            isinstance(k, str) and k.isdigit() and len(k) < 10 and isinstance(v, str)
+            and _SHA_RE.fullmatch(v) for k, v in anchors.items()):
+        raise SeacraneInputError(f"campaign: {path}: {CHUNK_DIGESTS}: must be a table of "
+                                 f"chunk id: SHA-256, got {shown(anchors)}; the manifest is "
+                                 f"damaged")
+    if columns is None:
+        raise SeacraneInputError(f"campaign: {path}: columns: missing; the manifest is damaged")
+    lay = m["layout"]
+    scatter = m["scatter_text"]
+    want = texts_sha256(m["campaign_text"], m["base_text"], scatter, m["campaign_folder"],
+                        m["base_folder"], lay["chunk_size"])
+    if prov.get("texts_sha256") != want:
+        raise SeacraneInputError(f"campaign: {path}: the stored campaign, base scenario and "
+                                 f"scatter texts do not match provenance.texts_sha256 (edited "
+                                 f"by hand?); the manifest is damaged: run the campaign file "
+                                 f"into a new results folder")
 
 
-def write_chunk_file(path: Path, chunk_id: int, table: Any, provenance: dict[str, Any],
-                     expected_rows: int) -> tuple[Path, dict[str, Any]]:  # fmt: skip
-    """Write chunk ``chunk_id`` to ``path`` atomically, with the provenance, the chunk id
-    and the SHA-256 of its content in its metadata (the client, or a Dask worker writing to
-    the shared results folder itself); return the path and what the manifest records."""
+def chunk_file_bytes(chunk_id: int, table: Any, provenance: dict[str, Any],
+                     expected_rows: int) -> tuple[bytes, str]:  # fmt: skip
+    """The Parquet bytes of chunk ``chunk_id`` (the provenance, the chunk id and the
+    SHA-256 of its content in its metadata) and that SHA-256 (`table_digest`)."""
     _, pq = _pyarrow()
     if table.num_rows != expected_rows:
         raise RuntimeError(f"chunk {chunk_id}: {table.num_rows} rows, expected {expected_rows}")
@@ -569,9 +648,45 @@ def write_chunk_file(path: Path, chunk_id: int, table: Any, provenance: dict[str
     table = table.replace_schema_metadata({_META_KEY: json.dumps(meta).encode("utf-8")})
     buf = io.BytesIO()
     pq.write_table(table, buf, compression="zstd")
-    out = atomic_write_bytes(path, buf.getvalue())
+    return buf.getvalue(), digest
+
+
+def write_chunk_file(path: Path, chunk_id: int, table: Any, provenance: dict[str, Any],
+                     expected_rows: int) -> tuple[Path, dict[str, Any]]:  # fmt: skip
+    """Write chunk ``chunk_id`` to ``path`` atomically (`chunk_file_bytes`: a Dask worker
+    writing to the shared results folder itself); return the path and what the manifest
+    records (rows, digest, bytes)."""
+    data, digest = chunk_file_bytes(chunk_id, table, provenance, expected_rows)
+    out = atomic_write_bytes(path, data)
     return out, {"chunk_id": chunk_id, "rows": int(table.num_rows), "digest": digest,
-                 "bytes": out.stat().st_size}
+                 "bytes": len(data)}
+
+
+def _check_chunk_folder(folder: Path) -> None:
+    """Refuse a results folder whose ``chunks`` is a symbolic link or not a folder: chunks
+    are written, and damaged ones deleted, only inside the results folder."""
+    path = folder / CHUNKS
+    try:
+        info = os.lstat(path)
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise SeacraneInputError(f"campaign: {path}: cannot be read ({exc.strerror})") from None
+    if not stat.S_ISDIR(info.st_mode):
+        what = "a symbolic link" if stat.S_ISLNK(info.st_mode) else "not a folder"
+        raise SeacraneInputError(f"campaign: {path} is {what}; the chunks of a results folder "
+                                 f"are a folder of its own (seacrane never writes or deletes "
+                                 f"through a link)")
+
+
+def _read_parquet(path: Path, columns: list[str] | None = None) -> Any:
+    """A Parquet file of the results folder read through `seacrane.io.open_regular` (a
+    FIFO or a device is never read: `NotRegularFileError`)."""
+    from seacrane.io import open_regular
+
+    _, pq = _pyarrow()
+    with open_regular(path) as fh:
+        return pq.read_table(fh, columns=columns)
 
 
 class CampaignStore:
@@ -587,25 +702,41 @@ class CampaignStore:
         self._verified: dict[int, tuple[int, int]] = {}
         self.damaged: list[tuple[int, str]] = []
         """Chunks found damaged (id, reason) and deleted by `completed_chunks`."""
+        self._pending: dict[int, bytes] = {}
+        self._dirty = False
+        self._saved_at = -math.inf
 
     # -- opening ------------------------------------------------------------------------
     @classmethod
     def open(cls, folder: str | Path) -> CampaignStore:
         """Open an existing results folder."""
+        from seacrane.io import read_input_text
+
         path = Path(folder) / MANIFEST
-        try:
-            manifest = json.loads(path.read_text(encoding="utf-8"))
-        except OSError:
+        if not os.path.lexists(path):
             raise SeacraneInputError(
-                f"campaign: {str(folder)!r} is not a campaign results folder (no {MANIFEST})"
-            ) from None
-        except json.JSONDecodeError as exc:
-            raise SeacraneInputError(f"campaign: {path}: unreadable manifest: {exc}") from None
+                f"campaign: {str(folder)!r} is not a campaign results folder (no {MANIFEST})")
+        # the guarded reader: a FIFO, a device (a link to /dev/zero) or a huge file is
+        # refused in one line, never read
+        text = read_input_text(path, "campaign")
+        try:
+            manifest = json.loads(text)
+        except (json.JSONDecodeError, RecursionError) as exc:
+            raise SeacraneInputError(f"campaign: {path}: unreadable manifest: "
+                                     f"{' '.join(str(exc).split())[:120]}") from None
         if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
             got = manifest.get("format") if isinstance(manifest, dict) else manifest
             raise SeacraneInputError(f"campaign: {path}: format {shown(got)}, "
                                      f"expected {FORMAT!r}")
         _check_manifest(manifest, path)
+        _check_chunk_folder(Path(folder))
+        if CHUNK_DIGESTS not in manifest and str(Path(folder).resolve()) not in _WARNED:
+            _WARNED.add(str(Path(folder).resolve()))
+            print(f"seacrane: warning: {path} was written by an older seacrane that did not "
+                  f"record the chunks' checksums in the manifest: each chunk is checked "
+                  f"against its own checksum only (an edited chunk whose checksum was "
+                  f"recomputed is not detected); run the campaign into a new folder to have "
+                  f"them anchored", file=sys.stderr)
         return cls(folder, manifest)
 
     @classmethod
@@ -632,8 +763,10 @@ class CampaignStore:
         if (folder / MANIFEST).exists():
             store = cls.open(folder)
             m = store.manifest
+            scatter = None if campaign.operability is None else \
+                campaign.operability.scatter_text
             if m["provenance"]["campaign_sha256"] != campaign.sha256 or \
-                    m["base_text"] != campaign.base_text:
+                    m["base_text"] != campaign.base_text or m["scatter_text"] != scatter:
                 raise SeacraneInputError(
                     f"--out: {folder} holds the results of another campaign "
                     f"({m['provenance']['campaign_file']}, sha256 "
@@ -665,8 +798,10 @@ class CampaignStore:
             else campaign.operability.scatter_text,
             "inputs": campaign_inputs(campaign),
             "sessions": [],
+            CHUNK_DIGESTS: {},
         }
         store = cls(folder, manifest)
+        _check_chunk_folder(folder)
         (folder / CHUNKS).mkdir(parents=True, exist_ok=True)
         store.save_manifest()
         return store
@@ -697,8 +832,24 @@ class CampaignStore:
         return campaign
 
     def save_manifest(self) -> None:
-        """Write the manifest atomically."""
+        """Write the manifest atomically, then the chunks waiting for it (`write_chunk`)."""
         atomic_write_text(self.folder / MANIFEST, json.dumps(self.manifest, indent=1) + "\n")
+        self._saved_at = time.monotonic()
+        self._dirty = False
+        pending, self._pending = self._pending, {}
+        for cid, data in sorted(pending.items()):
+            self.record_chunk(cid, atomic_write_bytes(self.chunk_path(cid), data))
+
+    def flush(self) -> None:
+        """Write the manifest if chunks or checksums wait for it."""
+        if self._dirty or self._pending:
+            self.save_manifest()
+
+    @property
+    def anchored(self) -> bool:
+        """True when the manifest records the chunks' checksums (not a folder of an older
+        seacrane)."""
+        return CHUNK_DIGESTS in self.manifest
 
     # -- chunks -------------------------------------------------------------------------
     @property
@@ -773,12 +924,19 @@ class CampaignStore:
             return f"unreadable ({type(exc).__name__})"
 
     def _chunk_problem(self, path: Path, cid: int, pq: Any) -> str | None:
-        sha = self.manifest["provenance"]["campaign_sha256"]
-        table = pq.read_table(path)
+        from seacrane.io import NotRegularFileError
+
+        prov = self.manifest["provenance"]
+        try:
+            table = _read_parquet(path)
+        except NotRegularFileError:
+            return "not a regular file"
         meta = json.loads((table.schema.metadata or {}).get(_META_KEY, b"{}"))
         if not isinstance(meta, dict) or not isinstance(meta.get("provenance"), dict):
             return "no seacrane metadata"
-        if meta["provenance"].get("campaign_sha256") != sha or meta.get("chunk_id") != cid:
+        if meta["provenance"].get("campaign_sha256") != prov["campaign_sha256"] or \
+                meta["provenance"].get("texts_sha256") != prov.get("texts_sha256") or \
+                meta.get("chunk_id") != cid:
             return "another campaign's or chunk's file"
         columns = self.manifest.get("columns")
         if isinstance(columns, list) and [(f.name, str(f.type)) for f in table.schema] != [
@@ -788,20 +946,38 @@ class CampaignStore:
         if table.num_rows != self.expected_rows(cid):
             return f"{table.num_rows} rows, expected {self.expected_rows(cid)}"
         digest = meta.get("digest")
-        if digest is None or table_digest(table.replace_schema_metadata(None)) != digest:
+        content = table_digest(table.replace_schema_metadata(None))
+        if digest is None or content != digest:
             return "content does not match its checksum"
+        if self.anchored:
+            anchor = self.manifest[CHUNK_DIGESTS].get(str(cid))
+            if anchor is None:
+                return "its checksum is not recorded in the manifest"
+            if content != anchor:
+                return "content does not match the checksum the manifest records"
         return None
 
     def write_chunk(self, chunk_id: int, table: Any) -> Path:
-        """Write one completed chunk atomically (temporary file + rename)."""
-        path, _ = write_chunk_file(self.chunk_path(chunk_id), chunk_id, table,
-                                   self.manifest["provenance"], self.expected_rows(chunk_id))
-        self.record_chunk(chunk_id, path)
-        return path
+        """Store one completed chunk: its checksum goes into the manifest, and the chunk
+        file is written (atomically: temporary file + rename) right after the manifest
+        that records it, so every chunk file on disk has its checksum anchored. Manifest
+        writes are batched (at most one per `SAVE_INTERVAL_S`; `flush` writes what
+        waits)."""
+        data, digest = chunk_file_bytes(chunk_id, table, self.manifest["provenance"],
+                                        self.expected_rows(chunk_id))
+        if self.anchored:
+            self.manifest[CHUNK_DIGESTS][str(chunk_id)] = digest
+        self._pending[chunk_id] = data
+        if time.monotonic() - self._saved_at >= SAVE_INTERVAL_S:
+            self.save_manifest()
+        return self.chunk_path(chunk_id)
 
-    def record_chunk(self, chunk_id: int, path: Path, size: int | None = None) -> None:
+    def record_chunk(self, chunk_id: int, path: Path, size: int | None = None,
+                     digest: str | None = None) -> None:
         """Note a chunk file as verified (written by this process, or by a worker that
-        reported its ``size``: it must be visible here with that size)."""
+        reported its ``size`` and ``digest``: it must be visible here with that size; its
+        checksum is anchored in the manifest at the next manifest write, and a chunk whose
+        checksum did not reach the manifest before a kill is recomputed)."""
         try:
             st = path.stat()
         except OSError:
@@ -812,6 +988,11 @@ class CampaignStore:
                 f"{'is not visible' if st is None else 'has another size'} here; the results "
                 f"folder must be on a filesystem shared by the client and every worker")
         self._verified[chunk_id] = (st.st_size, st.st_mtime_ns)
+        if digest is not None and self.anchored:
+            self.manifest[CHUNK_DIGESTS][str(chunk_id)] = digest
+            self._dirty = True
+            if time.monotonic() - self._saved_at >= SAVE_INTERVAL_S:
+                self.save_manifest()
 
     def completed_runs(self, chunks: Iterable[int]) -> int:
         """Rows held by the given chunks."""
@@ -841,7 +1022,7 @@ class CampaignStore:
         expected = 0
         try:
             for cid in range(n_chunks):
-                t = pq.read_table(self.chunk_path(cid)).replace_schema_metadata(None)
+                t = _read_parquet(self.chunk_path(cid)).replace_schema_metadata(None)
                 ids = t.column("run_id").to_numpy()
                 if ids.size and not np.array_equal(ids, np.arange(expected, expected + ids.size)):
                     raise RuntimeError(f"chunk {cid}: run ids out of order or duplicated")
@@ -891,12 +1072,12 @@ class CampaignStore:
         n_chunks = self.manifest["layout"]["n_chunks"]
         done = self.completed_chunks(repair=False)
         try:
-            table = pq.read_table(target).replace_schema_metadata(None)
+            table = _read_parquet(target).replace_schema_metadata(None)
             why = None
         except Exception as exc:  # noqa: BLE001 - any unreadable table is rebuilt
             table, why = None, f"unreadable ({type(exc).__name__})"
         if why is None and len(done) == n_chunks:
-            chunks = pa.concat_tables([pq.read_table(self.chunk_path(c)).replace_schema_metadata(
+            chunks = pa.concat_tables([_read_parquet(self.chunk_path(c)).replace_schema_metadata(
                 None) for c in range(n_chunks)])
             if tables_identical(table, chunks):
                 return None
@@ -915,13 +1096,20 @@ class CampaignStore:
     def read_results(self, columns: list[str] | None = None) -> Any:
         """The final table (`pyarrow.Table`), or the completed chunks if not finalised."""
         pa, pq = _pyarrow()
+        from seacrane.io import NotRegularFileError
+
         target = self.folder / RESULTS
         if target.exists():
-            return pq.read_table(target, columns=columns)
+            try:
+                return _read_parquet(target, columns=columns)
+            except NotRegularFileError:
+                raise SeacraneInputError(f"campaign: {target} is not a regular file; remove "
+                                         f"it and run 'seacrane campaign resume "
+                                         f"{self.folder}'") from None
         done = sorted(self.completed_chunks(repair=False))
         if not done:
             raise SeacraneInputError(f"campaign: {self.folder} holds no completed chunk yet")
-        tables = [pq.read_table(self.chunk_path(c), columns=columns).replace_schema_metadata(None)
+        tables = [_read_parquet(self.chunk_path(c), columns=columns).replace_schema_metadata(None)
                   for c in done]
         return pa.concat_tables(tables)
 
@@ -933,6 +1121,98 @@ class CampaignStore:
 DASK_WORKER_ENV = {k: "1" for k in SINGLE_THREAD_ENV}
 """Environment of the workers of a local Dask cluster: one BLAS/OpenMP/numba thread each
 (Dask gives the parallelism; numba's pool would otherwise take every core per worker)."""
+
+
+HANDSHAKE_S = 10.0
+"""How long a Dask scheduler may take to greet a new connection [s] (it sends its handshake
+as soon as it accepts one; `probe_scheduler`)."""
+_MAX_HANDSHAKE_BYTES = 65536
+
+
+def _recv_exactly(sock: Any, n: int, deadline: float) -> bytes | None:
+    """``n`` bytes from ``sock`` before ``deadline`` (monotonic), or None (timeout, closed)."""
+    data = b""
+    while len(data) < n:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return None
+        sock.settimeout(left)
+        try:
+            block = sock.recv(n - len(data))
+        except OSError:  # a timeout, a reset
+            return None
+        if not block:
+            return None
+        data += block
+    return data
+
+
+def probe_scheduler(address: str, field: str = "--scheduler",
+                    timeout: float = HANDSHAKE_S) -> None:
+    """Refuse, in bounded time, a TCP address whose peer is not a Dask scheduler.
+
+    A Dask scheduler sends its handshake (a small framed message naming its Python and
+    compression) as soon as it accepts a connection; distributed's own client waits for it
+    without a time limit, and reads whatever comes as a frame length (an HTTP server's
+    ``HTTP/1.1`` is a 3 EiB frame). Here the first bytes are read within ``timeout``
+    seconds into a buffer of at most 64 KiB, and the connection is closed again. Addresses
+    of other protocols (``tls://``, ``inproc://``, ``ucx://``) are not probed; one that
+    cannot be connected to is left to distributed (its connect timeout).
+
+    Raises
+    ------
+    SeacraneInputError
+        One line naming ``field``: the peer sent nothing within ``timeout`` seconds, or
+        something that is not a Dask handshake.
+    """
+    import socket
+    import struct
+
+    try:
+        from distributed.comm.addressing import parse_address, parse_host_port
+
+        scheme, loc = parse_address(address)
+        if scheme != "tcp":
+            return
+        host, port = parse_host_port(loc)
+    except (ValueError, TypeError, ImportError):
+        return  # left to distributed's own message
+    deadline = time.monotonic() + timeout
+    try:
+        sock = socket.create_connection((host, int(port)), timeout=timeout)
+    except (OSError, ValueError):
+        return  # not reachable (yet): distributed retries for its connect timeout
+    not_dask = f"{field}: {address} is not a Dask scheduler: "
+    with sock:
+        head = _recv_exactly(sock, 8, deadline)
+        if head is None:
+            raise SeacraneInputError(
+                not_dask + f"it accepted the connection but sent no Dask handshake within "
+                f"{timeout:g} s (the address of another service?); give the scheduler's "
+                f"address (tcp://HOST:8786 by default)")
+        size = struct.unpack("<Q", head)[0]
+        body = _recv_exactly(sock, size, deadline) if 16 <= size <= _MAX_HANDSHAKE_BYTES \
+            else None
+        if body is None or b"python" not in body:
+            shown_head = head.decode("ascii", "replace")
+            shown_head = "".join(c if c.isprintable() else "?" for c in shown_head)
+            raise SeacraneInputError(
+                not_dask + f"it answered {shown_head!r}, not a Dask handshake (an HTTP "
+                f"server or another service?); give the scheduler's address "
+                f"(tcp://HOST:8786 by default)")
+
+
+def _scheduler_file_address(path: str) -> str | None:
+    """The ``address`` of a Dask scheduler file (read defensively), or None."""
+    from seacrane.io import read_input_text
+
+    text = read_input_text(path, "--scheduler-file")  # a readable text file
+    try:
+        doc = json.loads(text)
+    except (ValueError, RecursionError):
+        return None
+    address = doc.get("address") if isinstance(doc, dict) else None
+    return address if isinstance(address, str) else None
 
 
 def dask_client(scheduler: str | None, workers: int, scheduler_file: str | None = None
@@ -956,15 +1236,17 @@ def dask_client(scheduler: str | None, workers: int, scheduler_file: str | None 
     cluster = None
     try:
         if scheduler_file is not None:
-            from seacrane.io import read_input_text
-
-            read_input_text(scheduler_file, field)  # a readable text file
+            address = _scheduler_file_address(scheduler_file)
+            if address is not None:
+                probe_scheduler(address, field)
             client = Client(scheduler_file=str(scheduler_file), timeout="20s")
         elif scheduler == "local":
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None, env=DASK_WORKER_ENV)
             client = Client(cluster)
         else:
+            if isinstance(scheduler, str):
+                probe_scheduler(scheduler, field)
             client = Client(scheduler, timeout="20s")
     except (OSError, TimeoutError, ValueError, KeyError) as exc:
         if cluster is not None:
@@ -1081,7 +1363,7 @@ def execute(
 
     def done(cid: int, table: Any) -> None:
         if isinstance(table, dict):  # written by a worker: record it
-            store.record_chunk(cid, store.chunk_path(cid), table["bytes"])
+            store.record_chunk(cid, store.chunk_path(cid), table["bytes"], table["digest"])
             count(cid, table["rows"])
             return
         store.write_chunk(cid, table)
@@ -1372,6 +1654,7 @@ def _session(store: CampaignStore, campaign: Campaign, *, workers: int | None,
                            worker_writes=worker_writes)
     finally:
         prog.close()
+        store.flush()  # the chunks completed (also when interrupted) with their checksums
     results = store.finalize()
     wall = time.perf_counter() - t0
     session.update({"finished_utc": _utc(), "executed_runs": executed, "wall_s": wall})
