@@ -3,9 +3,11 @@
 ``seacrane campaign run FILE --cluster slurm --cluster-config slurm.toml`` starts a
 `dask_jobqueue.SLURMCluster` from a small TOML file (`read_cluster_config`), scales it to
 ``jobs`` batch jobs and runs the campaign on it; ``--cluster jobqueue-local`` runs the same
-machinery with dask-jobqueue's local stand-in (`dask_jobqueue.local.LocalCluster`: the worker
-command of the job script runs as a local process instead of going through ``sbatch``; no
-prologue, no ``#SBATCH`` lines), which is how it is tested where SLURM is absent.
+machinery with dask-jobqueue's local stand-in (the jobs of `dask_jobqueue.local.LocalCluster`:
+the worker command of the job script runs as a local process instead of going through
+``sbatch``, split as bash splits it; no prologue, no ``#SBATCH`` lines), which is how it is
+tested where SLURM is absent. Values that go into the worker command (``python``,
+``local_directory``, ``worker_extra_args``) are quoted for bash (`shlex.quote`).
 dask-jobqueue is the optional extra ``seacrane[cluster]``.
 
 The configuration file::

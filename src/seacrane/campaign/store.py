@@ -15,7 +15,11 @@ temporaries (names it writes; nothing else), checks every chunk file once (reada
 campaign hash, right row count, and the SHA-256 of its decoded columns equal to the digest
 stored in its metadata when it was written: a flipped byte is caught; a bad chunk is
 reported, deleted and redone) and runs only the missing chunk ids: linear in the number of
-chunks.
+chunks. The manifest records every chunk's SHA-256 too (``chunk_digests``, written before
+the chunk file is renamed into place), and ``provenance.texts_sha256`` covers the stored
+texts (manifest and every chunk): an edit of one file is detected, a coordinated edit of
+manifest and chunks is not (docs/inputs.md). Every file of the folder is read through the
+guarded reader (`seacrane.io.open_regular`: never a FIFO or a device).
 
 Integrity. A lock (``OUT/.seacrane.lock``, ``flock``: released by the kernel when the
 holder dies) keeps a second ``run``/``resume`` out of a folder in use; it names the
