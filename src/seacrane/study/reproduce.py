@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from seacrane import __version__
+from seacrane.control.design import DesignBasis, design_smc3d
 from seacrane.io import atomic_write_text
 from seacrane.jit import NUMBA_AVAILABLE
 from seacrane.loop.config import Scenario
@@ -299,7 +300,9 @@ def full_scale_scenario(sid: str, seed: int | None = None) -> Scenario:
     (`froude_scale`) with the drive limits of a real crane added (`FULL_SCALE_LIMITS`, the
     hoist's speed capped at `FULL_SCALE_HOIST_SPEED`; motor powers
     `FULL_SCALE_POWER_MARGIN` × the power of the rated motion of this crane's masses);
-    ``seed`` another realisation (default: the built-in's seed)."""
+    the 3-D FSMC's gantry channel is designed for the gantry's drive (`design_smc3d`:
+    the lab's gains scaled ask it for up to 1.8 m/s² of its 0.3 m/s² and lose δ at the
+    limit); ``seed`` another realisation (default: the built-in's seed)."""
     scaled = froude_scale(load_scenario(sid, seed=seed), FULL_SCALE_FACTOR,
                           f"{sid}-full-scale")  # fmt: skip
     crane, lim, k = scaled.crane, FULL_SCALE_LIMITS, FULL_SCALE_POWER_MARGIN
@@ -313,8 +316,13 @@ def full_scale_scenario(sid: str, seed: int | None = None) -> Scenario:
         speed = min(hoist.speed_max, FULL_SCALE_HOIST_SPEED)
         hoist = replace(hoist, speed_max=speed,
                         power_max=k * crane.payload_mass * crane.gravity * speed)
-    return replace(scaled, actuator=limits, hoist=hoist,
-                   title=f"{scaled.title}, ship-to-shore drive limits")
+    out = replace(scaled, actuator=limits, hoist=hoist,
+                  title=f"{scaled.title}, ship-to-shore drive limits")
+    if out.controller_3d is not None:  # the gantry channel designed for its drive
+        basis = DesignBasis.of(out)
+        out = replace(out, controller_3d=replace(out.controller_3d, **design_smc3d(
+            basis, out.controller)))
+    return out
 
 
 def _worst(sid: str, metric: str) -> Callable[[Metrics], float]:
