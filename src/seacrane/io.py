@@ -67,6 +67,22 @@ def read_input_bytes(path: str | Path, field: str, limit: int = MAX_INPUT_BYTES)
     return data
 
 
+_MAGIC = ((b"MATLAB 7.3 MAT-file", "a MATLAB v7.3 MAT-file"), (b"MATLAB 5.0", "a MAT-file"),
+          (b"\x89HDF\r\n\x1a\n", "an HDF5 / NetCDF4 file"), (b"CDF\x01", "a NetCDF file"),
+          (b"CDF\x02", "a NetCDF file"), (b"\x1f\x8b", "a gzip file"),
+          (b"PK\x03\x04", "a zip file (a spreadsheet?)"), (b"%PDF", "a PDF"),
+          (b"\x93NUMPY", "a NumPy .npy file"))  # fmt: skip
+
+
+def binary_kind(data: bytes) -> str | None:
+    """What a binary file looks like from its first bytes ("a MAT-file", "a gzip file",
+    …), None when its signature is not one of the few known here."""
+    for magic, kind in _MAGIC:
+        if data.startswith(magic):
+            return kind
+    return None
+
+
 def read_input_text(path: str | Path, field: str, limit: int = MAX_INPUT_BYTES) -> str:
     """The text of an input file, read defensively.
 
@@ -83,10 +99,16 @@ def read_input_text(path: str | Path, field: str, limit: int = MAX_INPUT_BYTES) 
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
+        kind = binary_kind(data)
+        if kind is not None:
+            raise SeacraneInputError(f"{field}: {str(p)!r} is not text: it looks like {kind}"
+                                     ) from None  # fmt: skip
         raise SeacraneInputError(f"{field}: {str(p)!r} is not UTF-8 text (byte {exc.start})"
                                  ) from None  # fmt: skip
     if "\x00" in text:
-        raise SeacraneInputError(f"{field}: {str(p)!r} is binary (a NUL byte), not text")
+        kind = binary_kind(data)
+        raise SeacraneInputError(f"{field}: {str(p)!r} is binary (a NUL byte), not text"
+                                 + (f": it looks like {kind}" if kind else ""))  # fmt: skip
     for recorder in _RECORDERS:
         recorder[str(p.resolve())] = hashlib.sha256(data).hexdigest()
     return text

@@ -97,9 +97,10 @@ class RaoData:
     source: str
 
 
-def format_from_path(path: str | Path, format: str | None = None) -> str:  # noqa: A002
+def format_from_path(path: str | Path, format: str | None = None,  # noqa: A002
+                     field: str = "rao.file") -> str:  # fmt: skip
     """The reader for ``path``: ``format`` when given, else from the extension
-    (``.csv``, ``.4``, ``.mat``, ``.nc``)."""
+    (``.csv``, ``.4``, ``.mat``, ``.nc``); ``field`` is the schema path messages name."""
     if format is not None:
         if format not in RAO_FORMATS:
             raise SeacraneInputError(f"rao.format: must be one of {', '.join(RAO_FORMATS)}, "
@@ -108,14 +109,16 @@ def format_from_path(path: str | Path, format: str | None = None) -> str:  # noq
     ext = Path(path).suffix.lower()
     if ext not in _EXTENSIONS:
         raise SeacraneInputError(
-            f"rao.file: cannot tell the format of {str(path)!r} from its extension "
+            f"{field}: cannot tell the format of {str(path)!r} from its extension "
             f"{ext or '(none)'!r}; known: .csv (seacrane), .4 (WAMIT), .mat (MSS vessel), "
             f".nc (Capytaine); or give the format")
     return _EXTENSIONS[ext]
 
 
-def read_rao_file(path: str | Path, format: str, **options: Any) -> RaoData:  # noqa: A002
-    """Read a WAMIT, MSS or Capytaine file (``format`` of `RAO_FORMATS` but ``csv``)."""
+def read_rao_file(path: str | Path, format: str, field: str = "rao.file",  # noqa: A002
+                  **options: Any) -> RaoData:  # fmt: skip
+    """Read a WAMIT, MSS or Capytaine file (``format`` of `RAO_FORMATS` but ``csv``);
+    ``field`` is the schema path its messages name (a scenario's ``ship.rao_file``)."""
     readers = {"wamit": read_wamit4, "mss": read_mss_mat, "capytaine": read_capytaine_nc}
     allowed = {"wamit": {"ulen", "period_kind"}, "mss": {"speed"}, "capytaine": set()}
     for key in options:
@@ -123,17 +126,27 @@ def read_rao_file(path: str | Path, format: str, **options: Any) -> RaoData:  # 
             raise SeacraneInputError(
                 f"rao.{key}: not an option of the {format} reader (allowed: "
                 f"{', '.join(sorted(allowed[format])) or 'none'})")
-    return readers[format](path, **options)
+    return readers[format](path, field=field, **options)
 
 
 # --------------------------------------------------------------------------- WAMIT
 
 
-def _wamit_out_header(path: Path) -> tuple[float | None, str | None]:
+def _wamit_out_header(path: Path, field: str) -> tuple[float | None, str | None]:
     """ULEN and the period kind ("period" or "omega") printed in a WAMIT ``.out`` file."""
-    text = read_input_text(path, "rao.file")
-    match = re.search(r"Length scale:\s*([-+0-9.eEdD]+)", text)
-    ulen = float(match.group(1).replace("D", "E").replace("d", "e")) if match else None
+    text = read_input_text(path, field)
+    match = re.search(r"Length scale:[ \t]*(\S*)", text)
+    ulen = None
+    if match:
+        cell = match.group(1)
+        try:
+            ulen = float(cell.replace("D", "E").replace("d", "e"))
+        except ValueError:
+            ulen = math.nan
+        if not (math.isfinite(ulen) and ulen > 0.0):
+            raise SeacraneInputError(
+                f"{field}: {str(path)!r} (the .out beside the .4) gives 'Length scale: "
+                f"{cell[:40]}', not a length > 0 [m]; fix it, or give ULEN yourself")
     kind = None
     if re.search(r"Wave period \(sec\)", text):
         kind = "period"
@@ -143,7 +156,7 @@ def _wamit_out_header(path: Path) -> tuple[float | None, str | None]:
 
 
 def read_wamit4(path: str | Path, *, ulen: float | None = None,
-                period_kind: str | None = None) -> RaoData:  # fmt: skip
+                period_kind: str | None = None, field: str = "rao.file") -> RaoData:  # fmt: skip
     """Read WAMIT motion RAOs (``.4``: PER, BETA, I, |ξ|, phase [deg], Re, Im per line).
 
     Parameters
@@ -164,9 +177,9 @@ def read_wamit4(path: str | Path, *, ulen: float | None = None,
     (other bodies, generalised modes) are skipped; headings are reduced to [0°, 360°).
     """
     p = Path(path)
-    text = read_input_text(p, "rao.file")
+    text = read_input_text(p, field)
     out = p.with_suffix(".out")
-    out_ulen, out_kind = _wamit_out_header(out) if out.is_file() else (None, None)
+    out_ulen, out_kind = _wamit_out_header(out, field) if out.is_file() else (None, None)
     if ulen is None:
         ulen = out_ulen
     if ulen is None:
@@ -184,7 +197,7 @@ def read_wamit4(path: str | Path, *, ulen: float | None = None,
         cells = line.split()
         if not cells:
             continue
-        where = f"rao.file: line {lineno} of {str(p)!r}"
+        where = f"{field}: line {lineno} of {str(p)!r}"
         if len(cells) != 7:
             raise SeacraneInputError(
                 f"{where}: has {len(cells)} columns, a WAMIT .4 line has 7 (PER BETA I MOD "
@@ -210,12 +223,12 @@ def read_wamit4(path: str | Path, *, ulen: float | None = None,
         scale = 1.0 if mode <= 3 else 1.0 / ulen
         rows[key] = complex(re_, im_) * scale
     if not rows:
-        raise SeacraneInputError(f"rao.file: {str(p)!r} holds no motion RAO line")
-    return _grid(rows, f"WAMIT file {str(p)!r}", speed=0.0)
+        raise SeacraneInputError(f"{field}: {str(p)!r} holds no motion RAO line")
+    return _grid(rows, f"WAMIT file {str(p)!r}", speed=0.0, field=field)
 
 
 def _grid(rows: dict[tuple[float, float, int], complex], source: str,
-          speed: float | None) -> RaoData:  # fmt: skip
+          speed: float | None, field: str) -> RaoData:  # fmt: skip
     """Arrange (ω, β, mode) → value on a full grid; refuse gaps."""
     omegas = np.array(sorted({k[0] for k in rows}))
     headings = np.array(sorted({k[1] for k in rows}))
@@ -231,7 +244,7 @@ def _grid(rows: dict[tuple[float, float, int], complex], source: str,
         if np.isnan(arr.real).any():
             i, j = (int(x[0]) for x in np.nonzero(np.isnan(arr.real)))
             raise SeacraneInputError(
-                f"rao.file: {source}: incomplete grid: no value of {RAO_DOFS[mode - 1]} at "
+                f"{field}: {source}: incomplete grid: no value of {RAO_DOFS[mode - 1]} at "
                 f"omega={omegas[i]:g} rad/s, heading={headings[j]:g} deg")
         values[RAO_DOFS[mode - 1]] = arr
     return RaoData(omegas, headings, values, speed, source)
@@ -240,17 +253,17 @@ def _grid(rows: dict[tuple[float, float, int], complex], source: str,
 # --------------------------------------------------------------------------- MSS
 
 
-def _check_mat_size(data: bytes, name: str) -> None:
+def _check_mat_size(data: bytes, name: str, field: str) -> None:
     """Refuse a MAT-file whose compressed elements inflate past `MAX_DECOMPRESSED_BYTES`
     (read element by element, each inflated at most to the remaining budget)."""
     if len(data) < 128:
-        raise SeacraneInputError(f"rao.file: {name!r} is not a MATLAB file (too short)")
+        raise SeacraneInputError(f"{field}: {name!r} is not a MATLAB file (too short)")
     if data[:19] == b"MATLAB 7.3 MAT-file" or data[:8] == b"\x89HDF\r\n\x1a\n":
         raise SeacraneInputError(
-            f"rao.file: {name!r} is a MATLAB v7.3 (HDF5) file; save it with "
+            f"{field}: {name!r} is a MATLAB v7.3 (HDF5) file; save it with "
             f"save(..., '-v7') to read it here")
     if not data[:10].startswith(b"MATLAB 5.0"):
-        raise SeacraneInputError(f"rao.file: {name!r} is not a MATLAB 5/7 MAT-file")
+        raise SeacraneInputError(f"{field}: {name!r} is not a MATLAB 5/7 MAT-file")
     endian = "<" if data[126:128] == b"IM" else ">"
     budget = MAX_DECOMPRESSED_BYTES
     pos = 128
@@ -262,11 +275,11 @@ def _check_mat_size(data: bytes, name: str) -> None:
             try:
                 out = inflater.decompress(chunk, budget + 1)
             except zlib.error:
-                raise SeacraneInputError(f"rao.file: {name!r}: a damaged compressed "
+                raise SeacraneInputError(f"{field}: {name!r}: a damaged compressed "
                                          f"element at byte {pos}") from None  # fmt: skip
             if len(out) > budget or inflater.unconsumed_tail:
                 raise SeacraneInputError(
-                    f"rao.file: {name!r} inflates to more than "
+                    f"{field}: {name!r} inflates to more than "
                     f"{MAX_DECOMPRESSED_BYTES // 2**20} MiB; not a vessel file")
             budget -= len(out)
         else:
@@ -274,18 +287,41 @@ def _check_mat_size(data: bytes, name: str) -> None:
         pos += 8 + nbytes + (-nbytes % 8 if kind != 15 else 0)
 
 
-def _field(obj: Any, path: str, name: str) -> Any:
+def _field(obj: Any, path: str, name: str, field: str) -> Any:
     node = obj
     for part in path.split("."):
         if not hasattr(node, part):
-            raise SeacraneInputError(f"rao.file: {name!r} has no {path} (an MSS vessel "
+            raise SeacraneInputError(f"{field}: {name!r} has no {path} (an MSS vessel "
                                      f"struct has vessel.motionRAO.amp/phase/w, "
                                      f"vessel.headings)")  # fmt: skip
         node = getattr(node, part)
     return node
 
 
-def read_mss_mat(path: str | Path, *, speed: float | None = None) -> RaoData:
+def _real_array(value: Any, what: str, name: str, field: str) -> np.ndarray:
+    """``value`` (a MAT-file entry) as a finite real float array, else a one-line refusal
+    naming the entry: text, a struct or cell array, complex numbers (their imaginary part
+    would be lost) and NaN or inf are refused."""
+    arr = np.asarray(value)
+    kind = arr.dtype.kind
+    if kind == "c":
+        raise SeacraneInputError(
+            f"{field}: {name!r}: {what} holds complex numbers; MSS stores real amplitudes "
+            f"and phases [rad] (amp = |H|, phase = angle H)")
+    if kind not in "biuf" or arr.dtype == np.bool_:
+        shown = "text" if kind in "US" else ("a struct or cell array" if kind == "O"
+                                               else f"{arr.dtype}")  # fmt: skip
+        raise SeacraneInputError(f"{field}: {name!r}: {what} must be a numeric array, got "
+                                 f"{shown}")  # fmt: skip
+    arr = arr.astype(float)
+    if not np.all(np.isfinite(arr)):
+        raise SeacraneInputError(f"{field}: {name!r}: {what} must be finite numbers, got "
+                                 f"{arr[~np.isfinite(arr)].flat[0]!r}")  # fmt: skip
+    return arr
+
+
+def read_mss_mat(path: str | Path, *, speed: float | None = None,
+                 field: str = "rao.file") -> RaoData:  # fmt: skip
     """Read the motion RAOs of an MSS vessel struct (``vessel.motionRAO``).
 
     Parameters
@@ -308,30 +344,37 @@ def read_mss_mat(path: str | Path, *, speed: float | None = None) -> RaoData:
 
     p = Path(path)
     name = str(p)
-    data = read_input_bytes(p, "rao.file")
-    _check_mat_size(data, name)
+    data = read_input_bytes(p, field)
+    _check_mat_size(data, name, field)
     try:
         mat = loadmat(io.BytesIO(data), squeeze_me=True, struct_as_record=False)
     except (MatReadError, ValueError, TypeError, OSError, zlib.error) as exc:
-        raise SeacraneInputError(f"rao.file: {name!r} cannot be read as a MAT-file ({exc})"
+        raise SeacraneInputError(f"{field}: {name!r} cannot be read as a MAT-file ({exc})"
                                  ) from None  # fmt: skip
     if "vessel" not in mat:
-        raise SeacraneInputError(f"rao.file: {name!r} holds no struct named vessel "
+        raise SeacraneInputError(f"{field}: {name!r} holds no struct named vessel "
                                  f"(variables: {', '.join(k for k in mat if not k.startswith('__'))})")  # noqa: E501
     vessel = mat["vessel"]
-    rao = _field(vessel, "motionRAO", name)
+    rao = _field(vessel, "motionRAO", name, field)
+    omega = np.atleast_1d(_real_array(_field(rao, "w", name, field), "motionRAO.w", name,
+                                      field))  # fmt: skip
+    headings = np.atleast_1d(_real_array(_field(vessel, "headings", name, field),
+                                         "headings", name, field))  # fmt: skip
+    amp_cells, phase_cells = _field(rao, "amp", name, field), _field(rao, "phase", name, field)
     try:
-        omega = np.atleast_1d(np.asarray(_field(rao, "w", name), dtype=float))
-        headings = np.atleast_1d(np.asarray(_field(vessel, "headings", name), dtype=float))
-        amps = [np.asarray(a, dtype=float) for a in _field(rao, "amp", name)]
-        phases = [np.asarray(a, dtype=float) for a in _field(rao, "phase", name)]
-    except (TypeError, ValueError):
-        raise SeacraneInputError(f"rao.file: {name!r}: motionRAO.w, amp, phase and "
-                                 f"headings must be numeric arrays") from None  # fmt: skip
-    if len(amps) != 6 or len(phases) != 6:
-        raise SeacraneInputError(f"rao.file: {name!r}: motionRAO.amp and phase must hold "
-                                 f"6 arrays (one per DOF), got {len(amps)}")  # fmt: skip
-    velocities = np.atleast_1d(np.asarray(getattr(vessel, "velocities", 0.0), dtype=float))
+        count = (len(amp_cells), len(phase_cells))
+    except TypeError:
+        count = (0, 0)
+    if count != (6, 6) or isinstance(amp_cells, str | bytes) or isinstance(phase_cells,
+                                                                            str | bytes):
+        raise SeacraneInputError(f"{field}: {name!r}: motionRAO.amp and phase must hold "
+                                 f"6 arrays (one per DOF), got {count[0]}")  # fmt: skip
+    amps = [_real_array(a, f"motionRAO.amp{{{k + 1}}}", name, field)
+            for k, a in enumerate(amp_cells)]  # fmt: skip
+    phases = [_real_array(a, f"motionRAO.phase{{{k + 1}}}", name, field)
+              for k, a in enumerate(phase_cells)]  # fmt: skip
+    velocities = np.atleast_1d(_real_array(getattr(vessel, "velocities", 0.0), "velocities",
+                                           name, field))  # fmt: skip
     if speed is None:
         k = 0
     else:
@@ -348,7 +391,7 @@ def read_mss_mat(path: str | Path, *, speed: float | None = None) -> RaoData:
         if amp.shape != phase.shape or amp.ndim != 3 or amp.shape[:2] != (
                 omega.size, headings.size):  # fmt: skip
             raise SeacraneInputError(
-                f"rao.file: {name!r}: motionRAO.amp of {dof} has shape {amp.shape}, expected "
+                f"{field}: {name!r}: motionRAO.amp of {dof} has shape {amp.shape}, expected "
                 f"(frequencies {omega.size}, headings {headings.size}, speeds)")
         if k >= amp.shape[2]:
             raise SeacraneInputError(f"rao.speed: {name!r} has no RAOs at speed index {k}")
@@ -365,7 +408,7 @@ def read_mss_mat(path: str | Path, *, speed: float | None = None) -> RaoData:
 # --------------------------------------------------------------------------- Capytaine
 
 
-def read_capytaine_nc(path: str | Path) -> RaoData:
+def read_capytaine_nc(path: str | Path, *, field: str = "rao.file") -> RaoData:
     """Read the RAOs of a Capytaine dataset written to NetCDF.
 
     The file holds a variable ``RAO`` (``capytaine.post_pro.rao``) with dimensions
@@ -378,50 +421,74 @@ def read_capytaine_nc(path: str | Path) -> RaoData:
     try:
         import xarray as xr
     except ImportError:
-        raise SeacraneInputError("rao.file: reading Capytaine NetCDF needs xarray and "
+        raise SeacraneInputError(f"{field}: reading Capytaine NetCDF needs xarray and "
                                  "h5netcdf: pip install 'seacrane[bem]'") from None  # fmt: skip
     p = Path(path)
     name = str(p)
-    data = read_input_bytes(p, "rao.file")  # a regular, bounded file, hashed as read
+    data = read_input_bytes(p, field)  # a regular, bounded file, hashed as read
     try:  # from the bytes read (and hashed), not from the path again
         engine = "scipy" if data[:3] == b"CDF" else "h5netcdf"  # NetCDF3 classic or NetCDF4
         ds = xr.open_dataset(io.BytesIO(data), engine=engine)
     except ImportError:
-        raise SeacraneInputError("rao.file: reading Capytaine NetCDF needs h5netcdf and "
+        raise SeacraneInputError(f"{field}: reading Capytaine NetCDF needs h5netcdf and "
                                  "h5py: pip install 'seacrane[bem]'") from None  # fmt: skip
     except (ValueError, OSError, TypeError) as exc:
-        raise SeacraneInputError(f"rao.file: {name!r} cannot be read as NetCDF ({exc})"
+        raise SeacraneInputError(f"{field}: {name!r} cannot be read as NetCDF ({exc})"
                                  ) from None  # fmt: skip
     with ds:
         if "RAO" not in ds:
             raise SeacraneInputError(
-                f"rao.file: {name!r} holds no variable RAO (variables: "
+                f"{field}: {name!r} holds no variable RAO (variables: "
                 f"{', '.join(map(str, ds.data_vars))}); compute it with "
                 f"capytaine.post_pro.rao and save the dataset")
         rao = ds["RAO"]
         if "complex" in rao.dims:
+            labels = [str(c) for c in np.asarray(rao["complex"].values).ravel()] if (
+                "complex" in rao.coords) else []  # fmt: skip
+            if sorted(labels) != ["im", "re"]:
+                raise SeacraneInputError(
+                    f"{field}: {name!r}: RAO's dimension complex must have the labels re "
+                    f"and im (capytaine.io.xarray.separate_complex_values), got "
+                    f"{', '.join(labels)[:80] or 'none'}")
             rao = rao.sel(complex="re") + 1j * rao.sel(complex="im")
         for dim in ("omega", "wave_direction", "radiating_dof"):
             if dim not in rao.dims:
-                raise SeacraneInputError(f"rao.file: {name!r}: RAO has dimensions "
+                raise SeacraneInputError(f"{field}: {name!r}: RAO has dimensions "
                                          f"{', '.join(map(str, rao.dims))}, needs {dim}")
         extra = [d for d in rao.dims if d not in ("omega", "wave_direction", "radiating_dof")
                  and rao.sizes[d] > 1]  # fmt: skip
         if extra:
-            raise SeacraneInputError(f"rao.file: {name!r}: RAO varies along "
+            raise SeacraneInputError(f"{field}: {name!r}: RAO varies along "
                                      f"{', '.join(map(str, extra))}; select one value first")
-        rao = rao.squeeze(drop=True).transpose("omega", "wave_direction", "radiating_dof")
-        omega = np.asarray(rao["omega"].values, dtype=float)
-        beta = np.mod(np.degrees(np.asarray(rao["wave_direction"].values, dtype=float)), 360.0)
-        dofs = [str(d).strip().lower() for d in rao["radiating_dof"].values]
-        arr = np.conj(np.asarray(rao.values, dtype=complex))
-        speed = float(ds["forward_speed"].values.max()) if "forward_speed" in ds else 0.0
+        others = [d for d in rao.dims if d not in ("omega", "wave_direction",
+                                                   "radiating_dof")]  # fmt: skip
+        if others:  # of size 1 (checked above): a single wave direction or omega stays
+            rao = rao.squeeze(others, drop=True)
+        rao = rao.transpose("omega", "wave_direction", "radiating_dof")
+        dofs = [str(d).strip().lower() for d in np.atleast_1d(rao["radiating_dof"].values)]
+        try:
+            omega = np.asarray(rao["omega"].values, dtype=float)
+            beta = np.mod(np.degrees(np.asarray(rao["wave_direction"].values, dtype=float)),
+                          360.0)  # fmt: skip
+            arr = np.conj(np.asarray(rao.values, dtype=complex))
+        except (TypeError, ValueError):
+            raise SeacraneInputError(f"{field}: {name!r}: RAO, omega and wave_direction "
+                                     f"must be numbers") from None  # fmt: skip
+        speed = 0.0
+        if "forward_speed" in ds:
+            raw = np.asarray(ds["forward_speed"].values)
+            if raw.dtype.kind not in "biuf" or raw.size == 0 or not np.all(np.isfinite(
+                    raw.astype(float))):  # fmt: skip
+                raise SeacraneInputError(
+                    f"{field}: {name!r}: forward_speed must be a finite number [m/s], got "
+                    f"{str(raw.ravel()[:1].tolist())[:60]}")
+            speed = float(raw.astype(float).max())
     values: dict[str, np.ndarray] = {}
     for j, dof in enumerate(dofs):
         if dof in _CAPYTAINE_DOFS:
             values[_CAPYTAINE_DOFS[dof]] = arr[:, :, j]
     if not values:
-        raise SeacraneInputError(f"rao.file: {name!r}: no rigid-body DOF among "
+        raise SeacraneInputError(f"{field}: {name!r}: no rigid-body DOF among "
                                  f"{', '.join(dofs)} (expected Surge … Yaw)")  # fmt: skip
     w_order, b_order = np.argsort(omega), np.argsort(beta)
     values = {d: v[np.ix_(w_order, b_order)] for d, v in values.items()}
@@ -437,18 +504,49 @@ LONG_WAVE_OMEGA = 0.25
 _ROTATION_LIMITS = (0.2, 5.0)
 """Accepted band of a rotation RAO over the wave slope k in long waves."""
 
+RAO_CAPS = {"surge": 10.0, "sway": 10.0, "heave": 10.0, "roll": 1.0, "pitch": 1.0, "yaw": 1.0}
+"""Largest RAO amplitude accepted at any frequency and heading: translations [m/m],
+rotations [rad/m]. Far above any real hull (a resonant heave or roll peak of a real ship
+is a few m/m, a few 0.1 rad/m), far below a unit or scale mistake that would drive the
+crane at meaningless speeds."""
+
 
 def check_plausible(omega: np.ndarray, heading: np.ndarray, values: dict[str, np.ndarray],
-                    source: str, field: str = "rao.file") -> None:  # fmt: skip
-    """Compare the long-wave end of an RAO table with the quasi-static limits.
+                    source: str, field: str = "rao.file",
+                    ulen_field: str = "rao.ulen") -> None:  # fmt: skip
+    """Refuse an RAO table that no hull has: too large anywhere, or off the quasi-static
+    limits in long waves.
 
     In waves much longer than the hull, heave → 1 m/m and roll, pitch → the wave slope
     k = ω²/g times |sin β|, |cos β|. At the table's lowest frequency, when it is below
     `LONG_WAVE_OMEGA`, a heave amplitude outside [0.5, 2] or a rotation outside
     [0.2, 5]·k (at the heading where it is largest) is refused, naming the likely cause:
     a factor ~57 is deg/m read as rad/m, a factor of a length is a non-dimensional WAMIT
-    file without its ULEN. A table that starts at higher frequencies is not checked.
+    file with a wrong ULEN (``ulen_field``, the option's schema path, named as likely too
+    small or too large). Then every amplitude, at every frequency and heading, must be at
+    most `RAO_CAPS` (10 m/m for surge, sway and heave, 1 rad/m for roll, pitch and yaw);
+    the first one beyond is named with its motion, frequency and heading. A table that
+    starts at higher frequencies is checked against the caps only.
     """
+    _check_long_waves(omega, heading, values, source, field, ulen_field)
+    for dof in RAO_DOFS:
+        if dof not in values:
+            continue
+        amp = np.abs(np.asarray(values[dof]))
+        cap = RAO_CAPS[dof]
+        bad = ~(amp <= cap)
+        if bad.any():
+            i, j = (int(x[0]) for x in np.nonzero(bad))
+            unit = "m/m" if cap == 10.0 else "rad/m"
+            raise SeacraneInputError(
+                f"{field}: {source}: the {dof} RAO at omega={float(omega[i]):.4g} rad/s, "
+                f"heading {float(heading[j]):g} deg is {float(amp[i, j]):.3g} {unit}, more "
+                f"than {cap:g} {unit}, which no hull has: a unit or scale mistake?")
+
+
+def _check_long_waves(omega: np.ndarray, heading: np.ndarray, values: dict[str, np.ndarray],
+                      source: str, field: str, ulen_field: str) -> None:  # fmt: skip
+    """The long-wave part of `check_plausible` (first: it names the likely cause)."""
     w0 = float(omega[0])
     if not w0 < LONG_WAVE_OMEGA:
         return
@@ -474,10 +572,11 @@ def check_plausible(omega: np.ndarray, heading: np.ndarray, values: dict[str, np
                      f"seacrane wants rad/m")
         elif ratio > hi:
             cause = (f"{ratio:.3g}× the wave slope: a non-dimensional WAMIT file (ξ·ULEN/A) "
-                     f"read without its ULEN, or deg/m read as rad/m?")
+                     f"read without its ULEN or with {ulen_field} likely too small, or "
+                     f"deg/m read as rad/m?")
         else:
             cause = (f"{ratio:.3g}× the wave slope: rad/m read as deg/m, or ULEN applied "
-                     f"twice?")
+                     f"twice ({ulen_field} likely too large)?")
         raise SeacraneInputError(
             f"{field}: {source}: {dof} RAO in long waves (omega={w0:.3g} rad/s, heading "
             f"{heading[j]:g} deg) is {cause}")

@@ -276,6 +276,68 @@ class RaoSource(Protocol):
 # --------------------------------------------------------------------------- RaoTable
 
 
+def _check_grid(omega: object, heading: object, values: object,
+                where: str | None = None) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """The frequencies, headings and values of an `RaoTable` checked (finite, increasing,
+    in range, the right shapes): (ω, β, {dof: read-only complex array}). Messages name
+    the API's fields (``rao.omega``, ``rao.values['heave']``) or, with ``where`` (e.g.
+    "ship.rao_file: 'x.4'"), the file's: "ship.rao_file: 'x.4': heave"."""
+    def label(part: str) -> str:
+        if where is None:
+            return f"rao.values[{part!r}]" if part in RAO_DOFS else f"rao.{part}"
+        return f"{where}: {part}"
+
+    w = np.array(omega, dtype=float)
+    h = np.array(heading, dtype=float)
+    if w.ndim != 1 or w.size < 2:
+        raise SeacraneInputError(
+            f"{label('omega')}: need at least 2 frequencies in a 1-D array, got {w.size}"
+        )
+    if h.ndim != 1 or h.size < 1:
+        raise SeacraneInputError(f"{label('heading')}: need at least 1 heading in a 1-D array")
+    for name, arr, unit in (("omega", w, "rad/s"), ("heading", h, "deg")):
+        if not np.all(np.isfinite(arr)):
+            i = int(np.flatnonzero(~np.isfinite(arr))[0])
+            raise SeacraneInputError(
+                f"{label(name)}: must be finite {unit}, got {arr[i]!r} at index {i}"
+            )
+        d = np.diff(arr)
+        if np.any(d <= 0.0):
+            i = int(np.flatnonzero(d <= 0.0)[0]) + 1
+            what = "duplicated" if d[i - 1] == 0.0 else "not increasing"
+            raise SeacraneInputError(
+                f"{label(name)}: must be strictly increasing, {what} at index {i} "
+                f"({arr[i]:g} {unit} after {arr[i - 1]:g} {unit})"
+            )
+    if w[0] < 0.0:
+        raise SeacraneInputError(f"{label('omega')}: must be >= 0 rad/s, got {w[0]!r}")
+    if h[0] < 0.0 or h[-1] >= 360.0:
+        bad = h[0] if h[0] < 0.0 else h[-1]
+        raise SeacraneInputError(f"{label('heading')}: must be in [0, 360) deg, got {bad!r}")
+    if not isinstance(values, Mapping) or not values:
+        raise SeacraneInputError(f"{label('values')}: need a mapping {{dof: complex array}}")
+    vals: dict[str, np.ndarray] = {}
+    for dof, v in values.items():
+        if dof not in RAO_DOFS:
+            raise SeacraneInputError(f"{label('dof')}: must be one of {', '.join(RAO_DOFS)}, "
+                                     f"got {dof!r}")  # fmt: skip
+        a = np.array(v, dtype=complex)
+        if a.shape != (w.size, h.size):
+            raise SeacraneInputError(
+                f"{label(dof)}: must have shape ({w.size}, {h.size}) "
+                f"(omega × heading), got {a.shape}"
+            )
+        if not np.all(np.isfinite(a)):
+            i, j = (int(x[0]) for x in np.nonzero(~np.isfinite(a)))
+            raise SeacraneInputError(
+                f"{label(dof)}: must be finite, got {a[i, j]!r} at "
+                f"omega={w[i]:g} rad/s, heading={h[j]:g} deg"
+            )
+        a.setflags(write=False)
+        vals[dof] = a
+    return w, h, vals
+
+
 @dataclass(frozen=True, eq=False)
 class RaoTable:
     """Complex RAOs per degree of freedom on a frequency × heading grid.
@@ -321,54 +383,7 @@ class RaoTable:
     heading_mode: str = "auto"
 
     def __post_init__(self) -> None:
-        w = np.array(self.omega, dtype=float)
-        h = np.array(self.heading, dtype=float)
-        if w.ndim != 1 or w.size < 2:
-            raise SeacraneInputError(
-                f"rao.omega: need at least 2 frequencies in a 1-D array, got {w.size}"
-            )
-        if h.ndim != 1 or h.size < 1:
-            raise SeacraneInputError("rao.heading: need at least 1 heading in a 1-D array")
-        for name, arr, unit in (("omega", w, "rad/s"), ("heading", h, "deg")):
-            if not np.all(np.isfinite(arr)):
-                i = int(np.flatnonzero(~np.isfinite(arr))[0])
-                raise SeacraneInputError(
-                    f"rao.{name}: must be finite {unit}, got {arr[i]!r} at index {i}"
-                )
-            d = np.diff(arr)
-            if np.any(d <= 0.0):
-                i = int(np.flatnonzero(d <= 0.0)[0]) + 1
-                what = "duplicated" if d[i - 1] == 0.0 else "not increasing"
-                raise SeacraneInputError(
-                    f"rao.{name}: must be strictly increasing, {what} at index {i} "
-                    f"({arr[i]:g} {unit} after {arr[i - 1]:g} {unit})"
-                )
-        if w[0] < 0.0:
-            raise SeacraneInputError(f"rao.omega: must be >= 0 rad/s, got {w[0]!r}")
-        if h[0] < 0.0 or h[-1] >= 360.0:
-            bad = h[0] if h[0] < 0.0 else h[-1]
-            raise SeacraneInputError(f"rao.heading: must be in [0, 360) deg, got {bad!r}")
-        if not isinstance(self.values, Mapping) or not self.values:
-            raise SeacraneInputError("rao.values: need a mapping {dof: complex array}")
-        vals: dict[str, np.ndarray] = {}
-        for dof, v in self.values.items():
-            if dof not in RAO_DOFS:
-                raise SeacraneInputError(f"rao.dof: must be one of {', '.join(RAO_DOFS)}, "
-                                         f"got {dof!r}")  # fmt: skip
-            a = np.array(v, dtype=complex)
-            if a.shape != (w.size, h.size):
-                raise SeacraneInputError(
-                    f"rao.values[{dof!r}]: must have shape ({w.size}, {h.size}) "
-                    f"(omega × heading), got {a.shape}"
-                )
-            if not np.all(np.isfinite(a)):
-                i, j = (int(x[0]) for x in np.nonzero(~np.isfinite(a)))
-                raise SeacraneInputError(
-                    f"rao.values[{dof!r}]: must be finite, got {a[i, j]!r} at "
-                    f"omega={w[i]:g} rad/s, heading={h[j]:g} deg"
-                )
-            a.setflags(write=False)
-            vals[dof] = a
+        w, h, vals = _check_grid(self.omega, self.heading, self.values)
         if self.speed is not None:
             object.__setattr__(self, "speed", non_negative("rao.speed", self.speed, "m/s"))
         mode = self.heading_mode
@@ -488,39 +503,31 @@ class RaoTable:
         heading_mode : str
             See the class docstring.
         ulen : float, optional
-            WAMIT's length scale ULEN [m] (default: from the ``.out`` beside the file).
+            WAMIT's length scale ULEN [m] (default: from the ``.out`` beside the file);
+            refused for the other formats (their rotations are in rad/m already).
         period_kind : {"period", "omega"}, optional
             What a WAMIT file's first column holds (default: as its ``.out`` says, else
-            period [s]).
+            period [s]); refused for the other formats.
         check : bool
-            Refuse a table whose long-wave end is implausible (`bem.check_plausible`:
-            deg/m read as rad/m, a non-dimensional file without ULEN).
+            Refuse a table no hull has (`bem.check_plausible`: an amplitude above
+            `bem.RAO_CAPS` anywhere; a long-wave end off the quasi-static limits, as deg/m
+            read as rad/m or a non-dimensional file without ULEN).
         field : str
             The schema path its messages name (a scenario's ``ship.rao_file``).
         """
-        try:
-            return cls._from_file(path, format, speed=speed, heading_mode=heading_mode,
-                                  ulen=ulen, period_kind=period_kind, check=check,
-                                  field=field)  # fmt: skip
-        except SeacraneInputError as exc:  # the readers name the file "rao.file"
-            text = str(exc)
-            if field != "rao.file" and text.startswith("rao.file:"):
-                raise SeacraneInputError(field + text[len("rao.file"):]) from None
-            raise
-
-    @classmethod
-    def _from_file(cls, path: str | Path, format: str | None, *,  # noqa: A002
-                   speed: float | None, heading_mode: str, ulen: float | None,
-                   period_kind: str | None, check: bool, field: str) -> RaoTable:  # fmt: skip
-        """`from_file` without the renaming of its messages."""
         from seacrane.plant import bem
 
-        kind = bem.format_from_path(path, format)
-        if kind == "csv":
+        name = str(path)
+        kind = bem.format_from_path(path, format, field)
+        if kind != "wamit":
+            what = {"csv": "a seacrane CSV", "mss": "an MSS .mat (stored in rad/m)",
+                    "capytaine": "a Capytaine .nc"}[kind]  # fmt: skip
             for key, value in (("ulen", ulen), ("period_kind", period_kind)):
                 if value is not None:
-                    raise SeacraneInputError(f"rao.{key}: only for WAMIT files, not CSV")
-            table = cls.from_csv(path, speed=speed, heading_mode=heading_mode)
+                    raise SeacraneInputError(f"rao.{key}: only for WAMIT .4 files, not "
+                                             f"{what} ({name!r})")  # fmt: skip
+        if kind == "csv":
+            table = cls.from_csv(path, speed=speed, heading_mode=heading_mode, field=field)
         else:
             options: dict[str, object] = {}
             if kind == "wamit":
@@ -530,12 +537,13 @@ class RaoTable:
             elif speed is not None:
                 raise SeacraneInputError("rao.speed: a Capytaine file holds one speed; "
                                          "select it when computing the RAOs")  # fmt: skip
-            data = bem.read_rao_file(path, kind, **options)
+            data = bem.read_rao_file(path, kind, field, **options)
+            _check_grid(data.omega, data.heading, data.values, f"{field}: {name!r}")
             table = cls(omega=data.omega, heading=data.heading, values=data.values,
                         speed=data.speed, heading_mode=heading_mode)  # fmt: skip
         if check:
             bem.check_plausible(table.omega, table.heading, dict(table.values),
-                                f"{str(path)!r}", field)  # fmt: skip
+                                f"{name!r}", field)  # fmt: skip
         return table
 
     @classmethod
@@ -545,8 +553,9 @@ class RaoTable:
         *,
         speed: float | None = None,
         heading_mode: str = "auto",
+        field: str = "rao.file",
     ) -> RaoTable:
-        """Read a long-format RAO table.
+        """Read a long-format RAO table (``field``: the schema path messages name).
 
         The header (after optional ``#`` comment lines) names the columns, in any order,
         either ``omega, heading_deg, dof, amp, phase_deg`` or ``omega, heading_deg, dof,
@@ -565,18 +574,19 @@ class RaoTable:
             duplicated frequency / heading, incomplete grid.
         """
         p = Path(path)
-        text = read_input_text(p, "rao.file")
-        return cls._parse(text, str(p), speed=speed, heading_mode=heading_mode)
+        text = read_input_text(p, field)
+        return cls._parse(text, str(p), speed=speed, heading_mode=heading_mode, field=field)
 
     @classmethod
-    def _parse(cls, text: str, name: str, *, speed: float | None, heading_mode: str) -> RaoTable:
+    def _parse(cls, text: str, name: str, *, speed: float | None, heading_mode: str,
+               field: str = "rao.file") -> RaoTable:  # fmt: skip
         rows = [
             (lineno, row)
             for lineno, row in enumerate(csv.reader(io.StringIO(text)), start=1)
             if row and any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
         ]
         if not rows:
-            raise SeacraneInputError(f"rao.file: {name!r} has no header and no data")
+            raise SeacraneInputError(f"{field}: {name!r} has no header and no data")
         header_line, header_row = rows[0]
         header = [h.strip() for h in header_row]
         polar = {"omega", "heading_deg", "dof", "amp", "phase_deg"}
@@ -587,18 +597,18 @@ class RaoTable:
             form = "re_im"
         else:
             raise SeacraneInputError(
-                f"rao.file: line {header_line} of {name!r}: unrecognised header "
+                f"{field}: line {header_line} of {name!r}: unrecognised header "
                 f"{', '.join(header)!s}; expected omega, heading_deg, dof and either "
                 f"amp, phase_deg or re, im"
             )
         if len(rows) == 1:
-            raise SeacraneInputError(f"rao.file: {name!r} has a header but no data rows")
+            raise SeacraneInputError(f"{field}: {name!r} has a header but no data rows")
         col = {h: i for i, h in enumerate(header)}
         number_cols = [h for h in header if h != "dof"]
         entries: dict[str, dict[tuple[float, float], complex]] = {}
         last: dict[str, tuple[float, float, int]] = {}
         for lineno, row in rows[1:]:
-            where = f"rao.file: line {lineno} of {name!r}"
+            where = f"{field}: line {lineno} of {name!r}"
             if len(row) != len(header):
                 raise SeacraneInputError(f"{where}: has {len(row)} cells, expected {len(header)}")
             dof = row[col["dof"]].strip().lower()
@@ -664,7 +674,7 @@ class RaoTable:
         headings = sorted({k[1] for e in entries.values() for k in e})
         if len(omegas) < 2:
             raise SeacraneInputError(
-                f"rao.file: {name!r} needs at least 2 frequencies, got {len(omegas)}"
+                f"{field}: {name!r} needs at least 2 frequencies, got {len(omegas)}"
             )
         values: dict[str, np.ndarray] = {}
         for dof in RAO_DOFS:
@@ -676,7 +686,7 @@ class RaoTable:
                 for j, b in enumerate(headings):
                     if (w, b) not in e:
                         raise SeacraneInputError(
-                            f"rao.file: {name!r}: incomplete grid: no row for dof {dof!r} "
+                            f"{field}: {name!r}: incomplete grid: no row for dof {dof!r} "
                             f"at omega={w:g} rad/s, heading_deg={b:g} (every dof needs all "
                             f"{len(omegas)} frequencies × {len(headings)} headings)"
                         )

@@ -605,12 +605,13 @@ def _build_sea(table: dict[str, Any], folder: Path | None, seed: int) -> ShipMot
                    for key, kind in (("format", str), ("ulen", float), ("period_kind", str))
                    if f"rao_{key}" in table}  # fmt: skip
         try:
-            fmt = format_from_path(path, options.pop("format", None))
+            fmt = format_from_path(path, options.pop("format", None), "ship.rao_file")
             rao: Any = RaoTable.from_file(path, fmt, speed=speed if fmt == "mss" else None,
                                           check=False, field="ship.rao_file",
                                           **options)  # fmt: skip
             check_plausible(rao.omega, rao.heading, dict(rao.values),
-                            repr(table["rao_file"]), "ship.rao_file")  # fmt: skip
+                            repr(table["rao_file"]), "ship.rao_file",
+                            "ship.rao_ulen")  # fmt: skip
         except SeacraneInputError as exc:  # the reader's option names → the scenario's
             text = str(exc)
             for api, schema in (("rao.ulen", "ship.rao_ulen"), ("rao.format", "ship.rao_format"),
