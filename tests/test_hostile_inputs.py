@@ -255,3 +255,55 @@ def test_reader_messages_name_the_scenario_field_not_the_api(tmp_path, capsys):
         RaoTable.from_file(tmp_path / "ship.nc", field="f")
     with pytest.raises(SeacraneInputError, match=r"^rao\.file: .*ship.nc"):
         RaoTable.from_file(tmp_path / "ship.nc")
+
+
+# --------------------------------------------------------------------------- drive limits
+
+_VIOLENT = """id = "s"
+duration = 10.0
+band_start = 1.0
+target_payload_y = 5.0
+[crane]
+trolley_mass = 30000.0
+payload_mass = 25000.0
+crane_height = 20.0
+rope_length = 15.0
+{gantry}
+[ship]
+kind = "harmonic"
+sway_amplitude = 20.0
+sway_frequency = 0.5
+surge_amplitude = 20.0
+surge_frequency = 0.4
+[actuator]
+trolley_speed_max = 1.0
+gantry_speed_max = 0.5
+[simulation]
+control_period = 0.01
+integrator_step = 0.01
+force_limit = 120000.0
+gantry_force_limit = 200000.0
+"""
+
+
+@pytest.mark.parametrize("gantry", [False, True], ids=["planar", "gantry"])
+def test_speed_limits_hold_whatever_the_base_does(tmp_path, gantry):
+    """A base swaying ±20 m at 0.5 rad/s (5 m/s², ten times what the 120 kN drive can
+    give a 55 t trolley and payload) dragged the trolley at 10.6 m/s relative to the crane
+    under trolley_speed_max = 1 m/s (the force limit was applied after the speed window).
+    The speed window wins now: within 1e-3 of v_max (the sway changing a0 within a period),
+    1e-2 for the trolley of an actuated gantry (the gantry's limit changes its force after
+    the trolley's was set, docs/model.md "Actuator limits")."""
+    from seacrane.loop.simulate import simulate
+    from seacrane.study.scenarios import load_scenario
+
+    body = _VIOLENT.format(gantry="gantry_mass = 100000.0\ngantry_position = 0.0\n"
+                           "[controller_3d]\ntarget_payload_x = 0.0" if gantry else "")
+    (tmp_path / "s.toml").write_text(body)
+    result = simulate(load_scenario(tmp_path / "s.toml"))
+    assert result.status == "ok"
+    s = result.signals
+    assert float(np.max(np.abs(s["force"]))) > 120000.0  # braking past the force limit
+    assert float(np.max(np.abs(s["trolley_y_dot"]))) <= 1.0 * (1.0 + (1e-2 if gantry else 1e-3))
+    if gantry:
+        assert float(np.max(np.abs(s["gantry_x_dot"]))) <= 0.5 * (1.0 + 1e-3)

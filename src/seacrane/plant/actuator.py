@@ -378,9 +378,12 @@ def axis_limit(force: float, accel_free: float, gain: float, velocity: float,
     3. the acceleration limit ±a_max;
 
     (a later clip wins over an earlier one), then the force f = (a − a0)/b is clipped to
-    the power limit |f·v| ≤ P_max and last to the force limit ``force_limit`` [N]. The limits
-    are the `AxisLimit` entries of ``ap`` from ``base``. A force no limit touches is passed
-    as it is (no round trip through a)."""
+    the power limit |f·v| ≤ P_max and to the force limit ``force_limit`` [N]. When those
+    leave v + a·T_s outside ±v_max (a base motion or a rope pulling harder than the drive
+    can), the speed window wins last: the axis is braked to reach ±v_max, with the force
+    that takes (beyond the force limit then; the speed bit is set). The limits are the
+    `AxisLimit` entries of ``ap`` from ``base``. A force no limit touches is passed as it
+    is (no round trip through a)."""
     ts = ap[ActuatorParam.SAMPLE_PERIOD]
     vmax = ap[base + AxisLimit.SPEED]
     amax = ap[base + AxisLimit.ACCEL]
@@ -428,6 +431,14 @@ def axis_limit(force: float, accel_free: float, gain: float, velocity: float,
     if abs(force) > force_limit:
         bits += _bit(abs(force), force_limit, _FORCE_BIT)
         force = force_limit if force > 0.0 else -force_limit
+    if vmax < math.inf:  # the speed holds whatever the base does: a brake, past the others
+        applied = accel_free + gain * force
+        hi = (vmax - velocity) / ts
+        lo = -(vmax + velocity) / ts
+        edge = hi if applied > hi else (lo if applied < lo else applied)
+        if _bit(applied, edge, _SPEED_BIT) != 0.0:  # beyond round-off: brake to the edge
+            bits = float(int(bits) | int(_SPEED_BIT))
+            force = (edge - accel_free) / gain
     return force, accel_free + gain * force, bits
 
 
