@@ -307,3 +307,28 @@ def test_speed_limits_hold_whatever_the_base_does(tmp_path, gantry):
     assert float(np.max(np.abs(s["trolley_y_dot"]))) <= 1.0 * (1.0 + (1e-2 if gantry else 1e-3))
     if gantry:
         assert float(np.max(np.abs(s["gantry_x_dot"]))) <= 0.5 * (1.0 + 1e-3)
+
+
+# --------------------------------------------------------------------------- rope
+
+
+@pytest.mark.parametrize("stiffness, refused", [(1.0, True), (3.9e6, True), (4.0e6, False),
+                                                (1.9e8, False)])  # fmt: skip
+def test_a_rope_the_payload_stretches_past_5_percent_is_refused(tmp_path, capsys,
+                                                               stiffness, refused):  # fmt: skip
+    """``[rope] stiffness = 1`` with a 20 t payload: a 2 000 km static stretch, exit 0."""
+    path = tmp_path / "s.toml"
+    path.write_text('id = "s"\nduration = 4.0\nband_start = 1.0\n[crane]\n'
+                    'trolley_mass = 30000.0\npayload_mass = 20000.0\ncrane_height = 30.0\n'
+                    f'rope_length = 10.0\n[rope]\nstiffness = {stiffness!r}\n'
+                    '[simulation]\ncontrol_period = 0.05\nintegrator_step = 0.001\n')
+    code = main(["check", str(path)])
+    if not refused:
+        assert code == 0
+        return
+    assert code == 2
+    line = _one_line(capsys)
+    assert line.startswith("seacrane: error: s.toml: rope.stiffness: ")
+    assert "crane.payload_mass 20000 kg" in line and "more than 0.05" in line
+    if stiffness == 1.0:
+        assert "(1.96e+06 m at l = 10 m)" in line

@@ -38,6 +38,10 @@ GRID_ROWS_BOUND = 18
 SAMPLE_ROWS_BOUND = 54
 """Rows kept per sample: the log (`seacrane.loop.kernel.LOG_ROWS`, 48) and the draws (roll,
 pitch and the MRU's four channels); a test keeps them equal."""
+MAX_STATIC_STRETCH = 0.05
+"""Largest static stretch of an elastic rope under the payload's weight, m_p·g·l/EA, as a
+fraction of the rope length l [-]: a steel wire rope stretches well under 1 % at its
+rated load; 5 % is far above any, far below a stiffness given in the wrong unit."""
 AXIAL_STEPS_MIN = 20
 """RK4 steps an elastic rope's shortest axial period must span at least: ω·dt <= 2π/20
 (≈ 0.31). RK4's relative amplitude error of an oscillation is about (ω·dt)⁶/144 per step,
@@ -303,6 +307,7 @@ class Scenario:
         if self.landing is not None:
             self._check_landing(self.landing)
         if self.rope is not None:
+            self._check_static_stretch(self.rope)
             self._check_axial_mode(self.rope)
 
     @property
@@ -312,6 +317,23 @@ class Scenario:
         if self.hoist is None:
             return self.rope_length
         return min(self.rope_length, self.hoist.min_length)
+
+    def _check_static_stretch(self, rope: ElasticRope) -> None:
+        """Refuse a rope that the payload's weight stretches more than `MAX_STATIC_STRETCH`
+        of its length (a stiffness in kN or per metre instead of EA [N])."""
+        m_p = self.crane.payload_mass
+        longest = self.rope_length if self.hoist is None else max(self.rope_length,
+                                                                  self.hoist.longest)
+        fraction = m_p * self.crane.gravity / rope.stiffness
+        if fraction > MAX_STATIC_STRETCH:
+            raise SeacraneInputError(
+                f"rope.stiffness: {rope.stiffness:g} N with crane.payload_mass {m_p:g} kg "
+                f"stretches the rope statically by m_p*g*l/EA = {fraction:.3g} of its length "
+                f"({fraction * longest:.3g} m at l = {longest:g} m), more than "
+                f"{MAX_STATIC_STRETCH:g}: make rope.stiffness (EA [N] of all falls, "
+                f"1e7 to 1e9 N for a steel wire rope) at least "
+                f"{m_p * self.crane.gravity / MAX_STATIC_STRETCH:.3g} N, or crane.payload_mass "
+                f"smaller")
 
     def _check_axial_mode(self, rope: ElasticRope) -> None:
         """Refuse a run whose integrator step does not resolve the rope's axial mode."""
