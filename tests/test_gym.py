@@ -166,6 +166,15 @@ def test_crane3d_check_env_and_replay_of_the_3d_fsmc():
         gymnasium.make("seacrane/Crane3D-v0", scenario="fig5")
 
 
+@pytest.mark.parametrize("action", [np.nan, np.inf, -np.inf])
+def test_a_non_finite_action_ends_the_run(action):
+    """+inf was clipped to +1 and the run went on (the docstring: it ends, as NaN does)."""
+    env = CraneEnv("fig5")
+    env.reset(seed=0)
+    _, r, term, _, info = env.step(np.array([action]))
+    assert term and r <= -100.0 and info["status"] != 0
+
+
 def test_steps_after_the_end_and_bad_actions_are_refused():
     env = CraneEnv("fig5")
     env.reset(seed=0)

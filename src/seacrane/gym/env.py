@@ -209,7 +209,8 @@ class CraneEnv(gym.Env):
 
     def _commands(self, actions: np.ndarray, runs: int = 1) -> np.ndarray:
         """Controller outputs (N, `OUT_SIZE`) of the actions (N, 1 or 2) in [−1, 1] (a
-        non-finite action is the command a diverging controller gives: the run ends)."""
+        non-finite action, NaN or ±inf, is the command a diverging controller gives: the
+        run ends; a finite one beyond ±1 is clipped)."""
         try:
             a = np.asarray(actions, dtype=float)
         except (TypeError, ValueError):
@@ -219,7 +220,8 @@ class CraneEnv(gym.Env):
             raise SeacraneInputError(f"action: must hold {self.force_scales.size} number(s) "
                                      f"for each of {runs} crane(s), got shape {a.shape}"
                                      )  # fmt: skip
-        a = np.clip(a.reshape(-1, self.force_scales.size), -1.0, 1.0)
+        a = a.reshape(-1, self.force_scales.size)
+        a = np.where(np.isfinite(a), np.clip(a, -1.0, 1.0), math.nan)  # ±inf ends as NaN
         out = np.full((a.shape[0], OUT_SIZE), math.nan)
         out[:, Out.FORCE] = a[:, 0] * self.force_scales[0]
         out[:, Out.HOIST_OFFSET] = out[:, Out.HOIST_OFFSET_RATE] = 0.0  # the hoist's profile
