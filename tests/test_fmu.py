@@ -5,6 +5,7 @@ libcosimpy, on the OSP system structure of examples/osp)."""
 from __future__ import annotations
 
 import json
+import math
 import shutil
 import subprocess
 import sys
@@ -229,3 +230,34 @@ def test_seacrane_fmu_export_command(tmp_path, capsys):
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and field in err[0], err
     assert other.read_text() == "not seacrane's"  # never overwritten
+
+
+@pytest.mark.parametrize("value", [1e300, math.inf, -math.inf])
+def test_a_controller_input_that_is_no_reading_is_discarded_and_named(tmp_path, value):
+    """meas.* of 1e300 were taken as readings; now fmi2Discard and a log line naming the
+    input (NaN stays a reading not taken)."""
+    from fmpy import fmi2
+
+    path = export_fmu("fig5", tmp_path / "c.fmu", part="controller")
+    md = read_model_description(str(path))
+    messages = []
+    callbacks = fmi2.fmi2CallbackFunctions()
+    callbacks.logger = fmi2.fmi2CallbackLoggerTYPE(
+        lambda env, name, status, category, text: messages.append(text.decode()))
+    callbacks.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(
+        fmi2.defaultCallbacks.allocateMemory)
+    callbacks.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(fmi2.defaultCallbacks.freeMemory)
+    ctl = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="c")
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    ctl.instantiate(callbacks=callbacks, loggingOn=True)
+    ctl.setupExperiment(startTime=0.0)
+    ctl.enterInitializationMode()
+    ctl.exitInitializationMode()
+    ctl.setReal([refs["meas.trolley_y"]], [value])
+    with pytest.raises(Exception, match="discard"):
+        ctl.doStep(0.0, 0.01)
+    assert any("input meas.trolley_y: " in m and "not a sensor reading" in m
+               for m in messages), messages
+    ctl.setReal([refs["meas.trolley_y"]], [0.0])
+    ctl.doStep(0.0, 0.01)  # unharmed: the next valid step is taken

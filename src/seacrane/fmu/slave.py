@@ -15,7 +15,8 @@ Step-size contract: a communication step must be a whole number of control perio
 the slave's clock is refused — the step is not taken, ``fmi2DoStep`` returns fmi2Discard
 (pythonfmu's status for a refused step) and the slave logs why at the error level — never
 a crash; the slave stays where it was and takes a valid step after. A run that diverges
-is reported the same way.
+is reported the same way, and so is a controller input that is no sensor reading (±inf, or
+beyond `MAX_READING` = 1e6 in SI units; NaN is a reading not taken), named in the log.
 
 Timing: `ControllerSlave.do_step(t, h)` reads the measurement of t and outputs the command
 for [t, t + h]; `PlantSlave.do_step(t, h)` holds its input command over [t, t + h] and
@@ -98,6 +99,9 @@ _STATE = {"trolley_y": PlantState.TROLLEY_Y, "sway_theta": PlantState.SWAY_THETA
 _SHIP = {"ship_roll": ShipRow.ROLL, "ship_pitch": ShipRow.PITCH, "ship_heave": ShipRow.HEAVE}
 MEAS_NAMES = tuple(f"meas.{m.name.lower()}" for m in Meas if m != Meas.TIME)
 """The sensor readings the plant outputs and the controller takes (`Meas`, time aside)."""
+MAX_READING = 1e6
+"""Largest magnitude of a sensor reading the controller slave takes (SI units: m, rad,
+m/s, rad/s); beyond it, or ±inf, the step is refused (NaN stays: a reading not taken)."""
 COMMANDS = {"force": Out.FORCE, "force_x": Out.FORCE_X}
 """The commands the controller outputs and the plant takes → their `Out` slot."""
 
@@ -386,7 +390,13 @@ class ControllerSlave(_Part):
         meas = np.empty(MEAS_SIZE)
         meas[Meas.TIME] = self._k * self.scenario.simulation.control_period
         for i, name in enumerate(MEAS_NAMES, start=1):
-            meas[i] = self._inputs[name]
+            value = self._inputs[name]
+            if not (value != value or abs(value) <= MAX_READING):
+                self.log(f"input {name}: {value!r} is not a sensor reading (finite, at most "
+                         f"{MAX_READING:g} in SI units, or NaN for none); step refused",
+                         Fmi2Status.error)  # fmt: skip
+                return False
+            meas[i] = value
         out = np.full(OUT_SIZE, math.nan)
         problem = _as_output(self._controller.step(Measurement.from_vector(meas)), out)
         if problem is not None:
