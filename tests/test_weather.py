@@ -342,3 +342,63 @@ def test_a_record_of_mostly_missing_waves_is_warned_about(tmp_path, capsys):
                  str(tmp_path / "o")]) == 0
     err = capsys.readouterr().err
     assert "67 % of the records have no H_s" in err
+
+
+def _ndbc_text() -> str:
+    return gzip.decompress(NDBC.read_bytes()).decode()
+
+
+@pytest.mark.parametrize("lead", ["\n", "\n\n   \n", "# NDBC station 44005, downloaded 2013\n",
+                                  "\n# a note\n\n"])
+def test_an_ndbc_record_after_blank_or_comment_lines_is_read_as_ndbc(tmp_path, lead):
+    """A blank first line was an internal error; a leading ``#`` note made it a CSV."""
+    p = tmp_path / "44005.txt"
+    p.write_text(lead + _ndbc_text())
+    rec = read_record(p)
+    assert rec.kind == "ndbc"
+    assert np.array_equal(rec.hs, read_record(NDBC).hs, equal_nan=True)
+
+
+@pytest.mark.parametrize("data", [b"\x00\x01\x02binary\x00" * 50, b"PK\x03\x04" + bytes(300),
+                                  b"\xff\xfe\xfa" * 40])
+def test_a_binary_limits_file_is_one_line_exit_2(tmp_path, capsys, data):
+    p = tmp_path / "limits.csv"
+    p.write_bytes(data)
+    code = main(["weather", str(p), str(NDBC), "--duration-h", "6", "--out",
+                 str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "Traceback" not in err, err
+    assert "LIMITS: " in err and str(p) in err
+
+
+def test_a_gzip_bomb_record_is_refused_in_bounded_memory_and_time(tmp_path):
+    """0.8 MB of gzip inflating to 250 MiB of NDBC lines took 1.4 GB and 26 s before it
+    was refused; the inflated record is capped (MAX_RECORD_BYTES), and so is the parse."""
+    import subprocess
+    import sys
+    import time
+    import zlib
+
+    header, line = _ndbc_text().splitlines(keepends=True)[:2]
+    packer = zlib.compressobj(9, zlib.DEFLATED, 31)
+    block = (line * 10000).encode()
+    parts = [packer.compress(header.encode())]
+    parts += [packer.compress(block) for _ in range(250 * 2**20 // len(block))]
+    bomb = tmp_path / "bomb.txt.gz"
+    bomb.write_bytes(b"".join(parts) + packer.flush())
+    assert bomb.stat().st_size < 2**20
+    child = ("import sys\nfrom seacrane.campaign.weather import read_record\n"
+             "from seacrane.errors import SeacraneInputError\ntry:\n"
+             "    read_record(sys.argv[1])\nexcept SeacraneInputError as exc:\n"
+             "    print(exc)\n")  # fmt: skip
+    # the reader in a grandchild, measured by its own parent (a fresh RUSAGE_CHILDREN)
+    parent = ("import resource, subprocess, sys\n"
+              "subprocess.run([sys.executable, '-c', sys.argv[1], sys.argv[2]], check=True)\n"
+              "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n")  # fmt: skip
+    start = time.perf_counter()
+    done = subprocess.run([sys.executable, "-c", parent, child, str(bomb)],
+                          capture_output=True, text=True, timeout=60)  # fmt: skip
+    seconds = time.perf_counter() - start
+    assert done.returncode == 0 and "decompresses to more than" in done.stdout, done
+    peak = int(done.stdout.split()[-1]) / 1024  # [MiB] (ru_maxrss in KiB on Linux)
+    assert seconds <= 30.0 and peak <= 256.0, (seconds, peak)

@@ -78,7 +78,7 @@ from typing import Any
 import numpy as np
 
 from seacrane.errors import SeacraneInputError
-from seacrane.io import read_input_bytes
+from seacrane.io import read_input_bytes, read_input_text
 from seacrane.validation import shown
 
 __all__ = [
@@ -211,7 +211,7 @@ def read_limits(path: str | Path) -> LimitTable:
     if p.is_dir():
         p = p / "limits.csv"
     name = str(p)
-    text = read_input_bytes(p, "LIMITS").decode("utf-8-sig", errors="replace")
+    text = read_input_text(p, "LIMITS")  # UTF-8 text: a binary file is one line, not a crash
     rows = list(csv.reader(io.StringIO(text)))
     rows = [(i + 1, r) for i, r in enumerate(rows) if r and not r[0].lstrip().startswith("#")]
     if not rows:
@@ -335,12 +335,15 @@ class SeaRecord:
         return self.tp if kind == "tp" else self.tz
 
 
-MAX_RECORD_BYTES = 256 * 2**20
-"""Most bytes a (decompressed) record may have."""
+MAX_RECORD_BYTES = 32 * 2**20
+"""Most bytes a record may have, plain or decompressed (the gzip stream is inflated at most
+to this): 350 000 hourly NDBC lines, 40 years. The parse holds the text and its lines, so
+this caps the peak memory too: about 220 MiB for a record at the cap (tested: a 0.8 MB
+``.gz`` that inflates to 250 MiB took 1.4 GB and 26 s before it was refused)."""
 
 
 def _record_text(p: Path) -> str:
-    data = read_input_bytes(p, "RECORD")
+    data = read_input_bytes(p, "RECORD", MAX_RECORD_BYTES)
     if data[:2] == b"\x1f\x8b":
         try:
             with gzip.GzipFile(fileobj=io.BytesIO(data)) as fh:
@@ -367,31 +370,37 @@ def read_record(path: str | Path) -> SeaRecord:
     """
     p = Path(path)
     text = _record_text(p)
-    first = next((ln for ln in text.splitlines() if ln.strip()), "")
-    token = first.split()[0].lstrip("#").upper() if first.split() else ""
-    if token in ("YY", "YYYY"):
-        return _read_ndbc(text, str(p))
+    lines = text.splitlines()
+    for n, line in enumerate(lines):  # blank and comment lines may lead an NDBC header
+        cells = line.split()
+        if not cells:
+            continue
+        if cells[0].lstrip("#").upper() in ("YY", "YYYY") or (
+                cells[0] == "#" and len(cells) > 1 and cells[1].upper() in ("YY", "YYYY")):
+            return _read_ndbc(lines, n, str(p))
+        if not line.lstrip().startswith("#"):
+            break
     return _read_csv(text, str(p))
 
 
 _NDBC_MISSING = {"WVHT": 99.0, "DPD": 99.0, "APD": 99.0, "MWD": 999.0}
 
 
-def _read_ndbc(text: str, name: str) -> SeaRecord:
-    lines = text.splitlines()
-    header = lines[0].lstrip("#").split()
+def _read_ndbc(lines: list[str], at: int, name: str) -> SeaRecord:
+    """The NDBC record of ``lines`` whose header is line ``at`` (0-based)."""
+    header = lines[at].lstrip().lstrip("#").split()
     up = [h.upper() for h in header]
     need = ["MM", "DD", "HH", "WVHT"]
     year_col = up.index("YY") if "YY" in up else up.index("YYYY")
     missing = [c for c in need if c not in up]
     if missing:
-        raise SeacraneInputError(f"{name}:1: header: an NDBC stdmet header needs "
+        raise SeacraneInputError(f"{name}:{at + 1}: header: an NDBC stdmet header needs "
                                  f"{', '.join(need)}, got {shown(' '.join(header), 120)}")
     cols = {"MM": up.index("MM"), "DD": up.index("DD"), "hh": up.index("HH")}
     minute = [i for i, h in enumerate(header) if h == "mm"]
     times, values = [], {k: [] for k in _NDBC_MISSING}
     idx = {k: (up.index(k) if k in up else None) for k in _NDBC_MISSING}
-    for n, ln in enumerate(lines[1:], start=2):
+    for n, ln in enumerate(lines[at + 1:], start=at + 2):
         if not ln.strip() or ln.lstrip().startswith("#"):
             continue
         f = ln.split()
