@@ -209,8 +209,10 @@ def test_the_full_scale_oblique_sea_is_no_worse_than_without_compensation():
         sc = full_scale_scenario("sea-oblique", seed)
         assert reference_warnings(sc, gantry=True)  # the gantry's 0.3 m/s^2 cannot give it
         on = compute_all(simulate(sc, engine="compiled"))
-        off = compute_all(simulate(replace(sc, controller=replace(
-            sc.controller, roll_compensation=False)), engine="compiled"))
+        off = compute_all(simulate(replace(  # neither roll nor pitch compensated
+            sc, controller=replace(sc.controller, roll_compensation=False),
+            controller_3d=replace(sc.controller_3d, pitch_compensation=False)),
+            engine="compiled"))
         assert on["payload_band_radius_m"] <= 1.05 * off["payload_band_radius_m"], seed
 
 
