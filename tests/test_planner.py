@@ -184,6 +184,10 @@ def test_rolling_beyond_the_drive_scales_the_compensation_and_warns(capsys):
     assert len(lines) == 1 and lines[0].startswith("trolley:")
     assert "1.1 m/s^2" in lines[0] and "0.6 m/s^2" in lines[0]
     assert motion_for(sc).compensation_scale == pytest.approx(0.3 / 1.1, rel=0.02)
+    # a need the drive can give is left alone (user-crane-barge: 0.57 of 0.8 m/s^2)
+    data, folder = scenario_source(EXAMPLES / "user-crane-barge.toml")
+    barge = parse_scenario(data, folder=folder)
+    assert reference_warnings(barge) == [] and motion_for(barge).compensation_scale == 1.0
     bands = []
     for seed in range(20):
         on = compute_all(simulate(_rolling(seed, True), engine="compiled"))

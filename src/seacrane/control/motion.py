@@ -8,9 +8,9 @@ For each axis (the trolley; the gantry for the 3-D controllers):
 2. the compensation's need a_comp: the acceleration the compensating reference (eq. (4) and
    its gantry counterpart, the base's motion where the references follow it) asks over the
    run's ship motion (`compensation_need`);
-3. where a_comp exceeds `COMPENSATION_SHARE`·a_lim the compensation is scaled back to that
-   share (``compensation_scale`` < 1, `reference_warnings` says so): the drive cannot give
-   more without running away;
+3. where a_comp reaches a_lim (the drive cannot give it) the compensation is scaled back
+   to `COMPENSATION_SHARE`·a_lim (``compensation_scale`` < 1, `reference_warnings` says
+   so): asking more runs the loop away at the limit;
 4. the plan (``[reference] kind = "planned"``) takes what is left,
    (a_lim − c·a_comp)·`ACCEL_MARGIN`, `SPEED_MARGIN`·v_max and `JERK_MARGIN`·j_max:
    the minimum-time rest-to-rest move with zero residual sway (`plan_move`, for the
@@ -112,8 +112,10 @@ def compensation_needs(sc: Any) -> tuple[float, float]:
 
 
 def _scale(need: float, a_lim: float) -> float:
-    """The compensation's scale for a drive of ``a_lim`` [m/s²] asked for ``need``."""
-    if not math.isfinite(a_lim) or need <= COMPENSATION_SHARE * a_lim:
+    """The compensation's scale for a drive of ``a_lim`` [m/s²] asked for ``need``
+    [m/s²]: 1 while the drive can give it (need < a_lim), else scaled back to
+    `COMPENSATION_SHARE` of the limit."""
+    if not math.isfinite(a_lim) or need < a_lim:
         return 1.0
     return COMPENSATION_SHARE * a_lim / need
 

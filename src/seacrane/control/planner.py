@@ -504,8 +504,8 @@ SPEED_MARGIN = 0.95
 JERK_MARGIN = 0.8
 """The fraction of the jerk limit the plan uses."""
 COMPENSATION_SHARE = 0.5
-"""The compensation may take at most this share of the acceleration limit; beyond it the
-compensation is scaled back (`MotionPlan.compensation_scale`) with a warning."""
+"""Compensation that needs the drive's whole acceleration limit or more is scaled back to
+this share of it (`MotionPlan.compensation_scale`), with a warning."""
 PEAK_FACTOR = 3.0
 """The compensation's need is min(its peak, this × its RMS) over the run's ship motion
 (a harmonic's peak; 3σ of an irregular sea's)."""

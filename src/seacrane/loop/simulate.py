@@ -340,7 +340,10 @@ def _metric_targets(scenario: Scenario) -> dict[str, float]:
            "transfer_tolerance_m": float(scenario.rope_length * TRANSFER_TOLERANCE_PER_ROPE),
            "move_direction": float(np.sign(scenario.target_payload_y
                                            - scenario.simulation.initial_trolley_y)),
-           "transfer_time_bound_s": transfer_time_bound(scenario)}  # fmt: skip
+           }  # fmt: skip
+    bound = transfer_time_bound(scenario)
+    if math.isfinite(bound):  # NaN (no limit to plan within): left out, as compute_all reads
+        out["transfer_time_bound_s"] = bound
     if deck is not None:
         out["deck_x_m"], out["deck_y_m"] = float(deck.target_x), float(deck.target_y)
         out["deck_z_m"] = float(deck.height)  # at rest: the Z metrics' deck reference
@@ -359,7 +362,8 @@ def _metric_parameters(scenario: Scenario) -> np.ndarray:
                              deck_height=t.get("deck_z_m", math.nan),
                              transfer_tolerance=t["transfer_tolerance_m"],
                              move_direction=t["move_direction"],
-                             transfer_time_bound=t["transfer_time_bound_s"])  # fmt: skip
+                             transfer_time_bound=t.get("transfer_time_bound_s",
+                                                       math.nan))  # fmt: skip
 
 
 def transfer_time_bound(scenario: Scenario) -> float:

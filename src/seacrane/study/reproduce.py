@@ -403,8 +403,12 @@ THREE_D_CLAIMS: tuple[Claim, ...] = (
           "×25, times ×5). The full-scale versions add a real crane's drive limits "
           "(`FULL_SCALE_LIMITS`: trolley 4 m/s, 0.5 m/s²; gantry 0.75 m/s, 0.3 m/s²; hoist "
           "1.5 m/s; powers from the masses; `docs/model.md`, \"Actuator limits\"), which "
-          "the lab runs do not have: the lab tuning's gantry channel asks for up to "
-          "1.8 m/s² and, held to 0.3 m/s², loses δ (it holds with 0.5 m/s² or more)."),
+          "the lab runs do not have. The gantry channel is designed for its 0.3 m/s² "
+          "(the lab's gains scaled asked it for 1.8 m/s² and lost δ at the limit); the "
+          "pitch's compensation needs 0.57 m/s² and is scaled back with a warning. The "
+          "drive does not allow the criterion in this sea: over 20 seeds it reads 2.0–18× "
+          "(δ 0.020–0.184 rad, the free pendulum's 0.22–0.99 rad; docs/controllers.md, "
+          "\"No runaway at the limits\")."),
     Claim("3-D (e)", "Full scale landing with compensation (ship-to-shore drive limits): "
           "soft touchdown",
           "landing-full-scale |touchdown_velocity_m_per_s| ≤ 0.1 m/s (0.02 m/s ×√25)",
