@@ -524,6 +524,7 @@ class TestSchemaDoc:
         from dataclasses import fields
 
         import seacrane.study.scenarios as sc
+        from seacrane.loop.config import CRITERIA_KEYS
         from seacrane.plant.vessel import ParametricHull
 
         doc = sc.__doc__
@@ -538,7 +539,7 @@ class TestSchemaDoc:
             "controller": sc._CONTROLLER_KEYS, "hoist": sc._HOIST_KEYS,
             "landing": sc._LANDING_KEYS, "controller_3d": sc._CONTROLLER_3D_KEYS,
             "estimator": sc._ESTIMATOR_KEYS, "sensors": sc._SENSOR_KEYS,
-            "simulation": sc._SIM_KEYS, "criteria": {"payload_band", "sway_band"},
+            "simulation": sc._SIM_KEYS, "criteria": set(CRITERIA_KEYS),
             "rig": set(sc._RIG_PARTS) | {"delay_samples"},
             **{f"rig.{part}": {f.name for f in fields(cls)} for part, cls in
                sc._RIG_PARTS.items()},

@@ -4,7 +4,9 @@ campaign | tune | fmu``.
 Exit status: 0 success, 1 a run diverged (its partial results are still written),
 2 bad input (one line on stderr naming the field and what is allowed), 3 an internal error
 (a bug: one line; ``--debug`` shows the traceback), 4 a campaign's Dask cluster failed past
-its retries (the chunks on disk are kept: ``seacrane campaign resume DIR``), 130 interrupted.
+its retries (the chunks on disk are kept: ``seacrane campaign resume DIR``), 5 a criterion
+of the scenario failed under ``--require-criteria`` (run, compare, reproduce;
+`seacrane.study.verdict`), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -24,6 +26,16 @@ from seacrane.io import check_output_folder
 from seacrane.validation import did_you_mean
 
 EXIT_OK, EXIT_DIVERGED, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+EXIT_CRITERIA = 5
+"""A criterion failed under ``--require-criteria`` (`seacrane.study.verdict.EXIT_CRITERIA`)."""
+
+
+def _exit(diverged: bool, failed: bool, require: bool) -> int:
+    """The status of a command that ran: 1 a run diverged (first), 5 a criterion failed
+    under ``--require-criteria``, else 0."""
+    if diverged:
+        return EXIT_DIVERGED
+    return EXIT_CRITERIA if failed and require else EXIT_OK
 
 
 class _Parser(argparse.ArgumentParser):
@@ -91,8 +103,28 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             held = sum(h for _, h in rows)
             print(f"{held} of {len(rows)} required claims {what} hold "
                   f"(see {Path(args.out) / 'claims.md'})")
+    failed = _print_reproduce_verdicts(results, metrics)
     print(f"wrote {Path(args.out) / 'results.json'} in {time.perf_counter() - start:.1f} s")
-    return EXIT_OK if all(r.ok for r in results.values()) else EXIT_DIVERGED
+    return _exit(not all(r.ok for r in results.values()), failed, args.require_criteria)
+
+
+def _print_reproduce_verdicts(results: dict, metrics: dict) -> bool:
+    """One verdict line per scenario run by ``reproduce`` (its criteria held, and which
+    failed; `seacrane.study.verdict`); True when a criterion failed."""
+    from seacrane.study.reproduce import FULL_SCALE, full_scale_scenario
+    from seacrane.study.scenarios import load_scenario
+    from seacrane.study.verdict import verdict, verdict_summary
+
+    scaled = {f"{sid}-full-scale": sid for sid in FULL_SCALE}
+    print("verdict of each scenario's [criteria] (seacrane run SCENARIO: per criterion):")
+    width = max((len(k) for k in results), default=0)
+    failed = False
+    for key in results:
+        sc = full_scale_scenario(scaled[key]) if key in scaled else load_scenario(key)
+        judged = verdict(sc, metrics[key])
+        failed |= not all(j.passed for j in judged)
+        print(f"  {key:<{width}} {verdict_summary(judged)}")
+    return failed
 
 
 def _seed_option(seed: int | None) -> int | None:
@@ -211,6 +243,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         result = simulate(scenario, controller, engine=args.engine)
     wall = time.perf_counter() - start
     metrics = compute_all(result)
+    from seacrane.study.verdict import verdict, verdict_json, verdict_lines
+
+    judged = verdict(scenario, metrics)
     if "csv" in formats:
         result.to_csv(out / f"{scenario.id}.csv")
     if "npz" in formats:
@@ -228,7 +263,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     atomic_write_text(
         out / f"{scenario.id}.metrics.json",
-        json.dumps({k: (v if math.isfinite(v) else None) for k, v in metrics.items()}, indent=2)
+        json.dumps({**{k: (v if math.isfinite(v) else None) for k, v in metrics.items()},
+                    "verdict": verdict_json(judged)}, indent=2)
         + "\n",
     )
     print(f"{heading} ({wall:.2f} s wall)")
@@ -237,12 +273,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
     width = max(len(name) for name in metrics)
     for name in (*SUMMARY_LEAD, *(n for n in metrics if n not in SUMMARY_LEAD)):
         print(f"  {name:<{width}} {metrics[name]:12.6g} {METRICS[name][0]}")
+    for line in verdict_lines(judged):
+        print(line)
     print(f"wrote {out / scenario.id}.{{{','.join(written)}}}")
     if not result.ok:
         what = "controller failed" if result.status == "failed" else "run diverged"
         print(f"seacrane: {what}: {result.message}; partial results kept", file=sys.stderr)
         return EXIT_DIVERGED
-    return EXIT_OK
+    return _exit(False, not all(j.passed for j in judged), args.require_criteria)
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
@@ -284,7 +322,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             meter.advance(1, note=line.split("]", 1)[-1].split()[0])
 
         try:
-            _, results = compare(scenario, names, args.out, progress=advance,
+            metrics, results = compare(scenario, names, args.out, progress=advance,
                                  engine=args.engine, columns=columns, controller_timeout=limit)
         except ControllerFailedError as exc:
             print(f"seacrane: controller failed: {exc}; no comparison written",
@@ -292,8 +330,18 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             return EXIT_DIVERGED
     out = Path(args.out) / f"{scenario.id}.compare"
     print((Path(f"{out}.md")).read_text(), end="")
+    from seacrane.study.verdict import verdict, verdict_lines
+
+    failed = False
+    for name, m in metrics.items():
+        judged = verdict(scenario, m)
+        failed |= not all(j.passed for j in judged)
+        lines = verdict_lines(judged)
+        print(f"{name}: {lines[0]}")
+        for line in lines[1:]:
+            print(line)
     print(f"wrote {out}.{{csv,md,png}}")
-    return EXIT_OK if all(r.ok for r in results.values()) else EXIT_DIVERGED
+    return _exit(not all(r.ok for r in results.values()), failed, args.require_criteria)
 
 
 def _cmd_fmu_export(args: argparse.Namespace) -> int:
@@ -398,6 +446,14 @@ def _engine_option(p: argparse.ArgumentParser, default: str = "auto") -> None:
                    "the runs add up to more than its compile time), else the same code run "
                    "by CPython; compiled; or interpreted (readable, for debugging). The "
                    f"results are the same bit for bit (default: {default})")
+
+
+def _require_criteria_option(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--require-criteria", action="store_true",
+                   help=f"exit 5 when {what} (the verdict lines: "
+                   "[criteria], or its defaults scaled from the lab; docs/inputs.md); "
+                   "without it the verdict is printed only. Exit 1 (a run diverged) comes "
+                   "first")
 
 
 def _controller_timeout_option(p: argparse.ArgumentParser) -> None:
@@ -610,7 +666,8 @@ def build_parser() -> argparse.ArgumentParser:
         "paper 'Fuzzy sliding mode control of an offshore container crane' and run scenarios.",
         epilog="Exit status: 0 ok, 1 a run diverged or a user controller failed (partial "
         "results kept), 2 bad input, 3 an internal error (a bug; --debug shows the "
-        "traceback), 130 interrupted.",
+        "traceback), 4 a campaign's cluster failed, 5 a criterion failed under "
+        "--require-criteria (run, compare, reproduce), 130 interrupted.",
     )
     parser.add_argument("--version", action="version", version=f"seacrane {__version__}")
     parser.add_argument("--debug", action="store_true",
@@ -626,6 +683,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out", help="output folder (default: out)")
     p.add_argument("--only", metavar="IDS", help="comma-separated subset of scenario ids")
     _engine_option(p, "compiled")
+    _require_criteria_option(p, "a criterion of a built-in scenario's run fails")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("run", help="run one scenario (built-in id or TOML file)",
@@ -645,6 +703,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "(the PNG and the metrics JSON are always written)")
     _engine_option(p)
     _controller_timeout_option(p)
+    _require_criteria_option(p, "a criterion of the scenario fails")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("compare", help="compare controllers on one scenario (paired runs)",
@@ -664,6 +723,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out", help="output folder (default: out)")
     _engine_option(p)
     _controller_timeout_option(p)
+    _require_criteria_option(p, "a criterion of the scenario fails for any controller")
     p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("animate", help="animate a run: ship, crane, rope and payload",

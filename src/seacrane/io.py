@@ -213,8 +213,8 @@ def written_by_seacrane(path: str | Path) -> bool:
     a run or compare CSV (``# scenario:`` / ``| controller`` first line, or a CSV whose
     header starts with ``controller``), an NPZ with seacrane's ``__header__``, a MATLAB
     file with an ``info`` variable, a PNG drawn by matplotlib, a Markdown table or a
-    metrics JSON object of numbers. Only the file's first 64 KiB are read (none of a
-    FIFO, a device or a folder: those are never seacrane's)."""
+    metrics JSON object of numbers (and its ``verdict`` object). Only the file's first
+    64 KiB are read (none of a FIFO, a device or a folder: those are never seacrane's)."""
     import json
     import stat
     import zipfile
@@ -269,7 +269,8 @@ def written_by_seacrane(path: str | Path) -> bool:
         except (UnicodeDecodeError, ValueError):
             return False
         return isinstance(data, dict) and all(
-            v is None or isinstance(v, int | float) for v in data.values())
+            v is None or isinstance(v, int | float) or (k == "verdict" and isinstance(v, dict))
+            for k, v in data.items())  # fmt: skip
     return False
 
 

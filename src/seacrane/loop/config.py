@@ -25,7 +25,7 @@ from seacrane.plant.ship import LandingDeck, RecordedMotion, ShipMotion
 from seacrane.validation import finite, identifier, non_negative, positive, shown, text_line
 
 __all__ = ["SimulationSettings", "Scenario", "MAX_ID_LENGTH", "MEMORY_BUDGET_BYTES",
-           "AXIAL_STEPS_MIN", "CONTROLLER_KINDS"]
+           "AXIAL_STEPS_MIN", "CONTROLLER_KINDS", "CRITERIA_KEYS", "Criteria"]
 
 MAX_SEED = 2**63 - 1
 """The largest seed: numpy seeds take any integer, but stores and manifests keep int64."""
@@ -139,26 +139,69 @@ class SimulationSettings:
         return 8 * (GRID_ROWS_BOUND * points + SAMPLE_ROWS_BOUND * (self.samples + 1))
 
 
+CRITERIA_KEYS = ("payload_band", "sway_band", "delta_band", "radius_band", "transfer_time",
+                 "overshoot", "touchdown_velocity")
+"""The ``[criteria]`` keys, in the order a verdict lists them."""
+
+
 @dataclass(frozen=True)
 class Criteria:
-    """What the scenario's runs are judged by: the bands its figures draw and its claims
-    check (the paper's ±0.02 m and 0.01 rad by default).
+    """What the scenario's runs are judged by: the bands its figures draw, its claims
+    check and its verdict (`seacrane.study.verdict`) reports.
+
+    A scenario file's absent keys are the lab's values scaled to the crane (the scenario
+    parser fills ``payload_band`` and ``sway_band`` and names them in ``defaults``; the
+    other criteria stay None and the verdict resolves them, `seacrane.study.verdict`).
 
     Parameters
     ----------
     payload_band : float
-        Allowed payload error after ``band_start`` [m], > 0: |Y_p − Y_d| in the plane, the
-        horizontal radius in 3-D.
+        Allowed payload error after ``band_start`` [m], > 0: |Y_p − Y_d| (the metric
+        ``payload_band_m``). Default 0.02 m, the lab's.
     sway_band : float
-        Allowed sway after ``band_start`` [rad], > 0 (θ, and δ in 3-D).
+        Allowed in-plane sway |θ| after ``band_start`` [rad], > 0 (``sway_band_rad``).
+        Default 0.01 rad, the lab's.
+    delta_band : float or None
+        Allowed out-of-plane sway |δ| after ``band_start`` [rad], > 0
+        (``delta_band_rad``); None: the default.
+    radius_band : float or None
+        Allowed horizontal payload error after ``band_start`` [m], > 0
+        (``payload_band_radius_m``); None: the default.
+    transfer_time : float or None
+        Latest transfer time [s], > 0 (``transfer_time_s``); None: the default.
+    overshoot : float or None
+        Largest payload overshoot past Y_d [m], >= 0 (``payload_overshoot_m``); None:
+        the default.
+    touchdown_velocity : float or None
+        Largest |vertical payload velocity relative to the deck| at touchdown [m/s], > 0
+        (``touchdown_velocity_m_per_s``; judged only in a landing); None: the default.
+    defaults : tuple of str
+        The criteria (of `CRITERIA_KEYS`) whose values here are defaults, not given by the
+        scenario file (how the verdict labels them).
     """
 
     payload_band: float = 0.02
     sway_band: float = 0.01
+    delta_band: float | None = None
+    radius_band: float | None = None
+    transfer_time: float | None = None
+    overshoot: float | None = None
+    touchdown_velocity: float | None = None
+    defaults: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         positive("criteria.payload_band", self.payload_band, "m")
         positive("criteria.sway_band", self.sway_band, "rad")
+        for name, unit in (("delta_band", "rad"), ("radius_band", "m"),
+                           ("transfer_time", "s"), ("touchdown_velocity", "m/s")):
+            if getattr(self, name) is not None:
+                positive(f"criteria.{name}", getattr(self, name), unit)
+        if self.overshoot is not None:
+            non_negative("criteria.overshoot", self.overshoot, "m")
+        unknown = [k for k in self.defaults if k not in CRITERIA_KEYS]
+        if unknown:
+            raise SeacraneInputError(f"criteria.defaults: unknown criterion {unknown[0]!r}; "
+                                     f"allowed: {', '.join(CRITERIA_KEYS)}")
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,8 @@ closed loop, because the controller's gains and the Kalman filter are scaled con
 | drive acceleration limits (*_accel_max, hoist.accel_max) | m/s² | 1 |
 | drive jerk limits (*_jerk_max, hoist.jerk_max) | m/s³ | λ^-1/2 |
 | drive power limits (*_power_max, hoist.power_max) | W | λ^7/2 (force × speed) |
+| criteria payload_band, radius_band, overshoot | m | λ |
+| criteria transfer_time; touchdown_velocity | s; m/s | λ^1/2; λ^1/2 |
 
 (For the filter, with D = diag(1, λ^-1/2, λ^-1): A(√λ T_s) = D A(T_s) D⁻¹ and Q' = D Q D,
 so the scaled filter is the original one in scaled coordinates.)
@@ -40,7 +42,7 @@ from seacrane.control.measurement import NominalModel
 from seacrane.control.smc import SlidingModeParameters
 from seacrane.control.smc3d import Smc3dParameters
 from seacrane.errors import SeacraneInputError
-from seacrane.loop.config import Scenario, SimulationSettings
+from seacrane.loop.config import Criteria, Scenario, SimulationSettings
 from seacrane.plant.actuator import ActuatorLimits, HoistParameters
 from seacrane.plant.model import CraneParameters
 from seacrane.plant.ship import DECK_CHANNELS, LandingDeck, ScaledMotion
@@ -138,6 +140,19 @@ def scale_limits(limits: ActuatorLimits, factor: float) -> ActuatorLimits:
                               for name in limits.__dataclass_fields__})  # fmt: skip
 
 
+def _scale_criteria(c: Criteria, lam: float) -> Criteria:
+    """``[criteria]`` in scaled units: lengths × λ, times and speeds × √λ, angles × 1 (an
+    absent criterion, None, stays the default: scaled with the crane by the verdict)."""
+    def times(value: float | None, factor: float) -> float | None:
+        return None if value is None else value * factor
+
+    root = math.sqrt(lam)
+    return replace(c, payload_band=c.payload_band * lam, radius_band=times(c.radius_band, lam),
+                   overshoot=times(c.overshoot, lam),
+                   transfer_time=times(c.transfer_time, root),
+                   touchdown_velocity=times(c.touchdown_velocity, root))  # fmt: skip
+
+
 def _scale_deck(d: LandingDeck | None, lam: float) -> LandingDeck | None:
     if d is None:
         return None
@@ -217,7 +232,6 @@ def froude_scale(scenario: Scenario, factor: float, new_id: str | None = None) -
         controller_3d=_scale_3d(scenario.controller_3d, lam, scenario.estimator),
         default_3d=_scale_3d(scenario.default_3d, lam, scenario.estimator),
         landing=_scale_deck(scenario.landing, lam),
-        criteria=replace(scenario.criteria,
-                         payload_band=scenario.criteria.payload_band * lam),
+        criteria=_scale_criteria(scenario.criteria, lam),
         **_scale_baselines(scenario, lam),
     )

@@ -131,9 +131,21 @@ Schema (all keys optional unless marked; units in brackets)::
     initial_sway_theta = 0.0      # [rad]
     initial_sway_delta = 0.0      # [rad]
 
-    [criteria]                    # what the runs are judged by (the figures draw it)
-    payload_band = 0.02           # payload error after band_start [m]
-    sway_band = 0.01              # sway after band_start [rad]
+    [criteria]                    # what the runs are judged by: the figures draw the bands,
+                                  # run/compare/reproduce print the verdict (study.verdict);
+                                  # an absent key: the lab's value scaled to the crane
+                                  # (l: controller.nominal.rope_length; lengths x l/0.7 m,
+                                  # times and speeds x sqrt(l/0.7 m), angles unchanged)
+    payload_band = 0.02           # |Y_p - Y_d| after band_start [m] (0.02 x l/0.7)
+    sway_band = 0.01              # |theta| after band_start [rad] (0.01)
+    delta_band = 0.01             # |delta| after band_start [rad] (0.01)
+    radius_band = 0.02            # horizontal payload error after band_start [m]
+                                  # (0.02 x l/0.7)
+    transfer_time = 4.0           # transfer_time_s at most [s] (1.1 x transfer_time_bound_s,
+                                  # else 4 x sqrt(l/0.7)); judged where the payload moves
+    overshoot = 0.005             # payload_overshoot_m at most [m] (1 % of |Y_d - y(0)|)
+    touchdown_velocity = 0.02     # |touchdown_velocity_m_per_s| at most [m/s], a landing's
+                                  # (0.02 x sqrt(l/0.7))
 
     [rig]                         # the simulated test rig (seacrane.plant.rig); omit for ideal
     delay_samples = 1             # computation delay [samples]
@@ -227,6 +239,7 @@ from seacrane.errors import SeacraneInputError
 from seacrane.io import read_input_text
 from seacrane.loop.config import (
     CONTROLLER_KINDS,
+    CRITERIA_KEYS,
     MAX_ID_LENGTH,
     Criteria,
     Scenario,
@@ -290,6 +303,11 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "band_start": (0.0, 1e6, "s"),
     "criteria.payload_band": (1e-6, 100.0, "m"),
     "criteria.sway_band": (1e-6, 1.5, "rad"),
+    "criteria.delta_band": (1e-6, 1.5, "rad"),
+    "criteria.radius_band": (1e-6, 100.0, "m"),
+    "criteria.transfer_time": (1e-3, 1e6, "s"),
+    "criteria.overshoot": (0.0, 100.0, "m"),
+    "criteria.touchdown_velocity": (1e-6, 100.0, "m/s"),
     "crane.trolley_mass": _MASS,
     "crane.payload_mass": _MASS,
     "crane.gantry_mass": (0.0, 1e7, "kg"),
@@ -1041,8 +1059,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         hoist=hoist,
         controller_3d=controller_3d,
         landing=landing,
-        criteria=Criteria(**_float_table("criteria", _check_keys(
-            "criteria", data.get("criteria", {}), {"payload_band", "sway_band"}))),
+        criteria=_build_criteria(data.get("criteria", {}), basis),
         actuator=actuator,
         **baselines,
         rope=elastic,
@@ -1050,6 +1067,18 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         controller_kind=kind,
         default_3d=default_3d,
     )
+
+
+def _build_criteria(table: Any, basis: DesignBasis) -> Criteria:
+    """``[criteria]``: the given keys as given; an absent ``payload_band`` or ``sway_band``
+    the lab's scaled to the crane (`seacrane.study.verdict.default_bands`), an absent other
+    key None (the verdict's default, `seacrane.study.verdict`)."""
+    from seacrane.study.verdict import default_bands
+
+    given = _float_table("criteria", _check_keys("criteria", table, set(CRITERIA_KEYS)))
+    bands = {k: v for k, v in default_bands(basis.length_ratio).items() if k not in given}
+    return Criteria(**given, **bands,
+                    defaults=tuple(k for k in CRITERIA_KEYS if k not in given))
 
 
 def _build_reference(table: Any) -> ReferenceSettings:
