@@ -112,7 +112,7 @@ def _print_reproduce_verdicts(results: dict, metrics: dict) -> bool:
     """One verdict line per scenario run by ``reproduce`` (its criteria held, and which
     failed; `seacrane.study.verdict`); True when a criterion failed."""
     from seacrane.study.reproduce import FULL_SCALE, full_scale_scenario
-    from seacrane.study.scenarios import load_scenario
+    from seacrane.study.scenarios import builtin_ids, load_scenario
     from seacrane.study.verdict import verdict, verdict_summary
 
     scaled = {f"{sid}-full-scale": sid for sid in FULL_SCALE}
@@ -120,6 +120,8 @@ def _print_reproduce_verdicts(results: dict, metrics: dict) -> bool:
     width = max((len(k) for k in results), default=0)
     failed = False
     for key in results:
+        if key not in scaled and key not in builtin_ids():
+            continue  # not a scenario reproduce names (none today)
         sc = full_scale_scenario(scaled[key]) if key in scaled else load_scenario(key)
         judged = verdict(sc, metrics[key])
         failed |= not all(j.passed for j in judged)

@@ -263,7 +263,8 @@ class Scenario:
         A landing spot on a second vessel: the run ends when the payload touches it (the
         payload's targets are the spot's X and Y; a hoist must lower it there).
     criteria : Criteria
-        The bands the runs are judged by (figures draw them).
+        What the runs are judged by: the bands the figures draw and the verdict's limits
+        (`seacrane.study.verdict`).
     actuator : ActuatorLimits
         Speed, acceleration, jerk and power limits of the trolley and gantry drives
         (``[actuator]``; default: none).
