@@ -63,6 +63,9 @@ def test_given_criteria_are_used_and_not_called_defaults():
     judged = {j.name: j for j in verdict(sc, _metrics(transfer_time_s=41.0,
                                                       payload_overshoot_m=0.001))}
     assert not judged["payload_band"].default and judged["sway_band"].default
+    # absent, the radius and δ follow the planar bands (their meaning in 3-D before)
+    assert judged["radius_band"].limit == 0.5 and judged["radius_band"].default
+    assert judged["delta_band"].limit == sc.criteria.sway_band == 0.01
     assert judged["transfer_time"].limit == 40.0 and not judged["transfer_time"].passed
     assert judged["overshoot"].limit == 0.0 and not judged["overshoot"].passed
     text = "\n".join(verdict_lines(list(judged.values())))

@@ -138,9 +138,9 @@ Schema (all keys optional unless marked; units in brackets)::
                                   # times and speeds x sqrt(l/0.7 m), angles unchanged)
     payload_band = 0.02           # |Y_p - Y_d| after band_start [m] (0.02 x l/0.7)
     sway_band = 0.01              # |theta| after band_start [rad] (0.01)
-    delta_band = 0.01             # |delta| after band_start [rad] (0.01)
+    delta_band = 0.01             # |delta| after band_start [rad] (sway_band)
     radius_band = 0.02            # horizontal payload error after band_start [m]
-                                  # (0.02 x l/0.7)
+                                  # (payload_band)
     transfer_time = 4.0           # transfer_time_s at most [s] (1.1 x transfer_time_bound_s,
                                   # else 4 x sqrt(l/0.7)); judged where the payload moves
     overshoot = 0.005             # payload_overshoot_m at most [m] (1 % of |Y_d - y(0)|)

@@ -12,8 +12,9 @@ criterion          metric                           default (l: the controller's
 ================== ================================ ==========================================
 payload_band       payload_band_m                   0.02 m × l/0.7 m
 sway_band          sway_band_rad                    0.01 rad
-delta_band         delta_band_rad                   0.01 rad
-radius_band        payload_band_radius_m            0.02 m × l/0.7 m
+delta_band         delta_band_rad                   sway_band (0.01 rad when both are absent)
+radius_band        payload_band_radius_m            payload_band (0.02 m × l/0.7 m when both
+                                                    are absent)
 transfer_time      transfer_time_s                  1.1 × transfer_time_bound_s where it is
                                                     finite and > 0, else 4 s × √(l/0.7 m)
 overshoot          payload_overshoot_m              1 % of the move |Y_d − y(0)|
@@ -24,7 +25,10 @@ The defaults are the lab crane's values (l = 0.7 m: the paper's bands ±0.02 m a
 0.01 rad, a 4 s transfer, a 2 cm/s touchdown) scaled to the crane as the design scales
 its gains (`seacrane.control.design`): lengths × l/0.7 m, angles unchanged, times and
 speeds × √(l/0.7 m) (Froude). ``transfer_time`` and ``overshoot`` are judged only where the
-payload moves (Y_d ≠ y(0)), ``touchdown_velocity`` only in a landing.
+payload moves (Y_d ≠ y(0)), ``touchdown_velocity`` only in a landing. ``radius_band`` and
+``delta_band`` follow ``payload_band`` and ``sway_band`` when absent: those judged the
+horizontal radius and δ in 3-D before the out-of-plane criteria had keys of their own, so
+a file that gives only them keeps its meaning.
 """
 
 from __future__ import annotations
@@ -133,9 +137,13 @@ def _moves(scenario: Any) -> bool:
 
 def _default_limit(name: str, scenario: Any, metrics: Mapping[str, float]) -> float:
     r = length_ratio(scenario)
-    if name in ("payload_band", "radius_band"):
+    if name == "radius_band":  # the planar band's, as before there was a radius_band
+        return float(scenario.criteria.payload_band)
+    if name == "delta_band":  # likewise the in-plane sway's
+        return float(scenario.criteria.sway_band)
+    if name == "payload_band":
         return LAB_CRITERIA[name] * r
-    if name in ("sway_band", "delta_band"):
+    if name == "sway_band":
         return LAB_CRITERIA[name]
     if name == "transfer_time":
         bound = float(metrics.get("transfer_time_bound_s", math.nan))
