@@ -588,14 +588,23 @@ def _tune_in(args: argparse.Namespace, out: Path, ckpt: Path, guard: object,
                                                        held["failed_runs"],
                                                        held["first_failure"]))
     write_outputs(result, held, out, command)
+    decision = held["acceptance"]
+    if not decision["write"]:  # one line: the start is kept, and why
+        _progress(f"seacrane: {decision['rule']}; {names[0]} not written (tune.md says "
+                  f"why)")
     b, t = result.before_score, result.tuned_score
-    print(f"tuned {', '.join(f'{k} = {v:.4g}' for k, v in result.tuned.items())}")
+    print(f"{'tuned' if decision['write'] else 'best candidate'} "
+          f"{', '.join(f'{k} = {v:.4g}' for k, v in result.tuned.items())}")
     print(f"tuning set: objective {b.objective:.4g} -> {t.objective:.4g} (successes "
           f"{b.successes} -> {t.successes} of {t.runs})")
     for label, e in held["controllers"].items():
         s = e["success"]
         print(f"held-out {label}: P(success) {s['estimate']:.3f} [{s['low']:.3f}, "
               f"{s['high']:.3f}] ({s['k']}/{s['n']}), {e['diverged']} diverged")
+    if not decision["write"]:
+        print(f"kept the start; wrote {out / 'tune.md'}, report.html in "
+              f"{time.perf_counter() - start:.1f} s")
+        return EXIT_OK
     print(f"wrote {out / names[0]}, tune.md, report.html in "
           f"{time.perf_counter() - start:.1f} s")
     tuned_label = next(iter(k for k in held["controllers"] if k.endswith("(tuned)")))
@@ -723,7 +732,10 @@ def build_parser() -> argparse.ArgumentParser:
         "spreads: masses, rope, seeds), with common random numbers, and report before, tuned "
         "and baselines on a held-out set of realisations (docs/controllers.md).",
         epilog="Writes ID-tuned.toml, tune.md, tune.json, convergence.png, report.html and "
-        "tune-checkpoint.json into --out. Exit status: 0 ok, 1 the tuned controller "
+        "tune-checkpoint.json into --out; ID-tuned.toml only when the tuned gains are not "
+        "worse than the start (the scenario's gains) on the held-out set: otherwise it "
+        "keeps the start, says why (stderr, tune.md) and exits 0. Exit status: 0 ok, 1 "
+        "the tuned controller "
         "diverged (or failed) on a held-out realisation, 2 bad input (a tune estimated "
         "above 24 CPU-hours without --force; a checkpoint that is damaged or whose scores "
         "its re-simulation contradicts), 130 interrupted (continue with --resume).")

@@ -24,28 +24,47 @@ Over what
     candidate runs on the same tuning realisations (common random numbers).
 
 The objective (minimised)
-    ``success`` (default): the Wilson lower bound W(k, n) of P(success) of the criterion
-    over the n tuning runs (k successes; a diverged run is a failure), tie-broken by the
-    force's total variation, lexicographically, as one number for the optimiser::
+    ``success`` (default): lexicographic, made one number for the optimiser. First the
+    Wilson lower bound W(k, n) of P(success) of the criterion over the n tuning runs (k
+    successes; a diverged run is a failure); then the position (`position_key`): where
+    the scenario transfers (a realisation's target differs from the trolley's start) the
+    runs without a transfer (diverged, or NaN ``transfer_time_s``: the worst) and the mean
+    transfer time of the others, else the diverged runs and the mean
+    ``payload_rms_radius_m`` (the horizontal payload error after band_start), the mean in
+    steps of `POSITION_TOLERANCE` (1 %, `position_step`); then the force's total
+    variation::
 
-        J = 1 − W(k) + 0.999 · (W(k) − W(k−1)) · t,    t = mean_r τ_r ∈ [0, 1],
+        J = 1 − W(k) + 0.999 · (W(k) − W(k−1)) · t,
+        t = (u · S + (p + P) + mean_r τ_r) / ((n + 1) · S) ∈ [0, 1],
         τ_r = TV_r / (TV_r + TV_ref)  (1 for a run that diverged),
 
-    with W(−1) := W(0) − 1, TV_r = control_tv_N + gantry_control_tv_N [N] of run r and
-    TV_ref the mean TV of the scenario's own gains (the "before") on the tuning set.
-    W is strictly increasing in k, so J orders candidates by k first and by TV only among
-    equal k: no force saving ever buys a failure. ``cvar``: CVaR_α of the payload band
-    (the mean of the worst ⌈(1−α)n⌉ values of ``payload_band_m``, in 3-D
-    ``payload_band_radius_m``) [m]; a diverged run counts as `CVAR_PENALTY` × the
-    criterion's band.
+    with u the runs without a position value, p ∈ [−P, P + 1] the mean's step (P + 1: no
+    value), S = 2P + 2, W(−1) := W(0) − 1, TV_r = control_tv_N + gantry_control_tv_N [N]
+    of run r and TV_ref the mean TV of the start on the tuning set. W is strictly
+    increasing in k and t in (u, p, τ), so J orders candidates by k first, by position
+    among equal k and by TV only among equal positions: no force saving ever buys a
+    failure or a slower transfer (`Score.rank` holds the same keys exactly, and picks the
+    result). ``cvar``: CVaR_α of the payload band (the mean of the worst ⌈(1−α)n⌉ values
+    of ``payload_band_m``, in 3-D ``payload_band_radius_m``) [m]; a diverged run counts as
+    `CVAR_PENALTY` × the criterion's band.
+
+The start
+    The scenario's own gains (a user factory's keyword defaults) are always evaluated
+    and always a candidate, for every method: inside the bounds the first member of DE's
+    initial population and the centre of CMA-ES's first search distribution, outside
+    them (``--bounds`` that exclude it) evaluated as they are, not clipped; the result
+    is the start unless a candidate ranks strictly better. On the held-out set the tuned
+    file is written only when the tuned gains are not worse than the start
+    (`acceptance`): otherwise the start is kept and ``tune.md`` says by which rule.
 
 The optimiser
     scipy's differential evolution (``method="de"``: seeded, a Latin-hypercube initial
     population of exactly ``population`` members whose first member is the scenario's
-    own gains, ``updating="deferred"``, every generation evaluated as one compiled batch
-    of population × R runs, ``generations`` generations, no polishing, no early stop
-    but an all-equal population), or CMA-ES (``method="cmaes"``, the ``cma`` package of
-    the optional extra ``tune``, started at the scenario's gains with σ0 = 0.3 of the
+    own gains where they lie inside the bounds, ``updating="deferred"``, every
+    generation evaluated as one compiled batch of population × R runs, ``generations``
+    generations, no polishing, no early stop but an all-equal population), or CMA-ES
+    (``method="cmaes"``, the ``cma`` package of the optional extra ``tune``, started at
+    the scenario's gains (the bounds' centre when they lie outside) with σ0 = 0.3 of the
     range). Both work in the unit cube over the (log-)scaled bounds.
 
 Checkpoint and resume
@@ -84,7 +103,8 @@ __all__ = ["METHODS", "OBJECTIVES", "CVAR_PENALTY", "Tunable", "TuneSpec", "Prob
            "registry", "default_tunables", "parse_bounds", "parse_gains", "load_problem",
            "apply_values", "current_value", "default_campaign_text", "objective_value",
            "tune", "TuneResult", "TuneStoppedError", "held_out_comparison", "CHECKPOINT",
-           "ControllerGuard", "check_budget", "failure_text"]
+           "ControllerGuard", "check_budget", "failure_text", "acceptance", "position_key",
+           "position_step", "POSITION_TOLERANCE", "TRANSFER_METRIC", "RADIUS_METRIC"]
 
 METHODS = ("de", "cmaes")
 OBJECTIVES = ("success", "cvar")
@@ -93,6 +113,15 @@ CVAR_PENALTY = 100.0
 payload band (or the scenario's ``criteria.payload_band``)."""
 CHECKPOINT = "tune-checkpoint.json"
 _TIE = 0.999
+TRANSFER_METRIC = "transfer_time_s"
+RADIUS_METRIC = "payload_rms_radius_m"
+POSITION_TOLERANCE = 0.01
+"""Relative difference of the objective's second key (`position_key`) within which two
+controllers count as equally good in position, so that the force's TV decides [-]: the
+optimiser compares the key in steps of 1 % (`position_step`), the held-out acceptance
+within 1 % of the start's value (`acceptance`)."""
+_STEPS = 2100
+"""Steps of `position_step` on either side of 1 (1.01^±2100: 1e-9 … 1e9, in m or s)."""
 
 
 # ---------------------------------------------------------------------------------------
@@ -426,6 +455,12 @@ class Problem:
         The payload band of the CVaR objective.
     band_threshold : float
         Its threshold in the criterion (or the scenario's band) [m].
+    source_kind : str
+        ``"campaign"`` (FILE is one) or ``"scenario"`` (the default spreads).
+    position_metric : str
+        The objective's second key per run: ``transfer_time_s`` where a realisation
+        transfers (its target differs from the trolley's start), else
+        ``payload_rms_radius_m`` (`position_key`).
     """
 
     campaign: Campaign
@@ -438,6 +473,7 @@ class Problem:
     band_metric: str
     band_threshold: float
     source_kind: str = "scenario"
+    position_metric: str = "payload_rms_radius_m"
 
 
 def _is_campaign_file(source: str) -> bool:
@@ -564,10 +600,12 @@ def load_problem(source: str, controller: str, realisations: int, held_out: int,
     three_d = _three_d(controller, tuning[0])
     band_metric = "payload_band_radius_m" if three_d else "payload_band_m"
     threshold = _criterion_band(camp.criterion, band_metric, tuning[0].criteria.payload_band)
+    transfers = any(sc.target_payload_y != sc.simulation.initial_trolley_y for sc in tuning)
     return Problem(campaign=camp, criterion=camp.criterion, tuning=tuning, held_out=held,
                    base_document=base_data, base_id=str(base_data.get("id", "scenario")),
                    three_d=three_d, band_metric=band_metric, band_threshold=threshold,
-                   source_kind=kind), sha
+                   source_kind=kind,
+                   position_metric=TRANSFER_METRIC if transfers else RADIUS_METRIC), sha
 
 
 def _three_d(controller: str, scenario: Scenario) -> bool:
@@ -837,6 +875,11 @@ class Score:
         Mean force total variation of the completed runs [N].
     cvar : float
         CVaR_α of the payload band [m].
+    unsettled : int
+        Runs without a value of the second key (`position_key`): diverged, or (transfer
+        time) the payload never settled.
+    position : float
+        The second key's mean over the other runs [s or m] (NaN: none).
     """
 
     objective: float
@@ -846,11 +889,55 @@ class Score:
     wilson_low: float
     mean_tv: float
     cvar: float
+    unsettled: int = 0
+    position: float = math.nan
+
+    def rank(self, objective: str) -> tuple[float, ...]:
+        """The lexicographic keys of ``objective`` (smaller is better): ``success``: more
+        successes, then fewer unsettled runs, then the position in steps of
+        `POSITION_TOLERANCE`, then J (the force's TV within those); ``cvar``: J."""
+        if objective == "success":
+            return (-self.successes, self.unsettled, position_step(self.position),
+                    self.objective)
+        return (self.objective,)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready (NaN → None)."""
         return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                 for k, v in dataclasses.asdict(self).items()}
+
+
+def position_step(position: float) -> int:
+    """The objective's second key in steps of `POSITION_TOLERANCE`: ⌊ln x / ln 1.01⌋ of
+    the position x [s or m], clipped to ±`_STEPS`; NaN (no value) the worst step."""
+    if not math.isfinite(position):
+        return _STEPS + 1
+    if position <= 0.0:
+        return -_STEPS
+    step = math.floor(math.log(position) / math.log1p(POSITION_TOLERANCE))
+    return int(min(max(step, -_STEPS), _STEPS))
+
+
+def position_key(summaries: Sequence[Any], problem: Problem) -> tuple[int, float]:
+    """The objective's second key of a candidate's runs: (unsettled, position).
+
+    Where the scenario transfers (``problem.position_metric`` is ``transfer_time_s``):
+    the runs whose payload never settled (NaN transfer time) or that diverged, and the
+    mean transfer time of the others [s]; when none settled, the mean of
+    ``payload_rms_radius_m`` (the horizontal payload error after band_start) of the
+    completed runs [m] (comparable only with another candidate of which none settled,
+    which the count orders first). Otherwise: the diverged runs and the mean of
+    ``payload_rms_radius_m`` of the others [m]. NaN: no value.
+    """
+    def values(metric: str) -> list[float]:
+        out = [float(s.metrics.get(metric, math.nan)) for s in summaries if s.ok]
+        return [v for v in out if math.isfinite(v)]
+
+    got = values(problem.position_metric)
+    unsettled = len(summaries) - len(got)
+    if not got and problem.position_metric != RADIUS_METRIC:
+        got = values(RADIUS_METRIC)
+    return unsettled, (float(np.mean(got)) if got else math.nan)
 
 
 def objective_value(summaries: Sequence[Any], problem: Problem, objective: str,
@@ -869,7 +956,11 @@ def objective_value(summaries: Sequence[Any], problem: Problem, objective: str,
                                                                        strict=True)])
     ref = tv_ref if (math.isfinite(tv_ref) and tv_ref > 0.0) else 1.0
     tau = np.where(np.isfinite(tvs), tvs / (np.abs(tvs) + ref), 1.0)
-    t = float(np.mean(tau)) if n else 1.0
+    unsettled, position = position_key(summaries, problem)
+    # t orders by (unsettled, position step, TV): the TV share lies within one step
+    steps = 2 * _STEPS + 2
+    level_index = unsettled * steps + position_step(position) + _STEPS
+    t = (level_index + (float(np.mean(tau)) if n else 1.0)) / ((n + 1) * steps)
     penalty = CVAR_PENALTY * problem.band_threshold
     bands = np.array([s.metrics.get(problem.band_metric, math.nan) if o else math.nan
                       for o, s in zip(ok, summaries, strict=True)], dtype=float)
@@ -881,7 +972,7 @@ def objective_value(summaries: Sequence[Any], problem: Problem, objective: str,
     return Score(objective=float(j), successes=k, runs=n, diverged=n - int(sum(ok)),
                  wilson_low=float(w),
                  mean_tv=float(np.mean(finite_tv)) if finite_tv.size else math.nan,
-                 cvar=cvar)
+                 cvar=cvar, unsettled=unsettled, position=position)
 
 
 # ---------------------------------------------------------------------------------------
@@ -916,17 +1007,17 @@ class Evaluation:
             raise SeacraneInputError(f"{where}.z: must be a list of {n}finite numbers (the "
                                      f"candidate's coordinates), got {_kind(z)}")
         vals: dict[str, Any] = {}
-        for k in ("generation", "successes", "runs", "diverged"):
+        for k in ("generation", "successes", "runs", "diverged", "unsettled"):
             v = d.get(k)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise SeacraneInputError(f"{where}.{k}: must be an integer >= 0, got "
                                          f"{_kind(v)}")
             vals[k] = v
-        for k in ("successes", "diverged"):
+        for k in ("successes", "diverged", "unsettled"):
             if vals[k] > vals["runs"]:
                 raise SeacraneInputError(f"{where}.{k}: must be at most runs ({vals['runs']}), "
                                          f"got {vals[k]}")
-        for k in ("objective", "wilson_low", "mean_tv", "cvar"):
+        for k in ("objective", "wilson_low", "mean_tv", "cvar", "position"):
             v = d.get(k)
             if v is None and k != "objective":
                 vals[k] = math.nan
@@ -984,6 +1075,15 @@ class TuneResult:
         ``--controller-timeout`` or its process exited).
     first_failure : str
         The first of them: where and why (one line), "" when none failed.
+    has_start : bool
+        Whether the controller has start gains (the scenario's, or a user factory's
+        keyword defaults); without, ``before`` is the bounds' centre, not a candidate.
+    start_inside : bool
+        Whether the start lies inside the bounds (then it is also a coordinate the
+        optimiser may meet; outside it competes as it is).
+    start_wins : bool
+        Whether no candidate ranked better than the start on the tuning set (then
+        ``tuned`` is ``before``, and the tuned file is not written).
     """
 
     spec: TuneSpec
@@ -998,6 +1098,9 @@ class TuneResult:
     problem: Problem | None = field(default=None, repr=False)
     failed_runs: int = 0
     first_failure: str = ""
+    has_start: bool = True
+    start_inside: bool = True
+    start_wins: bool = False
 
 
 def _lhs(n: int, d: int, rng: np.random.Generator) -> np.ndarray:
@@ -1085,6 +1188,11 @@ def read_checkpoint(path: Path, spec: TuneSpec) -> _Recorded:
     if not isinstance(records, list):
         raise SeacraneInputError(f"{where}: evaluations: must be a list, got "
                                  f"{_kind(records)}")
+    if records and isinstance(records[0], dict) and "unsettled" not in records[0]:
+        raise SeacraneInputError(
+            f"{where}: evaluations[0].unsettled: missing: the checkpoint was written by an "
+            f"earlier seacrane whose objective had no position key; run the tune again into "
+            f"another --out")
     scores: dict[tuple[float, ...], Score] = {}
     index: dict[tuple[float, ...], int] = {}
     for i, record in enumerate(records):
@@ -1179,8 +1287,10 @@ def _tune(spec: TuneSpec, problem: Problem, checkpoint: Path | None,
         recorded = read_checkpoint(resume_from, spec)
         cache, tv_ref = dict(recorded.scores), recorded.tv_ref
     before = _before_values(spec, problem.tuning[0], guard)
+    has_start = before is not None
+    inside = has_start and all(g.low <= before[g.path] <= g.high for g in gains)
     z0 = None
-    if before is not None and all(g.low <= before[g.path] <= g.high for g in gains):
+    if inside:
         z0 = np.array([g.to_unit(before[g.path]) for g in gains])
     evals: list[Evaluation] = []
     best_hist: list[float] = []
@@ -1192,16 +1302,19 @@ def _tune(spec: TuneSpec, problem: Problem, checkpoint: Path | None,
                          and abs(zi - z0[i]) <= 1e-12 else g.from_unit(zi))
                 for i, (g, zi) in enumerate(zip(gains, z, strict=True))}
 
-    # the TV reference: the scenario's own gains (or the bounds' centre) on the tuning set
-    ref_z = tuple(float(x) for x in (z0 if z0 is not None else np.full(d, 0.5)))
-    ref_values = values_of(ref_z)
+    # the start: the scenario's own gains, always evaluated and always a candidate; outside
+    # the bounds it competes as it is (not clipped) and has no coordinate (ref_z None).
+    # Without them (a user factory without a default) the bounds' centre is the "before".
+    centre = tuple(0.5 for _ in range(d))
+    ref_z = tuple(float(x) for x in z0) if z0 is not None else (None if has_start else centre)
+    ref_values = dict(before) if before is not None else values_of(centre)
 
     def reference(runs: list[Any]) -> float:
         tvs = [_tv(s.metrics) for s in runs if s.ok]
         return float(np.mean([t for t in tvs if math.isfinite(t)])) if any(
             math.isfinite(t) for t in tvs) else 1.0
 
-    ref_simulated = tv_ref is None or ref_z not in cache
+    ref_simulated = tv_ref is None or ref_z is None or ref_z not in cache
     if ref_simulated:
         ref_runs = run_candidates(builder, problem.tuning, [ref_values], engine,
                                   "the start")[0]
@@ -1210,9 +1323,14 @@ def _tune(spec: TuneSpec, problem: Problem, checkpoint: Path | None,
                 tv_ref, fresh, rel_tol=_SCORE_TOLERANCE):
             _forged(recorded, "TV reference of the start", "tv_ref", tv_ref, fresh)
         tv_ref = fresh if tv_ref is None else tv_ref
-        cache[ref_z] = objective_value(ref_runs, problem, spec.objective, tv_ref, spec.alpha,
-                                       spec.level)
+        start_score = objective_value(ref_runs, problem, spec.objective, tv_ref, spec.alpha,
+                                      spec.level)
+        if ref_z is not None:
+            cache[ref_z] = start_score
         counters["simulated"] += 1
+    else:
+        assert ref_z is not None
+        start_score = cache[ref_z]  # the checkpoint's: re-simulated before the result
     # the candidates whose scores are the checkpoint's, not simulated here
     served = set() if recorded is None else set(recorded.scores) - (
         {ref_z} if ref_simulated else set())
@@ -1230,7 +1348,8 @@ def _tune(spec: TuneSpec, problem: Problem, checkpoint: Path | None,
         g = counters["generation"]
         for k in keys:
             evals.append(Evaluation(k, g, cache[k]))
-        best_hist.append(min(e.score.objective for e in evals))
+        best_hist.append(min([e.score.objective for e in evals]
+                             + ([start_score.objective] if has_start else [])))
         if checkpoint is not None:
             atomic_write_text(checkpoint, json.dumps(_checkpoint_doc(spec, evals, tv_ref,
                                                                       False)))
@@ -1269,9 +1388,13 @@ def _tune(spec: TuneSpec, problem: Problem, checkpoint: Path | None,
         while not es.stop():
             xs = es.ask()
             es.tell(xs, list(evaluate(np.array(xs))))
-    best = min(evals, key=lambda e: e.score.objective)  # the first of equal minima
+    best = min(evals, key=lambda e: e.score.rank(spec.objective))  # the first of equals
+    # the start competes with every candidate (and wins a tie)
+    start_wins = has_start and start_score.rank(spec.objective) <= best.score.rank(
+        spec.objective)
     if recorded is not None:  # the result may not rest on a recorded score: re-simulate
-        check = [k for k in dict.fromkeys([ref_z, best.z]) if k in served]
+        keys = [ref_z] + ([] if start_wins else [best.z])
+        check = [k for k in dict.fromkeys(keys) if k is not None and k in served]
         if check:
             runs = run_candidates(builder, problem.tuning, [values_of(k) for k in check],
                                   engine, "the re-simulation of the checkpoint")
@@ -1290,14 +1413,17 @@ def _tune(spec: TuneSpec, problem: Problem, checkpoint: Path | None,
                             getattr(cache[k], bad), getattr(again, bad))
     if checkpoint is not None:
         atomic_write_text(checkpoint, json.dumps(_checkpoint_doc(spec, evals, tv_ref, True)))
-    before_vals = ref_values
     failures = None if guard is None else guard.failures
-    return TuneResult(spec=spec, before=dict(before_vals), tuned=values_of(best.z),
-                      before_score=cache[ref_z], tuned_score=best.score, evaluations=evals,
-                      best_per_generation=best_hist, simulated=counters["simulated"],
+    return TuneResult(spec=spec, before=dict(ref_values),
+                      tuned=dict(ref_values) if start_wins else values_of(best.z),
+                      before_score=start_score,
+                      tuned_score=start_score if start_wins else best.score,
+                      evaluations=evals, best_per_generation=best_hist,
+                      simulated=counters["simulated"],
                       wall_s=time.perf_counter() - start, problem=problem,
                       failed_runs=0 if failures is None else failures.count,
-                      first_failure="" if failures is None else failures.first)
+                      first_failure="" if failures is None else failures.first,
+                      has_start=has_start, start_inside=inside, start_wins=start_wins)
 
 
 # ---------------------------------------------------------------------------------------
@@ -1384,9 +1510,14 @@ def _held_out(result: TuneResult, n_boot: int, engine: str,
     if guard is not None:
         guard.failures.begin()
     builder = _Builder(spec.controller, guard)
-    runs_before, runs_tuned = run_candidates(builder, problem.held_out,
-                                             [result.before, result.tuned], engine,
-                                             "held-out (candidate 0: before, 1: tuned)")
+    if result.start_wins:  # the result is the start: its runs once
+        runs_before = run_candidates(builder, problem.held_out, [result.before], engine,
+                                     "held-out (the start)")[0]
+        runs_tuned = runs_before
+    else:
+        runs_before, runs_tuned = run_candidates(builder, problem.held_out,
+                                                 [result.before, result.tuned], engine,
+                                                 "held-out (candidate 0: before, 1: tuned)")
     groups: list[tuple[str, list[Any]]] = [(f"{spec.controller} (before)", runs_before),
                                            (f"{spec.controller} (tuned)", runs_tuned)]
     for b in spec.baselines:
@@ -1429,7 +1560,90 @@ def _held_out(result: TuneResult, n_boot: int, engine: str,
                     "first_failure": guard.failures.first}
     return {"metrics": metrics, "controllers": per, "paired": paired,
             "held_out_seeds_sha256": _seeds_sha([sc.seed for sc in problem.held_out]),
-            **failures}
+            "acceptance": acceptance(result, runs_before, runs_tuned), **failures}
+
+
+_KEY_TEXT = {TRANSFER_METRIC: ("mean transfer time", "s", 1.0, "without a transfer"),
+             RADIUS_METRIC: ("mean payload rms radius", "mm", 1e3, "diverged")}
+
+
+def _held_key(runs: Sequence[Any], problem: Problem) -> dict[str, Any]:
+    """Passes, the second key and the mean force TV of runs on the held-out set."""
+    unsettled, position = position_key(runs, problem)
+    tvs = [_tv(r.metrics) for r in runs if r.ok]
+    tvs = [t for t in tvs if math.isfinite(t)]
+    return {"passes": int(sum(bool(r.ok and problem.criterion.evaluate(r.metrics))
+                              for r in runs)),
+            "runs": len(runs), "unsettled": unsettled, "position": position,
+            "mean_tv": float(np.mean(tvs)) if tvs else math.nan}
+
+
+def acceptance(result: TuneResult, runs_before: Sequence[Any], runs_tuned: Sequence[Any]
+               ) -> dict[str, Any]:  # fmt: skip
+    """Whether the tuned file is written, and by which rule: the tuned gains against the
+    start on the same held-out seeds (paired point estimates), key by key.
+
+    Kept (not written): the start ranked best on the tuning set; or the tuned gains pass
+    fewer held-out runs; or as many, with a worse second key (more runs without a value,
+    or as many and a mean more than `POSITION_TOLERANCE` above the start's); or as many
+    and a second key within `POSITION_TOLERANCE` but a larger mean force TV. Written
+    otherwise (and always when there is no start to keep: a user factory without
+    defaults).
+
+    Returns
+    -------
+    dict
+        ``write`` (bool), ``rule`` (one line: why), ``key`` (the second key's metric),
+        ``before`` and ``tuned`` (`_held_key`: passes, runs, unsettled, position [s or
+        m], mean_tv [N]).
+    """
+    problem = result.problem
+    assert problem is not None
+    b, t = _held_key(runs_before, problem), _held_key(runs_tuned, problem)
+    name, unit, scale, lacking = _KEY_TEXT[problem.position_metric]
+    n = t["runs"]
+
+    def pos(d: dict[str, Any]) -> str:
+        if not math.isfinite(d["position"]):
+            return "none"
+        return f"{d['position'] * scale:.4g} {unit}"
+
+    def nan_inf(x: float) -> float:
+        return x if math.isfinite(x) else math.inf
+
+    passes = f"{t['passes']}/{n} held-out passes against the start's {b['passes']}/{n}"
+    second = (f"{name} {pos(t)} against {pos(b)} ({t['unsettled']} against "
+              f"{b['unsettled']} {lacking})")
+    tol = f"{POSITION_TOLERANCE:.0%}"
+    if not result.has_start:
+        write, rule = True, ("written: the controller has no start gains to keep (the "
+                             "'before' is the bounds' centre)")
+    elif result.start_wins:
+        write, rule = False, ("kept the start: no candidate ranked better than the start on "
+                              "the tuning set")
+    elif t["passes"] < b["passes"]:
+        write, rule = False, f"kept the start: the tuned gains have fewer passes ({passes})"
+    elif t["passes"] > b["passes"]:
+        write, rule = True, f"written: more passes ({passes})"
+    elif t["unsettled"] > b["unsettled"] or (
+            t["unsettled"] == b["unsettled"]
+            and nan_inf(t["position"]) > nan_inf(b["position"]) * (1.0 + POSITION_TOLERANCE)):
+        write, rule = False, (f"kept the start: as many passes ({passes}) and a worse "
+                              f"{second}")
+    elif t["unsettled"] < b["unsettled"] or (
+            nan_inf(t["position"]) < nan_inf(b["position"]) * (1.0 - POSITION_TOLERANCE)):
+        write, rule = True, f"written: as many passes ({passes}) and a better {second}"
+    elif nan_inf(t["mean_tv"]) > nan_inf(b["mean_tv"]):
+        write, rule = False, (f"kept the start: as many passes ({passes}), the {name} "
+                              f"within {tol} ({pos(t)} against {pos(b)}) and more force "
+                              f"variation (mean TV {t['mean_tv']:.4g} against "
+                              f"{b['mean_tv']:.4g} N)")
+    else:
+        write, rule = True, (f"written: as many passes ({passes}), the {name} within {tol} "
+                             f"({pos(t)} against {pos(b)}) and no more force variation "
+                             f"(mean TV {t['mean_tv']:.4g} against {b['mean_tv']:.4g} N)")
+    return {"write": write, "rule": rule, "key": problem.position_metric, "before": b,
+            "tuned": t}
 
 
 # ---------------------------------------------------------------------------------------
@@ -1505,8 +1719,30 @@ def tune_markdown(result: TuneResult, held: dict[str, Any], command: str) -> str
     spec, problem = result.spec, result.problem
     assert problem is not None
     lvl = f"{spec.level:.0%}"
-    obj = ("P(success): Wilson lower bound, tie-broken by force TV" if spec.objective ==
-           "success" else f"CVaR_{spec.alpha:g} of {problem.band_metric}")
+    obj = (f"P(success): Wilson lower bound, then `{problem.position_metric}` (mean; in "
+           f"steps of {POSITION_TOLERANCE:.0%}), then force TV" if spec.objective == "success"
+           else f"CVaR_{spec.alpha:g} of {problem.band_metric}")
+    decision = held.get("acceptance")
+    if decision is None:
+        result_lines: list[str] = []
+    else:
+        start = ("the scenario's own gains" if result.start_inside else
+                 "the scenario's own gains, outside the bounds: it competed as it is")
+        if not result.has_start:
+            start = "none (the bounds' centre is the 'before')"
+        tuned_file = f"`{problem.base_id}-tuned.toml`"
+        result_lines = [
+            "## Result", "",
+            (f"**{tuned_file} written.** " if decision["write"] else
+             f"**Kept the start; no {tuned_file} written.** ")
+            + f"Rule: {decision['rule']}.", "",
+            f"The start: {start}; it is always evaluated and a candidate. The tuned file is "
+            f"written unless, on the held-out set (the same seeds, point estimates), the "
+            f"tuned gains pass fewer runs than the start, or as many with a worse "
+            f"`{decision['key']}` (more runs without it, or a mean more than "
+            f"{POSITION_TOLERANCE:.0%} above the start's), or as many with it within "
+            f"{POSITION_TOLERANCE:.0%} and a larger mean force TV (docs/controllers.md, "
+            f"'seacrane tune').", ""]
     lines = [f"# seacrane tune: {spec.controller} on {spec.source}", "",
              f"Command: `{command}`", "",
              "| | |", "|---|---|",
@@ -1523,6 +1759,7 @@ def tune_markdown(result: TuneResult, held: dict[str, Any], command: str) -> str
              + (f" (resumed: {len(result.evaluations) - result.simulated} candidates "
                 "served from the checkpoint)" if result.simulated < len(result.evaluations)
                 else "") + " |", "",
+             *result_lines,
              *_failure_lines(result, held),
              "## Gains", "",
              "| gain | unit | before | tuned | lower | upper | scale |",
@@ -1531,13 +1768,15 @@ def tune_markdown(result: TuneResult, held: dict[str, Any], command: str) -> str
         lines.append(f"| `{g.path}` | {g.unit} | {result.before[g.path]:.5g} | "
                      f"{result.tuned[g.path]:.5g} | {g.low:.4g} | {g.high:.4g} | {g.scale} |")
     b, t = result.before_score, result.tuned_score
+    name, unit, scale, lacking = _KEY_TEXT[problem.position_metric]
     lines += ["", f"## On the tuning set ({spec.realisations} realisations)", "",
-              "| | objective J | successes | Wilson lower bound | mean force TV [N] | "
-              f"CVaR_{spec.alpha:g} band [mm] | diverged |", "|---|---|---|---|---|---|---|"]
+              "| | objective J | successes | Wilson lower bound | "
+              f"{name} [{unit}] ({lacking}) | mean force TV [N] | "
+              f"CVaR_{spec.alpha:g} band [mm] | diverged |", "|---|---|---|---|---|---|---|---|"]
     for label, s in (("before", b), ("tuned", t)):
         lines.append(f"| {label} | {s.objective:.6g} | {s.successes}/{s.runs} | "
-                     f"{s.wilson_low:.4f} | {s.mean_tv:.4g} | {s.cvar * 1e3:.4g} | "
-                     f"{s.diverged} |")
+                     f"{s.wilson_low:.4f} | {s.position * scale:.4g} ({s.unsettled}) | "
+                     f"{s.mean_tv:.4g} | {s.cvar * 1e3:.4g} | {s.diverged} |")
     metrics = held["metrics"]
     head = " | ".join(f"{m} [{_UNITS.get(m, ('', 1.0))[0]}], mean [{lvl}]" for m in metrics)
     lines += ["", f"## On the held-out set ({spec.held_out} realisations, never seen by the "
@@ -1626,8 +1865,9 @@ def output_names(base_id: str) -> list[str]:
 
 def write_outputs(result: TuneResult, held: dict[str, Any], out: Path, command: str
                   ) -> list[Path]:  # fmt: skip
-    """Write the tuned scenario, ``tune.md``, ``tune.json``, ``convergence.png`` and
-    ``report.html`` into ``out`` (atomically)."""
+    """Write the tuned scenario (unless ``held["acceptance"]`` kept the start: then a
+    tuned file seacrane wrote there earlier is removed), ``tune.md``, ``tune.json``,
+    ``convergence.png`` and ``report.html`` into ``out`` (atomically)."""
     from seacrane.io import SEACRANE_TOML_MARK, toml_text
     from seacrane.study.report import figures_section, markdown_html, page
 
@@ -1641,8 +1881,16 @@ def write_outputs(result: TuneResult, held: dict[str, Any], out: Path, command: 
               f"command: {command}\n"
               f"tuned: {gains}\n"
               "(comments of the original file are not kept; see tune.md for the results)")
-    written.append(atomic_write_text(out / names[0], toml_text(tuned_document(result),
-                                                               header)))
+    decision = held.get("acceptance", {"write": True})
+    if decision["write"]:
+        written.append(atomic_write_text(out / names[0], toml_text(tuned_document(result),
+                                                                   header)))
+    else:  # kept the start: a tuned file of an earlier tune into this folder would lie
+        from seacrane.io import written_by_seacrane
+
+        stale = out / names[0]
+        if stale.is_file() and not stale.is_symlink() and written_by_seacrane(stale):
+            stale.unlink()
     md = tune_markdown(result, held, command)
     written.append(atomic_write_text(out / "tune.md", md))
     doc = {"format": "seacrane-tune", "controller": spec.controller, "spec": spec.to_dict(),
@@ -1651,6 +1899,8 @@ def write_outputs(result: TuneResult, held: dict[str, Any], out: Path, command: 
                       "tuned": result.tuned_score.to_dict()},
            "best_per_generation": result.best_per_generation,
            "held_out": held, "held_out_seeds_sha256": held["held_out_seeds_sha256"],
+           "tuned_file_written": bool(decision["write"]), "start_wins": result.start_wins,
+           "start_inside_bounds": result.start_inside,
            "failed_runs": result.failed_runs, "first_failure": result.first_failure,
            "tuning_seeds": [sc.seed for sc in problem.tuning],
            "held_out_seeds": [sc.seed for sc in problem.held_out],
