@@ -164,3 +164,21 @@ def test_the_held_out_rule(loose, tuned, write, needle):
     start = [_run(True, 5.0, 100.0)] * 4
     d = tn.acceptance(result, start, [_run(*t) for t in tuned])
     assert d["write"] is write and needle in d["rule"], d["rule"]
+
+
+def test_a_checkpoint_without_the_position_key_is_refused(loose, tmp_path, capsys):
+    """A checkpoint of the earlier objective (no ``unsettled``, ``position``) would serve
+    scores of another order: refused, one line naming the field."""
+    out = tmp_path / "old"
+    argv = _argv(loose, out, "--population", "5", "--generations", "0")
+    assert main(argv) == 0
+    path = out / "tune-checkpoint.json"
+    doc = json.loads(path.read_text())
+    for e in doc["evaluations"]:
+        del e["unsettled"], e["position"]
+    path.write_text(json.dumps(doc))
+    capsys.readouterr()
+    assert main([*argv, "--resume"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "evaluations[0].unsettled" in err[0]
+    assert "earlier seacrane" in err[0] and "--resume" in err[0]

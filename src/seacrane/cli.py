@@ -601,10 +601,11 @@ def _tune_in(args: argparse.Namespace, out: Path, ckpt: Path, guard: object,
         s = e["success"]
         print(f"held-out {label}: P(success) {s['estimate']:.3f} [{s['low']:.3f}, "
               f"{s['high']:.3f}] ({s['k']}/{s['n']}), {e['diverged']} diverged")
-    if not decision["write"]:
+    if not decision["write"]:  # exit 1 only if the start, kept, diverged (or failed)
         print(f"kept the start; wrote {out / 'tune.md'}, report.html in "
               f"{time.perf_counter() - start:.1f} s")
-        return EXIT_OK
+        before_label = next(iter(k for k in held["controllers"] if k.endswith("(before)")))
+        return EXIT_OK if held["controllers"][before_label]["diverged"] == 0 else EXIT_DIVERGED
     print(f"wrote {out / names[0]}, tune.md, report.html in "
           f"{time.perf_counter() - start:.1f} s")
     tuned_label = next(iter(k for k in held["controllers"] if k.endswith("(tuned)")))
@@ -735,7 +736,7 @@ def build_parser() -> argparse.ArgumentParser:
         "tune-checkpoint.json into --out; ID-tuned.toml only when the tuned gains are not "
         "worse than the start (the scenario's gains) on the held-out set: otherwise it "
         "keeps the start, says why (stderr, tune.md) and exits 0. Exit status: 0 ok, 1 "
-        "the tuned controller "
+        "the tuned controller (or the start, kept) "
         "diverged (or failed) on a held-out realisation, 2 bad input (a tune estimated "
         "above 24 CPU-hours without --force; a checkpoint that is damaged or whose scores "
         "its re-simulation contradicts), 130 interrupted (continue with --resume).")

@@ -43,10 +43,10 @@ The objective (minimised)
     of run r and TV_ref the mean TV of the start on the tuning set. W is strictly
     increasing in k and t in (u, p, τ), so J orders candidates by k first, by position
     among equal k and by TV only among equal positions: no force saving ever buys a
-    failure or a slower transfer (`Score.rank` holds the same keys exactly, and picks the
-    result). ``cvar``: CVaR_α of the payload band (the mean of the worst ⌈(1−α)n⌉ values
-    of ``payload_band_m``, in 3-D ``payload_band_radius_m``) [m]; a diverged run counts as
-    `CVAR_PENALTY` × the criterion's band.
+    failure or a slower transfer (`Score.rank` holds the same keys exactly, and breaks
+    the ties of J's rounding). ``cvar``: CVaR_α of the payload band (the mean of the
+    worst ⌈(1−α)n⌉ values of ``payload_band_m``, in 3-D ``payload_band_radius_m``) [m];
+    a diverged run counts as `CVAR_PENALTY` × the criterion's band.
 
 The start
     The scenario's own gains (a user factory's keyword defaults) are always evaluated
@@ -1388,10 +1388,14 @@ def _tune(spec: TuneSpec, problem: Problem, checkpoint: Path | None,
         while not es.stop():
             xs = es.ask()
             es.tell(xs, list(evaluate(np.array(xs))))
-    best = min(evals, key=lambda e: e.score.rank(spec.objective))  # the first of equals
+    def order(score: Score) -> tuple[float, ...]:
+        # J orders as the keys do (every step of it is monotone), up to the ties of its
+        # rounding, which the keys break; J first: the result is what the optimiser saw
+        return (score.objective, *score.rank(spec.objective))
+
+    best = min(evals, key=lambda e: order(e.score))  # the first of equals
     # the start competes with every candidate (and wins a tie)
-    start_wins = has_start and start_score.rank(spec.objective) <= best.score.rank(
-        spec.objective)
+    start_wins = has_start and order(start_score) <= order(best.score)
     if recorded is not None:  # the result may not rest on a recorded score: re-simulate
         keys = [ref_z] + ([] if start_wins else [best.z])
         check = [k for k in dict.fromkeys(keys) if k is not None and k in served]
@@ -1510,14 +1514,9 @@ def _held_out(result: TuneResult, n_boot: int, engine: str,
     if guard is not None:
         guard.failures.begin()
     builder = _Builder(spec.controller, guard)
-    if result.start_wins:  # the result is the start: its runs once
-        runs_before = run_candidates(builder, problem.held_out, [result.before], engine,
-                                     "held-out (the start)")[0]
-        runs_tuned = runs_before
-    else:
-        runs_before, runs_tuned = run_candidates(builder, problem.held_out,
-                                                 [result.before, result.tuned], engine,
-                                                 "held-out (candidate 0: before, 1: tuned)")
+    runs_before, runs_tuned = run_candidates(builder, problem.held_out,
+                                             [result.before, result.tuned], engine,
+                                             "held-out (candidate 0: before, 1: tuned)")
     groups: list[tuple[str, list[Any]]] = [(f"{spec.controller} (before)", runs_before),
                                            (f"{spec.controller} (tuned)", runs_tuned)]
     for b in spec.baselines:
