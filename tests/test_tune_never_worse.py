@@ -179,6 +179,8 @@ def test_a_checkpoint_without_the_position_key_is_refused(loose, tmp_path, capsy
     path.write_text(json.dumps(doc))
     capsys.readouterr()
     assert main([*argv, "--resume"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "evaluations[0].unsettled" in err[0]
-    assert "earlier seacrane" in err[0] and "--resume" in err[0]
+    err = capsys.readouterr().err
+    errors = [line for line in err.splitlines() if line.startswith("seacrane: error")]
+    assert len(errors) == 1 and "Traceback" not in err, err
+    assert "evaluations[0].unsettled" in errors[0] and "earlier seacrane" in errors[0]
+    assert "--resume" in errors[0]
