@@ -1722,6 +1722,7 @@ def tune_markdown(result: TuneResult, held: dict[str, Any], command: str) -> str
            f"steps of {POSITION_TOLERANCE:.0%}), then force TV" if spec.objective == "success"
            else f"CVaR_{spec.alpha:g} of {problem.band_metric}")
     decision = held.get("acceptance")
+    tuned_head = "tuned" if decision is None or decision["write"] else "tuned (not written)"
     if decision is None:
         result_lines: list[str] = []
     else:
@@ -1761,7 +1762,7 @@ def tune_markdown(result: TuneResult, held: dict[str, Any], command: str) -> str
              *result_lines,
              *_failure_lines(result, held),
              "## Gains", "",
-             "| gain | unit | before | tuned | lower | upper | scale |",
+             f"| gain | unit | before | {tuned_head} | lower | upper | scale |",
              "|---|---|---|---|---|---|---|"]
     for g in spec.gains:
         lines.append(f"| `{g.path}` | {g.unit} | {result.before[g.path]:.5g} | "
