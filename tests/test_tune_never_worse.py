@@ -184,3 +184,22 @@ def test_a_checkpoint_without_the_position_key_is_refused(loose, tmp_path, capsy
     assert len(errors) == 1 and "Traceback" not in err, err
     assert "evaluations[0].unsettled" in errors[0] and "earlier seacrane" in errors[0]
     assert "--resume" in errors[0]
+
+
+def test_a_kept_start_removes_only_its_own_stale_tuned_file(loose, tmp_path, capsys):
+    """A tuned file seacrane wrote into the folder earlier would contradict tune.md's
+    "kept the start": it is removed; a file of the user's of that name stops the tune
+    before any work (exit 2) and stays."""
+    argv = ["--method", "de", "--population", "5", "--generations", "0", "--bounds",
+            "controller.k1=0.01:0.03,controller.k2=0.01:0.03"]
+    ours, theirs = tmp_path / "ours", tmp_path / "theirs"
+    ours.mkdir()
+    theirs.mkdir()
+    (ours / "loose-tuned.toml").write_text(toml_text({"id": "x"}, "Written by seacrane tune"))
+    (theirs / "loose-tuned.toml").write_text('id = "mine"\n')
+    assert main(_argv(loose, ours, *argv)) == 0
+    assert not (ours / "loose-tuned.toml").exists() and (ours / "tune.md").is_file()
+    capsys.readouterr()
+    assert main(_argv(loose, theirs, *argv)) == 2
+    assert "did not write" in capsys.readouterr().err
+    assert (theirs / "loose-tuned.toml").read_text() == 'id = "mine"\n'
