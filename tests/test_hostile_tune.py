@@ -117,18 +117,20 @@ def test_a_sleeping_user_controller_is_a_failed_run_and_the_tune_goes_on(tmp_pat
     ctl = _write(tmp_path / "sleepy.py", FACTORY.format(body=body))
     out = tmp_path / "out"
     t0 = time.perf_counter()
+    # a limit well above a normal run's wall time on a loaded 2-core machine (CI runs two
+    # test processes), far below the sleep
     done = _seacrane(_tune_argv(_short(tmp_path), out, f"{ctl}:make", "--controller-timeout",
-                                "2"), tmp_path)
-    assert time.perf_counter() - t0 < 30.0
+                                "8"), tmp_path, timeout=90.0)
+    assert time.perf_counter() - t0 < 60.0
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr
     warnings = [ln for ln in done.stderr.splitlines() if ln.startswith("seacrane: warning")]
     assert len(warnings) == 1, done.stderr
     assert "1 run of the controller failed on the tuning set" in warnings[0]
     assert "the start, candidate 0, realisation 0" in warnings[0]
-    assert "exceeded its wall-clock limit of 2 s" in warnings[0]
+    assert "exceeded its wall-clock limit of 8 s" in warnings[0]
     md = (out / "tune.md").read_text()
-    assert "exceeded its wall-clock limit of 2 s" in md
+    assert "exceeded its wall-clock limit of 8 s" in md
     assert json.loads((out / "tune.json").read_text())["failed_runs"] == 1
 
 
