@@ -40,6 +40,8 @@ PD, ZVD            k_p·(ω₀/ω₀,lab)², k_d·(ω₀/ω₀,lab), k_θ·(g/g_
                    with β² = C_PD_ACCEL·a_lim/(k_p·D·A₀) (A₀ = 1 for the PD, the
                    ZVD shaper's largest impulse ½ for the ZVD)
 Kalman filter      q_i·(ω₀/ω₀,lab)^(2i+1)·(T_s/T_s,lab) (per sample, φ, φ̇, φ̈)
+noisy sensor       r = max(σ², floor), q = (0, 0, r·T_s²·ω_f⁶), P₀ = r·(1, ω_f², ω_f⁴),
+                   ω_f the rule above's bandwidth, at most C_FILTER_BANDWIDTH·ω_m
 gantry channel     the trolley channel's rule with the gantry's limits and the moving
                    mass m_g + m_t + m_p (None where it equals the trolley channel's)
 hoist servo        gain 5 1/s·(ω₀/ω₀,lab)
@@ -77,6 +79,10 @@ __all__ = [
     "design_pd",
     "design_zvd",
     "design_estimator",
+    "design_noisy_estimator",
+    "filter_bandwidth",
+    "R_FLOOR",
+    "C_FILTER_BANDWIDTH",
     "design_hoist_gain",
 ]
 
@@ -366,6 +372,63 @@ def design_estimator(basis: DesignBasis) -> tuple[float, float, float]:
     t = basis.sample_period / LAB_SAMPLE_PERIOD
     q0, q1, q2 = _EST.process_noise
     return (q0 * w * t, q1 * w**3 * t, q2 * w**5 * t)
+
+
+R_FLOOR = 1e-12
+"""The least measurement-noise variance a designed filter assumes [rad² or m²] (the
+plausibility bound of ``estimator.measurement_noise``): a noise-free channel of a noisy
+sensor set still gets a finite r."""
+C_FILTER_BANDWIDTH = 2.2
+"""A designed filter's bandwidth ω_f at most this multiple of the ship motion's peak
+frequency ω_m (the white-jerk filter tracks a sinusoid at ω_m with a relative error of
+about (ω_m/ω_f)³ ≈ 9 %, measured on the full-scale examples: docs/controllers.md)."""
+
+
+def filter_bandwidth(process_noise: tuple[float, float, float], measurement_noise: float,
+                     sample_period: float) -> float:  # fmt: skip
+    """ω_f [rad/s] of a roll filter: the corner of its white-jerk part,
+    ω_f = (q₂/(r·T_s²))^(1/6) (q₂ per sample [rad²/s⁴], r [rad²], T_s [s]); the filter
+    passes the roll below ω_f and the measurement noise above it falls as (ω_f/ω)³."""
+    q2 = process_noise[2]
+    return (q2 / (measurement_noise * sample_period * sample_period)) ** (1.0 / 6.0)
+
+
+def design_noisy_estimator(basis: DesignBasis, noise_std: float,
+                           motion_frequency: float | None = None) -> dict[str, Any]:  # fmt: skip
+    """A filter tuning for a sensor of white noise σ = ``noise_std`` [rad or m] (the
+    `RollKalmanParameters` fields to set: ``measurement_noise``, ``process_noise``,
+    ``initial_covariance``).
+
+    * r = max(σ², `R_FLOOR`): the sensor's own variance;
+    * the process noise is the white-jerk model's, q = (0, 0, r·T_s²·ω_f⁶) per sample
+      (a jerk intensity S_j = q₂/T_s over a noise density S_v = r·T_s has the corner
+      ω_f = (S_j/S_v)^(1/6), `filter_bandwidth`), with ω_f the bandwidth of today's
+      design (`design_estimator`, the same filter at any r) and at most
+      `C_FILTER_BANDWIDTH`·ω_m where the ship motion's peak frequency ω_m [rad/s] is known:
+      the noise above the motion's band does not reach the eq. (4) reference h·φ̂̈;
+    * P₀ = r·(1, ω_f², ω_f⁴): the start at the filter's own steady-state scale, so that
+      the first samples do not fit the noise (with P₀ = 1 and r = 10⁻⁶ rad² they make
+      h·φ̂̈ hundreds of m/s²).
+
+    Parameters
+    ----------
+    basis : DesignBasis
+        The crane and T_s.
+    noise_std : float
+        σ of the sensor's white noise per sample [rad (roll, pitch, yaw) or m], > 0.
+    motion_frequency : float, optional
+        ω_m [rad/s], > 0; None: unknown (today's bandwidth).
+    """
+    positive("sensors.noise_std", noise_std, "rad or m")
+    r = max(noise_std * noise_std, R_FLOOR)
+    ts = basis.sample_period
+    today = design_estimator(basis)
+    w = filter_bandwidth(today, _EST.measurement_noise, ts)
+    if motion_frequency is not None:
+        positive("ship motion frequency", motion_frequency, "rad/s")
+        w = min(w, C_FILTER_BANDWIDTH * motion_frequency)
+    return {"measurement_noise": r, "process_noise": (0.0, 0.0, r * ts * ts * w**6),
+            "initial_covariance": (r, r * w * w, r * w**4)}  # fmt: skip
 
 
 def design_hoist_gain(basis: DesignBasis) -> float:

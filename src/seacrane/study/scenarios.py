@@ -212,6 +212,7 @@ from seacrane.control.design import (
     design_estimator,
     design_hoist_gain,
     design_lqr,
+    design_noisy_estimator,
     design_pd,
     design_smc,
     design_smc3d,
@@ -237,7 +238,7 @@ from seacrane.plant.actuator import ActuatorLimits, HoistParameters
 from seacrane.plant.bem import check_plausible, format_from_path
 from seacrane.plant.model import CraneParameters, ElasticRope
 from seacrane.plant.rig import DriveParameters, EncoderParameters, ImuParameters, RigParameters
-from seacrane.plant.sensors import MruParameters, SensorParameters
+from seacrane.plant.sensors import MruParameters, SensorParameters, imu_noise_std
 from seacrane.plant.ship import (
     DECK_CHANNELS,
     MAX_ATTITUDE_AMPLITUDE,
@@ -976,6 +977,10 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     if design == "auto" and "process_noise" not in est_table:
         est_kwargs["process_noise"] = design_estimator(basis)
     estimator = RollKalmanParameters(**est_kwargs)
+    # the filters designed from the sensors: only where the file gives none of the filter's
+    # values (the paper's built-ins give theirs, so their bits stay)
+    noisy_roll = design == "auto" and not est_table
+    noisy_base = design == "auto" and "base" not in est_kwargs
 
     sensors_table = dict(_check_keys("sensors", data.get("sensors", {}), _SENSOR_KEYS))
     mru_table = sensors_table.pop("mru", None)
@@ -992,6 +997,9 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
                                      else text) from None
     sensors = SensorParameters(**_float_table("sensors", sensors_table), mru=mru)
     rig = _build_rig(data["rig"]) if "rig" in data else None
+    today = estimator
+    estimator, filters_3d = _sensor_filters(basis, estimator, sensors, rig, data.get("ship", {}),
+                                            noisy_roll, noisy_base)  # fmt: skip
     hoist = _build_hoist(data["hoist"]) if "hoist" in data else None
     if hoist is not None and design == "auto" and "gain" not in data["hoist"]:
         hoist = replace(hoist, gain=design_hoist_gain(basis))
@@ -1013,6 +1021,15 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
                                      else landing.target_x)  # fmt: skip
         if design == "auto":
             default_3d = replace(default_3d, **design_smc3d(basis, controller, {}))
+    if filters_3d:  # the pitch filter designed, heave and deck keep today's roll tuning
+        given_3d = data.get("controller_3d", {})
+        def _with_filters(c3: Smc3dParameters) -> Smc3dParameters:
+            changes = {k: v for k, v in (("pitch_estimator", filters_3d["pitch"]),
+                                         ("heave_estimator", today), ("deck_estimator", today))
+                       if k not in given_3d}  # fmt: skip
+            return replace(c3, **changes)
+        controller_3d = None if controller_3d is None else _with_filters(controller_3d)
+        default_3d = None if default_3d is None else _with_filters(default_3d)
     band_start = _typed("band_start", data.get("band_start", DEFAULT_BAND_START), float)
     if band_start >= simulation.duration:
         given = (f"got {band_start:g} s" if "band_start" in data else
@@ -1050,6 +1067,55 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
         controller_kind=kind,
         default_3d=default_3d,
     )
+
+
+def _motion_frequency(table: Any) -> float | None:
+    """ω_m [rad/s], the ship motion's peak frequency where the ``[ship]`` table gives it:
+    2π/T_p of a sea (at its model scale), a harmonic roll's frequency; None otherwise."""
+    if not isinstance(table, dict):
+        return None
+    kind = table.get("kind", "still")
+    if kind == "sea":
+        tp = float(table.get("tp", 10.0)) / math.sqrt(float(table.get("model_scale", 1.0)))
+        return 2.0 * math.pi / tp
+    if kind == "harmonic" and not any(k.startswith(("heave_", "pitch_", "surge_", "sway_",
+                                                    "yaw_")) for k in table):  # fmt: skip
+        return float(table.get("roll_frequency", 1.25))
+    return None
+
+
+def _sensor_filters(basis: DesignBasis, estimator: RollKalmanParameters,
+                    sensors: SensorParameters, rig: RigParameters | None, ship: Any,
+                    roll: bool, base: bool) -> tuple[RollKalmanParameters, dict[str, Any]]:
+    """The filters designed from the sensors' noise (`design_noisy_estimator`): the roll
+    filter (and the 3-D FSMC's pitch filter, the same sensor) where ``roll`` and the roll
+    sensor (``sensors.roll_noise_std`` or the rig's IMU) is noisy, the base filters where
+    ``base`` and the MRU's translations or heading are noisy. Returns the roll filter and
+    ``{"pitch": tuning}`` where the pitch filter is designed ({} where not)."""
+    if rig is not None:
+        imu = rig.imu
+        sigma = math.hypot(imu_noise_std(imu.noise_density, 1.0 / basis.sample_period),
+                           imu.quantisation / math.sqrt(12.0))  # fmt: skip
+    else:
+        sigma = sensors.roll_noise_std
+    mru = sensors.mru
+    base_sigma = 0.0 if mru is None else max(mru.translation_noise_std, mru.heading_noise_std)
+    roll = roll and sigma > 0.0
+    base = base and base_sigma > 0.0
+    if not (roll or base):
+        return estimator, {}
+    frequency = _motion_frequency(ship)
+    today = replace(estimator, base=None)
+    out = estimator
+    if base:
+        out = replace(out, base=replace(today, **design_noisy_estimator(basis, base_sigma,
+                                                                        frequency)))
+    elif out.base is None:  # the base filters keep today's roll tuning
+        out = replace(out, base=today)
+    if not roll:
+        return out, {}
+    out = replace(out, **design_noisy_estimator(basis, sigma, frequency))
+    return out, {"pitch": replace(out, base=None)}
 
 
 def _build_reference(table: Any) -> ReferenceSettings:
