@@ -378,10 +378,12 @@ R_FLOOR = 1e-12
 """The least measurement-noise variance a designed filter assumes [rad² or m²] (the
 plausibility bound of ``estimator.measurement_noise``): a noise-free channel of a noisy
 sensor set still gets a finite r."""
-C_FILTER_BANDWIDTH = 2.2
+C_FILTER_BANDWIDTH = 5.0
 """A designed filter's bandwidth ω_f at most this multiple of the ship motion's peak
 frequency ω_m (the white-jerk filter tracks a sinusoid at ω_m with a relative error of
-about (ω_m/ω_f)³ ≈ 9 %, measured on the full-scale examples: docs/controllers.md)."""
+about (ω_m/ω_f)³ < 1 %; a sea has roll well above its peak, and on the full-scale examples
+2.2 and 3.5 cut the force's variation by up to 2.9× but widened the payload band up to 5×,
+docs/controllers.md)."""
 
 
 def filter_bandwidth(process_noise: tuple[float, float, float], measurement_noise: float,
