@@ -21,6 +21,7 @@ import argparse
 import copy
 from pathlib import Path
 
+from seacrane.control.design import DesignBasis, design_estimator
 from seacrane.loop.metrics import compute_all
 from seacrane.loop.simulate import simulate
 from seacrane.study.scenarios import parse_scenario, scenario_source
@@ -45,10 +46,11 @@ def variant(name: str, kind: str, seed_offset: int, duration: float | None):
         if "mru" in sensors:
             sensors["mru"]["translation_noise_std"] = 0.0
             sensors["mru"]["heading_noise_std"] = 0.0
-    elif kind == "today":
-        data.setdefault("estimator", {})["measurement_noise"] = 1.0
+    elif kind == "today":  # the file gives today's roll and base filters
+        today = design_estimator(DesignBasis.of(parse_scenario(data, folder=folder)))
+        data["estimator"] = {"measurement_noise": 1.0, "process_noise": list(today)}
         if "mru" in sensors:
-            data["estimator"]["base"] = {"measurement_noise": 1.0}
+            data["estimator"]["base"] = {"process_noise": list(today)}
     return parse_scenario(data, folder=folder)
 
 
@@ -71,8 +73,9 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=3, help="seeds: the file's, +1, ...")
     ap.add_argument("--duration", type=float, default=None, help="[s] (default: the file's)")
     args = ap.parse_args()
-    print("| example | seed | clean TV [N] | today TV × | designed TV × | designed gantry TV × "
-          "| payload band × today/designed | sway band × today/designed | δ band × today/designed "
+    print("| example | seed | clean TV [N] | today TV × | designed TV × "
+          "| gantry TV × today/designed | payload band × today/designed "
+          "| sway band × today/designed | δ band × today/designed "
           "| limiter clean/today/designed [s] |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for ex in args.examples.split(","):
@@ -86,7 +89,7 @@ def main() -> None:
             print(f"| {ex} | {seed + off} | {clean['control_tv_N']:.3g} | "
                   f"{_ratio(today['control_tv_N'], clean['control_tv_N'])} | "
                   f"{_ratio(des['control_tv_N'], clean['control_tv_N'])} | "
-                  f"{_ratio(des['gantry_control_tv_N'], clean['gantry_control_tv_N'])} | "
+                  f"{_bands(today, des, clean, 'gantry_control_tv_N')} | "
                   f"{_bands(today, des, clean, 'payload_band_radius_m')} | "
                   f"{_bands(today, des, clean, 'sway_band_rad')} | "
                   f"{_bands(today, des, clean, 'delta_band_rad')} | "

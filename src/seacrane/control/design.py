@@ -382,7 +382,7 @@ C_FILTER_BANDWIDTH = 5.0
 """A designed filter's bandwidth ω_f at most this multiple of the ship motion's peak
 frequency ω_m (the white-jerk filter tracks a sinusoid at ω_m with a relative error of
 about (ω_m/ω_f)³ < 1 %; a sea has roll well above its peak, and on the full-scale examples
-2.2 and 3.5 cut the force's variation by up to 2.9× but widened the payload band up to 5×,
+2.2 and 3.5 cut the force's variation by up to 2.9× but widened the payload band up to 6×,
 docs/controllers.md)."""
 
 

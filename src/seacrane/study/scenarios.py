@@ -66,7 +66,9 @@ Schema (all keys optional unless marked; units in brackets)::
     design = "auto"               # "auto" (default): every gain not given here, in
                                   # [controller.lqr|pd|zvd], [controller_3d],
                                   # estimator.process_noise and hoist.gain is designed for
-                                  # the nominal crane and its limits (seacrane.control.design);
+                                  # the nominal crane and its limits (seacrane.control.design),
+                                  # the filters from the sensors' noise where the file gives
+                                  # none of their values;
                                   # "given": gains not given take the paper's lab defaults
     kind = "auto"                 # "auto" (default): the 3-D FSMC where the run leaves the
                                   # plane (pitch, surge, yaw) and crane.gantry_mass > 0;
