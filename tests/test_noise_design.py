@@ -74,6 +74,12 @@ def test_noisy_example_gets_the_sensor_filters():
     sigma = data["sensors"]["roll_noise_std"]
     assert sc.estimator.measurement_noise == sigma**2
     assert sc.estimator.base.measurement_noise == pytest.approx(0.01**2)  # the MRU's 1 cm
+    base = sc.estimator.base  # no known peak for the base's motion: today's bandwidth
+    todays = filter_bandwidth(design_estimator(DesignBasis.of(sc)), 1.0, 0.01)
+    assert filter_bandwidth(base.process_noise, base.measurement_noise, 0.01) == (
+        pytest.approx(todays, rel=1e-12))
+    roll = filter_bandwidth(sc.estimator.process_noise, sc.estimator.measurement_noise, 0.01)
+    assert roll == pytest.approx(min(todays, C_FILTER_BANDWIDTH * 2.0 * math.pi / 10.0))
     pitch = sc.controller_3d.pitch_estimator
     assert pitch is not None and pitch.measurement_noise == sigma**2
     today = RollKalmanParameters(sample_period=0.01,

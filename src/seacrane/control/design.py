@@ -42,6 +42,7 @@ PD, ZVD            k_p·(ω₀/ω₀,lab)², k_d·(ω₀/ω₀,lab), k_θ·(g/g_
 Kalman filter      q_i·(ω₀/ω₀,lab)^(2i+1)·(T_s/T_s,lab) (per sample, φ, φ̇, φ̈)
 noisy sensor       r = max(σ², floor), q = (0, 0, r·T_s²·ω_f⁶), P₀ = r·(1, ω_f², ω_f⁴),
                    ω_f the rule above's bandwidth, at most C_FILTER_BANDWIDTH·ω_m
+                   where the motion's peak ω_m is given (the roll and pitch filters)
 gantry channel     the trolley channel's rule with the gantry's limits and the moving
                    mass m_g + m_t + m_p (None where it equals the trolley channel's)
 hoist servo        gain 5 1/s·(ω₀/ω₀,lab)

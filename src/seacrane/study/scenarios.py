@@ -1110,8 +1110,9 @@ def _sensor_filters(basis: DesignBasis, estimator: RollKalmanParameters,
     today = replace(estimator, base=None)
     out = estimator
     if base:
-        out = replace(out, base=replace(today, **design_noisy_estimator(basis, base_sigma,
-                                                                        frequency)))
+        # the base's surge, sway and yaw have no known peak (the sea's is the roll's): the
+        # bandwidth stays today's (capped at 5·ω_m the FPSO's δ band grew up to 1.35x)
+        out = replace(out, base=replace(today, **design_noisy_estimator(basis, base_sigma)))
     elif out.base is None:  # the base filters keep today's roll tuning
         out = replace(out, base=today)
     if not roll:
