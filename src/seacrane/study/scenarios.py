@@ -999,7 +999,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
                                      else text) from None
     sensors = SensorParameters(**_float_table("sensors", sensors_table), mru=mru)
     rig = _build_rig(data["rig"]) if "rig" in data else None
-    today = estimator
+    today = replace(estimator, base=None)  # the heave and deck filters keep this tuning
     estimator, filters_3d = _sensor_filters(basis, estimator, sensors, rig, data.get("ship", {}),
                                             noisy_roll, noisy_base)  # fmt: skip
     hoist = _build_hoist(data["hoist"]) if "hoist" in data else None
