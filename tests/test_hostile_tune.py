@@ -76,8 +76,17 @@ def _seacrane(argv: list[str], folder: Path, timeout: float = 60.0
     """The command in a subprocess (a hang is a failed test, not a hung suite), whose peak
     memory must stay under 256 MiB."""
     env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    # measured from a small parent: a child forked from the (large) test process would
+    # count that process's pages in its peak before it execs
+    peak_file = folder / "peak_kib.txt"
+    wrapper = ("import resource, subprocess, sys\n"
+               "code = subprocess.call(sys.argv[2:])\n"
+               "open(sys.argv[1], 'w').write(str(resource.getrusage("
+               "resource.RUSAGE_CHILDREN).ru_maxrss))\n"
+               "sys.exit(code)\n")
     with open(folder / "stdout.txt", "w+") as out, open(folder / "stderr.txt", "w+") as err:
-        proc = subprocess.Popen([sys.executable, "-m", "seacrane", *argv], stdout=out,
+        proc = subprocess.Popen([sys.executable, "-c", wrapper, str(peak_file),
+                                 sys.executable, "-m", "seacrane", *argv], stdout=out,
                                 stderr=err, env=env, text=True)
         deadline = time.monotonic() + timeout
         while True:
@@ -85,12 +94,14 @@ def _seacrane(argv: list[str], folder: Path, timeout: float = 60.0
             if pid:
                 break
             if time.monotonic() > deadline:
+                subprocess.run(["pkill", "-KILL", "-P", str(proc.pid)], check=False)
                 proc.kill()
                 proc.wait()
                 raise subprocess.TimeoutExpired(proc.args, timeout)
             time.sleep(0.05)
         proc.returncode = os.waitstatus_to_exitcode(status)
-        assert usage.ru_maxrss * 1024 <= 256 * 2**20, f"peak memory {usage.ru_maxrss} KiB"
+        peak = int(peak_file.read_text())
+        assert peak * 1024 <= 256 * 2**20, f"peak memory {peak} KiB"
         out.seek(0)
         err.seek(0)
         return subprocess.CompletedProcess(proc.args, proc.returncode, out.read(), err.read())

@@ -182,7 +182,7 @@ class DesignBasis:
         return cls(
             crane=scenario.nominal.crane, rope_length=scenario.nominal.rope_length,
             sample_period=sim.control_period,
-            transfer=planned_transfer(scenario),
+            transfer=abs(scenario.target_payload_y - sim.initial_trolley_y),
             trolley_accel_max=act.trolley_accel_max, trolley_speed_max=act.trolley_speed_max,
             force_limit=inf if sim.force_limit is None else sim.force_limit,
             gantry_accel_max=act.gantry_accel_max, gantry_speed_max=act.gantry_speed_max,
@@ -264,16 +264,6 @@ def _smc_gains(basis: DesignBasis, given: dict[str, Any], gantry: bool) -> dict[
         lo, hi = _SMC.fuzzy_gain_range
         out["fuzzy_gain_range"] = given.get("fuzzy_gain_range", (lo * share, hi * share))
     return out
-
-
-def planned_transfer(scenario: Any) -> float:
-    """D [m] of the design: |Y_d − y(0)| for the paper's step reference, 0 for a planned
-    transfer (``[reference] kind = "planned"``: the controller tracks the plan, so the
-    transfer does not cap its gains; the plan keeps the drive's limits)."""
-    reference = getattr(scenario, "reference", None)
-    if reference is not None and reference.planned:
-        return 0.0
-    return abs(scenario.target_payload_y - scenario.simulation.initial_trolley_y)
 
 
 def design_smc(basis: DesignBasis, given: dict[str, Any] | None = None) -> dict[str, Any]:

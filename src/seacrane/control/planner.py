@@ -347,23 +347,45 @@ def plan_move(distance: float, rope_length: float, gravity: float, speed_max: fl
     MovePlan
     """
     _check_limits(speed_max, accel_max, jerk_max)
+    # solved in the pendulum's own units (length l, time √(l/g), acceleration g): a
+    # Froude-scaled crane solves the same programme, so its plan is the scaled plan
+    length, tau = float(rope_length), math.sqrt(rope_length / gravity)
     profile = rope_profile if zero_sway else None
+    unit_profile = None if profile is None else tuple(
+        (float(t) / tau, float(rope) / length) for t, rope in profile)  # fmt: skip
+    t_n, a_n = _unit_plan(distance / length, speed_max * tau / length, accel_max / gravity,
+                          jerk_max * tau / gravity, zero_sway,
+                          None if duration is None else duration / tau, intervals,
+                          unit_profile)  # fmt: skip
+    return MovePlan(distance, duration if duration is not None else t_n * tau,
+                    np.asarray(a_n) * gravity, rope_length, gravity, zero_sway, profile)
+
+
+@functools.lru_cache(maxsize=256)
+def _unit_plan(distance: float, speed_max: float, accel_max: float, jerk_max: float,
+               zero_sway: bool, duration: float | None, intervals: int,
+               profile: tuple[tuple[float, float], ...] | None,
+               ) -> tuple[float, tuple[float, ...]]:  # fmt: skip
+    """`plan_move` on the pendulum of unit length under unit gravity (every argument in
+    those units): (T, knot accelerations)."""
+    rope_length, gravity = 1.0, 1.0
     omega = math.sqrt(gravity / max([rope_length] + [p[1] for p in (profile or ())]))
 
     def solve(t: float) -> np.ndarray | None:
         return _solve(intervals, t, distance, gravity, rope_length, profile, speed_max,
                       accel_max, jerk_max, zero_sway)  # fmt: skip
 
-    def made(t: float, a: Any) -> MovePlan:
-        return MovePlan(distance, t, a, rope_length, gravity, zero_sway, profile)
+    def made(t: float, a: Any) -> tuple[float, tuple[float, ...]]:
+        return float(t), tuple(float(x) for x in np.asarray(a))
 
     if distance == 0.0:
         return made(0.0, np.zeros(intervals + 1))
     if duration is not None:
         a = solve(duration)
         if a is None:
-            raise SeacraneInputError(f"reference: no move of {distance:g} m in {duration:g} s "
-                                     f"within the limits")  # fmt: skip
+            raise SeacraneInputError(f"reference: no move of {distance:g} rope lengths in "
+                                     f"{duration:g} pendulum time units within the "
+                                     f"limits")  # fmt: skip
         return made(duration, a)
     lo = _lower_bound(distance, speed_max, accel_max)
     period = 2.0 * math.pi / omega
@@ -378,8 +400,7 @@ def plan_move(distance: float, rope_length: float, gravity: float, speed_max: fl
         lo, hi = hi, hi * 1.5
         a_hi = solve(hi)
     if a_hi is None:
-        raise SeacraneInputError(f"reference: found no move of {distance:g} m within the "
-                                 f"limits")  # fmt: skip
+        raise SeacraneInputError("reference: found no move within the limits")
     while hi - lo > _TIME_TOLERANCE * hi:
         mid = 0.5 * (lo + hi)
         a_mid = solve(mid)
@@ -425,9 +446,16 @@ def no_plan() -> np.ndarray:
 
 def pack_plan(plan: MovePlan | None, start: float) -> np.ndarray:
     """The `PlanParam` block of ``plan`` starting at ``start`` [m] (None: `no_plan`)."""
-    out = no_plan()
     if plan is None:
-        return out
+        return no_plan()
+    return _packed(plan, float(start)).copy()
+
+
+@functools.lru_cache(maxsize=256)
+def _packed(plan: MovePlan, start: float) -> np.ndarray:
+    """`pack_plan`, built once per plan (its knots cost a few ms; tune and campaigns
+    build many controllers of one plan)."""
+    out = no_plan()
     if plan.intervals != PLAN_INTERVALS:
         raise ValueError(f"a packed plan has {PLAN_INTERVALS} intervals, got {plan.intervals}")
     knots = plan.knots()

@@ -959,9 +959,7 @@ def parse_scenario(data: dict[str, Any], *, folder: Path | None = None) -> Scena
     reference = _build_reference(data.get("reference", {}))
     basis = DesignBasis(
         crane=nominal_crane, rope_length=nominal_rope, sample_period=simulation.control_period,
-        # a planned move is tracked, not a step: the gains are not capped by the transfer
-        transfer=(0.0 if reference.planned
-                  else abs(target_payload_y - simulation.initial_trolley_y)),
+        transfer=abs(target_payload_y - simulation.initial_trolley_y),
         trolley_accel_max=actuator.trolley_accel_max,
         trolley_speed_max=actuator.trolley_speed_max,
         force_limit=math.inf if simulation.force_limit is None else simulation.force_limit,
