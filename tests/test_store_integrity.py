@@ -91,10 +91,21 @@ def test_flipped_data_bytes_in_many_chunks_are_found_and_recomputed(tmp_path, re
     assert tables_identical(table, ref)
     reported = {int(line.split("chunk ")[1].split()[0]) for line in err.splitlines()
                 if "is damaged" in line}  # fmt: skip
-    # every chunk whose decoded content changed was reported (a flip in unused bytes of a
-    # file may leave its content intact; such a chunk stays and its rows are still right)
-    assert reported <= set(flipped) and len(reported) >= len(set(flipped)) // 2, (reported,
-                                                                                  flipped)
+    # every chunk whose decoded content changed (or that no longer decodes) was reported;
+    # a flip in unused bytes of a file may leave its content intact, and such a chunk may
+    # stay (its rows are still right: the table is identical)
+    changed = set()
+    for cid in set(flipped):
+        name = f"chunk-{cid:06d}.parquet"
+        try:
+            same = tables_identical(pq.read_table(out / "chunks" / name),  # NaN-aware
+                                    pq.read_table(ref_dir / "chunks" / name))
+        except Exception:  # noqa: BLE001 - any failure to decode is a change
+            same = False
+        if not same:
+            changed.add(cid)
+    assert changed <= reported <= set(flipped), (reported, changed, flipped)
+    assert reported, "no flip was detected at all"
     assert run.executed_runs == 2 * len(reported)
 
 
