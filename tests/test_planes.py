@@ -66,7 +66,7 @@ def test_pitching_sea_with_a_gantry_holds_delta_by_default_planar_kind_does_not(
     assert r3.meta["controller"] == "fsmc-3d" and r2.meta["controller"] == "fsmc"
     assert w3 == [] and w2 == []  # a gantry is declared: nothing to tell
     m3, m2 = compute_all(r3), compute_all(r2)
-    # measured: delta band 8.2e-5 rad (3-D FSMC) vs 1.8e-3 rad (planar), radius 3.1 vs 15.7 mm
+    # measured: delta band 8.1e-5 rad (3-D FSMC) vs 1.9e-3 rad (planar), radius 0.5 vs 15.7 mm
     assert m3["delta_band_rad"] < 0.1 * m2["delta_band_rad"]
     assert m3["payload_band_radius_m"] < 0.5 * m2["payload_band_radius_m"]
     doc = " ".join((ROOT / "docs" / "controllers.md").read_text(encoding="utf-8").split())
