@@ -318,8 +318,13 @@ def full_scale_scenario(sid: str, seed: int | None = None) -> Scenario:
                         power_max=k * crane.payload_mass * crane.gravity * speed)
     out = replace(scaled, actuator=limits, hoist=hoist,
                   title=f"{scaled.title}, ship-to-shore drive limits")
-    if out.controller_3d is not None:  # the gantry channel designed for its drive
-        basis = DesignBasis.of(out)
+    if out.controller_3d is not None:  # the gantry channel designed for its drive and
+        # its own move (the gantry's target; the trolley's transfer is not the gantry's)
+        p3 = out.controller_3d
+        target_x = (out.crane.gantry_position if p3.target_payload_x is None
+                    else p3.target_payload_x)  # fmt: skip
+        basis = replace(DesignBasis.of(out),
+                        transfer=abs(target_x - out.crane.gantry_position))
         out = replace(out, controller_3d=replace(out.controller_3d, **design_smc3d(
             basis, out.controller)))
     return out
