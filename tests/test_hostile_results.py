@@ -59,23 +59,24 @@ WRAPPER = textwrap.dedent("""\
     import json, resource, subprocess, sys, time
     t0 = time.monotonic()
     try:
-        done = subprocess.run(sys.argv[1:], capture_output=True, text=True, timeout=%r)
+        done = subprocess.run(sys.argv[2:], capture_output=True, text=True,
+                              timeout=float(sys.argv[1]))
         code, out, err = done.returncode, done.stdout, done.stderr
     except subprocess.TimeoutExpired as exc:
         code, out, err = "timeout", "", str(exc.stderr or "")
     peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
     print(json.dumps({"code": code, "wall_s": time.monotonic() - t0, "peak_mib": peak,
                       "stdout": out, "stderr": err}))
-""") % (LIMIT_S + 5.0,)
+""")
 
 
-def _cli(*args: str) -> dict:
+def _cli(*args: str, timeout: float = LIMIT_S + 5.0) -> dict:
     """``seacrane campaign ARGS`` in a measured subprocess: exit status, wall time, peak
-    memory, output."""
+    memory, output (the command is stopped after ``timeout`` [s])."""
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
-    done = subprocess.run([sys.executable, "-c", WRAPPER, sys.executable, "-m", "seacrane",
-                           "campaign", *args], capture_output=True, text=True, env=env,
-                          timeout=LIMIT_S + 20.0, cwd=ROOT)
+    done = subprocess.run([sys.executable, "-c", WRAPPER, str(timeout), sys.executable, "-m",
+                           "seacrane", "campaign", *args], capture_output=True, text=True,
+                          env=env, timeout=timeout + 15.0, cwd=ROOT)
     return json.loads(done.stdout)
 
 
@@ -235,8 +236,10 @@ class TestManifestIsReadGuarded:
         assert st.completed_chunks(repair=False) == {0, 2}
         (out / "results.parquet").unlink()
         os.mkfifo(out / "results.parquet")
-        result = _cli("resume", str(out), "--workers", "1", "--quiet")
-        assert result["code"] == 0 and result["wall_s"] < LIMIT_S, result
+        # not a refusal: the chunk is recomputed, which compiles the kernels where the
+        # cache is cold (CI's first minutes), so the time is not the refusals' 30 s
+        result = _cli("resume", str(out), "--workers", "1", "--quiet", timeout=300.0)
+        assert result["code"] == 0, result
         assert "chunk 1 of" in result["stderr"] and "not a regular file" in result["stderr"]
         assert tables_identical(pq.read_table(out / "results.parquet"),
                                 pq.read_table(ref / "results.parquet"))

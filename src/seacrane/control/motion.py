@@ -43,8 +43,9 @@ from seacrane.jit import interpreted
 __all__ = ["motion_for", "axis_limits", "compensation_needs", "reference_warnings",
            "rope_profile"]
 
-_NEED_STEP = 0.05
-"""Grid of the compensation's need [s]."""
+NEED_SAMPLES_PER_TIME_UNIT = 20
+"""The compensation's need is sampled every √(l/g)/20 [s] (the pendulum's own time unit:
+the same grid, in scaled time, for a Froude-scaled crane)."""
 _NEEDS: dict[int, tuple[Any, tuple[float, float]]] = {}
 """id(ship) → (ship, needs): a scenario's ship is immutable, and tune and campaigns build
 many controllers for one."""
@@ -79,7 +80,9 @@ def compensation_needs(sc: Any) -> tuple[float, float]:
     if not ctl.roll_compensation and not ctl.base_compensation:
         needs = (0.0, 0.0)
     else:
-        t = np.arange(0.0, sc.simulation.duration + _NEED_STEP / 2, _NEED_STEP)
+        step = math.sqrt(sc.nominal.rope_length / sc.nominal.crane.gravity) / (
+            NEED_SAMPLES_PER_TIME_UNIT)
+        t = np.arange(0.0, sc.simulation.duration + step / 2, step)
         k = ship.kinematics(t)
 
         def arr(v: Any) -> np.ndarray:

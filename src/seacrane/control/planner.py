@@ -353,12 +353,20 @@ def plan_move(distance: float, rope_length: float, gravity: float, speed_max: fl
     profile = rope_profile if zero_sway else None
     unit_profile = None if profile is None else tuple(
         (float(t) / tau, float(rope) / length) for t, rope in profile)  # fmt: skip
-    t_n, a_n = _unit_plan(distance / length, speed_max * tau / length, accel_max / gravity,
-                          jerk_max * tau / gravity, zero_sway,
-                          None if duration is None else duration / tau, intervals,
-                          unit_profile)  # fmt: skip
+    t_n, a_n = _unit_plan(_unit(distance / length), _unit(speed_max * tau / length),
+                          _unit(accel_max / gravity), _unit(jerk_max * tau / gravity),
+                          zero_sway, None if duration is None else _unit(duration / tau),
+                          intervals, None if unit_profile is None else tuple(
+                              (_unit(t), _unit(rope)) for t, rope in unit_profile))  # fmt: skip
     return MovePlan(distance, duration if duration is not None else t_n * tau,
                     np.asarray(a_n) * gravity, rope_length, gravity, zero_sway, profile)
+
+
+def _unit(value: float) -> float:
+    """A dimensionless argument rounded to 12 significant digits: the same crane at
+    another Froude scale (its lengths' and times' last bits rounded differently) solves the
+    very same programme."""
+    return float(f"{value:.12g}") if math.isfinite(value) else value
 
 
 @functools.lru_cache(maxsize=256)
