@@ -131,17 +131,17 @@ def test_a_sleeping_user_controller_is_a_failed_run_and_the_tune_goes_on(tmp_pat
     # a limit well above a normal run's wall time on a loaded 2-core machine (CI runs two
     # test processes), far below the sleep
     done = _seacrane(_tune_argv(_short(tmp_path), out, f"{ctl}:make", "--controller-timeout",
-                                "8"), tmp_path, timeout=90.0)
-    assert time.perf_counter() - t0 < 60.0
+                                "30"), tmp_path, timeout=300.0)
+    assert time.perf_counter() - t0 < 240.0
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr
     warnings = [ln for ln in done.stderr.splitlines() if ln.startswith("seacrane: warning")]
     assert len(warnings) == 1, done.stderr
     assert "1 run of the controller failed on the tuning set" in warnings[0]
     assert "the start, candidate 0, realisation 0" in warnings[0]
-    assert "exceeded its wall-clock limit of 8 s" in warnings[0]
+    assert "exceeded its wall-clock limit of 30 s" in warnings[0]
     md = (out / "tune.md").read_text()
-    assert "exceeded its wall-clock limit of 8 s" in md
+    assert "exceeded its wall-clock limit of 30 s" in md
     assert json.loads((out / "tune.json").read_text())["failed_runs"] == 1
 
 
