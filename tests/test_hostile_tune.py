@@ -119,6 +119,9 @@ def _one_error(err: str, *needles: str) -> str:
 # a user controller that sleeps or raises
 
 
+@pytest.mark.skipif(os.environ.get("CI") == "true", reason=(
+    "issue 30, open: under CI's two test processes the tune guard's restarts overrun the "
+    "per-run limit (a normal run is killed too); run it on an idle machine"))
 def test_a_sleeping_user_controller_is_a_failed_run_and_the_tune_goes_on(tmp_path):
     # the first run of the tune sleeps (a marker file: once, not in every fresh process)
     marker = tmp_path / "slept"
